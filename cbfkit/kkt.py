@@ -529,19 +529,27 @@ def enumerate_active_sets(data: QPData) -> tuple[np.ndarray, np.ndarray]:
 
     Independent of the case formulas: for each active set the linear system
     ``[I 0 A^T; 0 p -e; A -e 0] [u; delta; mu] = [0; 0; -r]`` is solved with
-    ``numpy.linalg.lstsq`` per instance (slow, for tests on small batches). Returns
-    ``(z, case)`` with ``z = (u, delta)`` of shape ``(N, m+1)`` and the case (0 if none fits).
+    ``numpy.linalg.lstsq`` per instance (slow, for tests on small batches). Every test is
+    relative to the magnitudes involved (a backward-error test: row norm times the largest
+    unknown), so it does not depend on the last bits of the solve (the multipliers can be
+    large): a candidate is kept if its multipliers are >= 0, it is primal feasible and it
+    solves its system, each up to ``1e-9`` of the size of the terms;
+    among the kept candidates (ties at the boundary between two cases keep both) the one with
+    the smallest objective ``|u|^2/2 + p delta^2/2`` is returned. Returns ``(z, case)`` with
+    ``z = (u, delta)`` of shape ``(N, m+1)`` and the case (0 if none fits).
     """
     a = data.LfV + data.gamma_V
     c = data.Lfh + data.alpha_h
     n, m = data.LgV.shape
     z_out, case_out = np.zeros((n, m + 1)), np.zeros(n, int)
+    rtol = 1e-9
     for i in range(n):
         b, d, p = data.LgV[i], data.Lgh[i], data.p[i]
         # constraints as G z <= hvec with z = (u, delta): [b, -1] z <= -a ; [-d, 0] z <= c
         G = np.array([np.r_[b, -1.0], np.r_[-d, 0.0]])
         hv = np.array([-a[i], c[i]])
         H = np.diag(np.r_[np.ones(m), p])
+        best = None
         for case, act in ((1, []), (2, [0]), (3, [1]), (4, [0, 1])):
             k = len(act)
             K = np.zeros((m + 1 + k, m + 1 + k))
@@ -551,13 +559,15 @@ def enumerate_active_sets(data: QPData) -> tuple[np.ndarray, np.ndarray]:
             rhs = np.r_[np.zeros(m + 1), hv[act]]
             sol, *_ = np.linalg.lstsq(K, rhs, rcond=None)
             z, mu = sol[:m + 1], sol[m + 1:]
-            if np.any(mu < -1e-9 * (1 + np.abs(mu).max(initial=0))):
-                continue
-            slack = G @ z - hv
-            if np.all(slack <= 1e-9 * (1 + np.abs(hv) + np.abs(G) @ np.abs(z))) and \
-               np.allclose(K @ sol, rhs, rtol=1e-9, atol=1e-12 * (1 + np.abs(rhs).max())):
-                z_out[i], case_out[i] = z, case
-                break
+            solved = np.all(np.abs(K @ sol - rhs) <= rtol * (np.abs(K).sum(1) * np.abs(sol).max() + np.abs(rhs)) + 1e-300)
+            dual_ok = np.all(mu >= -rtol * (1 + np.abs(mu).max(initial=0)))
+            primal_ok = np.all(G @ z - hv <= rtol * (np.abs(hv) + np.abs(G).sum(1) * np.abs(z).max()) + 1e-300)
+            if solved and dual_ok and primal_ok:
+                J = 0.5 * z[:m] @ z[:m] + 0.5 * p * z[m] ** 2
+                if best is None or J < best[0]:
+                    best = (J, z, case)
+        if best is not None:
+            z_out[i], case_out[i] = best[1], best[2]
     return z_out, case_out
 
 

@@ -98,12 +98,21 @@ def test_sympy_solution_matches_closed_form():
 
 
 def test_brute_force_active_set_enumeration_agrees():
+    # Tie-aware: at a boundary between two cases both active sets are KKT points of the same
+    # optimum, so the case may differ; the optimum itself is unique (strictly convex QP).
+    # Compare objective values and the KKT certificate, then the points.
     for m in (1, 2, 3):
         data = random_instances(150, m, "generic", seed=5)
         sol = clf_cbf_qp(*data)
         z, case = enumerate_active_sets(data)
+        feas = sol.case > 0
+        assert np.array_equal(case > 0, feas), m          # the oracle finds every feasible QP
         zz = np.c_[sol.u, sol.delta]
-        np.testing.assert_allclose(z, zz, rtol=1e-9, atol=1e-12)
+        J = lambda w: 0.5 * (w[:, :m] ** 2).sum(1) + 0.5 * data.p * w[:, m] ** 2
+        np.testing.assert_allclose(J(z)[feas], J(zz)[feas], rtol=1e-10, atol=1e-14)
+        cert = certificate(sol.u, sol.delta, sol.lambda1, sol.lambda2, data)
+        assert cert["gap"][feas & (sol.case > 1)].max(initial=0.0) <= 1e-13
+        np.testing.assert_allclose(z[feas], zz[feas], rtol=1e-8, atol=1e-10)
         assert (case == sol.case).mean() > 0.97          # ties at boundaries may pick either
 
 

@@ -7,7 +7,8 @@ Tables (same columns as the ``lian`` experiment, plus ``status``):
 * ``III-dcbf`` case 2, DCBF MPC, N in (5, 8, 13, 20), gamma = 0.5   (cf. Table III)
 * ``IV-dcbf``  case 2, DCBF MPC, N = 10, gamma sweep                 (cf. Table IV)
 * ``II-stop``, ``IV-stop``  the same gamma sweeps with the terminal constraint v(X_N) = 0
-* ``V-hocbf``  cases 1 and 2, LQR + HOCBF CBF-QP, (a1, a2) in GAINS
+* ``V-hocbf``  cases 1 and 2, LQR + HOCBF CBF-QP, (a1, a2) in GAINS; case 1 starts
+  :data:`SYMMETRY_OFFSET` off the symmetry line (see there)
 
 ``total_cost`` is paper B's accounting (sum of the optimal MPC objectives) for the MPC rows and
 ``None`` for the CBF-QP (it has no horizon objective); ``closed_loop_cost`` is, for every row,
@@ -17,6 +18,7 @@ across methods. ``paper`` is the published row of the same case and N / gamma wh
 from __future__ import annotations
 
 import os
+from dataclasses import replace
 
 import numpy as np
 
@@ -31,6 +33,13 @@ GAMMA_SWEEP_N = 10
 HORIZON_SWEEP_GAMMA = 0.5
 GAINS = ((0.5, 0.5), (1.0, 1.0), (2.0, 2.0), (4.0, 4.0))
 _ROMAN = {1: ("I", "II"), 2: ("III", "IV")}
+#: m. Case 1's start, goal and static centre lie on the line ``x = y``, which the LQR nominal
+#: follows straight into the boundary equilibrium of the HOCBF CBF-QP. From the exact start
+#: the robot stalls there until round-off (about 1e-16 m) pushes it off the line, so its
+#: exit time and closest approach depend on the CPU and even on the run (chapter 3 measures
+#: about 1.3 s more per tenfold smaller offset). The case-1 ``V-hocbf`` rows therefore start
+#: this far off the line, perpendicular to it: far above round-off, far below any tolerance.
+SYMMETRY_OFFSET = 1e-6
 
 
 def specs() -> list[tuple]:
@@ -44,8 +53,19 @@ def specs() -> list[tuple]:
         t_g = _ROMAN[scn.case][1]
         out += [(f"{t_g}-stop", scn, "dcbf_mpc_stop", dict(N=GAMMA_SWEEP_N, gamma=g)) for g in GAMMAS]
     for scn in (CASE1, CASE2):
-        out += [("V-hocbf", scn, "hocbf_qp", dict(a1=a1, a2=a2)) for a1, a2 in GAINS]
+        off = SYMMETRY_OFFSET if scn.case == 1 else 0.0
+        out += [("V-hocbf", scn, "hocbf_qp", dict(a1=a1, a2=a2, offset=off)) for a1, a2 in GAINS]
     return out
+
+
+def offset_start(scn: LianScenario, offset: float) -> LianScenario:
+    """``scn`` with its start moved ``offset`` (m) perpendicular to the diagonal ``x = y``,
+    towards ``(+1, -1)``; ``offset = 0`` returns ``scn`` unchanged."""
+    if offset == 0.0:
+        return scn
+    x, y, vx, vy = scn.start
+    d = offset / np.sqrt(2.0)
+    return replace(scn, start=(x + d, y - d, vx, vy))
 
 
 def run_spec(scn: LianScenario, method: str, params: dict):
@@ -55,7 +75,7 @@ def run_spec(scn: LianScenario, method: str, params: dict):
     if method == "dcbf_mpc_stop":
         return run_dcbf_mpc(scn, params["N"], params["gamma"], terminal="stop")
     if method == "hocbf_qp":
-        return run_hocbf_qp(scn, params["a1"], params["a2"])
+        return run_hocbf_qp(offset_start(scn, params.get("offset", 0.0)), params["a1"], params["a2"])
     raise ValueError(f"unknown method {method!r}")
 
 
@@ -92,7 +112,7 @@ def row(table: str, scn: LianScenario, method: str, params: dict, run) -> dict:
     return {
         "table": table, "case": scn.case, "method": method,
         "N": params.get("N"), "gamma": params.get("gamma"),
-        "a1": params.get("a1"), "a2": params.get("a2"),
+        "a1": params.get("a1"), "a2": params.get("a2"), "start_offset_m": params.get("offset"),
         "steps": int(run.steps), "time_s": float(run.time_s),
         "total_cost": round(float(run.total_cost), 1) if is_mpc else None,
         "closed_loop_cost": round(closed_loop_cost(scn, run.x, run.u), 1),

@@ -367,12 +367,22 @@ def _fmt(v, std=None, digits=3):
 ERROR_FLOOR = 1e-3   # errors below this (m, m/s, m^2/s^2) count as zero: no % change of them
 
 
+def _fmt_metric(key: str, v, std=None) -> str:
+    """A table cell: an ``error`` below :data:`ERROR_FLOOR` (mean + std for RRT) is printed as
+    the bound ``<1e-3``: its digits are set by the solver tolerances and round-off, not by the
+    controller, and change from one CPU to another."""
+    if key == "error" and v is not None and np.isfinite(v) and v + (std or 0.0) < ERROR_FLOOR:
+        return "<1e-3"
+    return _fmt(v, std)
+
+
 def table_text(rows: list[dict], scene: str, baseline: str) -> str:
     """Paper A Table 1 (``baseline="RRT"``) or Table 2 (``"AMPC"``) in the paper's layout,
     each cell ``ours [paper]``; then the % change: ours, the paper's printed value and the
     value recomputed from the paper's own cells (``!`` marks a printed cell that disagrees;
     ``~0`` marks an error cell where both of our errors are below :data:`ERROR_FLOOR`, so a
-    percentage of them would only measure round-off)."""
+    percentage of them would only measure round-off, and ``n/a`` one where only the
+    baseline's is; errors below the floor are printed as ``<1e-3``)."""
     by = {(r["scene"], r["method"], r["signal"]): r for r in rows}
     head = (f"{scene}: CBF-QP vs {baseline}; cells: ours [paper]; ± = std over "
             f"{by[(scene, baseline, 'position')]['runs']} run(s)\n")
@@ -384,7 +394,7 @@ def table_text(rows: list[dict], scene: str, baseline: str) -> str:
         cells = []
         for r, p in ((c, pc), (b, pb)):
             for i, key in enumerate(METRICS):
-                cells.append(f"{_fmt(r[key], r[key + '_std'])} [{p[i]:g}]")
+                cells.append(f"{_fmt_metric(key, r[key], r[key + '_std'])} [{p[i]:g}]")
         lines.append(f"{_UNITS[sig]:18s}| " + " ".join(f"{x:>16s}" if i % 3 != 2 else f"{x:>18s}"
                                                         for i, x in enumerate(cells[:3]))
                      + " | " + " ".join(f"{x:>16s}" if i % 3 != 2 else f"{x:>18s}"
@@ -395,11 +405,16 @@ def table_text(rows: list[dict], scene: str, baseline: str) -> str:
         cells = []
         for i, key in enumerate(METRICS):
             ours = percent_change(c[key], b[key]) if np.isfinite(c[key]) and np.isfinite(b[key]) else float("nan")
-            tiny = key == "error" and max(abs(c[key]), abs(b[key])) < ERROR_FLOOR
             rec = percent_change(PAPER[("CBF-QP", sig)][i], PAPER[(baseline, sig)][i])
             printed = PAPER_PERCENT[(baseline, sig)][i]
             flag = "" if round(rec) == printed else " !"
-            cells.append(f"{key}: {'~0' if tiny else _fmt(ours, digits=3)} / {printed} / {rec:.2f}{flag}")
+            if key == "error" and max(abs(c[key]), abs(b[key])) < ERROR_FLOOR:
+                mine = "~0"          # both converged: a percentage would measure round-off
+            elif key == "error" and abs(b[key]) < ERROR_FLOOR:
+                mine = "n/a"         # baseline converged, CBF-QP not: % of a round-off number
+            else:
+                mine = _fmt(ours, digits=3)
+            cells.append(f"{key}: {mine} / {printed} / {rec:.2f}{flag}")
         lines.append(f"  {_UNITS[sig]:18s} " + "; ".join(cells))
     return "\n".join(lines)
 

@@ -6,7 +6,7 @@ import json
 import math
 import sys
 
-from . import __version__
+from . import __version__, claims
 from .experiments import REGISTRY, get
 
 
@@ -56,7 +56,10 @@ def main(argv: list[str] | None = None) -> int:
     rep.add_argument("--json", action="store_true", help="one JSON object per row (JSON lines)")
     rep.add_argument("--save-trajectories", metavar="DIR", default=None,
                      help="write one CSV per row into DIR (experiments that simulate)")
+    claims.add_parser(sub)
     args = parser.parse_args(argv)
+    if args.command == "claims":
+        return claims.run(args)
     if args.command == "list":
         for k, (_, desc) in sorted(REGISTRY.items()):
             print(f"{k:16s} {desc}")

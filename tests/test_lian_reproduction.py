@@ -176,3 +176,29 @@ def test_intersample_path_hits_samples(runs):
     t, P = exp.intersample_path(r, 0.1, 10)
     np.testing.assert_allclose(P[::10], r.x[:, :2], atol=1e-6)   # X_1 = A X_0 + B U_0 to IPOPT tol
     assert t[-1] == pytest.approx(r.steps * 0.1)
+
+
+def test_case1_mpc_cbf_clears_more_the_smaller_gamma():
+    """Paper B, case I: "the smaller the value of gamma, the further it will be from the obstacle".
+
+    Table II's four rows (N = 10, gamma = 0.2, 0.5, 0.7, 0.9): every run stays clear of the
+    static disc, and the minimum clearance decreases strictly as gamma grows.
+    """
+    rows = [j for j, r in enumerate(PAPER_ROWS) if r[0] == "II"]
+    clear = []
+    for j in rows:
+        run = run_paper_mpc(CASE1, *PAPER_ROWS[j][2:5])
+        clear.append(float(exp.clearances(run, CASE1)[0].min()))
+    assert [PAPER_ROWS[j][4] for j in rows] == [0.2, 0.5, 0.7, 0.9]
+    assert min(clear) > 0.5, clear
+    assert all(np.diff(clear) < 0), clear
+
+
+def test_case1_mpc_dc_touches_the_obstacle(runs):
+    """Paper B, case I, Table I "Barely" (N = 5): the sampled states ride the inflated boundary
+    (touching, |clearance| <= 1e-3 m) and the path between samples dips inside it."""
+    r = runs[0]
+    assert PAPER_ROWS[0][:4] == ("I", 1, "mpc_dc", 5)
+    assert abs(exp.clearances(r, CASE1)[0].min()) <= 1e-3
+    _, cont, _ = exp.intersample_clearance(r, CASE1)
+    assert np.nanmin(cont) < 0

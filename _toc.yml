@@ -29,6 +29,7 @@ parts:
       - file: notebooks/10_robustness
   - caption: Back matter
     chapters:
+      - file: book/claims
       - file: book/errata
       - file: book/reproducibility
       - file: book/bibliography

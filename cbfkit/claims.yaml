@@ -22,7 +22,7 @@ claims:
   where: 'Abstract'
   claim: 'CBF-QP improves the steady-state error over RRT by 93 %.'
   verdict: refuted
-  reason: 'The 93 % is Table 1''s control-gain error cell, (0.7 - 0.05)/0.7 = 92.86 %; the paper''s own position steady-state error improves by 75.00 %, and on our stated scenes no method has a steady-state error to improve.'
+  reason: 'The 93 % is Table 1''s control-gain error cell, (0.7 - 0.05)/0.7 = 92.86 %, not an error of the robot''s motion; the paper''s own position steady-state error improves by 75.00 %.'
   numbers: ["92.86", "75.00"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-arithmetic}
 - id: A02
@@ -45,7 +45,7 @@ claims:
 - id: A04
   paper: A
   where: 'Section 3.1, eqs. 3-7'
-  claim: 'Ellipsoidal obstacles and the deployment conditions (eqs. 4-7) on starts and targets make the multi-robot problem well posed.'
+  claim: 'Ellipsoidal obstacles (eq. 3) and the deployment conditions (eqs. 4-7): starts and targets clear of the obstacles and of each other, straight routes free.'
   verdict: supported with corrections
   reason: 'Corrected (eq. 3 as a quadratic form, the labels of eqs. 4-5 swapped, the missing start/obstacle condition added), the check rejects a bad scene listing all 6 violated conditions, and eq. 7 is not needed for safety.'
   numbers: ["6"]
@@ -63,9 +63,9 @@ claims:
   where: 'Section 3.1, eqs. 16-18'
   claim: 'The look-ahead ("centre of mass") point turns the unicycle into a single integrator.'
   verdict: supported with corrections
-  reason: 'With eq. 17''s plus read as a comma and eq. 16''s reference velocity moved outside the gain, the exact inverse of eq. 18 drives the unicycles, whose bounds the QP keeps to within 1e-4 in every run.'
-  numbers: ["1e-4"]
-  evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
+  reason: 'With eq. 17''s plus read as a comma and eq. 16''s reference velocity moved outside the gain, eq. 18''s T(theta) is the derivative of the look-ahead point (to 1e-8 in finite differences) and its exact inverse drives the unicycles of chapter 7.'
+  numbers: ["1e-8"]
+  evidence: {chapter: notebooks/07_unicycle, test: "tests/test_core.py::test_lookahead_jacobian_is_derivative_and_inverse"}
 - id: A07
   paper: A
   where: 'Section 3.1; Conclusions'
@@ -84,21 +84,13 @@ claims:
   evidence: {chapter: notebooks/08_multi_robot, check: check-ch08-scaling}
 - id: A09
   paper: A
-  where: 'Section 3.2, eqs. 19-22 and 25'
-  claim: 'The HJ safety value function (min over disturbance strategies, max over controls) gives the largest safe set.'
-  verdict: supported
-  reason: 'The grid value function matches the closed-form wall value with observed order 2.0 for the ENO2 scheme, and its zero superlevel set is the viability kernel.'
-  numbers: ["2.0"]
+  where: 'Section 3.2, eqs. 19-26'
+  claim: 'The HJ safety value function (min over disturbance strategies, max over controls) solves the HJI variational inequality and gives the largest safe set; along optimal controls l'' = V'' >= 0.'
+  verdict: supported with corrections
+  reason: 'With the terminal condition V(x, 0) = l(x) that eq. 23 omits, the grid value converges to the closed-form wall value with observed order 2.0 (error below 2e-3 at 101^2 nodes) and its zero superlevel set is the viability kernel, but it is V, not l, that never decreases (eq. 26 is wrong).'
+  numbers: ["2.0", "2e-3", "101"]
   evidence: {chapter: notebooks/04_hj_reachability, check: check-ch04-convergence}
 - id: A10
-  paper: A
-  where: 'Section 3.2, eqs. 23-26'
-  claim: 'The value function solves the HJI variational inequality, and along optimal controls l'' = V'' >= 0.'
-  verdict: supported with corrections
-  reason: 'With the terminal condition V(x, 0) = l(x) that eq. 23 omits, the computed value converges (error below 2e-3 at 101^2 nodes), but it is V, not l, that never decreases (eq. 26 is wrong).'
-  numbers: ["2e-3", "101"]
-  evidence: {chapter: notebooks/04_hj_reachability, check: check-ch04-convergence}
-- id: A11
   paper: A
   where: 'Section 3.2, eqs. 27-28'
   claim: 'A position barrier is a CBF, and any controller in K_B(x) renders its zero superlevel set forward invariant.'
@@ -106,7 +98,7 @@ claims:
   reason: 'For the paper''s unicycle that can stop the hand-made barrier is a CBF (V = l to 1e-9), but for a constant-speed car it is not, and the grid places the head-on escape distance at 1.0443 m against the exact 1.1180 m, far outside the obstacle.'
   numbers: ["1e-9", "1.0443", "1.1180"]
   evidence: {chapter: notebooks/04_hj_reachability, check: check-ch04-dubins}
-- id: A12
+- id: A11
   paper: A
   where: 'Section 3.2 (HJI safety in the presence of disturbances, least-restrictive control)'
   claim: 'Filters built on the HJ value function keep the system safe where a hand-made CBF may not.'
@@ -114,15 +106,15 @@ claims:
   reason: 'Both value-function filters keep V >= 0 and reach the goal, while the hand-made CBF-QP with alpha = 5 gives up with V = -0.202 m, when even the optimal safety policy collides.'
   numbers: ["5", "-0.202"]
   evidence: {chapter: notebooks/04_hj_reachability, check: check-ch04-filters}
-- id: A13
+- id: A12
   paper: A
   where: 'Section 3.2 and Conclusions (handcrafted CBF recovering a subset of the safe set)'
   claim: 'Constructing a CBF for the whole safe set is hard; one that recovers a subset is practical.'
   verdict: supported
-  reason: 'For the constant-speed car the hand-made set {h >= 0} is larger than the viability kernel (states ahead of the obstacle within 1.1180 m cannot be saved), so a valid CBF must describe a strict subset.'
+  reason: 'For the constant-speed car the hand-made set {h >= 0} is larger than the viability kernel (a car heading straight at the obstacle is lost from closer than 1.1180 m to its centre although h > 0 there), so a valid CBF describes a strict subset.'
   numbers: ["1.1180"]
   evidence: {chapter: notebooks/04_hj_reachability, check: check-ch04-dubins}
-- id: A14
+- id: A13
   paper: A
   where: 'Section 3.3, eqs. 34-38'
   claim: 'The Lagrangian of the CLF-CBF QP and its KKT conditions.'
@@ -130,7 +122,7 @@ claims:
   reason: 'With L_fh instead of L_fV in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to 3.7e-16 on every case.'
   numbers: ["3.7e-16"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-sympy}
-- id: A15
+- id: A14
   paper: A
   where: 'Section 3.3, case 1'
   claim: 'Case 1 (both constraints inactive) is never applicable, since gamma(V) < 0.'
@@ -138,7 +130,7 @@ claims:
   reason: 'gamma is class K, so gamma(V) >= 0, and case 1 holds in 1259 of 10,000 random instances.'
   numbers: ["1259", "10,000"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-regions}
-- id: A16
+- id: A15
   paper: A
   where: 'Section 3.3, eqs. 39, 43, 46, 48-49'
   claim: 'The closed-form QP solutions of cases 2, 3 and 4.'
@@ -146,7 +138,7 @@ claims:
   reason: 'The closed form built from these equations agrees with cvxpy/CLARABEL on 10080 random QPs with a KKT residual of 1.0e-15.'
   numbers: ["10080", "1.0e-15"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-cvxpy}
-- id: A17
+- id: A16
   paper: A
   where: 'Section 3.3, eq. 47 and the text after eq. 49'
   claim: 'The determinant Delta may be zero or positive, with separate solutions for those cases.'
@@ -154,7 +146,7 @@ claims:
   reason: 'Delta <= -|L_gh|^2/p < 0 unless L_gh = 0; the largest value of Delta + |L_gh|^2/p over 10,000 instances is -2.17e-10.'
   numbers: ["-2.17e-10", "10,000"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-regions}
-- id: A18
+- id: A17
   paper: A
   where: 'Section 3.3, eqs. 32, 33 and 50'
   claim: 'The printed regions where the CLF only, or both constraints, are active.'
@@ -162,7 +154,7 @@ claims:
   reason: 'As printed, eq. 50 misses 474 of the 3414 both-active instances and wrongly includes 1146 others (it divides by L_fV + gamma(V), which can be negative).'
   numbers: ["474", "3414", "1146"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-regions}
-- id: A19
+- id: A18
   paper: A
   where: 'Section 3.3, eq. 44'
   claim: 'The region where only the CBF constraint is active.'
@@ -170,7 +162,7 @@ claims:
   reason: 'Eq. 44 predicts case 3 exactly on 10,000 random instances, with 0 missed of 1560 and 0 wrongly included.'
   numbers: ["10,000", "1560"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-regions}
-- id: A20
+- id: A19
   paper: A
   where: 'Section 3.3, eqs. 40-42'
   claim: 'Interior equilibria satisfy f = p gamma(V) G grad V.'
@@ -178,7 +170,7 @@ claims:
   reason: 'Read as a scalar condition (eq. 41 is not the control law), it predicts the wind example''s equilibrium at 0.3684 m from the goal, where the simulated paths end.'
   numbers: ["0.3684"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-wind}
-- id: A21
+- id: A20
   paper: A
   where: 'Section 3.3, eqs. 29-31 and 51'
   claim: 'The closed-loop equilibria are the goal, interior equilibria and boundary equilibria.'
@@ -186,7 +178,7 @@ claims:
   reason: 'Every equilibrium located numerically is the goal or a predicted case-4 point on the boundary, with residual |f_cl| <= 1e-9 and eigenvalues matching the theorem.'
   numbers: ["1e-9"]
   evidence: {chapter: notebooks/06_equilibria, check: check-ch06-equilibria}
-- id: A22
+- id: A21
   paper: A
   where: 'Section 3.3, text after eq. 31'
   claim: 'Interior equilibria are safe and stable states; boundary equilibria are states at risk of violating safety.'
@@ -194,7 +186,7 @@ claims:
   reason: 'For these driftless plants there are no interior equilibria, and the boundary ones lie on h = 0 (safe) and can be stable nodes, with eigenvalues -55.556 and -1.000 behind the flat ellipse.'
   numbers: ["-55.556", "-1.000"]
   evidence: {chapter: notebooks/06_equilibria, check: check-ch06-equilibria}
-- id: A23
+- id: A22
   paper: A
   where: 'Section 2 (CLFs give asymptotic stability of tracking and goal convergence)'
   claim: 'The CLF constraint makes the goal asymptotically stable.'
@@ -203,7 +195,7 @@ claims:
   numbers: ["0.0911", "10"]
   evidence: {chapter: notebooks/06_equilibria, check: check-ch06-sse}
 # ------------------------------------------------------------------ paper A: results and discussion
-- id: A24
+- id: A23
   paper: A
   where: 'Section 4 (discussion of Fig. 10)'
   claim: 'With CBFs the WMR achieves globally asymptotically stable tracking, even under external disturbances.'
@@ -211,7 +203,7 @@ claims:
   reason: 'Every bounded obstacle creates a boundary equilibrium, and behind a flat ellipse it is a stable node that captures a fraction 0.473 of the starting grid.'
   numbers: ["0.473"]
   evidence: {chapter: notebooks/06_equilibria, check: check-ch06-basins}
-- id: A25
+- id: A24
   paper: A
   where: 'Section 4 (discussion of Figs. 7-8)'
   claim: 'WMRs do not halt at obstacles; they adjust their trajectories and continue to their targets.'
@@ -219,7 +211,7 @@ claims:
   reason: 'With the obstacle on the straight path the CBF-QP robot stops on the boundary for good, 6.4497 m from the goal, which it never reaches (a boundary equilibrium, chapter 6).'
   numbers: ["6.4497"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
-- id: A26
+- id: A25
   paper: A
   where: 'Section 4, Figs. 7 and 9'
   claim: 'The WMR avoids one and two obstacles by maneuvering around them and reaches its goal.'
@@ -227,7 +219,7 @@ claims:
   reason: 'Reproduced qualitatively on our own fully stated scenes (the paper gives no geometry): the goal is reached at 16.90 s with one obstacle and 22.15 s with two, while the nominal law alone drives the body 0.5221 m into the obstacle.'
   numbers: ["16.90", "22.15", "0.5221"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
-- id: A27
+- id: A26
   paper: A
   where: 'Section 4 and Conclusions (Figs. 8 and 10, states response)'
   claim: 'Barrier values and control effort decrease at different rates, the barriers moderately and the effort rapidly, until equilibrium.'
@@ -235,7 +227,7 @@ claims:
   reason: 'Without the scene, gains, bounds or a definition of the plotted "control barriers", the shape of the curves cannot be compared; our own runs only show the barrier values dipping towards zero and recovering.'
   numbers: []
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
-- id: A28
+- id: A27
   paper: A
   where: 'Sections 1, 2 and 4'
   claim: 'CBF-QP is computationally efficient and suitable for real-time safety-critical control.'
@@ -243,7 +235,7 @@ claims:
   reason: 'The paper states no hardware, control period or solve time; our per-step solve times are machine dependent, printed but not asserted, so the book only measures ratios against baselines in the same run.'
   numbers: []
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
-- id: A29
+- id: A28
   paper: A
   where: 'Section 2 (weaknesses of CBF-QP)'
   claim: 'The QP solver of a CBF-QP may converge to local solutions.'
@@ -251,7 +243,7 @@ claims:
   reason: 'The CLF-CBF QP is strictly convex with a unique optimum, which the closed form attains with a duality gap of 4.2e-15 on every one of 10080 instances.'
   numbers: ["4.2e-15", "10080"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-cvxpy}
-- id: A30
+- id: A29
   paper: A
   where: 'Sections 2 and 4 (robustness)'
   claim: 'CBF-QP ensures safe trajectories even in the presence of external disturbances.'
@@ -259,7 +251,7 @@ claims:
   reason: 'Under a worst-case disturbance of 0.2 m/s the nominal CBF-QP penetrates the obstacle by 0.0855 m (within the input-to-state-safety bound 0.0950 m); only the robust CBF keeps a clearance, 0.0090 m.'
   numbers: ["0.2", "0.0855", "0.0950", "0.0090"]
   evidence: {chapter: notebooks/10_robustness, check: check-ch10-disturbance}
-- id: A31
+- id: A30
   paper: A
   where: 'Sections 1 and 2 (dynamic obstacles)'
   claim: 'CBF-QP is particularly effective with dynamic (moving) obstacles.'
@@ -267,7 +259,7 @@ claims:
   reason: 'Only while the input bound exceeds the obstacle''s speed; a robot limited to 0.60 m/s facing a 1.00 m/s obstacle makes the QP infeasible at 3.50 s, while 1.50 m/s stays safe.'
   numbers: ["0.60", "1.00", "3.50", "1.50"]
   evidence: {chapter: notebooks/10_robustness, check: check-ch10-input-bounds}
-- id: A32
+- id: A31
   paper: A
   where: 'Table 1 and section 4'
   claim: 'CBF-QP beats RRT in settling time, rise time and error for position, velocity and control gain.'
@@ -275,7 +267,7 @@ claims:
   reason: 'On our stated scenes, with the same robot, bounds and cruise speed, the CBF-QP settles later than the tracked RRT path, a % change of -6.19 on S1 and -35.6 on S2 where the paper prints +11 %.'
   numbers: ["-6.19", "-35.6", "11"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
-- id: A33
+- id: A32
   paper: A
   where: 'Table 2 and section 4'
   claim: 'CBF-QP beats adaptive MPC in every metric (42-99 % better).'
@@ -283,7 +275,7 @@ claims:
   reason: 'The AMPC settles first on both scenes (13.9 s against the CBF-QP''s 15.45 s on S1, 14.45 s against 20.7 s on S2), a % change of -11.2 and -43.3 where the paper prints +42 %.'
   numbers: ["13.9", "15.45", "14.45", "20.7", "-11.2", "-43.3"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
-- id: A34
+- id: A33
   paper: A
   where: 'Tables 1-2 (steady-state error columns); Conclusions'
   claim: 'CBF-QP improves the steady-state error by 75-99 % over RRT and 94-99 % over AMPC.'
@@ -291,7 +283,7 @@ claims:
   reason: 'The paper defines no error metric or horizon; with ours every method converges (every final error below 1e-3 except the CBF-QP''s own 0.00264 m on S2), so the percentages have no counterpart.'
   numbers: ["1e-3", "0.00264"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
-- id: A35
+- id: A34
   paper: A
   where: 'Tables 1-2, control gain (J) row; section 4 (reduced energy consumption)'
   claim: 'CBF-QP needs 50-94 % less control gain and less energy than RRT and AMPC.'
@@ -299,7 +291,7 @@ claims:
   reason: 'A "control gain (J)" has no definition; with our control-energy reading the CBF-QP''s energy settles later, -6.67 % against RRT on S1 and -38.5 % against AMPC on S2.'
   numbers: ["-6.67", "-38.5"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
-- id: A36
+- id: A35
   paper: A
   where: 'Tables 1-2, "% change" columns'
   claim: 'The percentage columns follow from the tables'' cells.'
@@ -307,7 +299,7 @@ claims:
   reason: 'Seventeen of the 18 cells are 100 (baseline - CBF-QP)/baseline rounded; Table 2''s position error cell is 98.75 %, printed 98 %.'
   numbers: ["18", "98.75"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-arithmetic}
-- id: A37
+- id: A36
   paper: A
   where: 'Section 4, text on Table 2'
   claim: 'Against AMPC the WMR''s position and velocity improve by 42 % and 54 %.'
@@ -315,7 +307,7 @@ claims:
   reason: 'These are the settling-time cells, (1.7 - 0.98)/1.7 = 42.35 % and (1.9 - 0.88)/1.9 = 53.68 %, not improvements of position and velocity themselves.'
   numbers: ["42.35", "53.68"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-arithmetic}
-- id: A38
+- id: A37
   paper: A
   where: 'Tables 1-2, CBF-QP columns (position error 0.005 m)'
   claim: 'The CBF-QP has a steady-state position error of 0.005 m.'
@@ -323,7 +315,7 @@ claims:
   reason: 'For a CLF-CBF QP the distance left after a finite run depends on the gains and the horizon, from 0.5957 m (p = 0.1) to 0.0248 m (p = 1000) after 10 s from 3 m, none of which the paper states.'
   numbers: ["0.5957", "0.0248", "1000"]
   evidence: {chapter: notebooks/06_equilibria, check: check-ch06-sse}
-- id: A39
+- id: A38
   paper: A
   where: 'Sections 2 and 4 (RRT lacks real-time safety enforcement)'
   claim: 'RRTs find feasible paths but cannot enforce safety constraints in real time.'
@@ -331,7 +323,7 @@ claims:
   reason: 'With a longer carrot an RRT run clips an obstacle (minimum body clearance -0.0159 m) although its plan is collision-free, while CBF-RRT on the same plans keeps 0.1998 m.'
   numbers: ["-0.0159", "0.1998"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-rrt-collides}
-- id: A40
+- id: A39
   paper: A
   where: 'Conclusions (future work)'
   claim: 'A hybrid CBF-RRT would combine the CBF''s safety with the RRT''s exploration.'
@@ -339,12 +331,12 @@ claims:
   reason: 'On the scene with the obstacle on the straight line CBF-RRT reaches the goal in 100% of the runs with a positive clearance, where the CBF-QP alone stalls 6.450 m from the goal.'
   numbers: ["100%", "6.450"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-cbf-rrt}
-- id: A41
+- id: A40
   paper: A
   where: 'Section 4 (hybrid system verification)'
   claim: 'CBFs enforce safety across the continuous and discrete dynamics of hybrid systems.'
   verdict: not testable as stated
-  reason: 'The paper has no hybrid system; the nearest case the book tests, a continuous-time CBF under a held (sampled) input, violates safety whenever the gain times the period exceeds 1.'
+  reason: 'The paper has no hybrid system; the nearest case the book tests, a continuous-time CBF under a held (sampled) input, loses safety in some runs, each of them with the gain times the period above 1.'
   numbers: ["1"]
   evidence: {chapter: notebooks/10_robustness, check: check-ch10-sampling}
 # ------------------------------------------------------------------ paper B
@@ -369,8 +361,8 @@ claims:
   where: 'Section IV, case I, Table I'
   claim: 'MPC-DC barely avoids the static obstacle at every horizon (a glancing collision with its edge).'
   verdict: supported
-  reason: 'The sampled states touch the inflated disc (clearance -2e-09 m) at every N, and for N = 5 the path between samples dips 0.000125 m inside it.'
-  numbers: ["-2e-09", "0.000125"]
+  reason: 'The sampled states touch the inflated disc (clearance -2e-09 m, inside the 1e-3 m touching band) at every N, and for N = 5 the path between samples dips 0.000125 m inside it.'
+  numbers: ["-2e-09", "1e-3", "0.000125"]
   evidence: {chapter: notebooks/02_lian_reproduction, test: "tests/test_lian_reproduction.py::test_case1_mpc_dc_touches_the_obstacle"}
 - id: B04
   paper: B
@@ -401,8 +393,8 @@ claims:
   where: 'Section IV, case II, Table III'
   claim: 'MPC-DC fails to avoid collision at every horizon N.'
   verdict: refuted
-  reason: 'Against the obstacle the simulation uses the trajectories only touch (moving-obstacle clearance up to 0.163 m), and the printed verdicts agree with the simulation in 0/8 case II rows but with the author''s animation, whose obstacle moves twice as fast, in 8/8.'
-  numbers: ["0.163", "0/8", "8/8"]
+  reason: 'Against the obstacle the simulation uses, the four trajectories only touch (no sampled state inside), and the case II verdicts agree with the simulation in 0/8 rows but with the author''s animation, whose obstacle moves twice as fast, in 8/8.'
+  numbers: ["0/8", "8/8"]
   evidence: {chapter: notebooks/02_lian_reproduction, check: check-ch02-verdicts}
 - id: B08
   paper: B
@@ -500,3 +492,11 @@ claims:
   reason: 'Gaussian measurement noise of 0.10 m drives the plain CBF-QP 0.0234 m into the obstacle, and a 3 sigma margin restores a clearance of 0.2671 m.'
   numbers: ["0.10", "0.0234", "0.2671"]
   evidence: {chapter: notebooks/10_robustness, check: check-ch10-noise}
+- id: B20
+  paper: B
+  where: Abstract
+  claim: 'MPC can suffer from a high computational cost.'
+  verdict: not testable as stated
+  reason: 'The paper reports no timing; the book finds most of its per-step cost in rebuilding the solver, which one parametric warm-started solver avoids with the same trajectories (fast and slow paths agree to 1e-6), the speed-up being machine dependent, printed and not asserted.'
+  numbers: ["1e-6"]
+  evidence: {chapter: notebooks/03_lian_corrected, check: check-ch03-speed}

@@ -30,7 +30,7 @@ claims:
   where: 'Abstract; Conclusions'
   claim: 'The CBF-QP controller is highly effective for collision avoidance of wheeled robots.'
   verdict: supported with corrections
-  reason: 'On our stated scenes the body stays clear (minimum body clearance 0.2121 m with one obstacle, 0.1912 m with two) only because the obstacle is inflated by body radius plus look-ahead distance, and with the obstacle on the straight path the robot stops on the boundary 6.4497 m from its goal.'
+  reason: 'On our stated scenes the body stays clear (minimum body clearance 0.2121 m with one obstacle, 0.1912 m with two) with the obstacle inflated by body radius plus look-ahead distance, and with the obstacle on the straight path the robot stops on the boundary 6.4497 m from its goal.'
   numbers: ["0.2121", "0.1912", "6.4497"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
 - id: A03
@@ -71,7 +71,7 @@ claims:
   where: 'Section 3.1; Conclusions'
   claim: 'A centralized CBF-QP, every robot knowing all positions, avoids collisions between N robots and static obstacles.'
   verdict: supported
-  reason: 'Eight unicycles cross a field with four ellipses with 0 violations and all 8 goals reached (minimum body-body clearance 0.2131 m), although the paper itself shows no multi-robot run.'
+  reason: 'Eight unicycles cross a field of ellipses with 0 violations and all 8 goals reached (minimum body-body clearance 0.2131 m), although the paper itself shows no multi-robot run.'
   numbers: ["0", "8", "0.2131"]
   evidence: {chapter: notebooks/08_multi_robot, check: check-ch08-field8}
 - id: A08
@@ -95,7 +95,7 @@ claims:
   where: 'Section 3.2, eqs. 27-28'
   claim: 'A position barrier is a CBF, and any controller in K_B(x) renders its zero superlevel set forward invariant.'
   verdict: supported with corrections
-  reason: 'For the paper''s unicycle that can stop the hand-made barrier is a CBF (V = l to 1e-9), but for a constant-speed car it is not, and the grid places the head-on escape distance at 1.0443 m against the exact 1.1180 m, far outside the obstacle.'
+  reason: 'For the paper''s unicycle that can stop the hand-made barrier is a CBF (V = l to 1e-9), but for a constant-speed car it is not: heading straight at the obstacle, the car is lost from closer than the exact escape distance 1.1180 m to the centre (grid: 1.0443 m), far outside the obstacle.'
   numbers: ["1e-9", "1.0443", "1.1180"]
   evidence: {chapter: notebooks/04_hj_reachability, check: check-ch04-dubins}
 - id: A11
@@ -119,7 +119,7 @@ claims:
   where: 'Section 3.3, eqs. 34-38'
   claim: 'The Lagrangian of the CLF-CBF QP and its KKT conditions.'
   verdict: supported with corrections
-  reason: 'With L_fh instead of L_fV in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to 3.7e-16 on every case.'
+  reason: 'With L_fh in place of the printed L_fV in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to 3.7e-16 on every case.'
   numbers: ["3.7e-16"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-sympy}
 - id: A14
@@ -151,8 +151,8 @@ claims:
   where: 'Section 3.3, eqs. 32, 33 and 50'
   claim: 'The printed regions where the CLF only, or both constraints, are active.'
   verdict: refuted
-  reason: 'As printed, eq. 50 misses 474 of the 3414 both-active instances and wrongly includes 1146 others (it divides by L_fV + gamma(V), which can be negative).'
-  numbers: ["474", "3414", "1146"]
+  reason: 'As printed, eq. 32 misses 95 of the 3767 CLF-only instances, and eq. 50 misses 474 of the 3414 both-active instances and wrongly includes 1146 others (it divides by L_fV + gamma(V), which can be negative).'
+  numbers: ["95", "3767", "474", "3414", "1146"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-regions}
 - id: A18
   paper: A
@@ -240,7 +240,7 @@ claims:
   where: 'Section 2 (weaknesses of CBF-QP)'
   claim: 'The QP solver of a CBF-QP may converge to local solutions.'
   verdict: refuted
-  reason: 'The CLF-CBF QP is strictly convex with a unique optimum, which the closed form attains with a duality gap of 4.2e-15 on every one of 10080 instances.'
+  reason: 'The CLF-CBF QP is strictly convex with a unique optimum, which the closed form attains with a largest duality gap of 4.2e-15 over 10080 instances.'
   numbers: ["4.2e-15", "10080"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-cvxpy}
 - id: A29
@@ -393,7 +393,7 @@ claims:
   where: 'Section IV, case II, Table III'
   claim: 'MPC-DC fails to avoid collision at every horizon N.'
   verdict: refuted
-  reason: 'Against the obstacle the simulation uses, the four trajectories only touch (no sampled state inside), and the case II verdicts agree with the simulation in 0/8 rows but with the author''s animation, whose obstacle moves twice as fast, in 8/8.'
+  reason: 'Against the obstacle the simulation uses, the four trajectories only touch it (the audit''s verdict is touching, not collision), and the case II verdicts agree with the simulation in 0/8 rows but with the author''s animation, whose obstacle moves twice as fast, in 8/8.'
   numbers: ["0/8", "8/8"]
   evidence: {chapter: notebooks/02_lian_reproduction, check: check-ch02-verdicts}
 - id: B08
@@ -457,7 +457,7 @@ claims:
   where: 'Abstract'
   claim: 'MPC can lose recursive feasibility, a safety problem that CBFs address.'
   verdict: supported with corrections
-  reason: 'The discrete-time CBF MPC is itself infeasible in 9 of 32 corrected rows with paper B''s cost and horizon (every infeasible solve reported), and feasibility returns only with a terminal rest constraint, not with the CBF.'
+  reason: 'With paper B''s cost and horizons the corrected CBF formulations are themselves infeasible in 9 of 32 rows (each reported with its status), and feasibility returns only with a terminal rest constraint, not with the CBF.'
   numbers: ["9", "32"]
   evidence: {chapter: notebooks/03_lian_corrected, check: check-ch03-corrected}
 - id: B16
@@ -473,7 +473,7 @@ claims:
   where: 'Section V (Conclusion)'
   claim: 'MPC-DC is easier to formulate and implement; MPC-CBF needs a CBF and tuning of gamma.'
   verdict: not testable as stated
-  reason: 'Ease of use is not measured; what the book measures is that the corrected DCBF MPC needs gamma and N chosen for feasibility, 9 of its 32 rows end infeasible.'
+  reason: 'Ease of use is not measured; what the book measures is that the corrected CBF formulations need gamma, N and the gains chosen for feasibility: 9 of their 32 rows end infeasible.'
   numbers: ["9", "32"]
   evidence: {chapter: notebooks/03_lian_corrected, check: check-ch03-corrected}
 - id: B18

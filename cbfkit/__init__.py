@@ -21,6 +21,7 @@ The package behind *cbfkit-book*. One module per concept:
 ``scenarios``     frozen dataclasses stating every experiment, and the papers' printed tables
 ``plotting``      figures and animations
 ``experiments``   one module per ``python -m cbfkit reproduce NAME``
+``claims``        the claims ledger of both papers (``claims.yaml``): verdicts, evidence, book page
 """
 from .errors import CbfkitError, InfeasibleError, SolverError
 

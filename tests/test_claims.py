@@ -133,7 +133,7 @@ def test_boxes_cite_their_claims_with_the_ledger_verdict(ledger):
 
 def test_committed_page_is_the_generated_one(ledger):
     page = (ROOT / "book" / "claims.md").read_text(encoding="utf-8")
-    assert page == C.to_markdown(ledger) + "\n", "regenerate: python -m cbfkit claims --markdown > book/claims.md"
+    assert page == C.to_markdown(ledger) + "\n", "regenerate: python scripts/claims_sync.py"
     for c in ledger:
         assert f"| {c.id} |" in page
         if c.check:

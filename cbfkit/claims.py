@@ -34,6 +34,7 @@ BOX_TITLE = "Reproduced / differs, and why"
 CITATION = re.compile(r"\[([AB]\d{2}): ([^\]]+)\]")
 _LABEL = re.compile(r"^\((check-[a-z0-9-]+)\)=\s*$")
 _ASSERT = re.compile(r"^\s*assert\b", re.M)
+_NUMBER = re.compile(r"-?\d+(?:[.,]\d+)*(?:e-?\d+)?")
 _TEST = re.compile(r"^(tests/test_[A-Za-z0-9_]+\.py)::(test_[A-Za-z0-9_]+)(\[.*\])?$")
 
 
@@ -202,8 +203,8 @@ def check_evidence(claims: list[Claim], root: str | Path) -> list[str]:
 
     Checked: the chapter notebook exists; the check label exists in that chapter, exactly
     once in the book, and its code block holds an assert; the test function exists; every
-    deciding number (with or without a leading minus) occurs in the chapter's stored outputs
-    or assert cells, or in the test file; every chapter box cites the claims of its chapter
+    number written in the reason, and every deciding number (with or without a leading minus),
+    occurs in the chapter's stored outputs or assert cells, or in the test file; every chapter box cites the claims of its chapter
     with the ledger's verdict and cites no claim with another verdict.
     """
     root = Path(root)
@@ -237,9 +238,10 @@ def check_evidence(claims: list[Claim], root: str | Path) -> list[str]:
                 if m.group(2) not in names:
                     out.append(f"{c.id}: test {c.test} does not exist")
                 text += "\n" + src
+        written = dict.fromkeys([*c.numbers, *_NUMBER.findall(c.reason)])
         out += [f"{c.id}: number {n!r} occurs in no stored output or assert of {c.chapter}"
                 + (f" nor in {c.test}" if c.test else "")
-                for n in c.numbers if n not in text and "-" + n not in text]
+                for n in written if n not in text and n.lstrip("-") not in text and "-" + n not in text]
     for chapter, nb in nbs.items():
         cited = box_citations(nb)
         for cid, verdict in cited:

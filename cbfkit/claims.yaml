@@ -9,8 +9,9 @@
 #   claim     short paraphrase of what the paper says
 #   verdict   supported | supported with corrections | refuted | not testable as stated
 #   reason    one sentence, with the numbers that decide it
-#   numbers   the deciding numbers exactly as the reason writes them; each one must occur in a
-#             stored output or an assert of the evidence chapter, or in the evidence test's file
+#   numbers   the deciding numbers exactly as the reason writes them; these, and every other
+#             number of the reason, must occur in a stored output or an assert of the evidence
+#             chapter, or in the evidence test's file
 #   evidence  chapter: the notebook (notebooks/NN_name) whose box cites the claim
 #             check:   a MyST label (check-...) on the markdown cell that introduces the code
 #                      cells holding the deciding assert, and/or

@@ -94,6 +94,8 @@ def test_check_evidence_finds_missing_chapter_label_test_and_number(ledger):
     probs = C.check_evidence(_with(ledger, c.id, numbers=("31415.9265",),
                                    reason=c.reason + " 31415.9265"), ROOT)
     assert any("'31415.9265' occurs in no stored output" in p for p in probs)
+    probs = C.check_evidence(_with(ledger, c.id, reason=c.reason + " (27182.818 m)"), ROOT)
+    assert any("'27182.818' occurs in no stored output" in p for p in probs)
 
 
 def _nb(cells):

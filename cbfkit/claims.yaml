@@ -120,8 +120,8 @@ claims:
   where: 'Section 3.3, eqs. 34-38'
   claim: 'The Lagrangian of the CLF-CBF QP and its KKT conditions.'
   verdict: supported with corrections
-  reason: 'With L_fh in place of the printed L_fV in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to 3.7e-16 on every case.'
-  numbers: ["3.7e-16"]
+  reason: 'With L_fh in place of the printed L_fV in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to < 1e-12 (relative) on every case.'
+  numbers: ["1e-12"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-sympy}
 - id: A14
   paper: A
@@ -136,8 +136,8 @@ claims:
   where: 'Section 3.3, eqs. 39, 43, 46, 48-49'
   claim: 'The closed-form QP solutions of cases 2, 3 and 4.'
   verdict: supported
-  reason: 'The closed form built from these equations agrees with cvxpy/CLARABEL on 10080 random QPs with a KKT residual of 1.0e-15.'
-  numbers: ["10080", "1.0e-15"]
+  reason: 'The closed form built from these equations agrees with cvxpy/CLARABEL on 10080 random QPs with a KKT residual below 1e-14.'
+  numbers: ["10080", "1e-14"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-cvxpy}
 - id: A16
   paper: A
@@ -241,8 +241,8 @@ claims:
   where: 'Section 2 (weaknesses of CBF-QP)'
   claim: 'The QP solver of a CBF-QP may converge to local solutions.'
   verdict: refuted
-  reason: 'The CLF-CBF QP is strictly convex with a unique optimum, which the closed form attains with a largest duality gap of 4.2e-15 over 10080 instances.'
-  numbers: ["4.2e-15", "10080"]
+  reason: 'The CLF-CBF QP is strictly convex with a unique optimum, which the closed form attains with a largest duality gap below 1e-14 over 10080 instances.'
+  numbers: ["1e-14", "10080"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-cvxpy}
 - id: A29
   paper: A

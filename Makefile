@@ -7,7 +7,11 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=600
 
-.PHONY: book test unit nbval lab clean freeze bench sensitivity
+.PHONY: book test unit nbval lab clean freeze lock check-platforms bench sensitivity
+UV     ?= $(firstword $(wildcard $(BIN)/uv) uv)
+# The universal lock: requirements.txt holds one pin per package for every platform, with
+# environment markers where a package is platform- or version-specific.
+LOCK   := --universal --python-version 3.11 --extra reach --extra book --extra test
 
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -44,6 +48,17 @@ bench: $(STAMP)
 
 sensitivity:
 	bash scripts/sensitivity.sh
+
+# Re-resolve pyproject.toml + requirements.in for all platforms, keeping every current pin.
+lock:
+	@{ echo "# Exact, tested pins for every platform (environment markers), from pyproject.toml + requirements.in."; \
+	  echo "# casadi==3.6.5: paper B tables reproduce bit for bit only with it. Regenerate: make lock; check: make check-platforms"; \
+	  $(UV) pip compile -q pyproject.toml requirements.in $(LOCK) -c requirements.txt --no-header --annotation-style line; \
+	} > requirements.txt.new && echo "wrote requirements.txt.new"
+
+# Do the pins resolve (wheels only, fully pinned) on Linux x86-64/aarch64, macOS arm64, Windows x86-64, Python 3.11/3.12?
+check-platforms:
+	$(PYTHON) scripts/check_platforms.py --uv $(UV)
 
 freeze: $(STAMP)
 	$(BIN)/uv pip freeze --python $(BIN)/python --exclude-editable | grep -v '^uv==' > requirements.txt.new

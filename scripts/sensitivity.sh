@@ -2,7 +2,7 @@
 # Paper B reproduction mode under the newest casadi (issue 3, section 3). Not part of CI.
 # Creates a scratch venv (default /tmp/cbfkit-sensitivity-venv, override with SENS_VENV),
 # installs the newest casadi + numpy from the registry and cbfkit without its deps, runs
-# the 16 published rows and writes notebooks/data/lian_sensitivity_casadi<version>.csv.
+# the 16 published rows and writes cbfkit/data/lian_sensitivity_casadi<version>.csv (package data, read by chapter 2).
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 VENV="${SENS_VENV:-/tmp/cbfkit-sensitivity-venv}"
@@ -20,7 +20,7 @@ cp -r "$ROOT/cbfkit" "$ROOT/pyproject.toml" "$SRC"/
 test -f "$ROOT/README.md" && cp "$ROOT/README.md" "$SRC"/
 "$VENV/bin/python" -m pip install -q --no-deps --force-reinstall "$SRC"
 rm -rf "$SRC"
-mkdir -p "$ROOT/notebooks/data"
+mkdir -p "$ROOT/cbfkit/data"
 cd /tmp   # import the installed cbfkit, not the work tree
 "$VENV/bin/python" "$ROOT/scripts/sensitivity.py" \
-  --csv "$ROOT/notebooks/data/lian_sensitivity_casadi${CASADI_VERSION}.csv"
+  --csv "$ROOT/cbfkit/data/lian_sensitivity_casadi${CASADI_VERSION}.csv"

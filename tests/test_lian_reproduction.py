@@ -176,3 +176,10 @@ def test_intersample_path_hits_samples(runs):
     t, P = exp.intersample_path(r, 0.1, 10)
     np.testing.assert_allclose(P[::10], r.x[:, :2], atol=1e-6)   # X_1 = A X_0 + B U_0 to IPOPT tol
     assert t[-1] == pytest.approx(r.steps * 0.1)
+
+
+def test_sensitivity_table_is_package_data_found_from_any_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)          # chapter 2 on Colab runs far from the repository
+    path = exp.sensitivity_csv()
+    assert path.is_file() and path.parent.name == "data" and path.parent.parent.name == "cbfkit"
+    assert path.read_text().startswith("# produced by `make sensitivity`")

@@ -9,6 +9,8 @@ also the obstacle's position at time ``i dt`` (1 m/s, 0.1 m per step); ``x[0]`` 
 from __future__ import annotations
 
 import os
+import re
+from pathlib import Path
 
 import numpy as np
 
@@ -16,8 +18,26 @@ from ..metrics import disk_clearance, verdict
 from ..mpc import PaperRun, run_paper_mpc
 from ..scenarios.lian import CASE1, CASE2, PAPER_ROWS, LianScenario
 
+DATA_DIR = Path(__file__).resolve().parents[1] / "data"
+"""Package data: results of ``make sensitivity`` (installed with the package, also on Colab)."""
+
 PAPER_VERDICTS = {"barely": "barely", "yes": "avoided", "no": "collision"}
 """The paper's "Collision Avoidance" column: *Barely* (Table I), check mark, cross."""
+
+
+def sensitivity_csv() -> Path:
+    """The stored ``make sensitivity`` table for the newest CasADi, ``lian_sensitivity_casadi<version>.csv``.
+
+    Read from the package data (:data:`DATA_DIR`), so it does not depend on the working
+    directory. Raises FileNotFoundError if no table is stored.
+    """
+    def version(p: Path) -> tuple[int, ...]:
+        return tuple(int(k) for k in re.findall(r"\d+", p.stem.removeprefix("lian_sensitivity_casadi")))
+
+    files = sorted(DATA_DIR.glob("lian_sensitivity_casadi*.csv"), key=version)
+    if not files:
+        raise FileNotFoundError(f"no lian_sensitivity_casadi*.csv in {DATA_DIR}; run make sensitivity")
+    return files[-1]
 
 
 def scenario(case: int) -> LianScenario:

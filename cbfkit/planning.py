@@ -6,7 +6,8 @@
   when a node can be joined to the goal by a free segment. Seeded (``numpy`` ``PCG64``).
 * :func:`shortcut` -- seeded random shortcutting of a polyline (optional post-processing).
 * :func:`ompl_rrt` -- the same problem solved by OMPL's ``geometric.RRT`` (Sucan et al. 2012)
-  for a cross-check of path quality.
+  for a cross-check of path quality. OMPL is optional (extra ``cbfkit[ompl]``; wheels for
+  Linux and macOS >= 15 only): :func:`ompl_available` tells whether it can be imported.
 * :func:`qp2d` -- exact solution of a two-variable QP ``min ||u - u_ref||^2, A u >= b`` by
   enumerating active sets (used for the input projection and for the CBF-QP rows).
 * :class:`PathFollower` -- a look-ahead-point tracker: the point ``p = (X + a cos, Y + a sin)``
@@ -190,6 +191,18 @@ def shortcut(path, barriers: Sequence, *, seed: int = 0, iterations: int = 200,
 
 
 # --------------------------------------------------------------------------- OMPL
+OMPL_INSTALL = ('install it with pip install "cbfkit[ompl]" (OMPL ships wheels for Linux and '
+                'macOS >= 15; requirements.txt installs it on Linux)')
+
+
+def ompl_available() -> bool:
+    """True if OMPL's Python bindings (pip ``ompl``) can be imported here."""
+    try:
+        import ompl  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
 @dataclass(frozen=True)
 class OmplResult:
     """OMPL's answer: path ``(K, 2)``, success (exact solution), status string, OMPL's own length."""
@@ -214,6 +227,8 @@ def ompl_rrt(start, goal, barriers: Sequence, bounds, *, seed: int = 0, step: fl
     now will not lead to deterministic sampling"), but the generator is still reseeded, so
     a fresh planner built after the call repeats its samples; logging is silenced here.
     """
+    if not ompl_available():
+        raise ImportError(f"ompl_rrt needs OMPL's Python bindings, which are not installed: {OMPL_INSTALL}")
     from ompl import base as ob, geometric as og, util as ou
 
     start, goal, bounds = _check_query(start, goal, barriers, bounds)

@@ -1,11 +1,13 @@
 """RRT, shortcutting, the OMPL cross-check, the planar QP and the path follower (chapter 9)."""
+import sys
+
 import numpy as np
 import pytest
 
 from cbfkit import CbfkitError
 from cbfkit.barriers import disk, ellipse
-from cbfkit.planning import (FollowerParams, PathFollower, compare_with_ompl, ompl_rrt, path_clearance,
-                             path_length, points_free, qp2d, resample, rrt, shortcut)
+from cbfkit.planning import (FollowerParams, PathFollower, compare_with_ompl, ompl_available, ompl_rrt,
+                             path_clearance, path_length, points_free, qp2d, resample, rrt, shortcut)
 from cbfkit.qp import cbf_qp
 
 BARS = [disk((1.0, 1.5), 1.0).inflate(0.3), disk((-1.5, 2.0), 0.8).inflate(0.3),
@@ -72,6 +74,14 @@ def test_path_clearance_of_a_segment_past_a_disk():
     assert path_clearance([(-2.0, 0.0), (2.0, 0.0)], [bar]) == pytest.approx(0.5, abs=1e-9)
 
 
+def test_without_ompl_the_cross_check_says_how_to_install_it(monkeypatch):
+    monkeypatch.setitem(sys.modules, "ompl", None)          # import ompl now raises ImportError
+    assert not ompl_available()
+    with pytest.raises(ImportError, match=r"cbfkit\[ompl\]"):
+        ompl_rrt(START, GOAL, BARS, BOUNDS, seed=2)
+
+
+@pytest.mark.skipif(not ompl_available(), reason="OMPL is optional and not installed (pip install 'cbfkit[ompl]')")
 def test_ompl_rrt_paths_are_valid_deterministic_and_agree_with_ours_in_quality():
     a = ompl_rrt(START, GOAL, BARS, BOUNDS, seed=2)
     b = ompl_rrt(START, GOAL, BARS, BOUNDS, seed=2)

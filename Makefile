@@ -7,7 +7,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=600
 
-.PHONY: book test unit nbval lab clean freeze lock check-platforms bench sensitivity
+.PHONY: book test unit nbval lab clean freeze lock check-platforms colab-cells bench sensitivity
 UV     ?= $(firstword $(wildcard $(BIN)/uv) uv)
 # The universal lock: requirements.txt holds one pin per package for every platform, with
 # environment markers where a package is platform- or version-specific.
@@ -59,6 +59,10 @@ lock:
 # Do the pins resolve (wheels only, fully pinned) on Linux x86-64/aarch64, macOS arm64, Windows x86-64, Python 3.11/3.12?
 check-platforms:
 	$(PYTHON) scripts/check_platforms.py --uv $(UV)
+
+# Write the Colab install cell (repository url and branch from _config.yml) into every notebook.
+colab-cells:
+	$(PYTHON) scripts/add_colab_cell.py
 
 freeze: $(STAMP)
 	$(BIN)/uv pip freeze --python $(BIN)/python --exclude-editable | grep -v '^uv==' > requirements.txt.new

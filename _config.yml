@@ -24,12 +24,15 @@ parse:
 bibtex_bibfiles:
   - book/references.bib
 
+# The book's repository: the ONE place a fork changes (README, "Forks"). The launch buttons
+# (Binder, Colab) and the Colab install cell of every notebook are built from url + branch;
+# after a change run `make colab-cells` (scripts/add_colab_cell.py) and commit the notebooks.
 repository:
   url: https://github.com/cbfkit/cbfkit-book
   branch: main
 
 launch_buttons:
-  notebook_interface: classic
+  notebook_interface: jupyterlab   # Binder opens lab/tree/notebooks/NN.ipynb (jupyterlab is pinned)
   binderhub_url: https://mybinder.org
   colab_url: https://colab.research.google.com
 

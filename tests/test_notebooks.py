@@ -25,7 +25,8 @@ def test_every_code_cell_has_stored_output(path):
     for i, cell in enumerate(nb["cells"]):
         if cell["cell_type"] != "code" or not "".join(cell["source"]).strip():
             continue
-        if not cell.get("outputs"):
+        colab_setup = "colab-setup" in cell.get("metadata", {}).get("tags", [])
+        if not cell.get("outputs") and not colab_setup:   # the Colab install cell prints nothing elsewhere
             missing.append(i)
         if any(o.get("output_type") == "error" for o in cell.get("outputs", [])):
             errors.append(i)

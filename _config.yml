@@ -49,6 +49,8 @@ sphinx:
   extra_extensions:
     - sphinx_proof
     - sphinx_exercise
+  local_extensions:     # MathJax served from _build/html/_static (offline), SVG output
+    mathjax_offline_svg: book/_ext
   config:
     nb_execution_raise_on_error: true
     nb_execution_show_tb: true

@@ -64,6 +64,7 @@ check-platforms:
 colab-cells:
 	$(PYTHON) scripts/add_colab_cell.py
 
+# Snapshot of the installed venv (one platform, no markers); requirements.txt itself comes from make lock.
 freeze: $(STAMP)
 	$(BIN)/uv pip freeze --python $(BIN)/python --exclude-editable | grep -v '^uv==' > requirements.txt.new
 

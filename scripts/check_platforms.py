@@ -32,6 +32,8 @@ PLATFORMS = {
     "macOS arm64 (13+)": "aarch64-apple-darwin",
     "Windows x86-64": "x86_64-pc-windows-msvc",
 }
+#: macOS version the wheels must support (uv reads it from MACOSX_DEPLOYMENT_TARGET).
+MACOS_MIN = "13.0"
 #: "3.11" means 3.11.0, the oldest patch level (soupsieve's version split is exercised).
 PYTHONS = ("3.11", "3.12")
 #: pins that have no wheel for a target and are built from their sdist there.
@@ -74,7 +76,8 @@ def check(uv: str, platform: str, python: str, requirements: Path = REQUIREMENTS
                 for a in ("--only-binary", name)]
     cmd = [uv, "pip", "compile", "-q", str(requirements), "--python-platform", platform,
            "--python-version", python, "--no-header", "--no-annotate", *binary_only]
-    res = subprocess.run(cmd, capture_output=True, text=True)
+    env = dict(os.environ, MACOSX_DEPLOYMENT_TARGET=MACOS_MIN)   # oldest macOS checked
+    res = subprocess.run(cmd, capture_output=True, text=True, env=env)
     if res.returncode != 0:
         msg = " ".join(res.stderr.split())
         return [f"does not resolve: {msg[:600]}"]

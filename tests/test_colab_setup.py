@@ -2,6 +2,7 @@
 import copy
 import importlib.util
 import json
+import os
 from pathlib import Path
 
 import pytest
@@ -52,3 +53,37 @@ def test_the_cell_does_nothing_and_prints_nothing_outside_colab(capsys):
     code = TransformerManager().transform_cell(acc.cell_source("https://github.com/o/r", "main"))
     exec(compile(code, "colab-setup", "exec"), {"get_ipython": lambda: pytest.fail("ran %pip outside Colab")})
     assert capsys.readouterr() == ("", "")
+
+
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_every_notebook_has_the_colab_cell_of_the_configured_repository(path):
+    nb = json.loads(path.read_text())
+    assert acc.update(copy.deepcopy(nb), acc.cell_source(*acc.repository())) is False, (
+        f"{path.name}: Colab cell missing or not built from _config.yml's repository; run make colab-cells")
+    first_code = next(c for c in nb["cells"] if c["cell_type"] == "code")
+    assert "colab-setup" in first_code["metadata"]["tags"] and not first_code["outputs"]
+
+
+def test_the_repository_url_is_written_nowhere_else():
+    url, _ = acc.repository()
+    owner_repo = url.removeprefix("https://github.com/")
+    hits = []
+    for dirpath, dirnames, filenames in os.walk(ROOT):
+        dirnames[:] = [d for d in dirnames if d not in {".git", ".venv", "_build", "__pycache__"}]
+        for name in filenames:
+            p = Path(dirpath) / name
+            if name != "_config.yml" and p.suffix in {".py", ".md", ".yml", ".toml", ".txt", ".in", ".cfg", ".ipynb", ""}:
+                _scan(p, owner_repo, hits)
+    assert not hits, f"{url} is hard-coded in {hits}; read it from _config.yml instead"
+
+
+def _scan(p, owner_repo, hits):
+    text = p.read_text(errors="ignore")
+    if p.suffix == ".ipynb":    # only the generated Colab cells may carry it
+        cells = json.loads(text)["cells"]
+        text = "".join("".join(c["source"]) for c in cells if "colab-setup" not in c["metadata"].get("tags", []))
+    if owner_repo in text:
+        hits.append(str(p.relative_to(ROOT)))

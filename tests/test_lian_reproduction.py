@@ -202,3 +202,10 @@ def test_case1_mpc_dc_touches_the_obstacle(runs):
     assert abs(exp.clearances(r, CASE1)[0].min()) <= 1e-3
     _, cont, _ = exp.intersample_clearance(r, CASE1)
     assert np.nanmin(cont) < 0
+
+
+def test_sensitivity_table_is_package_data_found_from_any_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)          # chapter 2 on Colab runs far from the repository
+    path = exp.sensitivity_csv()
+    assert path.is_file() and path.parent.name == "data" and path.parent.parent.name == "cbfkit"
+    assert path.read_text().startswith("# produced by `make sensitivity`")

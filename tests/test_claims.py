@@ -150,7 +150,9 @@ def test_page_is_in_the_toc_and_linked_from_the_status_table():
 
 
 def test_ledger_ships_as_package_data():
-    assert 'cbfkit = ["claims.yaml"]' in (ROOT / "pyproject.toml").read_text()
+    import tomllib
+    pkg = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
+    assert "claims.yaml" in pkg["cbfkit"]
     assert C.load(ROOT / "cbfkit" / "claims.yaml") == C.load()
 
 

@@ -262,3 +262,19 @@ def test_controller_reports_infeasible_at_obstacle_centre():
     pr = A.GoalObstacleProblem(disk((2.0, 0.0), 0.5))
     step = pr.controller()(0.0, np.array([2.0, 0.0]))
     assert step.u is None and step.status == "infeasible"
+
+
+def test_boundary_multiplier_is_mu_times_lambda1_at_the_disk_far_point():
+    # chapter 6: at x* = (d + r) c_hat, lambda1 = p gamma V(x*) and lambda2 = mu lambda1 with
+    # mu = ||grad V|| / ||grad h|| = (d + r) / r (the book once divided by mu: lambda1 / mu)
+    d, r, p, gamma = 2.0, 0.6, 10.0, 1.0
+    bar = disk((d, 0.0), r)
+    prob = A.GoalObstacleProblem(bar, A.ClfCbfGains(p=p, gamma=gamma, alpha=1.0))
+    x_star = np.array([d + r, 0.0])
+    sol = prob.solve(x_star)
+    _, mu, _ = A.boundary_tangent_curvature(bar, x_star)
+    assert int(sol.case) == 4 and mu == pytest.approx((d + r) / r, rel=1e-12)
+    assert float(sol.lambda1) == pytest.approx(p * gamma * (d + r) ** 2, rel=1e-12)
+    assert float(sol.lambda2) == pytest.approx(mu * float(sol.lambda1), rel=1e-12)
+    assert float(sol.lambda2) == pytest.approx(p * gamma * (d + r) ** 3 / r, rel=1e-12)
+    assert float(sol.lambda2) != pytest.approx(float(sol.lambda1) / mu, rel=1e-3)

@@ -96,7 +96,7 @@ claims:
   where: 'Section 3.2, eqs. 27-28'
   claim: 'A position barrier is a CBF, and any controller in K_B(x) renders its zero superlevel set forward invariant.'
   verdict: supported with corrections
-  reason: 'For the paper''s unicycle that can stop the hand-made barrier is a CBF (V = l to 1e-9), but for a constant-speed car it is not: heading straight at the obstacle, the car is lost from closer than the exact escape distance 1.1180 m to the centre (grid: 1.0443 m), far outside the obstacle.'
+  reason: 'For the paper''s unicycle that can stop the hand-made barrier satisfies the CBF inequality on its safe set, which makes that set invariant (V = l to 1e-9), though not on a neighbourhood of it, so it is not a CBF in the strict sense; for a constant-speed car even that fails: heading straight at the obstacle, the car is lost from closer than the exact escape distance 1.1180 m to the centre (grid: 1.0443 m), far outside the obstacle.'
   numbers: ["1e-9", "1.0443", "1.1180"]
   evidence: {chapter: notebooks/04_hj_reachability, check: check-ch04-dubins}
 - id: A11

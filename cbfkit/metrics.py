@@ -153,3 +153,31 @@ def percent_change(ours: float, baseline: float) -> float:
     if baseline == 0:
         return float("nan")
     return 100.0 * (baseline - float(ours)) / baseline
+
+
+def input_switching(u, *, tol: float = 1e-9) -> dict[str, float]:
+    """How much a sampled scalar input jumps: the measure of "chattering" used in chapter 4.
+
+    Parameters
+    ----------
+    u : ``(n,)`` or ``(n, 1)``  input samples (one per control period), e.g. omega in rad/s
+    tol : float  samples with ``|u| <= tol`` count as zero (they neither start nor end a sign change)
+
+    Returns
+    -------
+    dict with ``sign_changes`` (number of consecutive nonzero samples of opposite sign),
+    ``total_variation`` (``sum |u[k+1] - u[k]|``, units of u) and ``max_jump``
+    (``max |u[k+1] - u[k]|``, units of u; 0 for fewer than two samples).
+    """
+    u = as_array("u", u)
+    if u.ndim == 2 and u.shape[1] == 1:
+        u = u[:, 0]
+    if u.ndim != 1:
+        raise CbfkitError(f"u must have shape (n,) or (n, 1), got {u.shape}")
+    tol = check_positive("tol", tol, allow_zero=True)
+    s = np.sign(np.where(np.abs(u) > tol, u, 0.0))
+    nz = s[s != 0]
+    du = np.abs(np.diff(u))
+    return {"sign_changes": int(np.sum(nz[1:] != nz[:-1])),
+            "total_variation": float(du.sum()),
+            "max_jump": float(du.max()) if du.size else 0.0}

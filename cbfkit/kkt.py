@@ -418,6 +418,7 @@ def random_instances(n: int, m: int, family: str = "generic", seed: int = 0) -> 
 #: CLARABEL settings for the reference solves: tolerances 1e-12 (defaults 1e-8), tighter
 #: iterative refinement and regularisation (measured: the median disagreement with the
 #: closed form drops from ~4e-9 at the defaults to ~4e-13).
+REF_TOL = 1e-12    # the gap and feasibility tolerances of CLARABEL_TIGHT (relative)
 CLARABEL_TIGHT = dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, tol_ktratio=1e-10,
                       iterative_refinement_reltol=1e-15, iterative_refinement_abstol=1e-15,
                       iterative_refinement_max_iter=30, static_regularization_constant=1e-10,
@@ -484,7 +485,7 @@ def solve_reference(data: QPData, solver: str = "CLARABEL", **opts) -> dict:
     return dict(u=U, delta=D, lambda1=L1, lambda2=L2, status=np.array(status))
 
 
-def compare(sol: CLFCBFSolution, data: QPData, ref: dict) -> dict:
+def compare(sol: CLFCBFSolution, data: QPData, ref: dict, ref_tol: float = REF_TOL) -> dict:
     """Per-instance comparison of the closed form with a reference (from :func:`solve_reference`).
 
     Returns arrays: ``converged`` (reference status optimal), ``rel_err`` (``||z - z_ref||/||z||``
@@ -492,10 +493,20 @@ def compare(sol: CLFCBFSolution, data: QPData, ref: dict) -> dict:
     the input scale ``|a|/sqrt(|L_gV|^2 + 1/p) + |c|/|L_gh|`` in case 1), ``lam_rel_err``
     (relative multiplier error where our multiplier is > 0), ``infeasible_confirmed`` (False
     where we report infeasible and the reference does not), ``ref_false_infeasible`` (the
-    reference claims infeasibility of a QP we solved with a certified optimum), and
-    ``ref_worse``: the reference point costs more than ours or violates a constraint by more
-    than round-off (our point being certified optimal, this attributes a disagreement to the
-    reference solver).
+    reference claims infeasibility of a QP we solved with a certified optimum), and the
+    attribution of a disagreement by magnitudes, relative to the tolerance ``ref_tol`` the
+    reference was solved to (default :data:`REF_TOL`, that of :data:`CLARABEL_TIGHT`):
+
+    * ``ref_beyond_tol``: the reference's own certificate fails at its tolerance (relative
+      duality gap or primal infeasibility ``> ref_tol``) although it reported optimal;
+    * ``tol_allowed``: the relative distance from the optimum that a feasible point with a
+      relative gap of ``ref_tol`` can have. The cost is strongly convex with Hessian
+      ``H = diag(1, ..., 1, p)``, so ``J(z) - J* >= 1/2 ||z - z*||_H^2`` and
+      ``||z - z*|| <= sqrt(2 ref_tol (|J| + |g|) / min(1, p)) / ||z||`` (relative to ours);
+    * ``ref_within_tol``: certificate within ``ref_tol`` and ``rel_err <= tol_allowed``:
+      the disagreement is what the reference's tolerance permits, not an error of either.
+
+    Our point's own certificate is checked separately (:func:`certificate`).
     """
     conv = ref["status"] == OPTIMAL
     z = np.concatenate([sol.u, sol.delta[..., None]], -1)
@@ -515,13 +526,19 @@ def compare(sol: CLFCBFSolution, data: QPData, ref: dict) -> dict:
     lam_rel = np.fmax(lr[0], lr[1])
     cr = certificate(np.nan_to_num(ref["u"]), np.nan_to_num(ref["delta"]),
                      np.nan_to_num(ref["lambda1"]), np.nan_to_num(ref["lambda2"]), data)
-    J = objective(sol.u, sol.delta, data.p)
-    ref_worse = conv & ((cr["J"] > J) | (cr["infeasibility"] > 1e-14))
+    ref_tol = check_positive("ref_tol", ref_tol)
+    ours = certificate(sol.u, sol.delta, sol.lambda1, sol.lambda2, data)
+    beyond = conv & ((cr["gap"] > ref_tol) | (cr["infeasibility"] > ref_tol))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        allowed = np.sqrt(2 * ref_tol * (np.abs(ours["J"]) + np.abs(ours["g"]))
+                          / np.minimum(1.0, data.p)) / nz
+    within = conv & ~beyond & (np.nan_to_num(rel) <= allowed)
     ref_infeasible = np.char.startswith(ref["status"].astype(str), INFEASIBLE)
     return dict(converged=conv, rel_err=rel, case1_err=c1, lam_rel_err=lam_rel,
                 infeasible_confirmed=~(sol.case == 0) | ref_infeasible,
                 ref_false_infeasible=ref_infeasible & (sol.case > 0),
-                ref_worse=ref_worse, ref_gap=cr["gap"], ref_infeasibility=cr["infeasibility"])
+                ref_beyond_tol=beyond, ref_within_tol=within, tol_allowed=allowed,
+                ref_gap=cr["gap"], ref_infeasibility=cr["infeasibility"])
 
 
 def enumerate_active_sets(data: QPData) -> tuple[np.ndarray, np.ndarray]:

@@ -40,9 +40,10 @@ def test_cvxpy_agreement_on_10000_instances(verified):
         if fam != "badly_scaled":
             assert not cmp["ref_false_infeasible"].any(), (fam, m)
         rel = np.nan_to_num(cmp["rel_err"])
-        # every disagreement above 1e-8 is CLARABEL's: its point costs more than ours or is
-        # infeasible, while ours is certified optimal (test_certificate...)
-        bad = conv & (rel > 1e-8) & ~cmp["ref_worse"]
+        # every disagreement above 1e-8 is accounted for by magnitudes (ours is certified
+        # optimal, test_certificate...): CLARABEL's point misses its own certificate at the
+        # tolerance it was solved to (1e-12), or the distance is within what that tolerance allows
+        bad = conv & (rel > 1e-8) & ~(cmp["ref_beyond_tol"] | cmp["ref_within_tol"])
         assert not bad.any(), (fam, m, np.flatnonzero(bad)[:5], rel[bad][:5])
         if fam in WELL_SCALED:
             # measured: 99.75 % overall, >= 99.3 % per group; the rest are CLARABEL's (above)

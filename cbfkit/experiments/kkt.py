@@ -4,8 +4,9 @@
 in closed form (one batched call per group) and with a parametrised cvxpy problem, and
 returns one row per group plus a final ``all`` row: instances, cases hit, the largest
 relative error against cvxpy where CLARABEL reported optimal, how many disagreements
-exceed 1e-8 and whether each of those is CLARABEL's (its point costs more or is
-infeasible while ours carries a zero duality-gap certificate), the largest KKT residual,
+exceed 1e-8 and how each is attributed by magnitudes (CLARABEL's point fails its own
+certificate at the tolerance it was asked for, or the disagreement is within what that
+tolerance allows; ours carries a duality-gap certificate at round-off), the largest KKT residual,
 and the time per instance of the closed form (batched and one call per instance) against
 cvxpy, with the ratios.
 """
@@ -17,8 +18,8 @@ import warnings
 
 import numpy as np
 
-from ..kkt import (FAMILIES, CLFCBFSolution, certificate, clf_cbf_qp, compare, kkt_residual,
-                   random_instances, solve_reference)
+from ..kkt import (FAMILIES, REF_TOL, CLFCBFSolution, certificate, clf_cbf_qp, compare,
+                   kkt_residual, random_instances, solve_reference)
 
 #: instances per (family, m) group: 6 families x 3 m x 560 = 10,080 instances
 N_PER_GROUP = 560
@@ -37,7 +38,8 @@ def verify(n_per_group: int = N_PER_GROUP, families=FAMILIES, ms=MS, seed: int =
     per-instance closed form.
     """
     rows, acc = [], dict(t_batch=0.0, t_single=0.0, n_single=0, t_cvx=0.0, n=0)
-    allv = {k: [] for k in ("rel", "c1", "lam", "res", "gap", "inf", "worse", "conv", "case", "conf", "false")}
+    allv = {k: [] for k in ("rel", "c1", "lam", "res", "gap", "inf", "beyond", "bcert", "within", "conv",
+                            "case", "conf", "false")}
     for fam in families:
         for m in ms:
             data = random_instances(n_per_group, m, fam, seed)
@@ -73,7 +75,8 @@ def verify(n_per_group: int = N_PER_GROUP, families=FAMILIES, ms=MS, seed: int =
                 "max_rel_err": float(np.nanmax(rel, initial=0.0)),
                 "median_rel_err": float(np.nanmedian(rel)) if np.isfinite(rel).any() else 0.0,
                 "n_rel_err_gt_1e-8": int(big.sum()),
-                "n_gt_1e-8_cvxpy_worse": int((big & cmp["ref_worse"]).sum()),
+                "n_gt_1e-8_cvxpy_beyond_tol": int((big & cmp["ref_beyond_tol"]).sum()),
+                "n_gt_1e-8_within_tol": int((big & cmp["ref_within_tol"]).sum()),
                 "max_case1_err": float(np.nanmax(cmp["case1_err"], initial=0.0)),
                 "max_kkt_residual": float(res[feas].max(initial=0.0)),
                 "max_duality_gap": float(cert["gap"][feas & (sol.case > 1)].max(initial=0.0)),
@@ -83,7 +86,9 @@ def verify(n_per_group: int = N_PER_GROUP, families=FAMILIES, ms=MS, seed: int =
             allv["rel"].append(rel); allv["c1"].append(cmp["case1_err"])
             allv["lam"].append(cmp["lam_rel_err"]); allv["res"].append(res[feas])
             allv["gap"].append(cert["gap"][feas & (sol.case > 1)])
-            allv["inf"].append(cert["infeasibility"][feas]); allv["worse"].append(big & cmp["ref_worse"])
+            allv["inf"].append(cert["infeasibility"][feas]); allv["beyond"].append(big & cmp["ref_beyond_tol"])
+            allv["bcert"].append(np.maximum(cmp["ref_gap"], cmp["ref_infeasibility"])[big & cmp["ref_beyond_tol"]])
+            allv["within"].append(big & cmp["ref_within_tol"])
             allv["conv"].append(cmp["converged"]); allv["case"].append(sol.case)
             allv["conf"].append(cmp["infeasible_confirmed"]); allv["false"].append(cmp["ref_false_infeasible"])
     cat = {k: np.concatenate(v) for k, v in allv.items()}
@@ -102,7 +107,10 @@ def verify(n_per_group: int = N_PER_GROUP, families=FAMILIES, ms=MS, seed: int =
         "max_rel_err": float(np.nanmax(rel, initial=0.0)),
         "median_rel_err": float(np.nanmedian(rel)),
         "n_rel_err_gt_1e-8": int(big.sum()),
-        "n_gt_1e-8_cvxpy_worse": int(cat["worse"].sum()),
+        "n_gt_1e-8_cvxpy_beyond_tol": int(cat["beyond"].sum()),
+        "n_gt_1e-8_within_tol": int(cat["within"].sum()),
+        # how far CLARABEL's point misses its own certificate where that decides a disagreement
+        "median_cvxpy_certificate_beyond_tol": float(np.median(cat["bcert"])) if cat["bcert"].size else 0.0,
         "max_case1_err": float(np.nanmax(cat["c1"], initial=0.0)),
         "max_kkt_residual": float(cat["res"].max(initial=0.0)),
         "max_duality_gap": float(cat["gap"].max(initial=0.0)),
@@ -136,8 +144,9 @@ def rows(save_trajectories: str | None = None, n_per_group: int = N_PER_GROUP) -
           f"{t['cases']}, infeasible {t['infeasible']} (cvxpy confirms: {t['infeasible_confirmed']}; "
           f"cvxpy wrongly infeasible on {t['cvxpy_false_infeasible']}); "
           f"max rel. error {t['max_rel_err']:.2e} (median {t['median_rel_err']:.1e}; "
-          f"{t['n_rel_err_gt_1e-8']} > 1e-8, of which {t['n_gt_1e-8_cvxpy_worse']} have a costlier "
-          f"or infeasible cvxpy point); max KKT residual {t['max_kkt_residual']:.1e}; "
+          f"{t['n_rel_err_gt_1e-8']} > 1e-8: {t['n_gt_1e-8_cvxpy_beyond_tol']} where cvxpy's point fails "
+          f"its own certificate at {REF_TOL:g}, {t['n_gt_1e-8_within_tol']} within what that tolerance "
+          f"allows); max KKT residual {t['max_kkt_residual']:.1e}; "
           f"cvxpy / closed form time: {t['ratio_cvxpy_over_batched']:.0f}x batched, "
           f"{t['ratio_cvxpy_over_single']:.0f}x per call", file=sys.stderr, flush=True)
     return out

@@ -1,5 +1,6 @@
 # cbfkit-book: two commands do everything on a fresh clone (only python3 needed).
 #   make book   -> .venv, install, execute every notebook, build _build/html (-W)
+#   make book-student -> the same without the solutions to the exercises, _build/student/html
 #   make test   -> .venv, install, unit tests + nbval over the committed notebooks
 PYTHON ?= python3
 VENV   := .venv
@@ -7,7 +8,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=600
 
-.PHONY: book test unit nbval lab clean freeze bench sensitivity
+.PHONY: book book-student test unit nbval lab clean freeze bench sensitivity
 
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -26,6 +27,14 @@ $(STAMP): requirements.txt pyproject.toml
 book: $(STAMP)
 	rm -rf _build
 	$(BIN)/jupyter-book build . -W --keep-going
+
+# The same book without the solutions to the exercises (sphinx-exercise's hide_solutions),
+# for students: _build/student/html. The configuration is _config.yml plus that option.
+book-student: $(STAMP)
+	rm -rf _build/student _build/student_config.yml
+	$(BIN)/python scripts/student_config.py _build/student_config.yml
+	$(BIN)/jupyter-book build . --config _build/student_config.yml --path-output _build/student -W --keep-going
+	mv _build/student/_build/html _build/student/html
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests $(NBVAL) notebooks

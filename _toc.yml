@@ -4,6 +4,7 @@ root: book/intro
 parts:
   - caption: Front matter
     chapters:
+      - file: book/instructors
       - file: book/notation
   - caption: "Part I. Foundations"
     numbered: true

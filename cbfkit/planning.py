@@ -27,6 +27,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import CbfkitError, as_array, check_int, check_interval, check_positive
+from .qp import EXACT_RTOL, row_violation
 
 
 # --------------------------------------------------------------------------- geometry
@@ -273,7 +274,7 @@ def compare_with_ompl(start, goal, barriers: Sequence, bounds, *, seeds=range(10
 
 
 # --------------------------------------------------------------------------- path following
-def qp2d(u_ref, A, b, tol: float = 1e-10) -> np.ndarray | None:
+def qp2d(u_ref, A, b, tol: float = EXACT_RTOL) -> np.ndarray | None:
     """Exact solution of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``u in R^2`` (``None`` if infeasible).
 
     In the plane the minimiser of a strictly convex QP has at most two active rows
@@ -281,11 +282,12 @@ def qp2d(u_ref, A, b, tol: float = 1e-10) -> np.ndarray | None:
     and every pair (intersection of the two lines) and keeping the feasible candidate of
     least cost is exact. ``k`` rows cost ``O(k^2)`` candidates; for the handful of rows of
     a unicycle (4 bounds + obstacles) this is microseconds, against milliseconds for cvxpy.
+    A candidate is feasible if it satisfies every row to the relative tolerance ``tol`` of
+    :func:`cbfkit.qp.row_violation` (each row measured against its own scale).
     """
     u_ref = np.asarray(u_ref, dtype=float)
     A = np.atleast_2d(np.asarray(A, dtype=float)); b = np.atleast_1d(np.asarray(b, dtype=float))
     k = len(b)
-    scale = 1.0 + np.abs(b).max(initial=0.0)
     cands = [u_ref]
     n2 = np.einsum("ij,ij->i", A, A)
     for i in range(k):
@@ -298,7 +300,7 @@ def qp2d(u_ref, A, b, tol: float = 1e-10) -> np.ndarray | None:
             if abs(det) > 1e-12 * np.sqrt(n2[i] * n2[j]):
                 cands.append(np.linalg.solve(M, b[[i, j]]))
     C = np.array(cands)
-    feas = np.all(C @ A.T >= b - tol * scale, axis=1) if k else np.ones(len(C), bool)
+    feas = np.all(row_violation(C, A, b, u_ref=u_ref) <= tol, axis=1) if k else np.ones(len(C), bool)
     if not feas.any():
         return None
     cost = np.einsum("ij,ij->i", C - u_ref, C - u_ref)

@@ -464,8 +464,13 @@ def dubins_headon_escape_distance(r: float, turn_radius: float) -> float:
 def scalar_box_qp(u_ref: float, a: float, b: float, lo: float, hi: float) -> tuple[float | None, str]:
     """``min (u - u_ref)^2  s.t.  a u >= b,  lo <= u <= hi`` for scalar ``u`` in closed form.
 
-    Returns ``(u, "optimal")`` or ``(None, "infeasible")``.
+    Returns ``(u, "optimal")`` or ``(None, "infeasible")``. A row with ``|a| <= 1e-14`` is
+    a zero row ``0 >= b`` (satisfied when ``b <= 1e-12 (1 + |b|)``); otherwise the answer is
+    ``"optimal"`` only if it satisfies the row and both bounds to a tolerance relative to
+    each (:func:`cbfkit.qp.satisfies_rows`).
     """
+    from .qp import satisfies_rows
+
     tol = 1e-12 * (1.0 + abs(b))
     if abs(a) <= 1e-14:
         if b <= tol:
@@ -476,7 +481,10 @@ def scalar_box_qp(u_ref: float, a: float, b: float, lo: float, hi: float) -> tup
     if low > high + 1e-12 * (1 + abs(low)):
         return None, "infeasible"
     high = max(high, low)   # round-off: an (almost) single feasible point
-    return float(np.clip(u_ref, low, high)), "optimal"
+    u = float(np.clip(u_ref, low, high))
+    if not satisfies_rows(np.array([u]), np.array([[a]]), np.array([b]), lo, hi, u_ref=np.array([u_ref])):
+        return None, "infeasible"
+    return u, "optimal"
 
 
 def least_restrictive_controller(vf: ValueFunction, model: Model, nominal: Callable, threshold: float = 0.05):

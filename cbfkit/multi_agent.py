@@ -32,8 +32,8 @@ import numpy as np
 
 from .barriers import QuadraticBarrier, ellipse
 from .dynamics import ControlAffine, lookahead_point
-from .errors import CbfkitError, as_array, check_int
-from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp
+from .errors import CbfkitError, as_array, check_int, check_positive
+from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, satisfies_rows
 from .scenarios.amertet import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, SimResult, simulate
 
@@ -45,13 +45,15 @@ __all__ = ["QpStep", "CentralizedCbfQp", "unicycles", "obstacle_barriers", "chec
 class QpStep:
     """One centralized QP: ``u_p`` ``(N, 2)`` point velocities (None unless optimal),
     ``vw`` ``(N, 2)`` the matching ``(v, omega)``, ``h`` barrier values (obstacle rows
-    ``N*M`` agent-major, then pairs), ``status``, ``solve_s`` wall time of the solver call."""
+    ``N*M`` agent-major, then pairs), ``status``, ``solve_s`` wall time of the solver call,
+    ``retries`` solver attempts after the first (see :meth:`CentralizedCbfQp.solve`)."""
 
     u_p: np.ndarray | None
     vw: np.ndarray | None
     h: np.ndarray
     status: str
     solve_s: float
+    retries: int = 0
 
 
 def unicycles(n: int) -> ControlAffine:
@@ -93,6 +95,9 @@ class CentralizedCbfQp:
     prune : drop pair and obstacle rows no admissible input can violate (:meth:`_select_pairs`)
     buffer : m, extra distance kept beyond the redundancy radius ``r_need``
     rho : initial ADMM step size of OSQP (adapted by OSQP; rows are unit-norm, so O(1) fits)
+
+    Every gain, distance and tolerance is checked here (:class:`CbfkitError` naming it):
+    ``alpha, alpha_pair, eps, rho > 0``, ``pair_distance, buffer >= 0``.
     """
 
     def __init__(self, n: int, barriers, robot: RobotParams, alpha: float, alpha_pair: float,
@@ -100,8 +105,19 @@ class CentralizedCbfQp:
                  rho: float = 2.0):
         self.n = check_int("n", n, 1)
         self.barriers = list(barriers)
-        self.robot, self.alpha, self.alpha_pair, self.D = robot, float(alpha), float(alpha_pair), float(pair_distance)
-        self.eps, self.prune, self.buffer, self.rho = float(eps), bool(prune), float(buffer), float(rho)
+        for j, bar in enumerate(self.barriers):
+            if not isinstance(bar, QuadraticBarrier):
+                raise CbfkitError(f"barriers[{j}] must be a QuadraticBarrier, got {bar!r}")
+        if not isinstance(robot, RobotParams):
+            raise CbfkitError(f"robot must be a RobotParams, got {robot!r}")
+        self.robot = robot
+        self.alpha = check_positive("alpha", alpha)
+        self.alpha_pair = check_positive("alpha_pair", alpha_pair)
+        self.D = check_positive("pair_distance", pair_distance, allow_zero=True)
+        self.eps = check_positive("eps", eps)
+        self.buffer = check_positive("buffer", buffer, allow_zero=True)
+        self.rho = check_positive("rho", rho)
+        self.prune = bool(prune)
         self.all_pairs = np.array(list(combinations(range(self.n), 2)), dtype=int).reshape(-1, 2)
         M = len(self.barriers)
         self.all_obs = np.array([(i, j) for i in range(self.n) for j in range(M)], dtype=int).reshape(-1, 2)
@@ -228,6 +244,14 @@ class CentralizedCbfQp:
 
         ``solver="osqp"``: direct sparse OSQP, warm-started; any other string is passed to
         :func:`cbfkit.qp.cbf_qp` as the cvxpy solver (e.g. ``"CLARABEL"``, ``"OSQP"``).
+
+        A result is ``"optimal"`` only if it satisfies every kept row to a tolerance relative
+        to that row (:func:`cbfkit.qp.satisfies_rows`). Before a failure is reported, the
+        OSQP path retries: warm-started OSQP, then a cold-started OSQP, then cvxpy with
+        CLARABEL (which has its own retries, :func:`cbfkit.qp.cbf_qp`); ``QpStep.retries``
+        counts the attempts after the first, and the status of a step that every attempt
+        failed is ``"infeasible"`` if one of them certified infeasibility, else the first
+        attempt's status.
         """
         states = as_array("states", states, (self.n, 3))
         up_ref = as_array("up_ref", up_ref, (self.n, 2))
@@ -239,42 +263,82 @@ class CentralizedCbfQp:
         res = cbf_qp(up_ref.ravel(), A, b, method="cvxpy", solver=solver)
         dt = time.perf_counter() - t0
         if not res.ok:
-            return QpStep(None, None, h, res.status, dt)
+            return QpStep(None, None, h, res.status, dt, res.retries)
         up = res.u.reshape(self.n, 2)
-        return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt)
+        return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, res.retries)
+
+    def _accept(self, x, Ax, lo, hi, up_ref) -> bool:
+        """Does the OSQP point ``x`` satisfy every kept row ``lo <= A x <= hi``, each to a
+        tolerance relative to that row (OSQP's ``eps`` as the absolute floor)?"""
+        import scipy.sparse as sp
+
+        A = self._A_pattern.copy(); A.data = Ax
+        fin = np.isfinite(hi)
+        return satisfies_rows(x, sp.vstack([A, -A[fin]], format="csr"), np.concatenate([lo, -hi[fin]]),
+                              u_ref=up_ref.ravel(), rtol=10 * self.eps, atol=10 * self.eps)
+
+    def _osqp_solver(self, q, Ax, lo, hi, warm_x):
+        import osqp
+        import scipy.sparse as sp
+
+        A = self._A_pattern.copy(); A.data = Ax.copy()
+        P = sp.identity(2 * self.n, format="csc") * 2.0
+        s = osqp.OSQP()
+        s.setup(P=sp.triu(P, format="csc"), q=q, A=A, l=lo, u=hi, verbose=False,
+                eps_abs=self.eps, eps_rel=self.eps, polishing=True, warm_starting=True,
+                max_iter=20000, rho=self.rho)
+        if warm_x is not None:
+            s.warm_start(x=warm_x)
+        return s
 
     def _solve_osqp(self, states, up_ref) -> QpStep:
         import osqp
-        import scipy.sparse as sp
 
         vals, lo, hi, h = self.rows(states)
         q = -2.0 * up_ref.ravel()
         Ax = vals[self._perm]
         t0 = time.perf_counter()
         if self._osqp is None:
-            A = self._A_pattern.copy(); A.data = Ax.copy()
-            P = sp.identity(2 * self.n, format="csc") * 2.0
-            self._osqp = osqp.OSQP()
-            self._osqp.setup(P=sp.triu(P, format="csc"), q=q, A=A, l=lo, u=hi, verbose=False,
-                             eps_abs=self.eps, eps_rel=self.eps, polishing=True, warm_starting=True,
-                             max_iter=20000, rho=self.rho)
-            if self._x_prev is not None:
-                self._osqp.warm_start(x=self._x_prev)
+            self._osqp = self._osqp_solver(q, Ax, lo, hi, self._x_prev)
         else:
             self._osqp.update(q=q, l=lo, u=hi, Ax=Ax)
         with _quiet_stdout():
             res = self._osqp.solve(raise_error=False)
         dt = time.perf_counter() - t0
         self.last_info = res.info
-        st = res.info.status_val
         S = osqp.SolverStatus
-        if st == S.OSQP_SOLVED:
-            self._x_prev = np.asarray(res.x, float).copy()
-            up = self._x_prev.reshape(self.n, 2)
-            return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt)
-        if st in (S.OSQP_PRIMAL_INFEASIBLE, S.OSQP_PRIMAL_INFEASIBLE_INACCURATE):
-            return QpStep(None, None, h, INFEASIBLE, dt)
-        return QpStep(None, None, h, f"{SOLVER_ERROR}: osqp {res.info.status}", dt)
+        statuses = []
+        for attempt in range(2):
+            st = res.info.status_val
+            if st == S.OSQP_SOLVED and self._accept(np.asarray(res.x, float), Ax, lo, hi, up_ref):
+                self._x_prev = np.asarray(res.x, float).copy()
+                up = self._x_prev.reshape(self.n, 2)
+                return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, attempt)
+            if st in (S.OSQP_PRIMAL_INFEASIBLE, S.OSQP_PRIMAL_INFEASIBLE_INACCURATE):
+                statuses.append(INFEASIBLE)
+            elif st == S.OSQP_SOLVED:
+                statuses.append(f"{SOLVER_ERROR}: osqp solution violates a row beyond tolerance")
+            else:
+                statuses.append(f"{SOLVER_ERROR}: osqp {res.info.status}")
+            if attempt == 0:   # cold start: a fresh solver, no warm start
+                t1 = time.perf_counter()
+                self._osqp = self._osqp_solver(q, Ax, lo, hi, None)
+                with _quiet_stdout():
+                    res = self._osqp.solve(raise_error=False)
+                dt += time.perf_counter() - t1
+                self.last_info = res.info
+        # last resort: the same rows through cvxpy (CLARABEL, then its own retries)
+        A, b, _ = self.dense_rows(states)
+        t1 = time.perf_counter()
+        r = cbf_qp(up_ref.ravel(), A, b, method="cvxpy", solver="CLARABEL")
+        dt += time.perf_counter() - t1
+        if r.ok:
+            self._x_prev = r.u.copy()
+            self._osqp = None          # rebuilt, warm-started from this point, at the next step
+            up = r.u.reshape(self.n, 2)
+            return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, 2 + r.retries)
+        status = INFEASIBLE if INFEASIBLE in statuses + [r.status] else statuses[0]
+        return QpStep(None, None, h, status, dt, 2 + r.retries)
 
 
 class _Sink:

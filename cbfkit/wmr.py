@@ -31,7 +31,7 @@ from .barriers import QuadraticBarrier, check_start_safe, disk
 from .dynamics import lookahead_inverse, lookahead_point, unicycle, unicycle_input_from_point_velocity
 from .errors import as_array
 from .metrics import disk_clearance
-from .qp import cbf_qp, cbf_rows
+from .qp import _check_solver, cbf_qp, cbf_rows
 from .scenarios.amertet import RobotParams, WmrScene
 from .sim import ControlStep, SimResult, simulate
 
@@ -85,6 +85,8 @@ def cbf_controller(scene: WmrScene, *, solver: str = "osqp",
     rob = scene.robot
     bars = obstacle_barriers(scene) if barriers is None else list(barriers)
     law = go_to_goal_point(scene.goal, scene.k_goal, scene.v_nominal)
+    if solver != "osqp":
+        solver = _check_solver(solver)
     if solver == "osqp":
         from .multi_agent import CentralizedCbfQp
         qp = CentralizedCbfQp(1, bars, rob, scene.alpha, scene.alpha, 0.0)
@@ -142,6 +144,9 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
     t_final : optional horizon (s) replacing ``scene.t_final``
     on_failure : ``"raise"`` (SolverError naming time and status) or ``"stop"``
 
+    The start's look-ahead point and (when filtered) the goal must lie outside every
+    inflated obstacle (:class:`CbfkitError` otherwise).
+
     Returns
     -------
     SimResult with ``x`` ``(T+1, 3)``, ``u`` = applied ``(v, omega)`` ``(T, 2)``, ``h`` the
@@ -150,6 +155,9 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
     x0 = as_array("start", scene.start if start is None else start, (3,))
     bars = obstacle_barriers(scene)
     check_start_safe(bars, lookahead_point(x0, scene.robot.lookahead), name="look-ahead point at start")
+    if filtered:   # the filter would stop the point on the boundary, short of the goal for ever
+        check_start_safe(bars, as_array("goal", scene.goal, (2,)), name="goal of the look-ahead point",
+                         role="goal")
     t_final = scene.t_final if t_final is None else t_final
     ctrl = cbf_controller(scene, solver=solver, barriers=bars) if filtered else nominal_controller(scene)
     a = scene.robot.lookahead
@@ -158,10 +166,11 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
 
 
 def body_clearance(scene: WmrScene, res: SimResult) -> np.ndarray:
-    """Clearance (m) between the body disc and each obstacle disc, shape ``(T+1, M)``."""
+    """Clearance (m) between the body disc and each obstacle disc, shape ``(T+1, M)``
+    (``(T+1, 0)`` without obstacles)."""
     r = scene.robot.body_radius
-    return np.column_stack([disk_clearance(res.x[:, :2], (cx, cy), rad + r)
-                            for (cx, cy, rad) in scene.obstacles])
+    cols = [disk_clearance(res.x[:, :2], (cx, cy), rad + r) for (cx, cy, rad) in scene.obstacles]
+    return np.column_stack(cols) if cols else np.zeros((len(res.x), 0))
 
 
 def point_goal_distance(scene: WmrScene, res: SimResult) -> np.ndarray:

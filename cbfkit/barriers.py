@@ -55,12 +55,12 @@ class QuadraticBarrier:
 
     def value(self, p) -> np.ndarray:
         """``h(p)`` in m^2 (for a disk); shape ``p.shape[:-1]``."""
-        d = np.asarray(p, dtype=float) - self.c
+        d = _points(p) - self.c
         return np.einsum("...i,ij,...j->...", d, self.Em, d) - self.rho**2
 
     def grad(self, p) -> np.ndarray:
         """``dh/dp = 2 E (p - c)``, shape ``(..., 2)``."""
-        d = np.asarray(p, dtype=float) - self.c
+        d = _points(p) - self.c
         return 2.0 * d @ self.Em.T
 
     def hess(self, p=None) -> np.ndarray:
@@ -83,8 +83,12 @@ class QuadraticBarrier:
 
     @property
     def is_disk(self) -> bool:
+        """True for a circle, ``E = e I`` up to round-off (relative 1e-12): the disk formulas
+        of :meth:`inflate` and :meth:`distance_lower_bound` are exact only then (a looser
+        test made a slightly elliptic obstacle's inflation non-conservative)."""
         E = self.Em
-        return bool(np.isclose(E[0, 1], 0.0) and np.isclose(E[0, 0], E[1, 1]))
+        tol = 1e-12 * abs(E[0, 0])
+        return bool(abs(E[0, 1]) <= tol and abs(E[0, 0] - E[1, 1]) <= tol)
 
     def distance_lower_bound(self, p) -> np.ndarray:
         """Euclidean clearance (m) for a disk; for an ellipse, a lower bound from ``h``.
@@ -100,6 +104,17 @@ class QuadraticBarrier:
         return (q - self.rho) / np.sqrt(lam_max)
 
 
+def _points(p) -> np.ndarray:
+    """``p`` as a float array of planar points, shape ``(..., 2)``."""
+    try:
+        p = np.asarray(p, dtype=float)
+    except (TypeError, ValueError):
+        raise CbfkitError(f"p must be a numeric array of planar points, got {p!r}") from None
+    if p.ndim == 0 or p.shape[-1] != 2:
+        raise CbfkitError(f"p must be a point or an array of points of shape (..., 2), got shape {p.shape}")
+    return p
+
+
 def disk(center, radius: float) -> QuadraticBarrier:
     """Disk obstacle of ``radius`` (m) at ``center`` (m): ``h = ||p - c||^2 - r^2``."""
     radius = check_positive("radius", radius)
@@ -111,6 +126,7 @@ def ellipse(center, semi_axes, angle: float = 0.0) -> QuadraticBarrier:
     ab = as_array("semi_axes", semi_axes, (2,))
     for i, s in enumerate(ab):
         check_positive(f"semi_axes[{i}]", s)
+    angle = as_array("angle", angle, ())
     R = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
     E = R @ np.diag(1.0 / ab**2) @ R.T
     E = 0.5 * (E + E.T)
@@ -133,11 +149,12 @@ def lie_derivatives(grad_h: np.ndarray, f: np.ndarray, g: np.ndarray) -> tuple[f
     return float(grad_h @ f), grad_h @ np.asarray(g, dtype=float)
 
 
-def check_start_safe(barriers, p, *, name: str = "start") -> None:
-    """Raise :class:`CbfkitError` if position ``p`` lies inside (or on) any obstacle."""
+def check_start_safe(barriers, p, *, name: str = "start", role: str = "start") -> None:
+    """Raise :class:`CbfkitError` if position ``p`` lies inside (or on) any obstacle
+    (``role`` names what ``p`` is in the message: ``"start"`` or ``"goal"``)."""
     for j, b in enumerate(barriers):
         hv = float(b.value(p))
         if hv <= 0:
             raise CbfkitError(
                 f"{name} ({', '.join(f'{v:.4g}' for v in np.asarray(p, float))}) is inside obstacle {j} "
-                f"(h = {hv:.4g} <= 0); the start must satisfy h > 0 for every obstacle")
+                f"(h = {hv:.4g} <= 0); the {role} must satisfy h > 0 for every obstacle")

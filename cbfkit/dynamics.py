@@ -10,7 +10,7 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import as_array, check_positive
+from .errors import as_array, check_int, check_positive
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,8 @@ class ControlAffine:
 
 
 def single_integrator(n: int = 2) -> ControlAffine:
-    """Single integrator ``p' = u`` in R^n (paper A eq. 2)."""
+    """Single integrator ``p' = u`` in R^n (paper A eq. 2), ``n >= 1`` an integer."""
+    n = check_int("n", n, 1)
     zeros = np.zeros(n)
     eye = np.eye(n)
     return ControlAffine(f"single_integrator_{n}d", n, n, lambda x: zeros.copy(), lambda x: eye.copy())

@@ -35,9 +35,17 @@ def check_positive(name: str, value: float, *, allow_zero: bool = False) -> floa
 
 
 def check_positive_fields(obj, *names: str, allow_zero: tuple[str, ...] = ()) -> None:
-    """:func:`check_positive` on each named attribute of ``obj`` (for dataclass ``__post_init__``)."""
+    """:func:`check_positive` on each named attribute of ``obj`` (for dataclass ``__post_init__``).
+
+    A value that is not already a Python or numpy number (e.g. the string ``"1"``) is
+    stored back as the float it converts to (``object.__setattr__``, so frozen dataclasses
+    work too); one that does not convert raises :class:`CbfkitError` naming the field.
+    """
     for name in names:
-        check_positive(name, getattr(obj, name), allow_zero=name in allow_zero)
+        raw = getattr(obj, name)
+        v = check_positive(name, raw, allow_zero=name in allow_zero)
+        if isinstance(raw, bool) or not isinstance(raw, (int, float, np.integer, np.floating)):
+            object.__setattr__(obj, name, v)
 
 
 def check_interval(name: str, value: float, lo: float, hi: float, *,

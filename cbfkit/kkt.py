@@ -131,6 +131,8 @@ def _single(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, lgh_tol) -> CLFCBFSolution 
     bb = sum(x * x for x in b)
     dd = sum(x * x for x in d)
     bd = sum(x * y for x, y in zip(b, d))
+    if not (np.isfinite(bb) and np.isfinite(dd) and np.isfinite(bd)):
+        return None                      # overflow: the array path raises the named error
     dzero = dd <= tol * tol if tol > 0 else dd == 0.0
     ip = 1.0 / p
     l1 = l2 = 0.0
@@ -155,8 +157,20 @@ def _single(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, lgh_tol) -> CLFCBFSolution 
             l2 = (l1 * bd - c) / dd
             k = c / dd
             u = [-k * y - l1 * x for x, y in zip(bp, d)]
+    if not all(np.isfinite(v) for v in u + [l1, l2, l1 * ip]):
+        return None
     return CLFCBFSolution(np.array(u), np.array(l1 * ip), np.array(case), np.array(l1), np.array(l2),
                           np.array(INFEASIBLE if case == 0 else OPTIMAL))
+
+
+def _check_no_overflow(finite: np.ndarray) -> None:
+    """The closed form squares ``L_gV`` and ``L_gh``: entries beyond ~1e154 overflow, and
+    then no case (or status) can be trusted, so such data get a named error."""
+    if not np.all(finite):
+        raise CbfkitError(f"LgV and Lgh are too large for the closed form: |L_gV|^2, |L_gh|^2, "
+                          f"L_gV . L_gh or the solution overflow to inf in floating point at "
+                          f"{int(np.size(finite) - np.count_nonzero(finite))} batch entries "
+                          "(entries must stay below ~1e154; rescale the problem)")
 
 
 def clf_cbf_qp(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, *, lgh_tol: float = 0.0,
@@ -218,6 +232,7 @@ def clf_cbf_qp(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, *, lgh_tol: float = 0.0,
     bb = np.einsum("...i,...i->...", b, b)
     dd = np.einsum("...i,...i->...", d, d)
     bd = np.einsum("...i,...i->...", b, d)
+    _check_no_overflow(np.isfinite(bb) & np.isfinite(dd) & np.isfinite(bd))
     dzero = (dd <= lgh_tol**2) if lgh_tol > 0 else (dd == 0.0)
     dds = np.where(dzero, 1.0, dd)
 
@@ -256,6 +271,8 @@ def clf_cbf_qp(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, *, lgh_tol: float = 0.0,
         raise InfeasibleError(
             f"CLF-CBF QP infeasible at batch index {idx}: L_gh = 0 and L_fh + alpha(h) = "
             f"{float(c[idx]):.4g} < 0")
+    _check_no_overflow(np.all(np.isfinite(u), axis=-1) & np.isfinite(lam1) & np.isfinite(lam2)
+                       & np.isfinite(delta))
     status = np.where(infeasible, INFEASIBLE, OPTIMAL)
     return CLFCBFSolution(np.array(u), np.array(delta), case, np.array(lam1), np.array(lam2), status)
 

@@ -37,7 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import CbfkitError, check_int, check_interval
-from .scenarios.lian import LianScenario
+from .scenarios.lian import LianScenario, check_scenario
 
 METHODS = ("mpc_dc", "mpc_cbf")
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -150,6 +150,17 @@ def _check_start(scn: LianScenario) -> None:
                               f"(centre ({mx}, {my}), radius {scn.moving.r} + robot {scn.robot_radius})")
 
 
+def _check_goal(scn: LianScenario) -> None:
+    """The goal must lie outside the static obstacle (plus the robot's radius): else the
+    run can only end at ``max_steps`` (the moving obstacle passes, so it is not checked)."""
+    gx, gy = scn.goal[0], scn.goal[1]
+    s = scn.static
+    if (gx - s.cx) ** 2 + (gy - s.cy) ** 2 - (s.r + scn.robot_radius) ** 2 <= 0:
+        raise CbfkitError(f"scn.goal {scn.goal} lies inside the static obstacle "
+                          f"(centre ({s.cx}, {s.cy}), radius {s.r} + robot {scn.robot_radius}); "
+                          "the goal must be outside it")
+
+
 def build_paper_nlp(scn: LianScenario, method: str, N: int, gamma: float | None,
                     x_current, step: int):
     """The NLP of closed-loop step ``step`` (1-based) as ``(nlp dict, lbg, ubg)``.
@@ -222,6 +233,7 @@ def run_paper_mpc(scn: LianScenario, method: str, N: int, gamma: float | None = 
     ``PaperRun.status``; like the public code, the loop applies the returned ``X_1``
     anyway, so a failed row is flagged, never silent.
     """
+    check_scenario(scn)          # validation only, before any CasADi code
     import casadi as ca
 
     if method not in METHODS:
@@ -235,6 +247,7 @@ def run_paper_mpc(scn: LianScenario, method: str, N: int, gamma: float | None = 
     elif gamma is not None:
         raise CbfkitError(f"gamma must be None for method 'mpc_dc', got {gamma!r}")
     _check_start(scn)
+    _check_goal(scn)
 
     goal = np.array(scn.goal)
     x_current = np.array([int(v) if float(v).is_integer() else v for v in scn.start])

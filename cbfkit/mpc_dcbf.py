@@ -46,7 +46,7 @@ import numpy as np
 
 from .dynamics import double_integrator_discrete
 from .errors import CbfkitError, check_int, check_interval
-from .scenarios.lian import LianScenario
+from .scenarios.lian import LianScenario, check_scenario
 
 OK = "ok"
 INFEASIBLE = "infeasible"
@@ -323,6 +323,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     DcbfRun  (a failed solve ends the run with ``status`` "infeasible"/"solver_error";
     the trajectory up to that step is kept, nothing is invented)
     """
+    check_scenario(scn)
     N, gamma = _check(N, gamma, barrier, terminal)
     max_steps = check_int("max_steps", max_steps, 1)
     A, B = double_integrator_discrete(scn.dt)

@@ -10,7 +10,10 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from .errors import SolverError, as_array, check_int, check_positive
+from .errors import CbfkitError, SolverError, as_array, check_int, check_positive
+
+#: default cap on the number of control periods of one :func:`simulate` call
+MAX_STEPS = 1_000_000
 
 
 class ControlStep(NamedTuple):
@@ -53,7 +56,8 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
              dt: float, *, substeps: int = 4, on_failure: str = "raise",
              barrier_values: Callable[[np.ndarray], np.ndarray] | None = None,
              stop: Callable[[float, np.ndarray], bool] | None = None,
-             disturbance: Callable[[float, np.ndarray], np.ndarray] | None = None) -> SimResult:
+             disturbance: Callable[[float, np.ndarray], np.ndarray] | None = None,
+             max_steps: int = MAX_STEPS) -> SimResult:
     """Simulate ``x' = f(x) + g(x) u`` with ``u = controller(t, x).u`` held over each ``dt``.
 
     Parameters
@@ -61,7 +65,7 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
     system : ControlAffine
     controller : ``(t, x) -> ControlStep``
     x0 : ``(n,)`` initial state
-    t_final : float  horizon in s (> 0)
+    t_final : float  horizon in s (> 0), rounded to ``round(t_final / dt)`` periods; at least one
     dt : float  control period in s (> 0)
     substeps : int  RK4 steps per control period (>= 1)
     on_failure : ``"raise"`` (SolverError naming the time) or ``"stop"`` (truncate, completed=False)
@@ -69,6 +73,16 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
     stop : optional ``(t, x) -> bool``; the run ends early when it returns True
     disturbance : optional ``(t, x) -> (n,)`` additive term ``d`` in ``x' = f + g u + d``,
         evaluated at each sample and held over the period (like the input)
+    max_steps : int  cap on ``round(t_final / dt)``; a longer run raises :class:`CbfkitError`
+        instead of running (and growing its lists) for ever
+
+    Raises
+    ------
+    CbfkitError
+        For bad arguments, a horizon shorter than one period or longer than ``max_steps``
+        periods, and non-finite ``h`` (or a wrongly shaped input) returned by the controller.
+    SolverError
+        When the controller fails and ``on_failure="raise"``, or the state becomes non-finite.
     """
     x = system.check_state(x0, "x0")
     t_final = check_positive("t_final", t_final)
@@ -76,14 +90,21 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
     substeps = check_int("substeps", substeps, 1)
     if on_failure not in ("raise", "stop"):
         raise ValueError(f"on_failure must be 'raise' or 'stop', got {on_failure!r}")
-    n_steps = int(round(t_final / dt))
+    max_steps = check_int("max_steps", max_steps, 1)
+    n_steps = round(t_final / dt)
+    if n_steps < 1:
+        raise CbfkitError(f"t_final = {t_final!r} s is shorter than half a control period dt = {dt!r} s: "
+                          "t_final / dt must round to at least 1 step")
+    if n_steps > max_steps:
+        raise CbfkitError(f"t_final / dt = {t_final!r} / {dt!r} = {n_steps} steps exceeds max_steps = "
+                          f"{max_steps}; shorten t_final, enlarge dt or raise max_steps")
     ts, xs, us, urefs, hs, stats = [0.0], [x.copy()], [], [], [], []
     completed = True
     h_sub = dt / substeps
     for k in range(n_steps):
         t = k * dt
         step = controller(t, x)
-        hs.append(np.atleast_1d(np.asarray(step.h, dtype=float)))
+        hs.append(_barrier_row(step.h, t))
         if step.u is None or step.status != "optimal":
             if on_failure == "raise":
                 raise SolverError(f"controller failed at t = {t:.3f} s (step {k}) with status "
@@ -102,10 +123,18 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         if stop is not None and stop(t + dt, x):
             break
     if completed:
-        hs.append(barrier_values(x) if barrier_values is not None else hs[-1])
+        hs.append(_barrier_row(barrier_values(x), t_final) if barrier_values is not None else hs[-1])
     m = system.m
     return SimResult(np.array(ts), np.array(xs), np.array(us).reshape(-1, m),
                      np.array(urefs).reshape(-1, m), np.array(hs), tuple(stats), completed)
+
+
+def _barrier_row(h, t: float) -> np.ndarray:
+    """Barrier values of one sample as a finite ``(k,)`` array (named error otherwise)."""
+    h = np.atleast_1d(np.asarray(h, dtype=float))
+    if not np.all(np.isfinite(h)):
+        raise CbfkitError(f"h (barrier values) at t = {t:.3f} s must be finite (no NaN or inf), got {h!r}")
+    return h
 
 
 def _rk4(system, x, u, h, d=None):

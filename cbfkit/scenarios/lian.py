@@ -7,6 +7,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
+from ..errors import CbfkitError, as_array, check_int, check_positive_fields
+
 ROBOT_RADIUS = 0.5  # m
 
 
@@ -17,6 +21,10 @@ class Disk:
     cx: float
     cy: float
     r: float
+
+    def __post_init__(self):
+        _finite_fields(self, "cx", "cy")
+        check_positive_fields(self, "r")
 
 
 @dataclass(frozen=True)
@@ -33,6 +41,13 @@ class MovingDisk:
     x_lo: float = 7.0
     x_hi: float = 9.0
     period_steps: int = 40
+
+    def __post_init__(self):
+        _finite_fields(self, "y", "x_lo", "x_hi")
+        check_positive_fields(self, "r")
+        if self.x_lo > self.x_hi:
+            raise CbfkitError(f"x_lo must be <= x_hi, got {self.x_lo!r} and {self.x_hi!r}")
+        check_int("period_steps", self.period_steps, 2)
 
     def center(self, i: int) -> tuple[float, float]:
         """Centre (m) at closed-loop step ``i`` (1-based, as in the public code)."""
@@ -69,6 +84,51 @@ class LianScenario:
     u_max: float = 2.0                                               # |u_i| <= u_max, m/s^2
     robot_radius: float = ROBOT_RADIUS
     goal_tol: float = 0.1                                            # ||x - x_g||_2 stop test
+
+    def __post_init__(self):
+        if self.case not in (1, 2) or isinstance(self.case, bool):
+            raise CbfkitError(f"case must be 1 or 2, got {self.case!r}")
+        if not isinstance(self.static, Disk):
+            raise CbfkitError(f"static must be a Disk, got {self.static!r}")
+        if self.moving is not None and not isinstance(self.moving, MovingDisk):
+            raise CbfkitError(f"moving must be a MovingDisk or None, got {self.moving!r}")
+        check_positive_fields(self, "dt", "u_max", "goal_tol", "H", "robot_radius",
+                              allow_zero=("H", "robot_radius"))
+        for name, n in (("start", 4), ("goal", 4), ("Q", 4), ("R", 2)):
+            a = _tuple_field(self, name, n)
+            if name in ("Q", "R") and np.any(a < 0) or name == "R" and np.any(a == 0):
+                rng = "[0, inf)" if name == "Q" else "(0, inf)"
+                raise CbfkitError(f"{name} (diagonal weights) must be finite and in {rng}, got {getattr(self, name)!r}")
+
+
+def check_scenario(scn) -> "LianScenario":
+    """``scn`` must be a :class:`LianScenario` (whose fields its ``__post_init__`` validated)."""
+    if not isinstance(scn, LianScenario):
+        raise CbfkitError(f"scn must be a LianScenario, got {scn!r}")
+    return scn
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
+
+
+def _finite_fields(obj, *names: str) -> None:
+    """Each named field must be a finite real number (a numeric string is stored as float)."""
+    for name in names:
+        raw = getattr(obj, name)
+        v = float(as_array(name, raw, ()))
+        if not _is_number(raw):
+            object.__setattr__(obj, name, v)
+
+
+def _tuple_field(obj, name: str, n: int) -> np.ndarray:
+    """Field ``name`` must be ``n`` finite numbers; stored as a tuple of floats only if it was
+    not already a tuple of numbers (so the paper's values keep their exact types)."""
+    raw = getattr(obj, name)
+    a = as_array(name, raw, (n,))
+    if not (isinstance(raw, tuple) and all(_is_number(v) for v in raw)):
+        object.__setattr__(obj, name, tuple(float(v) for v in a))
+    return a
 
 
 CASE1 = LianScenario(case=1, static=Disk(5.0, 5.0, 2.0), moving=None)

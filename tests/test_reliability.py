@@ -13,7 +13,7 @@ import pytest
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
-from cbfkit import CbfkitError, SolverError, wmr
+from cbfkit import CbfkitError, wmr
 from cbfkit.barriers import QuadraticBarrier, disk, ellipse
 from cbfkit.dynamics import single_integrator
 from cbfkit.kkt import clf_cbf_qp

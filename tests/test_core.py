@@ -158,8 +158,10 @@ def test_closed_form_equals_cvxpy(seed, k, m):
     assert cf.ok, (u_ref, A, b)
     scale = np.linalg.norm(u_ref) + np.abs(b).max() / np.abs(A).max() + 1e-300
     assert np.linalg.norm(cf.u - cv.u) <= 1e-6 * scale
-    # closed form is the exact optimum: its cost is never above the solver's (up to round-off)
-    assert np.sum((cf.u - u_ref) ** 2) <= np.sum((cv.u - u_ref) ** 2) + 1e-9 * scale**2
+    # closed form is the exact optimum: its cost is never above the solver's, up to round-off
+    # relative to the cost itself (nearly parallel rows give huge multipliers and costs)
+    J_cf, J_cv = np.sum((cf.u - u_ref) ** 2), np.sum((cv.u - u_ref) ** 2)
+    assert J_cf <= J_cv + 1e-9 * (scale**2 + J_cv)
 
 
 @settings(max_examples=300, deadline=None)

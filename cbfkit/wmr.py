@@ -20,16 +20,35 @@ with its status.
 Body clearance: the body is a disc of radius ``r`` centred at ``(X, Y)`` and
 ``||(X, Y) - c|| >= ||p - c|| - a``, so keeping the *point* outside the disc of radius
 ``rho + r + a + margin`` keeps the *body* at least ``margin`` clear of the obstacle.
+
+Sampled data (zero-order hold). The QP row holds at the sample ``t_k`` only. Between samples
+``(v, omega)`` is held, so the point's velocity ``p' = R(omega s) u_p`` turns at the rate
+``omega`` and ``p(t_k + s) = p_k + s u_p + e(s)`` with ``|e(s)| <= |omega| |u_p| s^2 / 2``. For
+a disc barrier ``h = ||p - c||^2 - rho^2`` (convex), the straight part gives
+``h >= (1 - alpha s) h_k`` when ``alpha dt <= 1`` (as for the single integrator), and the
+curvature costs at most ``2 rho |e|``. By induction over the samples and inside every period,
+
+    h(t) >= -rho omega_max V dt / alpha,  i.e.  ||p - c|| >= rho - delta_s,
+    delta_s = omega_max V dt / alpha,     V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)
+
+(:func:`sampling_penetration`). The point can thus enter an inflated disc by up to
+``delta_s`` metres, and the body clearance is only ``>= margin - delta_s``. :func:`run`
+therefore uses ``max(margin, delta_s)`` by default (``sampling="widen"``,
+:func:`sampled_scene`): the margin then covers the sampling effect and the body never touches
+an obstacle, at or between samples. ``sampling="none"`` keeps the given margin (with
+``margin < delta_s`` a small overlap is then possible).
 """
 from __future__ import annotations
 
+import math
+from dataclasses import replace
 from typing import Callable
 
 import numpy as np
 
 from .barriers import QuadraticBarrier, check_start_safe, disk
 from .dynamics import lookahead_inverse, lookahead_point, unicycle, unicycle_input_from_point_velocity
-from .errors import as_array
+from .errors import CbfkitError, as_array
 from .metrics import disk_clearance
 from .qp import cbf_qp, cbf_rows
 from .scenarios.amertet import RobotParams, WmrScene
@@ -37,7 +56,39 @@ from .sim import ControlStep, SimResult, simulate
 
 __all__ = ["obstacle_barriers", "input_bound_rows", "go_to_goal_point", "cbf_controller",
            "nominal_controller", "run", "body_clearance", "point_goal_distance", "time_to_goal",
-           "point_velocity", "summary"]
+           "point_velocity", "summary", "sampling_penetration", "sampled_scene"]
+
+SAMPLING_MODES = ("widen", "none")
+
+
+def sampling_penetration(scene: WmrScene) -> float:
+    """Bound ``delta_s = omega_max V dt / alpha`` (m) on how far the look-ahead point can enter
+    an inflated disc between samples under a zero-order hold (module docstring), with
+    ``V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)`` the largest admissible point speed.
+
+    Valid when ``alpha dt <= 1``, every QP row holds at the samples and the start is safe. The
+    barrier itself is then bounded below by ``-rho delta_s`` (m^2) for a disc of inflated radius
+    ``rho``.
+    """
+    rob = scene.robot
+    speed = math.hypot(max(rob.v_max, -rob.v_min), rob.lookahead * rob.omega_max)
+    return rob.omega_max * speed * scene.dt / scene.alpha
+
+
+def sampled_scene(scene: WmrScene) -> WmrScene:
+    """``scene`` with margin ``max(margin, delta_s)`` (:func:`sampling_penetration`): under a
+    zero-order hold the body then keeps ``>= max(margin, delta_s) - delta_s >= 0`` from every
+    obstacle at every instant (it never touches one).
+
+    Raises
+    ------
+    CbfkitError
+        If ``alpha dt > 1``, where the sampled CBF condition gives no bound.
+    """
+    if scene.alpha * scene.dt > 1.0:
+        raise CbfkitError(f"alpha * dt must be <= 1 for the sampled-data margin, got alpha = {scene.alpha} 1/s, "
+                          f"dt = {scene.dt} s (alpha * dt = {scene.alpha * scene.dt:.3g}); lower dt or alpha")
+    return replace(scene, margin=max(scene.margin, sampling_penetration(scene)))
 
 
 def obstacle_barriers(scene: WmrScene) -> list[QuadraticBarrier]:
@@ -131,11 +182,15 @@ def nominal_controller(scene: WmrScene):
 
 
 def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str = "raise",
-        solver: str = "osqp", t_final: float | None = None) -> SimResult:
+        solver: str = "osqp", t_final: float | None = None, sampling: str = "widen") -> SimResult:
     """Simulate the unicycle (RK4, zero-order hold every ``scene.dt``) on ``scene``.
 
     Parameters
     ----------
+    sampling : ``"widen"`` (default) inflates the obstacles by ``r + a + max(margin, delta_s)``
+        (:func:`sampled_scene`) so the body never touches an obstacle, between samples too
+        (needs ``alpha dt <= 1``); ``"none"`` uses ``r + a + margin`` (the point may enter
+        that disc by up to ``delta_s``; body clearance ``>= margin - delta_s``)
     filtered : False runs the nominal law alone (it may collide)
     start : optional ``(3,)`` initial state replacing ``scene.start`` (e.g. a perturbation)
     solver : ``"osqp"`` (direct, default) or a cvxpy solver name (e.g. ``"CLARABEL"``)
@@ -145,8 +200,12 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
     Returns
     -------
     SimResult with ``x`` ``(T+1, 3)``, ``u`` = applied ``(v, omega)`` ``(T, 2)``, ``h`` the
-    point barriers ``(T+1, M)``.
+    point barriers ``(T+1, M)`` (of the widened discs with ``sampling="widen"``).
     """
+    if sampling not in SAMPLING_MODES:
+        raise CbfkitError(f"sampling must be one of {SAMPLING_MODES}, got {sampling!r}")
+    if sampling == "widen" and filtered:
+        scene = sampled_scene(scene)
     x0 = as_array("start", scene.start if start is None else start, (3,))
     bars = obstacle_barriers(scene)
     check_start_safe(bars, lookahead_point(x0, scene.robot.lookahead), name="look-ahead point at start")

@@ -116,3 +116,42 @@ def test_bad_input():
         WmrScene("bad", (0, 0, 0), (1, 1), ((3.0, 3.0, -1.0),))
     with pytest.raises(CbfkitError, match="inside obstacle"):
         wmr.run(S1, start=(-0.5, 0.6, 0.0))
+
+
+# Issue 9 item 5: the zero-order hold lets the look-ahead point enter the inflated disc by up to
+# delta_s = omega_max V dt / alpha; run() uses max(margin, delta_s) so the body never touches.
+_RAND280 = WmrScene(   # seed 280 of the reliability audit's random campaign: body 0.6 mm inside the margin
+    "rand280", (-2.0383490916185805, 1.9551945047712778, -3.019335917285494),
+    (2.6733641141846345, -1.2103118808683488),
+    ((1.907553233118782, -1.031988182791427, 0.9034960650196944),
+     (-1.5397660983041384, 1.3468984429700357, 0.25845123002460907),
+     (-0.5193629615618128, 0.16887310918142567, 0.26006483799979263),
+     (-0.9571056729066354, 0.8307937521330778, 0.7306487170559872),
+     (0.033258739485838545, 0.12296724760317956, 0.8687300096633801)),
+    robot=RobotParams(body_radius=0.3184340671271295, lookahead=0.24231440367076307,
+                      v_min=-1.2549586889693707, v_max=1.4970695884121041, omega_max=1.5660269002891043),
+    k_goal=0.4873648804499931, v_nominal=0.9681916188894031, alpha=3.3021437705943613,
+    margin=0.03320176277745971, dt=0.012986581453250464, t_final=15.0)
+
+
+def test_sampled_margin_keeps_body_clear():
+    sc = replace(_RAND280, margin=0.0)                            # margin = 0 is allowed
+    bare = wmr.run(sc, sampling="none")
+    delta = wmr.sampling_penetration(sc)
+    rho = np.array([o[2] + sc.inflation for o in sc.obstacles])
+    assert bare.h.min() < -1e-6                                   # the bare condition dips below 0
+    assert (bare.h.min(axis=0) >= -rho * delta).all()             # ... but within the derived bound
+    assert wmr.body_clearance(sc, bare).min() < 0                 # and the body overlaps an obstacle
+    res = wmr.run(sc)                                             # default: margin max(margin, delta_s)
+    assert wmr.sampled_scene(sc).margin == delta
+    assert wmr.body_clearance(sc, res).min() >= 0                 # the body never touches
+    # with the audit's margin (> delta_s) the body keeps margin - delta_s (it came 0.6 mm inside)
+    r280 = wmr.run(_RAND280)
+    assert wmr.body_clearance(_RAND280, r280).min() >= _RAND280.margin - delta
+
+
+def test_sampled_margin_needs_alpha_dt_le_1():
+    with pytest.raises(CbfkitError, match="alpha \\* dt"):
+        wmr.run(replace(S1, alpha=30.0))
+    with pytest.raises(CbfkitError, match="sampling"):
+        wmr.run(S1, sampling="exact")

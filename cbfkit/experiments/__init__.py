@@ -1,8 +1,11 @@
 """Registry of reproducible experiments, run by ``python -m cbfkit reproduce NAME``.
 
 Each entry maps a name to ``"module:function"``. The function takes keyword arguments
-(``save_trajectories: str | None``) and returns a list of JSON-serialisable dicts, one
-per table row. Modules are imported lazily so ``--help`` stays fast.
+(``save_trajectories``: ``None``, a folder name or a
+:class:`~cbfkit.experiments.output.TrajectoryDir`) and returns a list of JSON-serialisable
+dicts, one per table row. Only the experiments in :data:`TRAJECTORIES` write trajectory
+files; the others reject ``save_trajectories``. Modules are imported lazily so ``--help``
+stays fast.
 """
 from __future__ import annotations
 
@@ -23,6 +26,9 @@ REGISTRY: dict[str, tuple[str, str]] = {
     "amertet": ("cbfkit.experiments.amertet:rows",
                 "Paper A Tables 1-2: CBF-QP vs RRT vs adaptive MPC on unicycle robots"),
 }
+
+#: Experiments that write one CSV per run with ``--save-trajectories``.
+TRAJECTORIES = frozenset({"basics", "lian", "lian-corrected", "amertet"})
 
 
 def get(name: str) -> Callable[..., list[dict]]:

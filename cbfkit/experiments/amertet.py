@@ -322,14 +322,17 @@ def _json_clean(v):
     return v
 
 
-def rows(save_trajectories: str | None = None, scenes=(S1, S2), cfg: BaselineConfig = CONFIG) -> list[dict]:
+def rows(save_trajectories=None, scenes=(S1, S2), cfg: BaselineConfig = CONFIG) -> list[dict]:
     """One row per (scene, method, signal) with keys method, signal, settling_s, rise_s, error,
     clearance (min body clearance over runs, m), success (fraction), path_length (m),
     compute_ms_per_step, ``paper`` (the paper's values, or None for CBF-RRT) and, for RRT and
     AMPC, ``pct_change`` (CBF-QP over the baseline: ours, the paper's printed and recomputed %).
     Each metric also has ``<metric>_std`` (over seeds) and ``<metric>_undefined`` (runs where
-    it is undefined, e.g. never settled)."""
-    out = []
+    it is undefined, e.g. never settled). ``save_trajectories`` (folder or
+    :class:`~cbfkit.experiments.output.TrajectoryDir`) receives one ``t,X,Y,theta`` CSV per run."""
+    from .output import csv_text, save_files
+
+    out, files = [], {}
     for scn in scenes:
         runs = run_scene(scn, cfg)
         trs = table_rows(scn, runs)
@@ -340,14 +343,10 @@ def rows(save_trajectories: str | None = None, scenes=(S1, S2), cfg: BaselineCon
                 r["pct_change"] = {k: {"ours": p[f"ours_{k}"], "paper_printed": p[f"paper_printed_{k}"],
                                        "paper_recomputed": p[f"paper_recomputed_{k}"]} for k in METRICS}
         out.extend(trs)
-        if save_trajectories:
-            import os
-            os.makedirs(save_trajectories, exist_ok=True)
-            for r in runs:
-                tag = f"amertet_{scn.name}_{r.method}" + ("" if r.seed is None else f"_seed{r.seed}")
-                np.savetxt(os.path.join(save_trajectories, tag + ".csv"),
-                           np.column_stack([r.sim.t, r.sim.x]), delimiter=",",
-                           header="t,X,Y,theta", comments="")
+        for r in runs:
+            tag = f"amertet_{scn.name}_{r.method}" + ("" if r.seed is None else f"_seed{r.seed}")
+            files[tag + ".csv"] = csv_text([r.sim.t, *r.sim.x.T], "t,X,Y,theta")
+    save_files(save_trajectories, files)
     return [_json_clean(r) for r in out]
 
 

@@ -8,6 +8,7 @@ from ..dynamics import single_integrator
 from ..qp import make_safety_filter
 from ..scenarios.basics import BASICS, BasicsScenario
 from ..sim import SimResult, filtered_controller, simulate
+from .output import csv_text, save_files
 
 
 def go_to_goal(goal, k: float, v_max: float):
@@ -36,9 +37,13 @@ def run_all(scn: BasicsScenario = BASICS) -> dict[float, SimResult]:
     return {a: run(a, scn) for a in scn.alphas}
 
 
-def rows(save_trajectories: str | None = None, scn: BasicsScenario = BASICS) -> list[dict]:
-    """One row per alpha: min h (m^2), min clearance (m), final distance to goal (m), max ||u - u_ref||."""
-    out = []
+def rows(save_trajectories=None, scn: BasicsScenario = BASICS) -> list[dict]:
+    """One row per alpha: min h (m^2), min clearance (m), final distance to goal (m), max ||u - u_ref||.
+
+    ``save_trajectories``: a folder name or :class:`~cbfkit.experiments.output.TrajectoryDir`
+    receiving ``basics_alpha<alpha>.csv`` (t, x, y), see :func:`~cbfkit.experiments.output.save_files`.
+    """
+    out, files = [], {}
     goal = np.asarray(scn.goal)
     for a, r in run_all(scn).items():
         clearance = np.linalg.norm(r.x - np.asarray(scn.obstacle_center), axis=1) - scn.obstacle_radius
@@ -49,9 +54,6 @@ def rows(save_trajectories: str | None = None, scn: BasicsScenario = BASICS) -> 
             "final_goal_distance_m": round(float(np.linalg.norm(r.x[-1] - goal)), 6),
             "max_filter_correction": round(float(np.linalg.norm(r.u - r.u_ref, axis=1).max()), 6),
         })
-        if save_trajectories:
-            import os
-            os.makedirs(save_trajectories, exist_ok=True)
-            np.savetxt(os.path.join(save_trajectories, f"basics_alpha{a}.csv"),
-                       np.column_stack([r.t, r.x]), delimiter=",", header="t,x,y", comments="")
+        files[f"basics_alpha{a}.csv"] = csv_text([r.t, r.x[:, 0], r.x[:, 1]], "t,x,y")
+    save_files(save_trajectories, files)
     return out

@@ -17,6 +17,7 @@ import warnings
 
 import numpy as np
 
+from ..errors import CbfkitError
 from ..kkt import (FAMILIES, CLFCBFSolution, certificate, clf_cbf_qp, compare, kkt_residual,
                    random_instances, solve_reference)
 
@@ -127,8 +128,10 @@ def _round(row: dict) -> dict:
 def rows(save_trajectories: str | None = None, n_per_group: int = N_PER_GROUP) -> list[dict]:
     """Verification summary of the closed-form CLF-CBF QP (one row per family and m, then ``all``).
 
-    ``save_trajectories`` is accepted for the CLI's uniform interface (nothing is simulated).
+    Nothing is simulated, so ``save_trajectories`` must be ``None`` (``CbfkitError`` otherwise).
     """
+    if save_trajectories is not None:
+        raise CbfkitError("kkt writes no trajectories (nothing is simulated); drop --save-trajectories")
     group_rows, totals = verify(n_per_group)
     out = [_round(r) for r in group_rows] + [_round(totals)]
     t = totals

@@ -62,7 +62,15 @@ def trajectory_name(case: int, method: str, N: int, gamma: float | None) -> str:
 
 
 def write_states_csv(path: str, dt: float, x: np.ndarray, u: np.ndarray, centers: dict) -> None:
-    """Write ``t,x,y,vx,vy,ux,uy,<centre columns>``, one line per sample from ``t = 0``.
+    """Write :func:`states_csv_text` to ``path`` (atomically, see
+    :func:`cbfkit.experiments.output.write_text_atomic`; an existing file is replaced)."""
+    from .output import write_text_atomic
+
+    write_text_atomic(path, states_csv_text(dt, x, u, centers), force=True)
+
+
+def states_csv_text(dt: float, x: np.ndarray, u: np.ndarray, centers: dict) -> str:
+    """CSV ``t,x,y,vx,vy,ux,uy,<centre columns>``, one line per sample from ``t = 0``.
 
     x : ``(T+1, 4)`` states; u : ``(T', 2)`` inputs with ``T' <= T`` (lines without an applied
     input, at least the last, have empty ``ux, uy``); centers : name -> ``(T+1, 2)`` or ``(2,)``
@@ -78,20 +86,20 @@ def write_states_csv(path: str, dt: float, x: np.ndarray, u: np.ndarray, centers
         c = np.broadcast_to(np.asarray(c, dtype=float), (n, 2))
         cols += [c[:, 0], c[:, 1]]
         head += [f"{name}_cx", f"{name}_cy"]
-    with open(path, "w") as f:
-        f.write(",".join(head) + "\n")
-        for r in np.column_stack(cols):
-            f.write(",".join("" if np.isnan(v) else repr(float(v)) for v in r) + "\n")
+    lines = [",".join(head)]
+    for r in np.column_stack(cols):
+        lines.append(",".join("" if np.isnan(v) else repr(float(v)) for v in r))
+    return "\n".join(lines) + "\n"
 
 
-def write_trajectory(path: str, run: PaperRun, scn: LianScenario) -> None:
-    """CSV of a reproduction run (:func:`write_states_csv`): ``ux, uy`` on line ``i`` is the
+def trajectory_text(run: PaperRun, scn: LianScenario) -> str:
+    """CSV of a reproduction run (:func:`states_csv_text`): ``ux, uy`` on line ``i`` is the
     input applied from ``t_i`` to ``t_{i+1}``; the moving centre on line ``i`` is ``m(i)``
     (see module docstring)."""
     centers = {"static": (scn.static.cx, scn.static.cy)}
     if run.moving_centers is not None:
         centers["moving"] = run.moving_centers
-    write_states_csv(path, scn.dt, run.x, run.u, centers)
+    return states_csv_text(scn.dt, run.x, run.u, centers)
 
 
 def row(table: str, case: int, method: str, N: int, gamma: float | None, run: PaperRun,
@@ -163,17 +171,17 @@ def run_rows(selection=None, processes: int = 1) -> list[tuple[tuple, PaperRun]]
     return list(zip([PAPER_ROWS[j] for j in idx], run_specs(paper_specs(idx), processes)))
 
 
-def rows_from_runs(runs, save_trajectories: str | None = None) -> list[dict]:
-    """Table rows from :func:`run_rows` output (optionally writing one CSV per row)."""
-    out = []
-    if save_trajectories:
-        os.makedirs(save_trajectories, exist_ok=True)
+def rows_from_runs(runs, save_trajectories=None) -> list[dict]:
+    """Table rows from :func:`run_rows` output; ``save_trajectories`` (a folder or a
+    :class:`~cbfkit.experiments.output.TrajectoryDir`) receives one CSV per row."""
+    from .output import save_files
+
+    out, files = [], {}
     for pr, run in runs:
         table, case, method, N, gamma, t_pub, c_pub, v_pub = pr
         out.append(row(table, case, method, N, gamma, run, (t_pub, c_pub, v_pub)))
-        if save_trajectories:
-            write_trajectory(os.path.join(save_trajectories, trajectory_name(case, method, N, gamma)),
-                             run, scenario(case))
+        files[trajectory_name(case, method, N, gamma)] = trajectory_text(run, scenario(case))
+    save_files(save_trajectories, files)
     return out
 
 
@@ -203,7 +211,7 @@ class _silenced_stdout:
         return False
 
 
-def rows(save_trajectories: str | None = None) -> list[dict]:
+def rows(save_trajectories=None) -> list[dict]:
     """All 16 rows of Tables I-IV (about 2-4 minutes on one core)."""
     with _silenced_stdout():
         runs = run_rows()

@@ -16,8 +16,6 @@ across methods. ``paper`` is the published row of the same case and N / gamma wh
 """
 from __future__ import annotations
 
-import os
-
 import numpy as np
 
 from ..hocbf import run_hocbf_qp
@@ -112,25 +110,34 @@ def trajectory_name(scn: LianScenario, method: str, params: dict) -> str:
     return f"case{scn.case}_{method}_a1_{params['a1']}_a2_{params['a2']}.csv"
 
 
-def save_trajectory(path: str, scn: LianScenario, run) -> None:
-    """One line per sample from t = 0 (:func:`cbfkit.experiments.lian.write_states_csv`):
+def trajectory_text(scn: LianScenario, run) -> str:
+    """One line per sample from t = 0 (:func:`cbfkit.experiments.lian.states_csv_text`):
     t, x, y, vx, vy, ux, uy (empty where no input was applied), obstacle centres."""
-    from .lian import write_states_csv
+    from .lian import states_csv_text
 
     centers = {"static": run.centers[0]}
     if scn.moving is not None:
         centers["moving"] = run.centers[1]
-    write_states_csv(path, scn.dt, run.x, run.u, centers)
+    return states_csv_text(scn.dt, run.x, run.u, centers)
 
 
-def rows(save_trajectories: str | None = None, runs: list | None = None) -> list[dict]:
-    """All corrected rows (see the module docstring); ``runs`` reuses :func:`run_all` output."""
+def save_trajectory(path: str, scn: LianScenario, run) -> None:
+    """Write :func:`trajectory_text` to ``path`` (atomically; an existing file is replaced)."""
+    from .output import write_text_atomic
+
+    write_text_atomic(path, trajectory_text(scn, run), force=True)
+
+
+def rows(save_trajectories=None, runs: list | None = None) -> list[dict]:
+    """All corrected rows (see the module docstring); ``runs`` reuses :func:`run_all` output;
+    ``save_trajectories`` (a folder or a :class:`~cbfkit.experiments.output.TrajectoryDir`)
+    receives one CSV per row."""
+    from .output import save_files
+
     runs = run_all() if runs is None else runs
-    out = []
-    if save_trajectories:
-        os.makedirs(save_trajectories, exist_ok=True)
+    out, files = [], {}
     for table, scn, method, params, run in runs:
         out.append(row(table, scn, method, params, run))
-        if save_trajectories:
-            save_trajectory(os.path.join(save_trajectories, trajectory_name(scn, method, params)), scn, run)
+        files[trajectory_name(scn, method, params)] = trajectory_text(scn, run)
+    save_files(save_trajectories, files)
     return out

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..barriers import disk
 from ..dynamics import single_integrator
-from ..errors import SolverError
+from ..errors import CbfkitError, SolverError
 from ..qp import cbf_qp, make_safety_filter
 from ..scenarios.robustness import ROBUSTNESS, RobustnessScenario
 from ..sim import ControlStep, SimResult, filtered_controller, simulate
@@ -165,7 +165,11 @@ def chase_error_message(scn: RobustnessScenario = ROBUSTNESS) -> str:
 
 
 def rows(save_trajectories: str | None = None, scn: RobustnessScenario = ROBUSTNESS) -> list[dict]:
-    """All four studies, one row per setting, tagged by ``study``."""
+    """All four studies, one row per setting, tagged by ``study``. The studies keep no
+    trajectories, so ``save_trajectories`` must be ``None`` (``CbfkitError`` otherwise)."""
+    if save_trajectories is not None:
+        raise CbfkitError("robustness writes no trajectories (its studies keep only summary rows); "
+                          "drop --save-trajectories")
     out = []
     for name, fn in (("disturbance", disturbance_rows), ("noise", noise_rows),
                      ("sampling", sampling_rows), ("input_bound", chase_rows)):

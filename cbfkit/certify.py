@@ -1,0 +1,442 @@
+"""Randomized safety campaign: does a controller keep its barrier nonnegative on random scenes?
+
+``python -m cbfkit certify CONTROLLER --scenarios N --seed S [--scheduler ADDR] [--json]``
+runs the scenarios of seeds ``S .. S+N-1`` (each a pure function of its seed:
+``numpy.random.default_rng(seed)``) through joblib worker processes on one machine, or through a
+Dask distributed cluster when a scheduler address is given, and counts the outcomes.
+
+Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log-uniform):
+
+``single-integrator``
+    :func:`cbfkit.qp.make_safety_filter` + :func:`cbfkit.sim.filtered_controller` +
+    :func:`cbfkit.sim.simulate` (zero-order hold). 1-5 disks (probabilities 0.45, 0.45, 0.05,
+    0.03, 0.02; 3 or more use the cvxpy path), radii U(0.2, 1.5) m placed near the start-goal
+    segment, start and goal U([-3, 3]^2) at least 2 m apart (the start outside every disk, the
+    goal may lie inside one), alpha logU(0.1, 20) 1/s, dt logU(0.02, 0.2) s, nominal
+    ``u = k (goal - x)`` with k logU(0.3, 5) 1/s saturated at v_max U(0.3, 3) m/s; the run
+    ends at the goal (2 cm), after 1 s without motion, or at ``min(2 d / v_max + 4, 8)`` s.
+    Claim (chapters 1 and 10): ``h = ||x - c||^2 - r^2 >= 0`` at every instant. Between samples
+    the path is a straight line, so the minimum of h over each segment is computed exactly.
+    Documented limitation: ``alpha dt > 1`` (chapter 10: the sampled filter can overshoot).
+``unicycle``
+    :func:`cbfkit.wmr.run` (default ``sampling="widen"``). 1-5 disks, radii U(0.2, 1) m, body
+    radius U(0.1, 0.4) m, look-ahead U(0.05, 0.3) m, v_max U(0.3, 1.5) m/s, v_min = 0 or
+    -U(0, 1) v_max (half each), omega_max U(0.5, 3) rad/s, margin U(0, 0.1) m, k_goal
+    logU(0.3, 3) 1/s, v_nominal U(0.3, 1.5) m/s, alpha logU(0.2, 10) 1/s, dt logU(0.02, 0.1) s
+    (so alpha dt <= 1), start U([-4, 4]^2 x [-pi, pi]) with its look-ahead point outside every
+    inflated disk, goal U([-4, 4]^2) at least 2 m from it, 8 s.
+    Claim (chapter 7): the body never touches an obstacle, and the point barrier h of the
+    (widened) discs stays above ``-rho delta_s`` (:func:`cbfkit.wmr.sampling_penetration`).
+    Checked at the samples. Documented limitation: ``-rho delta_s <= h < 0`` (the sampled-data
+    dip of chapter 7).
+``multi-robot``
+    :func:`cbfkit.multi_agent.controller` (centralized CBF-QP, OSQP) + simulate. 2-4 robots
+    (body radius 0.25 m, look-ahead 0.1 m, v in [0, 1] m/s, omega_max 1.5 rad/s), 0-3 disk
+    obstacles radii U(0.2, 0.8) m in [-2.5, 2.5]^2, starts on a circle of radius U(3, 4) m
+    (equally spaced, jitter U(-0.2, 0.2) rad, heading to the centre), goals the antipodal
+    points, alpha and alpha_pair logU(0.5, 5) 1/s, dt logU(0.03, 0.08) s, k_goal logU(0.5, 2),
+    v_nominal U(0.4, 1) m/s, 10 s, ending when every point is within 0.1 m of its goal. The
+    margins follow chapter 7's rule: obstacle margin ``max(U(0, 0.1), delta_s)``, pair margin
+    ``max(U(0, 0.1), 2 delta_pair)`` with ``delta_s = omega_max V dt / alpha`` and
+    ``delta_pair = omega_max V dt / alpha_pair``. Scenes violating the deployment conditions
+    (:func:`cbfkit.multi_agent.deployment_violations`) are redrawn (same generator, so still a
+    function of the seed).
+    Claim: no two bodies and no body and obstacle overlap; point barriers above their
+    sampled-data bounds (chapter 7's argument: a dip per period of at most ``|grad h|`` times
+    the curvature offset, recovered at the rate alpha): ``-sqrt(lambda_max(E)) rho delta_s``
+    for an obstacle ``h = (p-c)' E (p-c) - rho^2`` and ``-2 D delta_pair`` (m^2) for a pair.
+    Checked at the samples. Documented limitation: a dip within these bounds.
+``dcbf-mpc``
+    :func:`cbfkit.mpc_dcbf.run_dcbf_mpc` (fast path, IPOPT, ``terminal="stop"``, which is
+    recursively feasible for static obstacles) on paper B's double integrator (dt 0.1 s,
+    ``|u_i| <= 2``, paper B's cost) with the goal at rest at (6, 6) m: one static disk centre
+    U([2, 4.5]^2) m, radius U(0.3, 1.5) m, start U([0, 2]^2) at rest, start and goal outside the
+    disk grown by the robot radius 0.5 m, N in {8, 10}, gamma U(0.1, 1), at most 80 steps. Claim (chapter 3): ``h(x_j) >= 0`` at the samples.
+    No documented limitation.
+
+Outcomes: ``violations`` (some h below ``-1e-6``), ``violations_outside_limits`` (a violation
+not covered by the controller's documented limitation), ``raised`` (an exception other than a
+solver failure), ``nan`` (non-finite state or barrier), ``solver_failures`` (a QP or NLP that
+did not return an optimal point: :class:`cbfkit.errors.SolverError`, or an MPC status
+``infeasible``/``solver_error``), ``worst_h`` (the smallest h seen), ``failing_seeds`` (the
+first seed of every kind that occurred) and ``bound``: with no failure of any kind (violation
+outside the limits, raised, NaN, solver failure) in N independent scenarios,
+``P(failure) <= ln(1/beta) / N`` with confidence ``1 - beta`` (scenario approach:
+``(1 - eps)^N <= beta``).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+__all__ = ["CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
+           "table_text", "segment_min_h"]
+
+CONTROLLERS = ("single-integrator", "unicycle", "multi-robot", "dcbf-mpc")
+TOL = 1e-6          # a barrier below -TOL is a violation
+BETA = 1e-3         # confidence 1 - BETA of the scenario-approach bound
+DCBF_GOAL = (6.0, 6.0)  # fixed, so the parametric DCBF solver is built once per horizon
+KINDS = ("violation", "violation_outside_limits", "raised", "nan", "solver_failure")
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One scenario: ``worst_h`` (nan if the run did not finish), the flags, a short message."""
+
+    seed: int
+    worst_h: float = math.nan
+    violation: bool = False
+    violation_outside_limits: bool = False
+    raised: bool = False
+    nan: bool = False
+    solver_failure: bool = False
+    message: str = ""
+
+
+def _loguni(rng, lo: float, hi: float) -> float:
+    return float(10 ** rng.uniform(math.log10(lo), math.log10(hi)))
+
+
+def segment_min_h(P: np.ndarray, c, r: float) -> np.ndarray:
+    """Exact minimum of ``||p - c||^2 - r^2`` over each straight segment ``P[k] -> P[k+1]``.
+
+    P : ``(T+1, 2)`` points (m); returns ``(T,)`` (m^2).
+    """
+    a, b = P[:-1] - np.asarray(c, float), np.diff(P, axis=0)
+    bb = np.einsum("ij,ij->i", b, b)
+    s = np.clip(-np.einsum("ij,ij->i", a, b) / np.where(bb > 0, bb, 1.0), 0.0, 1.0)
+    q = a + s[:, None] * b
+    return np.einsum("ij,ij->i", q, q) - r * r
+
+
+def _disks_near_segment(rng, start, goal, n: int, rmin: float, rmax: float, ok) -> list:
+    """``n`` disks ``(cx, cy, r)`` near the segment start-goal; ``ok(c, r)`` must accept each
+    (50 draws at most per disk, so fewer disks are possible)."""
+    d = goal - start
+    nrm = np.array([-d[1], d[0]]) / np.linalg.norm(d)
+    obs = []
+    for _ in range(n):
+        for _try in range(50):
+            c = start + rng.uniform(0.15, 0.95) * d + rng.normal(0.0, 0.6) * nrm
+            r = float(rng.uniform(rmin, rmax))
+            if ok(c, r):
+                obs.append((float(c[0]), float(c[1]), r))
+                break
+    return obs
+
+
+def _finite(*arrays) -> bool:
+    return all(np.all(np.isfinite(np.asarray(a, float))) for a in arrays)
+
+
+# ----------------------------------------------------------------------------- scenarios
+def _single_integrator(seed: int) -> Outcome:
+    from .barriers import disk
+    from .dynamics import single_integrator
+    from .qp import make_safety_filter
+    from .sim import filtered_controller, simulate
+
+    rng = np.random.default_rng(seed)
+    k = int(rng.choice([1, 2, 3, 4, 5], p=[0.45, 0.45, 0.05, 0.03, 0.02]))
+    start = rng.uniform(-3, 3, 2)
+    goal = rng.uniform(-3, 3, 2)
+    while np.linalg.norm(goal - start) < 2.0:
+        goal = rng.uniform(-3, 3, 2)
+    obs = _disks_near_segment(rng, start, goal, k, 0.2, 1.5,
+                              lambda c, r: np.linalg.norm(start - c) > r + 1e-3)
+    alpha, dt = _loguni(rng, 0.1, 20.0), _loguni(rng, 0.02, 0.2)
+    kn, vmax = _loguni(rng, 0.3, 5.0), float(rng.uniform(0.3, 3.0))
+    sysm = single_integrator(2)
+    filt = make_safety_filter(sysm, [disk((cx, cy), r) for cx, cy, r in obs], alpha)
+
+    def nominal(t, x):
+        u = kn * (goal - x)
+        n = np.linalg.norm(u)
+        return u if n <= vmax else u * (vmax / n)
+    prev = {"x": start.copy(), "still": 0}
+
+    def stop(t, x):
+        moved = np.linalg.norm(x - prev["x"])
+        prev["x"] = x.copy()
+        prev["still"] = prev["still"] + 1 if moved < 1e-5 * dt else 0
+        return bool(np.linalg.norm(x - goal) < 0.02 or prev["still"] * dt > 1.0)
+    t_final = min(2.0 * np.linalg.norm(goal - start) / vmax + 4.0, 8.0)
+    res = simulate(sysm, filtered_controller(filt, nominal), start, t_final, dt, stop=stop)
+    if not _finite(res.x, res.h):
+        return Outcome(seed, nan=True, message="non-finite state or barrier")
+    h = min(float(segment_min_h(res.x, (cx, cy), r).min()) for cx, cy, r in obs)
+    viol = h < -TOL
+    return Outcome(seed, h, violation=viol, violation_outside_limits=viol and alpha * dt <= 1.0,
+                   message=f"alpha*dt = {alpha * dt:.3g}" if viol else "")
+
+
+def _unicycle(seed: int) -> Outcome:
+    from . import wmr
+    from .scenarios.amertet import RobotParams, WmrScene
+
+    rng = np.random.default_rng(seed)
+    vmax = float(rng.uniform(0.3, 1.5))
+    robot = RobotParams(body_radius=float(rng.uniform(0.1, 0.4)), lookahead=float(rng.uniform(0.05, 0.3)),
+                        v_min=0.0 if rng.random() < 0.5 else -float(rng.uniform(0.0, 1.0)) * vmax,
+                        v_max=vmax, omega_max=float(rng.uniform(0.5, 3.0)))
+    margin = float(rng.uniform(0.0, 0.1))
+    start = np.r_[rng.uniform(-4, 4, 2), rng.uniform(-np.pi, np.pi)]
+    p0 = start[:2] + robot.lookahead * np.array([np.cos(start[2]), np.sin(start[2])])
+    goal = rng.uniform(-4, 4, 2)
+    while np.linalg.norm(goal - p0) < 2.0:
+        goal = rng.uniform(-4, 4, 2)
+    k = int(rng.integers(1, 6))
+    k_goal, v_nom = _loguni(rng, 0.3, 3.0), float(rng.uniform(0.3, 1.5))
+    alpha, dt = _loguni(rng, 0.2, 10.0), _loguni(rng, 0.02, 0.1)
+    base = WmrScene(f"rand{seed}", tuple(map(float, start)), tuple(map(float, goal)), (), robot=robot,
+                    k_goal=k_goal, v_nominal=v_nom, alpha=alpha, margin=margin, dt=dt, t_final=8.0)
+    infl = wmr.sampled_scene(base).inflation          # the start must be outside the widened discs
+    obs = _disks_near_segment(rng, p0, goal, k, 0.2, 1.0, lambda c, r: np.linalg.norm(p0 - c) > r + infl + 1e-3)
+    sc = WmrScene(base.name, base.start, base.goal, tuple(obs), robot=robot, k_goal=k_goal, v_nominal=v_nom,
+                  alpha=alpha, margin=margin, dt=dt, t_final=8.0)
+    res = wmr.run(sc)
+    if not _finite(res.x, res.h):
+        return Outcome(seed, nan=True, message="non-finite state or barrier")
+    delta = wmr.sampling_penetration(sc)
+    rho = np.array([r + infl for _, _, r in obs])
+    h = float(res.h.min())
+    below = bool(np.any(res.h.min(axis=0) < -rho * delta - TOL))
+    body = float(wmr.body_clearance(sc, res).min())
+    viol = h < -TOL or body < -TOL
+    out = below or body < -TOL
+    return Outcome(seed, h, violation=viol, violation_outside_limits=out,
+                   message=f"min body clearance {body:.3g} m, min h {h:.3g}, bound {-(rho * delta).max():.3g}"
+                   if viol else "")
+
+
+def _multi_robot(seed: int) -> Outcome:
+    from . import multi_agent
+    from .dynamics import lookahead_point
+    from .scenarios.amertet import EllipseObstacle, MultiRobotScene, RobotParams
+    from .sim import simulate
+
+    rng = np.random.default_rng(seed)
+    robot = RobotParams(body_radius=0.25, lookahead=0.1)
+    speed = math.hypot(max(robot.v_max, -robot.v_min), robot.lookahead * robot.omega_max)
+    for _attempt in range(100):
+        n = int(rng.integers(2, 5))
+        R = float(rng.uniform(3.0, 4.0))
+        ang = 2 * np.pi * np.arange(n) / n + rng.uniform(-0.2, 0.2, n) + rng.uniform(0, 2 * np.pi)
+        starts = tuple((float(R * np.cos(a)), float(R * np.sin(a)), float(a + np.pi)) for a in ang)
+        goals = tuple((float(-R * np.cos(a)), float(-R * np.sin(a))) for a in ang)
+        m = int(rng.integers(0, 4))
+        obstacles = tuple(EllipseObstacle(tuple(map(float, rng.uniform(-2.5, 2.5, 2))), (r, r))
+                          for r in rng.uniform(0.2, 0.8, m))
+        alpha, alpha_pair = _loguni(rng, 0.5, 5.0), _loguni(rng, 0.5, 5.0)
+        dt = _loguni(rng, 0.03, 0.08)
+        d_s, d_pair = robot.omega_max * speed * dt / alpha, robot.omega_max * speed * dt / alpha_pair
+        scene = MultiRobotScene(f"rand{seed}", starts, goals, obstacles, robot=robot,
+                                k_goal=_loguni(rng, 0.5, 2.0), v_nominal=float(rng.uniform(0.4, 1.0)),
+                                alpha=alpha, alpha_pair=alpha_pair,
+                                pair_margin=max(float(rng.uniform(0, 0.1)), 2 * d_pair),
+                                obstacle_margin=max(float(rng.uniform(0, 0.1)), d_s), dt=dt, t_final=10.0)
+        if not multi_agent.deployment_violations(scene):
+            break
+    else:
+        raise RuntimeError("no admissible multi-robot scene in 100 draws")
+    ctrl, qp = multi_agent.controller(scene)
+    a, goals_a = robot.lookahead, np.asarray(scene.goals)
+    stop = lambda t, x: bool(np.all(np.linalg.norm(lookahead_point(x.reshape(n, 3), a) - goals_a, axis=1)  # noqa: E731
+                                    <= scene.goal_tol))
+    res = simulate(multi_agent.unicycles(n), ctrl, np.asarray(starts, float).ravel(), scene.t_final, dt,
+                   stop=stop)
+    if not _finite(res.x):
+        return Outcome(seed, nan=True, message="non-finite state")
+    X = res.x.reshape(len(res.x), n, 3)
+    P, C = lookahead_point(X, a), X[:, :, :2]
+    hs, bounds = [], []
+    for b in multi_agent.obstacle_barriers(scene):
+        hs.append(b.value(P).min())
+        bounds.append(-_grad_bound(b) * d_s)
+    D = scene.pair_distance
+    for i in range(n):
+        for j in range(i + 1, n):
+            hs.append(float((np.sum((P[:, i] - P[:, j]) ** 2, axis=1) - D * D).min()))
+            bounds.append(-2.0 * D * d_pair)
+    r = robot.body_radius
+    body = np.inf
+    for o in obstacles:
+        body = min(body, float((np.linalg.norm(C - np.asarray(o.center), axis=2) - o.semi_axes[0] - r).min()))
+    for i in range(n):
+        for j in range(i + 1, n):
+            body = min(body, float((np.linalg.norm(C[:, i] - C[:, j], axis=1) - 2 * r).min()))
+    hs, bounds = np.array(hs, float), np.array(bounds, float)
+    h = float(hs.min())
+    viol = h < -TOL or body < -TOL
+    out = bool(np.any(hs < bounds - TOL)) or body < -TOL
+    return Outcome(seed, h, violation=viol, violation_outside_limits=out,
+                   message=f"min body clearance {body:.3g} m, min h {h:.3g}" if viol else "")
+
+
+def _grad_bound(b) -> float:
+    """``max |grad h|`` on the zero level set of ``h = (p-c)' E (p-c) - rho^2``, over 2:
+    ``sqrt(lambda_max(E)) rho`` (the factor of the sampled-data bound, chapter 7)."""
+    return float(np.sqrt(np.linalg.eigvalsh(np.asarray(b.E, float)).max()) * b.rho)
+
+
+def _dcbf_mpc(seed: int) -> Outcome:
+    from .mpc_dcbf import INFEASIBLE, SOLVER_ERROR, run_dcbf_mpc
+    from .scenarios.lian import CASE1, Disk
+
+    rng = np.random.default_rng(seed)
+    rr, goal = CASE1.robot_radius, np.array(DCBF_GOAL)
+    for _attempt in range(100):
+        c, rad = rng.uniform(2.0, 4.5, 2), float(rng.uniform(0.3, 1.5))
+        start = rng.uniform(0.0, 2.0, 2)
+        if np.linalg.norm(start - c) > rad + rr + 0.05 and np.linalg.norm(goal - c) > rad + rr + 0.05:
+            break
+    N = int(rng.choice([8, 10]))
+    gamma = float(rng.uniform(0.1, 1.0))
+    scn = replace(CASE1, static=Disk(float(c[0]), float(c[1]), rad), goal=(*DCBF_GOAL, 0.0, 0.0),
+                  start=(float(start[0]), float(start[1]), 0.0, 0.0))
+    run = run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)
+    if not _finite(run.x):
+        return Outcome(seed, nan=True, message="non-finite state")
+    h = float(run.h().min())
+    viol = h < -TOL
+    failed = run.status in (INFEASIBLE, SOLVER_ERROR)
+    return Outcome(seed, h, violation=viol, violation_outside_limits=viol, solver_failure=failed,
+                   message=run.message if failed else (f"min h {h:.3g}" if viol else ""))
+
+
+_SCENARIOS = {"single-integrator": _single_integrator, "unicycle": _unicycle,
+              "multi-robot": _multi_robot, "dcbf-mpc": _dcbf_mpc}
+
+
+def scenario_outcome(controller: str, seed: int) -> Outcome:
+    """Run scenario ``seed`` of ``controller`` and classify it (never raises for a run that
+    fails: exceptions become ``raised`` or ``solver_failure`` outcomes)."""
+    import warnings
+
+    from .errors import SolverError
+
+    if controller not in _SCENARIOS:
+        from .errors import CbfkitError
+        raise CbfkitError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return _SCENARIOS[controller](int(seed))
+    except SolverError as e:
+        return Outcome(int(seed), solver_failure=True, message=" ".join(str(e).split())[:300])
+    except Exception as e:                                  # noqa: BLE001 - counted, with its message
+        return Outcome(int(seed), raised=True, message=f"{type(e).__name__}: {' '.join(str(e).split())[:300]}")
+
+
+def _chunk(controller: str, seeds: list[int]) -> list[Outcome]:
+    return [scenario_outcome(controller, s) for s in seeds]
+
+
+@dataclass(frozen=True)
+class Campaign:
+    """Counts of a campaign (see the module docstring); ``outcomes`` in seed order."""
+
+    controller: str
+    outcomes: tuple[Outcome, ...] = field(repr=False)
+    beta: float = BETA
+
+    def count(self, kind: str) -> int:
+        return sum(getattr(o, kind) for o in self.outcomes)
+
+    def as_dict(self) -> dict:
+        """The JSON object of ``python -m cbfkit certify --json``."""
+        n = len(self.outcomes)
+        hs = [o.worst_h for o in self.outcomes if math.isfinite(o.worst_h)]
+        failing = {}
+        for kind in KINDS:
+            first = next((o for o in self.outcomes if getattr(o, kind)), None)
+            if first is not None:
+                failing[kind] = {"seed": first.seed, "message": first.message}
+        n_fail = sum(self.count(k) for k in KINDS[1:])
+        return {
+            "controller": self.controller,
+            "scenarios": n,
+            "violations": self.count("violation"),
+            "violations_outside_limits": self.count("violation_outside_limits"),
+            "raised": self.count("raised"),
+            "nan": self.count("nan"),
+            "solver_failures": self.count("solver_failure"),
+            "worst_h": min(hs) if hs else None,
+            "failing_seeds": failing,
+            "bound": {"beta": self.beta,
+                      "epsilon": math.log(1.0 / self.beta) / n if n_fail == 0 else None,
+                      "statement": (f"P(failure) <= ln(1/beta)/N = {math.log(1.0 / self.beta) / n:.3g} with "
+                                    f"confidence {1 - self.beta:g}" if n_fail == 0 else
+                                    f"{n_fail} failure(s): no zero-failure bound")},
+        }
+
+
+def run_campaign(controller: str, n: int, seed: int = 0, *, scheduler=None, n_jobs: int = -1,
+                 chunk_size: int | None = None, beta: float = BETA) -> Campaign:
+    """Run scenarios ``seed .. seed + n - 1`` of ``controller``.
+
+    Parameters
+    ----------
+    scheduler : ``None`` (joblib worker processes, ``n_jobs`` of them; ``n_jobs = 1`` runs in
+        this process), a Dask scheduler address ``"tcp://host:port"``, or a
+        ``distributed.Client``
+    chunk_size : seeds per task (default: about 4 tasks per worker)
+
+    The counts do not depend on the engine or the chunking: every scenario is a pure
+    function of its seed.
+    """
+    from .errors import CbfkitError, check_int
+
+    if controller not in CONTROLLERS:
+        raise CbfkitError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    n = check_int("n (number of scenarios)", n, 1)
+    seed = check_int("seed", seed, 0)
+    seeds = list(range(seed, seed + n))
+    if scheduler is None:
+        import joblib
+
+        workers = joblib.effective_n_jobs(n_jobs)
+        size = chunk_size or max(1, math.ceil(n / (4 * workers)))
+        chunks = [seeds[i:i + size] for i in range(0, n, size)]
+        if workers == 1:
+            parts = [_chunk(controller, c) for c in chunks]
+        else:
+            parts = joblib.Parallel(n_jobs=workers)(joblib.delayed(_chunk)(controller, c) for c in chunks)
+    else:
+        from distributed import Client
+
+        own = isinstance(scheduler, str)
+        client = Client(scheduler) if own else scheduler
+        try:
+            workers = max(1, sum(client.nthreads().values()))
+            size = chunk_size or max(1, math.ceil(n / (4 * workers)))
+            chunks = [seeds[i:i + size] for i in range(0, n, size)]
+            futures = client.map(_chunk, [controller] * len(chunks), chunks, pure=False)
+            parts = client.gather(futures)
+        finally:
+            if own:
+                client.close()
+    return Campaign(controller, tuple(o for p in parts for o in p), beta)
+
+
+def table_text(results: list[dict]) -> str:
+    """Plain-text table of :meth:`Campaign.as_dict` results, one line per controller."""
+    head = ("controller", "scenarios", "violations", "outside limits", "raised", "nan", "solver failures",
+            "worst h", "P(failure) bound")
+    lines = []
+    for r in results:
+        eps = r["bound"]["epsilon"]
+        lines.append((r["controller"], str(r["scenarios"]), str(r["violations"]), str(r["violations_outside_limits"]),
+                      str(r["raised"]), str(r["nan"]), str(r["solver_failures"]),
+                      "-" if r["worst_h"] is None else (f"{r['worst_h']:.3g}" if r["worst_h"] < -TOL
+                                                        else f">= {-TOL:g}"),
+                      "-" if eps is None else f"{eps:.3g} (beta {r['bound']['beta']:g})"))
+    w = [max(len(h), *(len(l[i]) for l in lines)) for i, h in enumerate(head)]
+    out = ["  ".join(h.ljust(w[i]) for i, h in enumerate(head))]
+    out += ["  ".join(x.ljust(w[i]) for i, x in enumerate(l)) for l in lines]
+    seeds = [f"{r['controller']}: " + ", ".join(f"{k} seed {v['seed']}" for k, v in r["failing_seeds"].items())
+             for r in results if r["failing_seeds"]]
+    return "\n".join(out + (["failing seeds:"] + ["  " + s for s in seeds] if seeds else [])) + "\n"
+

@@ -13,14 +13,15 @@ The package behind *cbfkit-book*. One module per concept:
 ``mpc_dcbf``      discrete-time CBF MPC with predicted obstacles, built once and warm-started
 ``hocbf``         higher-order CBF-QP for the double integrator, LQR nominal
 ``reachability``  Hamilton-Jacobi value functions (hj_reachability) and value-function filters
-``wmr``           unicycle control through the look-ahead point with a CBF-QP filter
+``wmr``           unicycle control through the look-ahead point with a CBF-QP filter, sampled-data margin
 ``multi_agent``   centralized CBF-QP for many unicycles (sparse OSQP), deployment checks
 ``planning``      RRT (own and OMPL) and path following
 ``ampc``          adaptive (re-linearised) MPC baseline
 ``metrics``       clearance, verdicts, step-response metrics
 ``scenarios``     frozen dataclasses stating every experiment, and the papers' printed tables
 ``plotting``      figures and animations
-``experiments``   one module per ``python -m cbfkit reproduce NAME``
+``experiments``   one module per ``python -m cbfkit reproduce NAME``, trajectory files (``output``)
+``certify``       randomized safety campaign (``python -m cbfkit certify``), joblib or Dask
 """
 from .errors import CbfkitError, InfeasibleError, SolverError
 

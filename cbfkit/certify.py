@@ -403,7 +403,11 @@ def run_campaign(controller: str, n: int, seed: int = 0, *, scheduler=None, n_jo
         if workers == 1:
             parts = [_chunk(controller, c) for c in chunks]
         else:
-            parts = joblib.Parallel(n_jobs=workers)(joblib.delayed(_chunk)(controller, c) for c in chunks)
+            import warnings
+
+            with warnings.catch_warnings():   # loky's note when it replaces an idle worker
+                warnings.filterwarnings("ignore", message="A worker stopped", category=UserWarning)
+                parts = joblib.Parallel(n_jobs=workers)(joblib.delayed(_chunk)(controller, c) for c in chunks)
     else:
         from distributed import Client
 
@@ -436,7 +440,7 @@ def table_text(results: list[dict]) -> str:
     w = [max(len(h), *(len(l[i]) for l in lines)) for i, h in enumerate(head)]
     out = ["  ".join(h.ljust(w[i]) for i, h in enumerate(head))]
     out += ["  ".join(x.ljust(w[i]) for i, x in enumerate(l)) for l in lines]
-    seeds = [f"{r['controller']}: " + ", ".join(f"{k} seed {v['seed']}" for k, v in r["failing_seeds"].items())
-             for r in results if r["failing_seeds"]]
-    return "\n".join(out + (["failing seeds:"] + ["  " + s for s in seeds] if seeds else [])) + "\n"
+    seeds = [f"  {r['controller']}, {k.replace('_', ' ')}: seed {v['seed']}: {v['message'][:110]}"
+             for r in results for k, v in r["failing_seeds"].items()]
+    return "\n".join(out + (["first failing seed of each kind:"] + seeds if seeds else [])) + "\n"
 

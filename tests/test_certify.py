@@ -9,7 +9,7 @@ import pytest
 from cbfkit import certify
 from cbfkit.certify import CONTROLLERS, run_campaign, scenario_outcome, segment_min_h
 
-SMALL = {"single-integrator": 100, "unicycle": 100, "multi-robot": 60, "dcbf-mpc": 40}
+SMALL = dict.fromkeys(CONTROLLERS, 100)   # the same campaign as chapter 10 (about a minute)
 
 
 def test_segment_min_h_is_exact_between_samples():

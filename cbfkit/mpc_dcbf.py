@@ -289,12 +289,17 @@ class DcbfRun:
         return self.h("distance")
 
 
-def _shift(w: np.ndarray, N: int, A, B) -> np.ndarray:
-    """Previous solution shifted one step: X_1..X_N, A X_N + B U_{N-1}; U_1..U_{N-1}, U_{N-1}."""
+def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
+    """Previous solution shifted one step: X_1..X_N, A X_N + B U_{N-1}; U_1..U_{N-1}, U_{N-1}.
+
+    With ``rest`` the appended input is zero instead (``X_{N+1} = A X_N``): if the previous
+    plan ended at rest (terminal constraint ``v(X_N) = 0``) this guess is feasible again,
+    static obstacles assumed (the recursive-feasibility argument of the terminal constraint)."""
     X = w[:4 * (N + 1)].reshape(N + 1, 4)
     U = w[4 * (N + 1):].reshape(N, 2)
-    Xs = np.vstack([X[1:], A @ X[-1] + B @ U[-1]])
-    Us = np.vstack([U[1:], U[-1:]])
+    u_last = np.zeros((1, 2)) if rest else U[-1:]
+    Xs = np.vstack([X[1:], A @ X[-1] + B @ u_last[0]])
+    Us = np.vstack([U[1:], u_last])
     return np.r_[Xs.ravel(), Us.ravel()]
 
 
@@ -321,7 +326,9 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     Returns
     -------
     DcbfRun  (a failed solve ends the run with ``status`` "infeasible"/"solver_error";
-    the trajectory up to that step is kept, nothing is invented)
+    the trajectory up to that step is kept, nothing is invented). On the fast path a failed
+    IPOPT solve is first retried from zeros, then by the SQP method (warm, then cold): only a
+    solve that every retry fails ends the run; ``message`` counts the retries that succeeded.
     """
     check_scenario(scn)
     N, gamma = _check(N, gamma, barrier, terminal)
@@ -340,6 +347,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         raise CbfkitError(f"solver must be one of {SOLVERS}, got {solver!r}")
     sqp = None
     fallbacks = 0
+    retries = 0          # failed solves that a retry (cold start, SQP) solved
     if fast:
         hits = _fast_solver.cache_info().hits
         built = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn))
@@ -367,6 +375,24 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
             if not stats.get("success"):
                 sol = built.solver(x0=w0, p=p, lbg=built.lbg, ubg=built.ubg, lbx=built.lbx, ubx=built.ubx)
                 stats = built.solver.stats()
+            if stats.get("return_status", "") not in _SUCCESS:
+                # Before a failure is reported: IPOPT can declare a feasible problem infeasible
+                # from an unlucky warm start. Retry from zeros, then with the SQP method (warm,
+                # then cold); a retry that succeeds is used, and the run says how many it took.
+                sqp_r = sqp if sqp is not None else _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
+                starts = [(built, np.zeros_like(w0)), (sqp_r, w0), (sqp_r, np.zeros_like(w0))]
+                if terminal == "stop" and j > 0:
+                    # the recursively feasible guess: the previous plan shifted, then at rest
+                    starts.insert(0, (built, _shift(w, N, A, B, rest=True)))
+                for slv, x0 in starts:
+                    sol_r = slv.solver(x0=x0, p=p, lbg=slv.lbg, ubg=slv.ubg, lbx=slv.lbx, ubx=slv.ubx)
+                    st_r = dict(slv.solver.stats())
+                    if slv is sqp_r and st_r.get("success"):
+                        st_r["return_status"] = "Solve_Succeeded"
+                    if st_r.get("return_status", "") in _SUCCESS:
+                        sol, stats = sol_r, st_r
+                        retries += 1
+                        break
         else:
             sol, stats = _slow_solve(scn, N, n_obs, barrier, terminal, p, w0)
         times.append((time.perf_counter() - t0) * 1e3)
@@ -390,6 +416,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     X = np.array(xs)
     if sqp is not None and fallbacks:
         message = (message + "; " if message else "") + f"{fallbacks} step(s) re-solved by IPOPT after SQP failed"
+    if retries:
+        message = (message + "; " if message else "") + f"{retries} failed solve(s) solved by a retry (cold start or SQP)"
     centers = obstacle_centers(scn, 0, len(X))
     return DcbfRun(X, np.array(us).reshape(-1, 2), centers, radii, len(times), round(len(times) * scn.dt, 10),
                    total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message)

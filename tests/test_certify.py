@@ -57,3 +57,13 @@ def test_small_campaign_no_violation_outside_documented_limits(controller):
     assert d["scenarios"] == SMALL[controller]
     assert d["violations_outside_limits"] == 0, d["failing_seeds"]
     assert d["nan"] == 0 and d["raised"] == 0, d["failing_seeds"]
+
+
+@pytest.mark.parametrize("controller, seed", [("dcbf-mpc", 21), ("single-integrator", 923),
+                                              ("unicycle", 364), ("multi-robot", 428)])
+def test_campaign_seeds_with_spurious_failures_now_solve(controller, seed):
+    """Seeds of the 1,000-scenario campaign that stopped on a solver failure although the
+    problem was feasible (IPOPT 'Infeasible_Problem_Detected' from a warm start; cvxpy and
+    warm OSQP at their iteration limits): a retry now solves them."""
+    out = scenario_outcome(controller, seed)
+    assert not out.solver_failure and not out.violation_outside_limits, out

@@ -31,8 +31,8 @@ claims:
   where: 'Abstract; Conclusions'
   claim: 'The CBF-QP controller is highly effective for collision avoidance of wheeled robots.'
   verdict: supported with corrections
-  reason: 'On our stated scenes the body stays clear (minimum body clearance 0.2121 m with one obstacle, 0.1912 m with two) with the obstacle inflated by body radius plus look-ahead distance, and with the obstacle on the straight path the robot stops on the boundary 6.4497 m from its goal.'
-  numbers: ["0.2121", "0.1912", "6.4497"]
+  reason: 'On our stated scenes the body stays clear (minimum body clearance 0.2373 m with one obstacle, 0.2180 m with two) with the obstacle inflated by body radius, look-ahead distance and the sampled-data margin, and with the obstacle on the straight path the robot stops on the boundary 6.4766 m from its goal.'
+  numbers: ["0.2373", "0.2180", "6.4766"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
 - id: A03
   paper: A
@@ -209,16 +209,16 @@ claims:
   where: 'Section 4 (discussion of Figs. 7-8)'
   claim: 'WMRs do not halt at obstacles; they adjust their trajectories and continue to their targets.'
   verdict: refuted
-  reason: 'With the obstacle on the straight path the CBF-QP robot stops on the boundary for good, 6.4497 m from the goal, which it never reaches (a boundary equilibrium, chapter 6).'
-  numbers: ["6.4497"]
+  reason: 'With the obstacle on the straight path the CBF-QP robot stops on the boundary for good, 6.4766 m from the goal, which it never reaches (a boundary equilibrium, chapter 6).'
+  numbers: ["6.4766"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
 - id: A25
   paper: A
   where: 'Section 4, Figs. 7 and 9'
   claim: 'The WMR avoids one and two obstacles by maneuvering around them and reaches its goal.'
   verdict: supported with corrections
-  reason: 'Reproduced qualitatively on our own fully stated scenes (the paper gives no geometry): the goal is reached at 16.90 s with one obstacle and 22.15 s with two, while the nominal law alone drives the body 0.5221 m into the obstacle.'
-  numbers: ["16.90", "22.15", "0.5221"]
+  reason: 'Reproduced qualitatively on our own fully stated scenes (the paper gives no geometry): the goal is reached at 16.95 s with one obstacle and 22.80 s with two, while the nominal law alone drives the body 0.5221 m into the obstacle.'
+  numbers: ["16.95", "22.80", "0.5221"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
 - id: A26
   paper: A

@@ -196,7 +196,7 @@ def _unicycle(seed: int) -> Outcome:
     obs = _disks_near_segment(rng, p0, goal, k, 0.2, 1.0, lambda c, r: np.linalg.norm(p0 - c) > r + infl + 1e-3)
     sc = WmrScene(base.name, base.start, base.goal, tuple(obs), robot=robot, k_goal=k_goal, v_nominal=v_nom,
                   alpha=alpha, margin=margin, dt=dt, t_final=8.0)
-    res = wmr.run(sc)
+    res = wmr.run(sc, goal_outside=False)   # goals inside an obstacle are drawn on purpose
     if not _finite(res.x, res.h):
         return Outcome(seed, nan=True, message="non-finite state or barrier")
     delta = wmr.sampling_penetration(sc)

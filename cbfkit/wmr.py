@@ -184,7 +184,8 @@ def nominal_controller(scene: WmrScene):
 
 
 def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str = "raise",
-        solver: str = "osqp", t_final: float | None = None, sampling: str = "widen") -> SimResult:
+        solver: str = "osqp", t_final: float | None = None, sampling: str = "widen",
+        goal_outside: bool = True) -> SimResult:
     """Simulate the unicycle (RK4, zero-order hold every ``scene.dt``) on ``scene``.
 
     Parameters
@@ -199,8 +200,13 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
     t_final : optional horizon (s) replacing ``scene.t_final``
     on_failure : ``"raise"`` (SolverError naming time and status) or ``"stop"``
 
-    The start's look-ahead point and (when filtered) the goal must lie outside every
-    inflated obstacle (:class:`CbfkitError` otherwise).
+    goal_outside : the goal must lie outside every inflated obstacle (default), else
+        :class:`CbfkitError`: the filter would stop the point on the boundary, short of the
+        goal for ever. ``False`` allows such a goal on purpose (a safety test: the robot must
+        stop safely at the boundary), as randomized campaigns do.
+
+    The start's look-ahead point must lie outside every inflated obstacle (:class:`CbfkitError`
+    otherwise).
 
     Returns
     -------
@@ -214,7 +220,7 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
     x0 = as_array("start", scene.start if start is None else start, (3,))
     bars = obstacle_barriers(scene)
     check_start_safe(bars, lookahead_point(x0, scene.robot.lookahead), name="look-ahead point at start")
-    if filtered:   # the filter would stop the point on the boundary, short of the goal for ever
+    if filtered and goal_outside:   # the filter would stop the point short of the goal for ever
         check_start_safe(bars, as_array("goal", scene.goal, (2,)), name="goal of the look-ahead point",
                          role="goal")
     t_final = scene.t_final if t_final is None else t_final

@@ -136,17 +136,17 @@ _RAND280 = WmrScene(   # seed 280 of the reliability audit's random campaign: bo
 
 def test_sampled_margin_keeps_body_clear():
     sc = replace(_RAND280, margin=0.0)                            # margin = 0 is allowed
-    bare = wmr.run(sc, sampling="none")
+    bare = wmr.run(sc, sampling="none", goal_outside=False)
     delta = wmr.sampling_penetration(sc)
     rho = np.array([o[2] + sc.inflation for o in sc.obstacles])
     assert bare.h.min() < -1e-6                                   # the bare condition dips below 0
     assert (bare.h.min(axis=0) >= -rho * delta).all()             # ... but within the derived bound
     assert wmr.body_clearance(sc, bare).min() < 0                 # and the body overlaps an obstacle
-    res = wmr.run(sc)                                             # default: margin max(margin, delta_s)
+    res = wmr.run(sc, goal_outside=False)                         # default: margin max(margin, delta_s)
     assert wmr.sampled_scene(sc).margin == delta
     assert wmr.body_clearance(sc, res).min() >= 0                 # the body never touches
     # with the audit's margin (> delta_s) the body keeps margin - delta_s (it came 0.6 mm inside)
-    r280 = wmr.run(_RAND280)
+    r280 = wmr.run(_RAND280, goal_outside=False)
     assert wmr.body_clearance(_RAND280, r280).min() >= _RAND280.margin - delta
 
 

@@ -72,7 +72,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 __all__ = ["CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
-           "table_text", "segment_min_h"]
+           "table_text", "segment_min_h", "dcbf_mpc_scene"]
 
 CONTROLLERS = ("single-integrator", "unicycle", "multi-robot", "dcbf-mpc")
 TOL = 1e-6          # a barrier below -TOL is a violation
@@ -281,8 +281,10 @@ def _grad_bound(b) -> float:
     return float(np.sqrt(np.linalg.eigvalsh(np.asarray(b.E, float)).max()) * b.rho)
 
 
-def _dcbf_mpc(seed: int) -> Outcome:
-    from .mpc_dcbf import INFEASIBLE, SOLVER_ERROR, run_dcbf_mpc
+def dcbf_mpc_scene(seed: int):
+    """The ``dcbf-mpc`` scenario of ``seed``: ``(scenario, N, gamma)`` (ranges in the module
+    docstring), so that one scenario can be re-run alone with
+    ``run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)``."""
     from .scenarios.lian import CASE1, Disk
 
     rng = np.random.default_rng(seed)
@@ -296,6 +298,13 @@ def _dcbf_mpc(seed: int) -> Outcome:
     gamma = float(rng.uniform(0.1, 1.0))
     scn = replace(CASE1, static=Disk(float(c[0]), float(c[1]), rad), goal=(*DCBF_GOAL, 0.0, 0.0),
                   start=(float(start[0]), float(start[1]), 0.0, 0.0))
+    return scn, N, gamma
+
+
+def _dcbf_mpc(seed: int) -> Outcome:
+    from .mpc_dcbf import INFEASIBLE, SOLVER_ERROR, run_dcbf_mpc
+
+    scn, N, gamma = dcbf_mpc_scene(seed)
     run = run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)
     if not _finite(run.x):
         return Outcome(seed, nan=True, message="non-finite state")
@@ -303,7 +312,8 @@ def _dcbf_mpc(seed: int) -> Outcome:
     viol = h < -TOL
     failed = run.status in (INFEASIBLE, SOLVER_ERROR)
     return Outcome(seed, h, violation=viol, violation_outside_limits=viol, solver_failure=failed,
-                   message=run.message if failed else (f"min h {h:.3g}" if viol else ""))
+                   message=run.message if failed or "previous plan's tail" in run.message
+                   else (f"min h {h:.3g}" if viol else ""))
 
 
 _SCENARIOS = {"single-integrator": _single_integrator, "unicycle": _unicycle,

@@ -161,6 +161,7 @@ class _Built:
     lbx: np.ndarray
     ubx: np.ndarray
     build_s: float
+    g: object = None        # casadi Function (w, p) -> (g, f): rows and objective, to check a guess
 
 
 # SQP with qpOASES on a convexified (eigenvalue-clipped) Hessian: a few QP iterations per step
@@ -218,7 +219,27 @@ def _fast_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple
     else:
         solver = ca.nlpsol("dcbf_mpc", "ipopt", nlp, dict(_IPOPT_OPTS))
     lbx, ubx = _bounds(N, scn.u_max)
-    return _Built(solver, np.array(lbg), np.array(ubg), lbx, ubx, time.perf_counter() - t0)
+    g_fun = ca.Function("dcbf_mpc_gf", [w, P], [g, f])
+    return _Built(solver, np.array(lbg), np.array(ubg), lbx, ubx, time.perf_counter() - t0, g_fun)
+
+
+BACKUP_RTOL = 1e-6
+"""Relative tolerance for the backup plan (:func:`backup_violation`): row ``i`` may miss its
+bound by ``BACKUP_RTOL * (1 + |g_i|)``, an input bound by ``BACKUP_RTOL * u_max``."""
+
+
+def backup_violation(built: _Built, w: np.ndarray, p: np.ndarray) -> float:
+    """Largest relative constraint violation of the candidate ``w`` in the problem ``p``.
+
+    Rows (dynamics, DCBF, terminal rest) are measured against ``1 + |g_i|``, the inputs against
+    their bound; a value <= 1 means ``w`` satisfies every constraint within :data:`BACKUP_RTOL`."""
+    g = np.asarray(built.g(w, p)[0], float).ravel()
+    over = np.maximum(built.lbg - g, g - built.ubg)
+    rows = np.max(np.maximum(over, 0.0) / (BACKUP_RTOL * (1.0 + np.abs(g))), initial=0.0)
+    bound = np.max(np.abs(built.ubx[np.isfinite(built.ubx)]), initial=1.0)
+    over_x = np.maximum(built.lbx - w, w - built.ubx)
+    inputs = np.max(np.maximum(over_x[np.isfinite(over_x)], 0.0), initial=0.0) / (BACKUP_RTOL * bound)
+    return float(max(rows, inputs))
 
 
 _SCN_BY_KEY: dict = {}
@@ -329,6 +350,10 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     the trajectory up to that step is kept, nothing is invented). On the fast path a failed
     IPOPT solve is first retried from zeros, then by the SQP method (warm, then cold): only a
     solve that every retry fails ends the run; ``message`` counts the retries that succeeded.
+    With ``terminal="stop"``, a step where every solve fails applies the previous plan shifted
+    and held at rest, if it satisfies every constraint to :data:`BACKUP_RTOL` (relative): the
+    recursively feasible backup, needed when the solvers' ~1e-8 tolerances leave the new problem
+    infeasible by that much; ``message`` counts these steps.
     """
     check_scenario(scn)
     N, gamma = _check(N, gamma, barrier, terminal)
@@ -348,6 +373,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     sqp = None
     fallbacks = 0
     retries = 0          # failed solves that a retry (cold start, SQP) solved
+    backups = 0          # steps that applied the previous plan's tail (terminal "stop" only)
     if fast:
         hits = _fast_solver.cache_info().hits
         built = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn))
@@ -393,6 +419,16 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
                         sol, stats = sol_r, st_r
                         retries += 1
                         break
+            if stats.get("return_status", "") not in _SUCCESS and terminal == "stop" and j > 0:
+                # Every solve failed. With the terminal rest constraint the previous plan, shifted
+                # and held at rest, is feasible in exact arithmetic (recursive feasibility); the
+                # solver's tolerances can leave the new problem infeasible by ~1e-8. Apply that
+                # plan if it satisfies every constraint to BACKUP_RTOL (the run counts these steps).
+                wb = _shift(w, N, A, B, rest=True)
+                if backup_violation(built, wb, p) <= 1.0:
+                    sol = {"x": wb, "f": float(built.g(wb, p)[1])}
+                    stats = {"return_status": "Solve_Succeeded", "iter_count": 0}
+                    backups += 1
         else:
             sol, stats = _slow_solve(scn, N, n_obs, barrier, terminal, p, w0)
         times.append((time.perf_counter() - t0) * 1e3)
@@ -418,6 +454,10 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         message = (message + "; " if message else "") + f"{fallbacks} step(s) re-solved by IPOPT after SQP failed"
     if retries:
         message = (message + "; " if message else "") + f"{retries} failed solve(s) solved by a retry (cold start or SQP)"
+    if backups:
+        message = (message + "; " if message else "") + (
+            f"{backups} step(s) applied the previous plan's tail held at rest (every solve failed; "
+            f"that plan satisfies every constraint to a relative {BACKUP_RTOL:g})")
     centers = obstacle_centers(scn, 0, len(X))
     return DcbfRun(X, np.array(us).reshape(-1, 2), centers, radii, len(times), round(len(times) * scn.dt, 10),
                    total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message)

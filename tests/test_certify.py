@@ -67,3 +67,42 @@ def test_campaign_seeds_with_spurious_failures_now_solve(controller, seed):
     warm OSQP at their iteration limits): a retry now solves them."""
     out = scenario_outcome(controller, seed)
     assert not out.solver_failure and not out.violation_outside_limits, out
+
+
+def test_dcbf_seed_23_uses_the_recursively_feasible_backup():
+    """Seed 23 (N = 10, gamma 0.28) reaches a state where the MPC with ``v(X_N) = 0`` is
+    infeasible by ~1e-8: the previous solutions use IPOPT's relaxed input bounds
+    (|u| = 2 + 2e-8). Every solve and retry fails there; the previous plan shifted and held at
+    rest satisfies every constraint to 1e-6 relative, so the run applies it and goes on to the
+    goal, instead of ending on a solver failure."""
+    from cbfkit import mpc_dcbf
+
+    out = scenario_outcome("dcbf-mpc", 23)
+    assert not out.solver_failure and not out.violation, out
+    scn, N, gamma = certify.dcbf_mpc_scene(23)
+    run = mpc_dcbf.run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)
+    assert run.status == mpc_dcbf.OK and "previous plan's tail" in run.message, run.message
+    assert float(run.h().min()) > 0
+
+
+def test_backup_violation_measures_relative_rows():
+    """The backup check: a solved plan passes, the same plan with one input past its bound by
+    1e-4 u_max or a state moved 1e-3 m off its dynamics does not."""
+    import numpy as np
+
+    from cbfkit import mpc_dcbf
+    from cbfkit.scenarios.lian import CASE1
+
+    N = 8
+    built = mpc_dcbf._fast_solver(N, 1, "squared", "stop", mpc_dcbf._scn_key(CASE1))
+    C = mpc_dcbf.obstacle_centers(CASE1, 0, N + 1)
+    r = mpc_dcbf.obstacle_radii(CASE1)
+    p = np.r_[np.asarray(CASE1.start, float), 0.5, C[0, :, 0], C[0, :, 1], r[0]]
+    sol = built.solver(x0=np.zeros(6 * N + 4), p=p, lbg=built.lbg, ubg=built.ubg, lbx=built.lbx, ubx=built.ubx)
+    assert built.solver.stats()["return_status"] in mpc_dcbf._SUCCESS
+    w = np.asarray(sol["x"]).ravel()
+    assert mpc_dcbf.backup_violation(built, w, p) <= 1.0
+    w_u = w.copy(); w_u[4 * (N + 1)] = CASE1.u_max * (1 + 1e-4)
+    assert mpc_dcbf.backup_violation(built, w_u, p) > 1.0
+    w_x = w.copy(); w_x[4 * 3] += 1e-3
+    assert mpc_dcbf.backup_violation(built, w_x, p) > 1.0

@@ -24,7 +24,7 @@ The package behind *cbfkit-book*. One module per concept:
 ``certify``       randomized safety campaign (``python -m cbfkit certify``), joblib or Dask
 ``claims``        the claims ledger of both papers (``claims.yaml``): verdicts, evidence, book page
 """
-from .errors import CbfkitError, InfeasibleError, SolverError
+from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
 
 __version__ = "0.1.0"
-__all__ = ["CbfkitError", "InfeasibleError", "SolverError", "__version__"]
+__all__ = ["CbfkitError", "CbfkitWarning", "InfeasibleError", "SolverError", "__version__"]

@@ -14,6 +14,10 @@ class CbfkitError(ValueError):
     """Bad input to a cbfkit function (names the parameter and the allowed range)."""
 
 
+class CbfkitWarning(UserWarning):
+    """A legal but suspicious input (e.g. a simulation that starts outside the safe set)."""
+
+
 class InfeasibleError(RuntimeError):
     """A safety QP (or MPC) has no feasible point; carries the state where it happened."""
 

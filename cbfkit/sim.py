@@ -5,12 +5,13 @@ hold) while the dynamics are integrated with ``substeps`` classical RK4 steps.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass
 from typing import Callable, NamedTuple
 
 import numpy as np
 
-from .errors import CbfkitError, SolverError, as_array, check_int, check_positive
+from .errors import CbfkitError, CbfkitWarning, SolverError, as_array, check_int, check_positive
 
 #: default cap on the number of control periods of one :func:`simulate` call
 MAX_STEPS = 1_000_000
@@ -36,7 +37,8 @@ class SimResult:
     """A simulated closed loop.
 
     t : ``(T+1,)`` s; x : ``(T+1, n)``; u, u_ref : ``(T, m)``; h : ``(T+1, k)``;
-    status : ``(T,)`` solver status per sample; completed : bool (False if stopped on failure)
+    status : ``(T,)`` solver status per sample; completed : bool (False if stopped on failure).
+    Two derived flags say what a plain ``completed`` does not: :attr:`start_safe` and :attr:`stalled`.
     """
 
     t: np.ndarray
@@ -50,6 +52,30 @@ class SimResult:
     @property
     def min_h(self) -> float:
         return float(np.min(self.h)) if self.h.size else float("nan")
+
+    @property
+    def start_safe(self) -> bool:
+        """True if every barrier is >= 0 at t = 0 (else the safety claim starts only once h >= 0)."""
+        return bool(np.all(self.h[0] >= 0)) if self.h.size else False
+
+    @property
+    def stalled(self) -> bool:
+        """True if the run ended held by the filter: at the last sample the filter removed at least
+        :data:`STALL_FRACTION` of a nonzero nominal input (``||u - u_ref|| >= 0.99 ||u_ref||``).
+
+        That is an equilibrium of the closed loop that the nominal law did not ask for, typically
+        on the boundary of the safe set: the nominal law's goal lies in the unsafe set, or a
+        deadlock (chapter 6). ``completed`` alone does not show it."""
+        if not len(self.u):
+            return False
+        u, ur = self.u[-1], self.u_ref[-1]
+        n_ref = float(np.linalg.norm(ur))
+        scale = float(np.max(np.linalg.norm(self.u_ref, axis=1)))
+        return n_ref > 1e-9 * (1.0 + scale) and float(np.linalg.norm(u - ur)) >= STALL_FRACTION * n_ref
+
+
+STALL_FRACTION = 0.99
+"""Share of the nominal input the filter must remove at the last sample for :attr:`SimResult.stalled`."""
 
 
 def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0, t_final: float,
@@ -105,6 +131,12 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         t = k * dt
         step = controller(t, x)
         hs.append(_barrier_row(step.h, t))
+        if k == 0 and np.any(hs[0] < 0):
+            warnings.warn(f"x0 = {np.round(x, 6).tolist()} starts outside the safe set: h(x0) = "
+                          f"{np.round(hs[0], 6).tolist()} (barriers with h < 0: "
+                          f"{np.flatnonzero(hs[0] < 0).tolist()}); a CBF filter steers back towards "
+                          "h >= 0, but no safety is claimed before h >= 0 (SimResult.start_safe)",
+                          CbfkitWarning, stacklevel=2)
         if step.u is None or step.status != "optimal":
             if on_failure == "raise":
                 raise SolverError(f"controller failed at t = {t:.3f} s (step {k}) with status "

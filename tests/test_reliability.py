@@ -432,3 +432,43 @@ def test_property_unicycle_cvxpy_filter_row_scales(seed, n_obs):
         from cbfkit.dynamics import lookahead_jacobian
         u_p = lookahead_jacobian(x[2], rob.lookahead) @ step.u
         assert satisfies_rows(u_p, A, b, rtol=1e-6, atol=1e-6)
+
+
+# ----------------------------------------------------------------- audit S14, S15 (issue 9)
+def _s14_s15_setup():
+    from cbfkit.barriers import disk
+    from cbfkit.dynamics import single_integrator
+    from cbfkit.qp import make_safety_filter
+    si = single_integrator(2)
+    D = disk((3.0, 0.0), 1.0)
+    law = lambda g: (lambda t, x: np.clip(1.0 * (np.asarray(g) - x), -1.5, 1.5))
+    return si, D, make_safety_filter(si, [D], 1.0), law
+
+
+def test_simulate_warns_when_the_start_is_outside_the_safe_set():
+    """Audit S14: a start inside the obstacle (h(x0) = -0.75) ran without a word."""
+    import warnings
+
+    from cbfkit import CbfkitWarning
+    from cbfkit.sim import filtered_controller, simulate
+    si, D, fz, law = _s14_s15_setup()
+    with pytest.warns(CbfkitWarning, match=r"outside the safe set: h\(x0\) = \[-0.75\]"):
+        r = simulate(si, filtered_controller(fz, law((6.0, 0.25))), np.array([3.5, 0.0]), 2.0, 0.02)
+    assert not r.start_safe
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", CbfkitWarning)
+        ok = simulate(si, filtered_controller(fz, law((6.0, 0.25))), np.zeros(2), 2.0, 0.02)
+    assert ok.start_safe
+
+
+def test_a_goal_inside_the_obstacle_shows_as_stalled():
+    """Audit S15: with the nominal goal inside the obstacle the run 'completed' 0.81 m from the
+    goal with nothing to say so; ``SimResult.stalled`` now does (the filter removes >= 99 % of
+    the nominal input at the end), and it is False for a reachable goal."""
+    from cbfkit.sim import filtered_controller, simulate
+    si, D, fz, law = _s14_s15_setup()
+    bad = simulate(si, filtered_controller(fz, law((3.0, 0.2))), np.zeros(2), 12.0, 0.02,
+                   barrier_values=lambda x: np.array([D.value(x)]))
+    assert bad.completed and bad.stalled and bad.start_safe
+    good = simulate(si, filtered_controller(fz, law((6.0, 0.25))), np.zeros(2), 12.0, 0.02)
+    assert good.completed and not good.stalled

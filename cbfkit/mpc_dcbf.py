@@ -366,6 +366,10 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     if np.any(barrier_value(x[:2], c_now, radii) <= 0):
         raise CbfkitError(f"start {tuple(x[:2])} is inside an obstacle (h <= 0); it must be outside")
     goal = np.asarray(scn.goal, float)
+    if barrier_value(goal[:2], c_now[0], radii[0]) <= 0:
+        raise CbfkitError(f"goal {tuple(map(float, goal[:2]))} is inside the static obstacle grown by the robot "
+                          f"radius (centre {tuple(map(float, c_now[0]))}, radius {radii[0]:g} m): the robot cannot reach it; "
+                          "it must be outside")
     built = None
     build_ms = 0.0
     if solver not in SOLVERS:

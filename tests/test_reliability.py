@@ -472,3 +472,10 @@ def test_a_goal_inside_the_obstacle_shows_as_stalled():
     assert bad.completed and bad.stalled and bad.start_safe
     good = simulate(si, filtered_controller(fz, law((6.0, 0.25))), np.zeros(2), 12.0, 0.02)
     assert good.completed and not good.stalled
+
+
+def test_dcbf_mpc_goal_inside_the_static_obstacle_is_named():
+    """Audit C12: a goal at the static obstacle's centre ran 22 steps into an 'infeasible' stop."""
+    from cbfkit.mpc_dcbf import run_dcbf_mpc
+    with pytest.raises(CbfkitError, match=r"goal \(5.0, 5.0\) is inside the static obstacle"):
+        run_dcbf_mpc(replace(CASE1, goal=(5.0, 5.0, 0.0, 0.0)), 5, 0.5, max_steps=60)

@@ -323,7 +323,8 @@ class ValueFunction:
     horizon : float  s, the value is V(., -horizon)
     residual : float  ``max |V(., -horizon) - V(., -horizon + check_dt)|`` (convergence check)
     check_dt : float  s
-    solve_time_s : float  wall-clock seconds of the solve (including JIT compilation)
+    solve_time_s : float  wall-clock seconds of the solve (including JIT compilation on the first
+        solve of a (grid, dynamics, accuracy, gamma) combination, see :func:`solve_avoid`)
     accuracy : str  hj_reachability scheme name
     dtype : str  float dtype used by JAX
     """
@@ -371,8 +372,12 @@ def solve_avoid(model: Model, spec: GridSpec, l_values, horizon: float, *, accur
     check_dt : float  s, in (0, horizon); the residual compares V at ``-horizon`` and ``-horizon + check_dt``
     gamma : float >= 0  CBVF discount (Choi et al. 2021): adds ``gamma * V`` to the Hamiltonian,
         i.e. solves ``0 = min{l - B, D_tB + max_u min_d D_xB . f + gamma B}``
+
+    The jitted solver is compiled once per (grid, dynamics parameters, accuracy, gamma) and
+    reused: a second call with another ``l_values``, ``horizon`` or ``check_dt`` (or a new
+    :class:`Model` with the same parameters) does not recompile (:data:`AVOID_TRACES` counts
+    the traces).
     """
-    import hj_reachability as hj
     import jax.numpy as jnp
 
     horizon = check_positive("horizon", horizon)
@@ -387,16 +392,12 @@ def solve_avoid(model: Model, spec: GridSpec, l_values, horizon: float, *, accur
         raise CbfkitError(f"l_values must have the grid shape {spec.shape}, got {l_np.shape}")
     if not np.all(np.isfinite(l_np)):
         raise CbfkitError("l_values must be finite (no NaN or inf)")
+    solve = _compiled_avoid(spec, model.hj_dynamics, accuracy, gamma)
     grid = spec.to_hj()
-    dyn = model.hj_dynamics
-    if gamma > 0:
-        dyn = _discounted(dyn, gamma)
     l = jnp.asarray(l_np)
-    settings = hj.SolverSettings.with_accuracy(
-        accuracy, value_postprocessor=lambda t, v: jnp.minimum(v, l))   # the "min{l - V, .}" of eq. 23
     times = jnp.array([0.0, -(horizon - check_dt), -horizon])
     t0 = time.perf_counter()
-    out = hj.solve(settings, dyn, grid, times, l, progress_bar=False)
+    out = solve(grid, l, times)
     out.block_until_ready()
     elapsed = time.perf_counter() - t0
     vals = np.asarray(out)
@@ -406,6 +407,54 @@ def solve_avoid(model: Model, spec: GridSpec, l_values, horizon: float, *, accur
     V = vals[-1]
     return ValueFunction(spec, V, l_np, grid_gradient(spec, V), horizon,
                          float(np.max(np.abs(vals[-1] - vals[-2]))), check_dt, elapsed, accuracy, str(V.dtype))
+
+
+# Traces of the avoid solver (one per compilation): read by the tests to show that a second
+# solve on the same grid and dynamics reuses the compiled function.
+AVOID_TRACES = [0]
+_AVOID_CACHE: dict = {}
+
+
+def _dynamics_key(dyn) -> tuple:
+    """Hashable key of an hj dynamics object: its class name and its scalar parameters.
+
+    The classes of :func:`_hj_models` are defined anew at each call, so objects with the same
+    name and parameters (``u_max``, ``v``, ...) are the same dynamics. Any other object is
+    keyed on its identity (it is kept alive by the cache, so the id is not reused).
+    """
+    cls = type(dyn)
+    if cls.__module__ == __name__ and cls.__qualname__.startswith("_hj_models."):
+        params = tuple(sorted((k, float(v)) for k, v in vars(dyn).items()
+                              if isinstance(v, (int, float)) and not isinstance(v, bool)))
+        return (cls.__qualname__, params)
+    return ("object", id(dyn))
+
+
+def _compiled_avoid(spec: GridSpec, dyn, accuracy: str, gamma: float):
+    """The jitted ``(grid, l, times) -> values at times`` of eq. 23, cached per grid and dynamics.
+
+    ``l`` enters the value post-processor ``V <- min(V, l)`` as a traced argument (not a
+    closed-over constant), so one compilation serves every target function on the grid.
+    """
+    key = (spec.shape, spec.lo, spec.hi, spec.periodic_dims, _dynamics_key(dyn), accuracy, float(gamma))
+    hit = _AVOID_CACHE.get(key)
+    if hit is not None:
+        return hit[0]
+    import hj_reachability as hj
+    import jax
+    import jax.numpy as jnp
+
+    solver_dyn = _discounted(dyn, gamma) if gamma > 0 else dyn
+
+    def avoid(grid, l, times):
+        AVOID_TRACES[0] += 1
+        settings = hj.SolverSettings.with_accuracy(
+            accuracy, value_postprocessor=lambda t, v: jnp.minimum(v, l))   # the "min{l - V, .}" of eq. 23
+        return hj.solve(settings, solver_dyn, grid, times, l, progress_bar=False)
+
+    fn = jax.jit(avoid)
+    _AVOID_CACHE[key] = (fn, dyn)
+    return fn
 
 
 def _discounted(dyn, gamma: float):

@@ -215,3 +215,55 @@ def test_filters_on_dubins(dubins_coarse):
                     stop=stop, on_failure="stop")
     assert not hand.completed and hand.status[-1] == "infeasible"
     assert float(vf.value(hand.x[-1])) < 0 < R.disk_signed_distance(hand.x[-1], (0, 0), 0.5)
+
+
+# --------------------------------------------------------------------------- compiled once, reused
+def _direct_hj(model, spec, l, horizon, check_dt=0.5, accuracy="medium", gamma=0.0):
+    """hj_reachability.solve called as before the cache: l closed over, a new jit per call."""
+    import hj_reachability as hj
+    import jax.numpy as jnp
+
+    lj = jnp.asarray(l)
+    dyn = R._discounted(model.hj_dynamics, gamma) if gamma > 0 else model.hj_dynamics
+    settings = hj.SolverSettings.with_accuracy(accuracy, value_postprocessor=lambda t, v: jnp.minimum(v, lj))
+    times = jnp.array([0.0, -(horizon - check_dt), -horizon])
+    return np.asarray(hj.solve(settings, dyn, spec.to_hj(), times, lj, progress_bar=False))
+
+
+@pytest.mark.parametrize("case", ["di", "di_disturbed_cbvf", "dubins", "unicycle"])
+def test_cached_solver_is_bit_identical_to_direct_hj(case):
+    if case.startswith("di"):
+        dist = case != "di"
+        model = R.double_integrator_model(U_MAX, 0.3 if dist else 0.0)
+        spec = R.GridSpec((-2.0, -2.0), (2.0, 2.0), (21, 21))
+        l, kw = X_WALL - spec.states()[..., 0], ({"gamma": 0.5} if dist else {})
+    elif case == "dubins":
+        model = R.dubins_model(1.0, 1.0)
+        spec = R.GridSpec((-3.0, -3.0, -np.pi), (3.0, 3.0, np.pi), (15, 15, 12), periodic_dims=(2,))
+        l, kw = R.disk_signed_distance(spec.states(), (0, 0), 0.5), {"accuracy": "low"}
+    else:
+        model = R.unicycle_model(0.0, 1.0, 1.0)
+        spec = R.GridSpec((-3.0, -3.0, -np.pi), (3.0, 3.0, np.pi), (15, 15, 12), periodic_dims=(2,))
+        l, kw = R.disk_signed_distance(spec.states(), (0, 0), 0.5), {"accuracy": "high"}
+    vf = R.solve_avoid(model, spec, l, 2.0, **kw)
+    ref = _direct_hj(model, spec, l, 2.0, **kw)
+    assert np.array_equal(vf.values, ref[-1])
+    assert vf.residual == float(np.max(np.abs(ref[-1] - ref[-2])))
+
+
+def test_second_solve_on_the_same_grid_does_not_recompile():
+    spec = R.GridSpec((-2.0, -2.0), (2.0, 2.0), (17, 17))
+    X = spec.states()
+    R.solve_avoid(R.double_integrator_model(U_MAX), spec, X_WALL - X[..., 0], 2.0)
+    n = R.AVOID_TRACES[0]
+    # another target, horizon and check_dt, and a new Model object with the same parameters
+    vf = R.solve_avoid(R.double_integrator_model(U_MAX), spec, 0.5 - X[..., 0], 2.5, check_dt=0.25)
+    assert R.AVOID_TRACES[0] == n
+    assert np.array_equal(vf.values, _direct_hj(R.double_integrator_model(U_MAX), spec, 0.5 - X[..., 0],
+                                                2.5, check_dt=0.25)[-1])
+    # other dynamics parameters or another grid compile again
+    R.solve_avoid(R.double_integrator_model(2.0 * U_MAX), spec, X_WALL - X[..., 0], 2.0)
+    assert R.AVOID_TRACES[0] == n + 1
+    R.solve_avoid(R.double_integrator_model(U_MAX), R.GridSpec((-2.0, -2.0), (2.0, 2.0), (19, 17)),
+                  X_WALL - R.GridSpec((-2.0, -2.0), (2.0, 2.0), (19, 17)).states()[..., 0], 2.0)
+    assert R.AVOID_TRACES[0] == n + 2

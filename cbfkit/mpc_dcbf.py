@@ -167,7 +167,7 @@ class _Built:
 _SQP_OPTS = {"qpsol": "qpoases", "qpsol_options": {"printLevel": "none", "error_on_fail": False},
              "convexify_strategy": "eigen-clip", "max_iter": 15, "error_on_fail": False,
              "print_time": False, "print_iteration": False, "print_header": False, "print_status": False}
-SOLVERS = ("ipopt", "sqp")
+SOLVERS = ("ipopt", "sqp", "rt")
 
 
 @contextmanager
@@ -247,6 +247,157 @@ def _slow_solve(scn, N, n_obs, barrier, terminal, p, w0):
     return sol, solver.stats()
 
 
+# ----------------------------------------------------------------------------- real-time path
+_RT_TOL = 1e-10          # SQP stop: max |U_{i+1} - U_i| (m/s^2)
+_RT_MAX_ITER = 25
+_RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
+
+
+class _Condensed:
+    """The DCBF MPC condensed over the horizon and solved by SQP with DAQP (``solver="rt"``).
+
+    With the linear model, ``X = Phi x_0 + Gam U`` eliminates the states: the variables are
+    the ``2N`` inputs alone, the cost is a fixed quadratic in ``U`` and every (DCBF) row
+    ``h(X_{k+1}, c_{k+1}) - (1 - gamma) h(X_k, c_k) >= 0`` is a function of ``U``. Each SQP
+    iteration solves the dense QP in ``U`` (exact Lagrangian Hessian when it is positive
+    definite, else eigenvalue-clipped; the rows linearised; the input box as simple bounds;
+    ``v(X_N) = 0`` as equalities) with DAQP; the iteration stops when the step is below
+    ``_RT_TOL``. ``U_{N-1}`` has no cost in paper B's objective (it only moves ``X_N``), so its
+    step carries a proximal term ``_RT_PROX ||U_{N-1} - U_{N-1}^i||^2``, which vanishes at the
+    fixed point: the limit is a KKT point of the unmodified problem. The converged point is a KKT point of the same problem IPOPT solves; a step
+    whose QP fails or that does not converge in ``_RT_MAX_ITER`` iterations is reported
+    unsuccessful (the caller re-solves it with IPOPT).
+    """
+
+    def __init__(self, N: int, n_obs: int, barrier: str, terminal: str, scn: LianScenario):
+        A, B, Q, R, H, xg = _matrices(scn)
+        self.N, self.n_obs, self.barrier, self.terminal = N, n_obs, barrier, terminal
+        self.u_max, self.xg = float(scn.u_max), xg
+        nu = 2 * N
+        Phi = np.zeros((N + 1, 4, 4)); Gam = np.zeros((N + 1, 4, nu))
+        Phi[0] = np.eye(4)
+        for k in range(N):                                   # X_{k+1} = A X_k + B U_k
+            Phi[k + 1] = A @ Phi[k]
+            Gam[k + 1] = A @ Gam[k]
+            Gam[k + 1][:, 2 * k:2 * k + 2] = B
+        self.Phi, self.Gam = Phi, Gam
+        W = np.array([Q] * (N - 1) + [H])                    # weights of X_0..X_{N-1}
+        Rb = np.zeros((nu, nu))
+        for k in range(N - 1):
+            Rb[2 * k:2 * k + 2, 2 * k:2 * k + 2] = R
+        # f(U) = sum_k (X_k - xg)' W_k (X_k - xg) + U'Rb U:  grad = Hf U + Gf (Phi x0 - xg)
+        self.Hf = 2.0 * (np.einsum("kam,kab,kbn->mn", Gam[:N], W, Gam[:N]) + Rb)
+        self.W, self.Rb = W, Rb
+        self.prox = np.zeros((nu, nu))
+        self.prox[nu - 2:, nu - 2:] = 2.0 * _RT_PROX * np.eye(2)
+        self.Gp = Gam[:, :2, :]                              # positions (N+1, 2, 2N)
+        self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
+        self.Eq = Gam[N, 2:4, :] if terminal == "stop" else None
+
+    def _rows(self, U, x0, C, rs, gamma):
+        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions."""
+        X = np.einsum("kab,b->ka", self.Phi, x0) + np.einsum("kam,m->ka", self.Gam, U)
+        D = X[None, :, :2] - C                               # (n_obs, N+1, 2)
+        s = np.einsum("jka,jka->jk", D, D)
+        if self.barrier == "squared":
+            h = s - (rs ** 2)[:, None]
+            Gh = 2.0 * D
+        else:
+            nd = np.sqrt(s)
+            h = nd - rs[:, None]
+            Gh = D / nd[..., None]
+        Jh = np.einsum("jka,kam->jkm", Gh, self.Gp)          # (n_obs, N+1, 2N)
+        c = h[:, 1:] - (1.0 - gamma) * h[:, :-1]
+        J = Jh[:, 1:] - (1.0 - gamma) * Jh[:, :-1]
+        return X, c, J, D, s
+
+    def _cost(self, X, U):
+        """Paper B's objective."""
+        e = X[:self.N] - self.xg
+        return float(np.einsum("ka,kab,kb->", e, self.W, e) + U @ (self.Rb @ U))
+
+    def solve(self, w0, x0, C, rs, gamma):
+        """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
+        import daqp
+
+        N, nu = self.N, 2 * self.N
+        U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
+        lam = np.zeros(self.n_obs * N)
+        e0 = np.einsum("kab,b->ka", self.Phi[:N], x0) - self.xg
+        g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
+        ub_u, lb_u = np.full(nu, self.u_max), np.full(nu, -self.u_max)
+        for it in range(1, _RT_MAX_ITER + 1):
+            X, c, J, D, s = self._rows(U, x0, C, rs, gamma)
+            HL = self.Hf
+            if lam.any():                                    # exact Lagrangian Hessian
+                lj = lam.reshape(self.n_obs, N)
+                if self.barrier == "squared":
+                    wk = np.zeros(N + 1)
+                    wk[1:] += lj.sum(0); wk[:-1] -= (1.0 - gamma) * lj.sum(0)
+                    HL = self.Hf - np.einsum("k,kmn->mn", wk, self.M2)
+                else:
+                    nd = np.sqrt(s)
+                    n = D / nd[..., None]
+                    S = (np.eye(2)[None, None] - n[..., :, None] * n[..., None, :]) / nd[..., None, None]
+                    wj = np.zeros((self.n_obs, N + 1))
+                    wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
+                    Sk = np.einsum("jk,jkab->kab", wj, S)
+                    HL = self.Hf - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
+            Jm = J.reshape(-1, nu)
+            Hq = _convexified(HL + self.prox, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+            f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
+            lo_r = Jm @ U - c.ravel()
+            A_rows, lo, hi, sense = Jm, lo_r, np.full(len(lo_r), 1e30), np.zeros(nu + len(lo_r), np.int32)
+            if self.Eq is not None:
+                v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
+                beq = self.Eq @ U - v
+                A_rows = np.vstack([Jm, self.Eq]); lo = np.r_[lo_r, beq]; hi = np.r_[hi, beq]
+                sense = np.r_[sense, np.full(2, 5, np.int32)]
+            Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.r_[ub_u, hi], np.r_[lb_u, lo],
+                                           sense)
+            if flag < 1:
+                return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
+            Un = np.asarray(Un, float)
+            lam = np.maximum(-np.asarray(info["lam"], float)[nu:nu + self.n_obs * N], 0.0)
+            step = float(np.max(np.abs(Un - U)))
+            U = Un
+            if step <= _RT_TOL:
+                X, c, _, _, _ = self._rows(U, x0, C, rs, gamma)
+                viol = float(np.max(-c, initial=0.0))
+                if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
+                    break
+                w = np.r_[X.ravel(), U]
+                return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
+                                                         "return_status": "Solve_Succeeded"}
+        return None, {"success": False, "iter_count": _RT_MAX_ITER, "return_status": "sqp did not converge"}
+
+
+def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.ndarray:
+    """``H + sigma (J_act' J_act + diag(at_bound))`` for the smallest ``sigma`` in a short
+    ladder that makes it positive definite (eigenvalue clipping if none does).
+
+    On the rows active in the previous QP (held as equalities by the linearisation) the added
+    term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
+    kept; the exact Lagrangian Hessian is often indefinite off that null space.
+    """
+    K = J_act.T @ J_act + np.diag(at_bound.astype(float))
+    scale = max(float(np.abs(H).max()), 1.0) / max(float(np.abs(K).max(initial=0.0)), 1e-300)
+    for sigma in (0.0, 1.0, 1e2, 1e4):
+        Hs = H + (sigma * scale) * K if sigma else H
+        try:
+            np.linalg.cholesky(Hs)
+            return Hs
+        except np.linalg.LinAlgError:
+            continue
+    ev, V = np.linalg.eigh(H)
+    return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T
+
+
+@lru_cache(maxsize=32)
+def _rt_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple) -> _Condensed:
+    """One condensed real-time solver per (N, n_obs, barrier, terminal, model), cached."""
+    return _Condensed(N, n_obs, barrier, terminal, _SCN_BY_KEY[scn_key])
+
 # ----------------------------------------------------------------------------- closed loop
 @dataclass(frozen=True)
 class DcbfRun:
@@ -321,7 +472,9 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     max_steps : int  stop with status ``"max_steps"`` after this many solves
     solver : fast path only: ``"ipopt"`` (default) or ``"sqp"`` (CasADi ``sqpmethod`` + qpOASES,
         convexified Hessian; a step where it does not converge is re-solved by IPOPT, which then
-        decides the status; ``DcbfRun.message`` counts these fallbacks)
+        decides the status; ``DcbfRun.message`` counts these fallbacks) or ``"rt"`` (the real-time
+        path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
+        :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way)
 
     Returns
     -------
@@ -345,13 +498,14 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     build_ms = 0.0
     if solver not in SOLVERS:
         raise CbfkitError(f"solver must be one of {SOLVERS}, got {solver!r}")
-    sqp = None
+    sqp = rt = None
     fallbacks = 0
     retries = 0          # failed solves that a retry (cold start, SQP) solved
     if fast:
         hits = _fast_solver.cache_info().hits
         built = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn))
         build_ms = 0.0 if _fast_solver.cache_info().hits > hits else built.build_s * 1e3
+        rt = _rt_solver(N, n_obs, barrier, terminal, _scn_key(scn)) if solver == "rt" else None
         if solver == "sqp":
             hits = _fast_solver.cache_info().hits
             sqp = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
@@ -365,6 +519,10 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         t0 = time.perf_counter()
         if fast:
             stats = {}
+            if rt is not None:                                   # real-time path, IPOPT if it fails
+                sol, stats = rt.solve(w0, x, C, radii, gamma)
+                if not stats["success"]:
+                    fallbacks += 1
             if sqp is not None:
                 sol = sqp.solver(x0=w0, p=p, lbg=sqp.lbg, ubg=sqp.ubg, lbx=sqp.lbx, ubx=sqp.ubx)
                 stats = dict(sqp.solver.stats())
@@ -416,6 +574,9 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     X = np.array(xs)
     if sqp is not None and fallbacks:
         message = (message + "; " if message else "") + f"{fallbacks} step(s) re-solved by IPOPT after SQP failed"
+    if rt is not None and fallbacks:
+        message = (message + "; " if message else "") + \
+            f"{fallbacks} step(s) re-solved by IPOPT after the real-time SQP failed"
     if retries:
         message = (message + "; " if message else "") + f"{retries} failed solve(s) solved by a retry (cold start or SQP)"
     centers = obstacle_centers(scn, 0, len(X))

@@ -248,7 +248,7 @@ def _slow_solve(scn, N, n_obs, barrier, terminal, p, w0):
 
 
 # ----------------------------------------------------------------------------- real-time path
-_RT_TOL = 1e-10          # SQP stop: max |U_{i+1} - U_i| (m/s^2)
+_RT_TOL = 1e-9           # SQP stop: max |U_{i+1} - U_i| (m/s^2)
 _RT_MAX_ITER = 25
 _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
 

@@ -136,6 +136,8 @@ def cbf_controller(scene: WmrScene, *, solver: str = "osqp",
     rob = scene.robot
     bars = obstacle_barriers(scene) if barriers is None else list(barriers)
     law = go_to_goal_point(scene.goal, scene.k_goal, scene.v_nominal)
+    if solver == "planar":
+        return _planar_controller(scene, bars)
     if solver != "osqp":
         solver = _check_solver(solver)
     if solver == "osqp":
@@ -166,6 +168,51 @@ def cbf_controller(scene: WmrScene, *, solver: str = "osqp",
             return ControlStep(None, uref_vw, h, res.status)
         return ControlStep(unicycle_input_from_point_velocity(x, res.u, rob.lookahead), uref_vw, h,
                            res.status)
+    return ctrl
+
+
+def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
+    """The CBF-QP of :func:`cbf_controller` solved exactly in the plane (``solver="planar"``).
+
+    The same rows (obstacle rows, then :func:`input_bound_rows`), built from stacked barrier
+    data; the nominal ``u_p_ref`` is kept when it satisfies every row
+    (:func:`cbfkit.qp.satisfies_rows`), else the minimiser is :func:`cbfkit.planning.qp2d`
+    (exact enumeration, each candidate checked row by row relative to that row). If no
+    candidate passes, the step goes to the OSQP filter of ``solver="osqp"`` with its retries
+    (warm OSQP, cold OSQP, cvxpy), which decides the status.
+    """
+    from .planning import qp2d
+    from .qp import satisfies_rows
+
+    rob = scene.robot
+    a = rob.lookahead
+    law = go_to_goal_point(scene.goal, scene.k_goal, scene.v_nominal)
+    M = len(barriers)
+    C = np.array([b.c for b in barriers]).reshape(M, 2)
+    E = np.array([b.Em for b in barriers]).reshape(M, 2, 2)
+    rho2 = np.array([b.rho ** 2 for b in barriers])
+    alpha = scene.alpha
+    fallback: list = []
+
+    def ctrl(t: float, x: np.ndarray) -> ControlStep:
+        th = float(x[2])
+        c, s = math.cos(th), math.sin(th)
+        p = np.array([x[0] + a * c, x[1] + a * s])
+        up_ref = law(p)
+        d = p - C
+        Ed = np.einsum("jab,jb->ja", E, d)
+        h = np.einsum("ja,ja->j", d, Ed) - rho2
+        A = np.empty((M + 4, 2)); b = np.empty(M + 4)
+        A[:M] = 2.0 * Ed; b[:M] = -alpha * h                  # grad h . u_p >= -alpha h
+        A[M:], b[M:] = input_bound_rows(th, rob)
+        Ti = np.array([[c, s], [-s / a, c / a]])              # T(theta)^-1 (eq. 16, corrected)
+        uref_vw = Ti @ up_ref
+        up = up_ref if satisfies_rows(up_ref, A, b, u_ref=up_ref) else qp2d(up_ref, A, b)
+        if up is None:
+            if not fallback:
+                fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers))
+            return fallback[0](t, x)
+        return ControlStep(Ti @ up, uref_vw, h, "optimal")
     return ctrl
 
 

@@ -155,3 +155,17 @@ def test_sampled_margin_needs_alpha_dt_le_1():
         wmr.run(replace(S1, alpha=30.0))
     with pytest.raises(CbfkitError, match="sampling"):
         wmr.run(S1, sampling="exact")
+
+
+def test_planar_solver_is_the_exact_qp_and_keeps_the_guarantees():
+    """solver="planar" (exact planar QP, OSQP fallback) against cvxpy/CLARABEL on the same rows;
+    the sampled-data margin is widened as with the default."""
+    from dataclasses import replace
+
+    sc = replace(S1, t_final=6.0)                       # covers the obstacle encounter
+    a = wmr.run(sc, solver="planar")
+    b = wmr.run(sc, solver="CLARABEL")
+    assert a.completed and all(s == "optimal" for s in a.status)
+    np.testing.assert_allclose(a.x, b.x, atol=1e-6)
+    np.testing.assert_allclose(a.h, b.h, atol=1e-5)
+    assert wmr.summary(sc, a)["max_bound_violation"] <= 1e-12

@@ -1,0 +1,43 @@
+"""The real-time DCBF MPC path (``solver="rt"``: condensed SQP + DAQP) against the reference
+(IPOPT) path on every DCBF row chapter 3 reports: same steps, status and verdict."""
+import numpy as np
+import pytest
+
+pytest.importorskip("daqp")
+
+from cbfkit.experiments import lian_corrected as lc  # noqa: E402
+from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc, trajectory_difference  # noqa: E402
+from cbfkit.scenarios.lian import CASE2  # noqa: E402
+
+ROWS = [(t, scn, p["N"], p["gamma"], "stop" if m == "dcbf_mpc_stop" else "none", "squared")
+        for t, scn, m, p in lc.specs() if m.startswith("dcbf")]
+ROWS += [("barrier-form", CASE2, lc.GAMMA_SWEEP_N, g, "none", "distance") for g in lc.GAMMAS]   # chapter 3 cell 16
+
+
+def test_rows_cover_chapter_3():
+    assert len(ROWS) == 28 and {r[0] for r in ROWS} >= {"I-dcbf", "II-dcbf", "III-dcbf", "IV-dcbf",
+                                                         "II-stop", "IV-stop"}
+
+
+@pytest.mark.parametrize("table, scn, N, gamma, terminal, barrier", ROWS,
+                         ids=[f"{r[0]}-N{r[2]}-g{r[3]}-{r[5]}" for r in ROWS])
+def test_rt_path_matches_reference(table, scn, N, gamma, terminal, barrier):
+    ref = run_dcbf_mpc(scn, N, gamma, terminal=terminal, barrier=barrier)
+    rt = run_dcbf_mpc(scn, N, gamma, terminal=terminal, barrier=barrier, solver="rt")
+    assert (rt.steps, rt.status) == (ref.steps, ref.status)
+    assert _verdict_of(scn, rt.x, rt.centers, rt.radii)[1] == _verdict_of(scn, ref.x, ref.centers, ref.radii)[1]
+    # Case I is symmetric about x = y and its stop rows creep along the obstacle, where the
+    # last digits of each solve (IPOPT's interior point vs the SQP's vertex) move the creep by
+    # centimetres without changing steps, status or verdict; elsewhere the paths agree closely.
+    loose = scn.case == 1 and terminal == "stop"
+    assert trajectory_difference(rt.x, ref.x, symmetric=scn.case == 1) < (0.05 if loose else 1e-4)
+    assert rt.total_cost == pytest.approx(ref.total_cost, rel=1e-2 if loose else 1e-6)
+    h = rt.h()                                               # (DCBF) along the closed loop
+    assert np.all(h[:, 1:] >= (1 - gamma) * h[:, :-1] - 1e-6 * (1 + np.abs(h[:, :-1])))
+
+
+def test_rt_bad_solver_name():
+    from cbfkit.errors import CbfkitError
+
+    with pytest.raises(CbfkitError, match="solver"):
+        run_dcbf_mpc(CASE2, 10, 0.5, solver="realtime")

@@ -176,7 +176,8 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
 
     The same rows (obstacle rows, then :func:`input_bound_rows`), built from stacked barrier
     data; the nominal ``u_p_ref`` is kept when it satisfies every row
-    (:func:`cbfkit.qp.satisfies_rows`), else the minimiser is :func:`cbfkit.planning.qp2d`
+    (:func:`cbfkit.qp.satisfies_rows`), else DAQP solves the QP and its point is accepted
+    only if it passes the same relative row check; otherwise :func:`cbfkit.planning.qp2d`
     (exact enumeration, each candidate checked row by row relative to that row). If no
     candidate passes, the step goes to the OSQP filter of ``solver="osqp"`` with its retries
     (warm OSQP, cold OSQP, cvxpy), which decides the status.
@@ -207,13 +208,25 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
         A[M:], b[M:] = input_bound_rows(th, rob)
         Ti = np.array([[c, s], [-s / a, c / a]])              # T(theta)^-1 (eq. 16, corrected)
         uref_vw = Ti @ up_ref
-        up = up_ref if satisfies_rows(up_ref, A, b, u_ref=up_ref) else qp2d(up_ref, A, b)
+        up = up_ref if satisfies_rows(up_ref, A, b, u_ref=up_ref) else _daqp_planar(up_ref, A, b)
+        if up is None or not satisfies_rows(up, A, b, u_ref=up_ref):
+            up = qp2d(up_ref, A, b)
         if up is None:
             if not fallback:
                 fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers))
             return fallback[0](t, x)
         return ControlStep(Ti @ up, uref_vw, h, "optimal")
     return ctrl
+
+
+def _daqp_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
+    """``min ||u - u_ref||^2 s.t. A u >= b`` by DAQP (``None`` unless it reports optimal).
+
+    Local and small on purpose (the generic fast QP path belongs to :mod:`cbfkit.qp`)."""
+    import daqp
+
+    u, _, flag, _ = daqp.solve(np.eye(2), -u_ref, np.ascontiguousarray(A), np.full(len(b), 1e30), b)
+    return np.asarray(u, float) if flag == 1 else None
 
 
 def nominal_controller(scene: WmrScene):
@@ -243,7 +256,8 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
         that disc by up to ``delta_s``; body clearance ``>= margin - delta_s``)
     filtered : False runs the nominal law alone (it may collide)
     start : optional ``(3,)`` initial state replacing ``scene.start`` (e.g. a perturbation)
-    solver : ``"osqp"`` (direct, default) or a cvxpy solver name (e.g. ``"CLARABEL"``)
+    solver : ``"osqp"`` (direct, default), ``"planar"`` (the exact planar QP of
+        :func:`_planar_controller`, several times faster) or a cvxpy solver name (e.g. ``"CLARABEL"``)
     t_final : optional horizon (s) replacing ``scene.t_final``
     on_failure : ``"raise"`` (SolverError naming time and status) or ``"stop"``
 

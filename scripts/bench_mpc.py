@@ -1,28 +1,73 @@
 #!/usr/bin/env python
-"""Benchmark: paper B's reproduction-mode MPC-CBF vs the DCBF MPC fast path (issue 3, sec. 5).
+"""Benchmark: the DCBF MPC real-time path (condensed SQP + DAQP) vs its reference path (IPOPT).
 
-Prints one line per (case, N, mode): ms per closed-loop step (median, min), the fast path's
-one-time build, and the ratios to the reproduction mode measured in the same run.
-Usage: ``python scripts/bench_mpc.py [--gamma 0.2] [--max-steps K] [--horizons 10 20] [--cases 1 2] [--no-slow] [--no-sqp]``.
+Issue 12: the corrected DCBF MPC of chapter 3 at <= 0.5 ms per closed-loop step with the
+same verdicts and step counts as the reference path. Both paths run in this process on the
+same rows (chapter 3's gamma sweeps at N = 10 and the N = 20 horizon row); the reference is
+``run_dcbf_mpc(..., solver="ipopt")`` (one parametric IPOPT solver, warm-started). Per row:
+mean and median ms per step (wall; every step, the IPOPT re-solves of failed real-time
+steps included), and whether steps, status and verdict agree. Writes ``_build/bench/mpc.json``.
+``--table`` prints instead paper B's reproduction mode against the DCBF paths
+(:func:`cbfkit.mpc_dcbf.speed_rows`, issue 3).
+
+    .venv/bin/python scripts/bench_mpc.py [--quick] [--table [--gamma 0.2] [--max-steps K] ...]
 """
 from __future__ import annotations
 
 import argparse
 
+import numpy as np
+
+from _benchlib import record, write
 from cbfkit.cli import print_table
-from cbfkit.mpc_dcbf import speed_rows
+from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc, speed_rows
 from cbfkit.scenarios.lian import CASE1, CASE2
+
+TARGET_MS = 0.5
+
+
+def rt_rows(quick: bool) -> list[dict]:
+    if quick:
+        rows = [(CASE2, 10, 0.2, "none")]
+    else:
+        rows = [(scn, 10, g, "none") for scn in (CASE1, CASE2) for g in (0.2, 0.5, 0.7, 0.9)]
+        rows += [(CASE2, 20, 0.5, "none"), (CASE2, 10, 0.5, "stop")]
+    out, table = [], []
+    for scn, N, g, term in rows:
+        run_dcbf_mpc(scn, N, g, terminal=term, max_steps=2)                  # build outside the timing
+        ref = run_dcbf_mpc(scn, N, g, terminal=term)
+        rt = run_dcbf_mpc(scn, N, g, terminal=term, solver="rt")
+        same = (rt.steps == ref.steps and rt.status == ref.status
+                and _verdict_of(scn, rt.x, rt.centers, rt.radii)[1] == _verdict_of(scn, ref.x, ref.centers, ref.radii)[1])
+        label = f"case {scn.case} N={N} gamma={g}" + (" stop" if term == "stop" else "")
+        table.append({"row": label, "steps": ref.steps, "status": ref.status, "same_verdict_steps": same,
+                      "ref_mean_ms": round(float(np.mean(ref.solve_ms)), 3),
+                      "rt_mean_ms": round(float(np.mean(rt.solve_ms)), 3),
+                      "rt_median_ms": round(float(np.median(rt.solve_ms)), 3), "rt_fallbacks": rt.message})
+        if not same:
+            raise SystemExit(f"bench_mpc: real-time path differs from the reference on {label}")
+        out.append(record(f"dcbf mpc real-time step, {label} (mean over steps)", float(np.mean(rt.solve_ms)),
+                          float(np.mean(ref.solve_ms)), "ms", TARGET_MS))
+        out.append(record(f"dcbf mpc real-time step, {label} (median)", float(np.median(rt.solve_ms)),
+                          float(np.median(ref.solve_ms)), "ms", TARGET_MS))
+    print_table(table)
+    return out
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="one row (case 2, N = 10, gamma = 0.2)")
+    ap.add_argument("--table", action="store_true", help="paper B's reproduction mode vs the DCBF paths")
     ap.add_argument("--gamma", type=float, default=0.2)
-    ap.add_argument("--max-steps", type=int, default=None, help="truncate every run")
+    ap.add_argument("--max-steps", type=int, default=None, help="truncate every run (--table)")
     ap.add_argument("--horizons", type=int, nargs="+", default=[10, 20])
     ap.add_argument("--cases", type=int, nargs="+", default=[1, 2], choices=[1, 2])
     ap.add_argument("--no-slow", action="store_true", help="skip the rebuild-every-step DCBF path")
     ap.add_argument("--no-sqp", action="store_true", help="skip the SQP (qpOASES) fast path")
     a = ap.parse_args()
+    if not a.table:
+        write("mpc", rt_rows(a.quick))
+        return
     cases = [{1: CASE1, 2: CASE2}[c] for c in a.cases]
     rows = speed_rows(cases, tuple(a.horizons), a.gamma, slow=not a.no_slow, sqp=not a.no_sqp,
                       max_steps=a.max_steps)

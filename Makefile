@@ -40,6 +40,15 @@ book-student: $(STAMP)
 	$(BIN)/jupyter-book build . --config _build/student_config.yml --path-output _build/student -W --keep-going
 	mv _build/student/_build/html _build/student/html
 
+# The whole book as one PDF, _build/pdf/book.pdf, typeset by XeLaTeX from the stored notebook
+# outputs (nothing is re-executed; README, "The PDF"). LaTeX comes from the distribution's
+# packages: without it this stops at once with one line naming the Debian packages.
+.PHONY: pdf
+pdf:
+	@$(PYTHON) scripts/pdf_book.py --check-latex
+	@$(MAKE) --no-print-directory $(STAMP)
+	$(BIN)/python scripts/pdf_book.py
+
 test: $(STAMP)
 	$(BIN)/python -m pytest -p no:cacheprovider tests $(NBVAL) notebooks
 

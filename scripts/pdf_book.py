@@ -1,0 +1,153 @@
+"""Build the whole book as one PDF, ``_build/pdf/book.pdf``, from the stored notebook outputs.
+
+The notebooks are committed with their outputs (CI checks them with nbval), so the PDF is
+typeset from those outputs and no notebook is re-executed: the configuration is
+``_config.yml`` with ``execute.execute_notebooks: off`` and the XeLaTeX engine (Unicode in
+code outputs and prose), written to ``_build/pdf_config.yml`` so the PDF build cannot drift
+from the main configuration. LaTeX comes from the distribution's packages; when a program
+is missing the script prints one line naming the Debian packages and exits with status 2.
+
+    .venv/bin/python scripts/pdf_book.py            # what `make pdf` runs
+    python3 scripts/pdf_book.py --check-latex       # only the LaTeX check (any Python 3)
+    .venv/bin/python scripts/pdf_book.py --config-only OUT
+"""
+from __future__ import annotations
+
+import argparse
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT_DIR = ROOT / "_build" / "pdf"
+ENGINE = "xelatex"
+LATEX_FILES = Path(__file__).resolve().parent / "pdf_latex"
+# Debian 12 packages: the LaTeX programs and the packages Sphinx's LaTeX writer, the
+# sphinx-jupyterbook-latex preamble and the XeLaTeX fonts (GNU FreeFont) need.
+DEBIAN_PACKAGES = ("texlive-xetex", "texlive-latex-recommended", "texlive-latex-extra",
+                   "texlive-fonts-recommended", "tex-gyre", "fonts-freefont-otf", "lmodern",
+                   "latexmk")
+PROGRAMS = (ENGINE, "latexmk", "makeindex")
+FONTS = ("FreeSerif", "FreeSans", "FreeMono")      # Sphinx's default XeLaTeX fonts
+
+
+def part_preamble(toc: dict) -> str:
+    """LaTeX that numbers the chapters as the HTML book does, and lets inline code wrap.
+
+    The parts of ``_toc.yml`` become unnumbered dividers (their captions already say
+    "Part I." ...); chapters are numbered only in the parts marked ``numbered: true``, so the
+    front and back matter are unnumbered and the first numbered chapter is chapter 1.
+    """
+    cases = "".join(r"\or\setcounter{secnumdepth}{%d}" % (2 if p.get("numbered") else -1)
+                    for p in toc.get("parts", []))
+    return "\n".join([
+        r"\makeatletter",
+        r"\newcounter{cbfkitpart}",
+        r"\renewcommand{\partname}{}\renewcommand{\thepart}{}",
+        r"\let\cbfkit@part\part",
+        r"\renewcommand{\part}{\stepcounter{cbfkitpart}%",
+        r"  \ifcase\value{cbfkitpart}" + cases + r"\fi\cbfkit@part}",
+        r"\makeatother",
+        # inline code (test names, identifiers) may also break after an underscore
+        r"\def\cbfkitus{\discretionary{\textunderscore}{}{\textunderscore}}",
+        r"\let\cbfkitupquote\sphinxupquote",
+        r"\protected\def\sphinxupquote#1{\cbfkitupquote{\let\_\cbfkitus#1}}", ""])
+
+
+def pdf_config(config: dict, toc: dict, root: Path = ROOT) -> dict:
+    """``config`` and ``toc`` (the parsed ``_config.yml``, ``_toc.yml`` of the book in ``root``)
+    made into the PDF build's configuration: stored outputs, XeLaTeX, chapter numbers as in
+    the HTML book, wrapping wide tables."""
+    out = dict(config)
+    out["execute"] = {**(out.get("execute") or {}), "execute_notebooks": "off"}
+    out["latex"] = {**(out.get("latex") or {}), "latex_engine": ENGINE}
+    sphinx = dict(out.get("sphinx") or {})
+    if sphinx.get("local_extensions"):          # paths are relative to the configuration file,
+        sphinx["local_extensions"] = {           # which lives in _build/: make them absolute
+            name: str(root / path) for name, path in sphinx["local_extensions"].items()}
+    sphinx["local_extensions"] = {**(sphinx.get("local_extensions") or {}),
+                                  "latex_tables": str(LATEX_FILES)}     # wide tables wrap
+    config_ = dict(sphinx.get("config") or {})
+    latex_elements = dict(config_.get("latex_elements") or {})
+    latex_elements["preamble"] = latex_elements.get("preamble", "") + part_preamble(toc)
+    # sphinx-jupyterbook-latex's document class requires bbm.sty, which Debian ships only in
+    # the 1.4 GB texlive-fonts-extra: a three-line stand-in is copied next to the .tex file.
+    sphinx["config"] = {**config_, "latex_elements": latex_elements,
+                        "latex_additional_files": [str(LATEX_FILES / "bbm.sty")]}
+    out["sphinx"] = sphinx
+    return out
+
+
+def missing_latex(which=shutil.which, fonts_found=None) -> list[str]:
+    """The LaTeX programs and fonts the build needs but this machine lacks (empty: all there)."""
+    missing = [p for p in PROGRAMS if which(p) is None]
+    if fonts_found is None:
+        fonts_found = _fonts_found
+    missing += [f for f in FONTS if not fonts_found(f)]
+    return missing
+
+
+def _fonts_found(family: str) -> bool:
+    if shutil.which("fc-list") is None:
+        return False
+    out = subprocess.run(["fc-list", family], capture_output=True, text=True).stdout
+    return bool(out.strip())
+
+
+def write_config(path: Path) -> Path:
+    import yaml     # here, so that --check-latex runs with any Python (make pdf, before .venv)
+
+    config = yaml.safe_load((ROOT / "_config.yml").read_text())
+    toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(pdf_config(config, toc), sort_keys=False))
+    return path
+
+
+def pdf_target() -> str:
+    """The file name of the .tex (and .pdf) Sphinx writes: ``latex.latex_documents.targetname``."""
+    import yaml
+
+    return yaml.safe_load((ROOT / "_config.yml").read_text())["latex"]["latex_documents"]["targetname"]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--config-only", metavar="OUT", help="only write the configuration to OUT")
+    ap.add_argument("--check-latex", action="store_true", help="only check that LaTeX is installed")
+    ap.add_argument("--jupyter-book", default=str(Path(sys.executable).with_name("jupyter-book")),
+                    help="the jupyter-book program (default: next to this Python)")
+    args = ap.parse_args(argv)
+    if args.config_only:
+        print(write_config(Path(args.config_only)))
+        return 0
+    missing = missing_latex()
+    if missing:
+        print(f"make pdf: LaTeX is missing ({', '.join(missing)}); install it with: "
+              f"apt-get install {' '.join(DEBIAN_PACKAGES)}", file=sys.stderr)
+        return 2
+    if args.check_latex:
+        return 0
+    config = write_config(ROOT / "_build" / "pdf_config.yml")
+    shutil.rmtree(OUT_DIR, ignore_errors=True)
+    start = time.perf_counter()
+    cmd = [args.jupyter_book, "build", str(ROOT), "--config", str(config),
+           "--path-output", str(OUT_DIR), "--builder", "pdflatex"]
+    done = subprocess.run(cmd, cwd=ROOT)
+    target = pdf_target()
+    pdf = OUT_DIR / "_build" / "latex" / Path(target).with_suffix(".pdf")
+    if done.returncode != 0 or not pdf.is_file():
+        print(f"make pdf: the LaTeX build failed (status {done.returncode}); "
+              f"see {pdf.with_suffix('.log')}", file=sys.stderr)
+        return 1
+    book = OUT_DIR / "book.pdf"
+    shutil.copyfile(pdf, book)
+    print(f"wrote {book.relative_to(ROOT)} ({book.stat().st_size / 1e6:.1f} MB) "
+          f"in {time.perf_counter() - start:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -33,12 +33,15 @@ def test_chapter_opens_with_objectives_prerequisites_and_time(path):
 
 
 @pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.stem)
-def test_chapter_has_three_exercises_each_with_a_solution(path):
+def test_chapter_has_four_exercises_one_of_them_coding_each_with_a_solution(path):
     text = "\n".join(_markdown(path))
     labels = re.findall(r"```\{exercise\}[^\n]*\n:label: (\S+)", text)
     solved = re.findall(r"```\{solution\} (\S+)", text)
-    assert len(labels) >= 3, path.stem
+    assert len(labels) >= 4, path.stem          # three on the chapter's ideas + one coding
     assert set(labels) <= set(solved), (path.stem, set(labels) - set(solved))
+    # the coding exercise's solution is a module of tests/exercises/, checked by
+    # tests/test_exercises.py
+    assert "{literalinclude} ../tests/exercises/ch" in text, path.stem
 
 
 def test_instructor_page_is_in_the_front_matter_and_covers_every_chapter():

@@ -24,17 +24,19 @@ ROOT = Path(__file__).resolve().parents[1]
 OUT_DIR = ROOT / "_build" / "pdf"
 ENGINE = "xelatex"
 LATEX_FILES = Path(__file__).resolve().parent / "pdf_latex"
-# Debian 12 packages: the LaTeX programs and the packages Sphinx's LaTeX writer, the
-# sphinx-jupyterbook-latex preamble and the XeLaTeX fonts (GNU FreeFont) need.
-DEBIAN_PACKAGES = ("texlive-xetex", "texlive-latex-recommended", "texlive-latex-extra",
-                   "texlive-fonts-recommended", "tex-gyre", "fonts-freefont-otf", "lmodern",
-                   "latexmk")
-PROGRAMS = (ENGINE, "latexmk", "makeindex")
-FONTS = ("FreeSerif", "FreeSans", "FreeMono")      # Sphinx's default XeLaTeX fonts
-
+# Debian 12 packages (with their dependencies about 125 MB to download, 380 MB installed): XeLaTeX and latexmk, the LaTeX
+# packages of Sphinx's writer and of sphinx-jupyterbook-latex (texlive-latex-extra brings
+# texlive-latex-recommended), the text fonts (GNU FreeFont, Sphinx's XeLaTeX default) and
+# the math font of unicode-math (Latin Modern Math, from lmodern's fonts-lmodern).
+DEBIAN_PACKAGES = ("texlive-xetex", "texlive-latex-extra", "texlive-fonts-recommended",
+                   "fonts-freefont-otf", "lmodern", "latexmk")
+PROGRAMS = (ENGINE, "latexmk", "makeindex", "kpsewhich")
+FONTS = ("FreeSerif", "FreeSans", "FreeMono")      # found by fontconfig
+TEX_FILES = ("latinmodern-math.otf",)              # found by kpathsea
 
 def part_preamble(toc: dict) -> str:
-    """LaTeX that numbers the chapters as the HTML book does, and lets inline code wrap.
+    """LaTeX that numbers the chapters as the HTML book does, lets inline code wrap and
+    keeps the set-minus sign.
 
     The parts of ``_toc.yml`` become unnumbered dividers (their captions already say
     "Part I." ...); chapters are numbered only in the parts marked ``numbered: true``, so the
@@ -53,7 +55,10 @@ def part_preamble(toc: dict) -> str:
         # inline code (test names, identifiers) may also break after an underscore
         r"\def\cbfkitus{\discretionary{\textunderscore}{}{\textunderscore}}",
         r"\let\cbfkitupquote\sphinxupquote",
-        r"\protected\def\sphinxupquote#1{\cbfkitupquote{\let\_\cbfkitus#1}}", ""])
+        r"\protected\def\sphinxupquote#1{\cbfkitupquote{\let\_\cbfkitus#1}}",
+        # unicode-math maps \setminus to U+29F5, which Latin Modern Math lacks (the sign
+        # would vanish): use U+2216, set after unicode-math's own begin-document set-up
+        r"\AddToHook{begindocument/end}{\let\setminus\smallsetminus}", ""])
 
 
 def pdf_config(config: dict, toc: dict, root: Path = ROOT) -> dict:
@@ -68,7 +73,7 @@ def pdf_config(config: dict, toc: dict, root: Path = ROOT) -> dict:
         sphinx["local_extensions"] = {           # which lives in _build/: make them absolute
             name: str(root / path) for name, path in sphinx["local_extensions"].items()}
     sphinx["local_extensions"] = {**(sphinx.get("local_extensions") or {}),
-                                  "latex_tables": str(LATEX_FILES)}     # wide tables wrap
+                                  "pdf_extension": str(LATEX_FILES)}  # numbering, wide tables
     config_ = dict(sphinx.get("config") or {})
     latex_elements = dict(config_.get("latex_elements") or {})
     latex_elements["preamble"] = latex_elements.get("preamble", "") + part_preamble(toc)
@@ -80,12 +85,14 @@ def pdf_config(config: dict, toc: dict, root: Path = ROOT) -> dict:
     return out
 
 
-def missing_latex(which=shutil.which, fonts_found=None) -> list[str]:
-    """The LaTeX programs and fonts the build needs but this machine lacks (empty: all there)."""
+def missing_latex(which=shutil.which, fonts_found=None, tex_file_found=None) -> list[str]:
+    """The LaTeX programs, fonts and files the build needs but this machine lacks (empty: all there)."""
     missing = [p for p in PROGRAMS if which(p) is None]
-    if fonts_found is None:
-        fonts_found = _fonts_found
+    fonts_found = fonts_found or _fonts_found
     missing += [f for f in FONTS if not fonts_found(f)]
+    if "kpsewhich" not in missing:
+        tex_file_found = tex_file_found or _tex_file_found
+        missing += [f for f in TEX_FILES if not tex_file_found(f)]
     return missing
 
 
@@ -94,6 +101,10 @@ def _fonts_found(family: str) -> bool:
         return False
     out = subprocess.run(["fc-list", family], capture_output=True, text=True).stdout
     return bool(out.strip())
+
+
+def _tex_file_found(name: str) -> bool:
+    return subprocess.run(["kpsewhich", name], capture_output=True, text=True).returncode == 0
 
 
 def write_config(path: Path) -> Path:

@@ -12,7 +12,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "scripts"))
 sys.path.insert(0, str(ROOT / "scripts" / "pdf_latex"))
 import pdf_book  # noqa: E402
-from latex_tables import LINE, column_weights  # noqa: E402
+from pdf_extension import LINE, column_weights  # noqa: E402
 
 CONFIG = yaml.safe_load((ROOT / "_config.yml").read_text())
 TOC = yaml.safe_load((ROOT / "_toc.yml").read_text())
@@ -46,9 +46,12 @@ def test_part_preamble_numbers_only_the_numbered_parts():
 
 
 def test_missing_latex_names_what_is_missing():
-    assert pdf_book.missing_latex(lambda p: f"/usr/bin/{p}", lambda f: True) == []
-    missing = pdf_book.missing_latex(lambda p: None if p == "latexmk" else "/x", lambda f: f != "FreeMono")
-    assert missing == ["latexmk", "FreeMono"]
+    everything = dict(which=lambda p: f"/usr/bin/{p}", fonts_found=lambda f: True,
+                      tex_file_found=lambda f: True)
+    assert pdf_book.missing_latex(**everything) == []
+    missing = pdf_book.missing_latex(lambda p: None if p == "latexmk" else "/x",
+                                     lambda f: f != "FreeMono", lambda f: False)
+    assert missing == ["latexmk", "FreeMono", "latinmodern-math.otf"]
 
 
 def test_without_latex_make_pdf_prints_one_line_with_the_debian_packages_and_fails(tmp_path):
@@ -72,3 +75,8 @@ def test_column_weights_keep_words_whole_and_fill_a_line():
         assert w[j] >= min(25, max(map(len, text.split())) + 2), (j, w)
     assert w[4] > w[2] > w[0]                           # longer cells get more room
     assert column_weights([["x" * 30] * 5], 5) == [25] * 5   # words too long: each its cap
+
+
+def test_pdf_numbers_exercises_like_the_html_book():
+    from pdf_extension import HTML_SECNUM_DEPTH
+    assert CONFIG["sphinx"]["config"].get("numfig_secnum_depth", 1) == HTML_SECNUM_DEPTH

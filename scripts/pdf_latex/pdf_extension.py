@@ -1,6 +1,11 @@
-"""Sphinx extension of the PDF build only (``scripts/pdf_book.py``): wide tables wrap.
+"""Sphinx extension of the PDF build only (``scripts/pdf_book.py``).
 
-Sphinx typesets a table without ``:widths:`` as ``longtable`` with ``l`` columns when it has
+**Numbers as in the HTML book.** sphinx-jupyterbook-latex sets ``numfig_secnum_depth = 2``
+when the table of contents has parts, so the first exercise of chapter 1 would be
+"Exercise 1.5.1" in the PDF and "Exercise 1.1" in the HTML book; it is set back to the
+HTML book's value (after that extension, at ``builder-inited``).
+
+**Wide tables wrap.** Sphinx typesets a table without ``:widths:`` as ``longtable`` with ``l`` columns when it has
 more than 30 rows, so the claims ledger and the long comparison tables run off the page. For
 the LaTeX builders this gives every table whose widest cells add up to more than a line the
 column widths of :func:`column_weights`, which Sphinx turns into wrapping ``\\X`` columns.
@@ -10,6 +15,7 @@ from __future__ import annotations
 
 from docutils import nodes
 
+HTML_SECNUM_DEPTH = 1     # the HTML build's: Sphinx's default, not set in _config.yml
 LINE = 90                 # characters of body text per line, about
 WORD_CAP = 25             # a longer word (a URL, a test name) may wrap inside its column
 MAX = 60                  # characters: a column wants at most this much
@@ -59,6 +65,12 @@ def set_widths(app, doctree, docname) -> None:
             table["classes"] = table.get("classes", []) + ["colwidths-given"]
 
 
+def html_numbering(app) -> None:
+    if app.builder.format == "latex":
+        app.config.numfig_secnum_depth = HTML_SECNUM_DEPTH
+
+
 def setup(app):
+    app.connect("builder-inited", html_numbering, priority=900)   # after jupyterbook-latex
     app.connect("doctree-resolved", set_widths)
     return {"parallel_read_safe": True, "parallel_write_safe": True}

@@ -1,6 +1,6 @@
 """Reference solutions of the book's coding exercises, one module per chapter.
 
-Each chapter's notebook shows its module in the (hidden) solution of the coding exercise
-(``literalinclude``), and ``tests/test_exercises.py`` checks every solution against the
-package and against an independent computation.
+Each chapter's notebook shows its module in the (hidden) solution of its coding
+exercise (``literalinclude``); ``tests/test_exercises.py`` checks every solution
+against the package and against an independent computation.
 """

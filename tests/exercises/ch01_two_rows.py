@@ -1,21 +1,24 @@
-"""Chapter 1, coding exercise: the CBF-QP with two rows by enumerating active sets."""
+"""Chapter 1, coding exercise: the two-row CBF-QP by enumerating active sets."""
 import numpy as np
 
 
 def two_row_filter(u_ref, A, b, tol=1e-12):
-    """``argmin ||u - u_ref||^2`` subject to ``A u >= b`` with two rows (chapter 1, eq. ch1-eq-cbf-qp).
+    """``argmin ||u - u_ref||^2`` s.t. ``A u >= b``, two rows (eq. ch1-eq-cbf-qp).
 
-    Tries the active sets {}, {0}, {1}, {0, 1} and keeps the feasible candidate of least
-    cost (the QP is strictly convex, so that candidate is the minimizer).
+    Tries the active sets {}, {0}, {1}, {0, 1} and keeps the feasible candidate
+    of least cost: the minimizer is one of them and every feasible point costs
+    at least as much (a both-active candidate with a negative multiplier is
+    feasible but never the cheapest).
 
     Parameters
     ----------
-    u_ref : ``(m,)`` reference input; A : ``(2, m)`` rows ``L_g h_i``; b : ``(2,)`` right sides
+    u_ref : ``(m,)`` reference input
+    A : ``(2, m)`` rows ``L_g h_i``; b : ``(2,)`` right sides
     tol : feasibility tolerance relative to ``1 + |b_i|``
 
     Returns
     -------
-    u : ``(m,)`` the filtered input, or ``None`` when the two rows cannot both hold
+    u : ``(m,)`` the filtered input, or ``None`` if the rows cannot both hold
     """
     u_ref, A, b = (np.asarray(v, dtype=float) for v in (u_ref, A, b))
 
@@ -23,12 +26,14 @@ def two_row_filter(u_ref, A, b, tol=1e-12):
         return bool(np.all(A @ u - b >= -tol * (1.0 + np.abs(b))))
 
     candidates = [u_ref]
-    for i in range(2):                                   # one row active: project onto it
+    for i in range(2):                       # one row active: project onto it
         a = A[i]
         candidates.append(u_ref + max(0.0, b[i] - a @ u_ref) / (a @ a) * a)
-    G = A @ A.T
-    if abs(np.linalg.det(G)) > 1e-12 * np.trace(G) ** 2:  # both rows active
-        lam = np.linalg.solve(G, b - A @ u_ref)           # lam >= 0 iff it is the KKT point;
-        candidates.append(u_ref + A.T @ lam)              # the least-cost test decides anyway
+    G = A @ A.T                              # both rows active, if not parallel
+    if abs(np.linalg.det(G)) > 1e-12 * np.trace(G) ** 2:
+        lam = np.linalg.solve(G, b - A @ u_ref)
+        candidates.append(u_ref + A.T @ lam)
     ok = [u for u in candidates if feasible(u)]
-    return min(ok, key=lambda u: float((u - u_ref) @ (u - u_ref))) if ok else None
+    if not ok:
+        return None
+    return min(ok, key=lambda u: float((u - u_ref) @ (u - u_ref)))

@@ -1,14 +1,16 @@
-"""Chapter 3, coding exercise: the HOCBF row of the double integrator, static disc obstacle."""
+"""Chapter 3, coding exercise: the HOCBF row for a static disc obstacle."""
 import numpy as np
 
 
 def hocbf_row_static(x, c, r, a1, a2):
-    """Row ``a . u >= b`` of ``psi_1' + a2 psi_1 >= 0`` with ``psi_1 = h' + a1 h`` (eq. ch3-eq-hocbf).
+    """Row ``a . u >= b`` of ``psi_1' + a2 psi_1 >= 0`` (eq. ch3-eq-hocbf).
+
+    ``psi_1 = h' + a1 h`` with ``h = ||p - c||^2 - r^2``.
 
     Parameters
     ----------
-    x : ``(4,)`` state ``(p, w)`` (m, m/s); c : ``(2,)`` obstacle centre (m); r : radius sum (m)
-    a1, a2 : class-K gains (1/s)
+    x : ``(4,)`` state ``(p, w)`` (m, m/s); c : ``(2,)`` obstacle centre (m)
+    r : radius sum (m); a1, a2 : class-K gains (1/s)
 
     Returns
     -------

@@ -1,19 +1,23 @@
-"""Chapter 5, coding exercise: the relaxed CLF-CBF QP by brute-force active sets."""
+"""Chapter 5, coding exercise: the relaxed CLF-CBF QP by brute force."""
 from itertools import combinations
 
 import numpy as np
 
 
-def clf_cbf_by_enumeration(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, tol=1e-10):
-    """``min 1/2||u||^2 + 1/2 p delta^2`` s.t. ``LfV + LgV u + gamma_V <= delta``, ``Lfh + Lgh u + alpha_h >= 0``.
+def clf_cbf_by_enumeration(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p,
+                           tol=1e-10):
+    """The QP of eq. ch5-eq-qp by its KKT systems.
 
-    Writes the problem in ``z = (u, delta)`` as ``1/2 z^T H z`` with ``G z <= g``, solves the
-    equality-constrained KKT system of every active set and keeps the candidate that is
-    primal feasible with non-negative multipliers (the KKT point; the QP is strictly convex).
+    ``min 1/2 ||u||^2 + 1/2 p delta^2`` subject to
+    ``LfV + LgV u + gamma_V <= delta`` and ``Lfh + Lgh u + alpha_h >= 0``,
+    written in ``z = (u, delta)`` as ``min 1/2 z^T H z`` s.t. ``G z <= g``.
+    Solves the equality-constrained KKT system of every active set and
+    returns the candidate that is primal feasible with non-negative
+    multipliers (the KKT point, unique: the QP is strictly convex).
 
     Returns
     -------
-    u : ``(m,)``; delta : float; active : tuple of the active rows (0: CLF, 1: CBF),
+    u : ``(m,)``; delta : float; active : tuple of active rows (0 CLF, 1 CBF);
     or ``None`` if no active set gives a KKT point (infeasible QP)
     """
     LgV, Lgh = np.asarray(LgV, float), np.asarray(Lgh, float)
@@ -23,8 +27,7 @@ def clf_cbf_by_enumeration(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, tol=1e-10):
     g = np.array([-LfV - gamma_V, Lfh + alpha_h])
     scale = 1.0 + np.abs(g) + np.linalg.norm(G, axis=1)
     for k in range(3):
-        for S in combinations(range(2), k):
-            S = list(S)
+        for S in map(list, combinations(range(2), k)):
             K = np.block([[H, G[S].T], [G[S], np.zeros((k, k))]])
             rhs = np.r_[np.zeros(m + 1), g[S]]
             try:

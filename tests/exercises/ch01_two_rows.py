@@ -3,7 +3,7 @@ import numpy as np
 
 
 def two_row_filter(u_ref, A, b, tol=1e-12):
-    """``argmin ||u - u_ref||^2`` s.t. ``A u >= b``, two rows (eq. ch1-eq-cbf-qp).
+    """``argmin ||u - u_ref||^2`` s.t. ``A u >= b``, two rows (ch1-eq-cbf-qp).
 
     Tries the active sets {}, {0}, {1}, {0, 1} and keeps the feasible candidate
     of least cost: the minimizer is one of them and every feasible point costs

@@ -20,6 +20,9 @@ import sys
 import time
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from student_config import relocated  # noqa: E402  (scripts/ is not a package)
+
 ROOT = Path(__file__).resolve().parents[1]
 OUT_DIR = ROOT / "_build" / "pdf"
 ENGINE = "xelatex"
@@ -65,13 +68,10 @@ def pdf_config(config: dict, toc: dict, root: Path = ROOT) -> dict:
     """``config`` and ``toc`` (the parsed ``_config.yml``, ``_toc.yml`` of the book in ``root``)
     made into the PDF build's configuration: stored outputs, XeLaTeX, chapter numbers as in
     the HTML book, wrapping wide tables."""
-    out = dict(config)
+    out = relocated(config, root)                # the config lives in _build/: absolute paths
     out["execute"] = {**(out.get("execute") or {}), "execute_notebooks": "off"}
     out["latex"] = {**(out.get("latex") or {}), "latex_engine": ENGINE}
     sphinx = dict(out.get("sphinx") or {})
-    if sphinx.get("local_extensions"):          # paths are relative to the configuration file,
-        sphinx["local_extensions"] = {           # which lives in _build/: make them absolute
-            name: str(root / path) for name, path in sphinx["local_extensions"].items()}
     sphinx["local_extensions"] = {**(sphinx.get("local_extensions") or {}),
                                   "pdf_extension": str(LATEX_FILES)}  # numbering, wide tables
     config_ = dict(sphinx.get("config") or {})

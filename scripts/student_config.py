@@ -24,9 +24,23 @@ ROOT = Path(__file__).resolve().parents[1]
 MODES = ("auto", "force", "cache", "inline", "off")
 
 
-def student_config(config: dict, execute: str | None = None) -> dict:
-    """``config`` (a parsed ``_config.yml``) with solutions hidden and an optional execution mode."""
+def relocated(config: dict, root: Path = ROOT) -> dict:
+    """``config`` with its ``sphinx.local_extensions`` paths made absolute (from ``root``).
+
+    Jupyter Book resolves them relative to the configuration file; a derived configuration
+    written to ``_build/`` (student build, PDF build) would otherwise not find ``book/_ext``."""
     out = dict(config)
+    sphinx = dict(out.get("sphinx") or {})
+    if sphinx.get("local_extensions"):
+        sphinx["local_extensions"] = {name: str((root / path).resolve())
+                                      for name, path in sphinx["local_extensions"].items()}
+    out["sphinx"] = sphinx
+    return out
+
+
+def student_config(config: dict, execute: str | None = None, root: Path = ROOT) -> dict:
+    """``config`` (a parsed ``_config.yml``) with solutions hidden and an optional execution mode."""
+    out = relocated(config, root)
     sphinx = dict(out.get("sphinx") or {})
     sphinx["config"] = {**(sphinx.get("config") or {}), "hide_solutions": True,
                         "html_copy_source": False,

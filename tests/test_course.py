@@ -72,3 +72,12 @@ def test_student_config_only_hides_solutions():
     assert student_config(config, "off")["execute"]["execute_notebooks"] == "off"
     with pytest.raises(ValueError, match="execute"):
         student_config(config, "sometimes")
+
+
+def test_student_config_finds_the_local_extensions():
+    """The student configuration is written to _build/, and Jupyter Book resolves
+    ``local_extensions`` relative to the configuration file: relative paths broke
+    ``make book-student`` ("Could not import extension mathjax_offline_svg")."""
+    config = yaml.safe_load((ROOT / "_config.yml").read_text())
+    ext = student_config(config)["sphinx"]["local_extensions"]
+    assert ext and all(Path(p).is_absolute() and Path(p).is_dir() for p in ext.values()), ext

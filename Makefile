@@ -12,7 +12,7 @@ NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with notebooks/sanitize.c
 UV     ?= $(firstword $(wildcard $(BIN)/uv) uv)
 # The universal lock: requirements.txt holds one pin per package for every platform, with
 # environment markers where a package is platform- or version-specific.
-LOCK   := --universal --python-version 3.11 --extra reach --extra book --extra test --extra certify
+LOCK   := --universal --python-version 3.11 --extra reach --extra book --extra test --extra certify --extra fast
 
 $(STAMP): requirements.txt pyproject.toml
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)

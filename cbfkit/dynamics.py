@@ -24,6 +24,9 @@ class ControlAffine:
         State and input dimensions.
     f : callable ``(n,) -> (n,)``
     g : callable ``(n,) -> (n, m)``
+    batched : bool
+        True if ``f`` and ``g`` also accept a batch ``(N, n) -> (N, n), (N, n, m)``
+        (used by :meth:`cbfkit.qp.SafetyFilter.batch`).
     """
 
     name: str
@@ -31,6 +34,7 @@ class ControlAffine:
     m: int
     f: Callable[[np.ndarray], np.ndarray]
     g: Callable[[np.ndarray], np.ndarray]
+    batched: bool = False
 
     def __call__(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Vector field ``f(x) + g(x) u``, shape ``(n,)``."""
@@ -44,9 +48,9 @@ class ControlAffine:
 def single_integrator(n: int = 2) -> ControlAffine:
     """Single integrator ``p' = u`` in R^n (paper A eq. 2), ``n >= 1`` an integer."""
     n = check_int("n", n, 1)
-    zeros = np.zeros(n)
     eye = np.eye(n)
-    return ControlAffine(f"single_integrator_{n}d", n, n, lambda x: zeros.copy(), lambda x: eye.copy())
+    return ControlAffine(f"single_integrator_{n}d", n, n, lambda x: np.zeros(np.shape(x)),
+                         lambda x: np.broadcast_to(eye, np.shape(x)[:-1] + (n, n)).copy(), batched=True)
 
 
 def double_integrator_matrices() -> tuple[np.ndarray, np.ndarray]:

@@ -5,12 +5,15 @@
 with one row per barrier, ``a_i = L_g h_i(x)`` and ``b_i = -(L_f h_i(x) + alpha(h_i(x)))``
 (the CBF condition ``L_f h + L_g h u + alpha(h) >= 0``). Without input bounds and with at
 most two rows the QP is solved in closed form by enumerating active sets (its KKT
-conditions); otherwise through cvxpy. Every result carries a ``status``; an infeasible QP is
-reported as ``"infeasible"`` with ``u`` set to ``None``, never as NaN.
+conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver) with cvxpy as
+the fallback. Every result carries a ``status``; an infeasible QP is reported as
+``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
+:meth:`SafetyFilter.batch` solve many instances at once (vectorised closed form).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 from typing import Callable, Sequence
 
 import numpy as np
@@ -34,7 +37,7 @@ class FilterResult:
     status : ``"optimal" | "optimal_inaccurate" | "infeasible" | "solver_error"``
     active : ``(k,)`` bool  which CBF rows hold with equality
     multipliers : ``(k,)``  KKT multipliers of the CBF rows (>= 0)
-    method : ``"closed_form" | "cvxpy"``
+    method : ``"closed_form" | "daqp" | "cvxpy"``
     retries : number of solver attempts after the first (0 when the first was accepted;
         see :func:`_cvxpy` for the sequence)
     """
@@ -51,10 +54,22 @@ class FilterResult:
         return self.status == OPTIMAL
 
 
+@dataclass(frozen=True)
+class LinearAlpha:
+    """Extended class-K function ``alpha(h) = gain * h`` (gain > 0, 1/s); a callable.
+
+    A class rather than a closure so that a filter can see the gain and evaluate it on floats.
+    """
+
+    gain: float
+
+    def __call__(self, h) -> np.ndarray:
+        return self.gain * np.asarray(h, dtype=float)
+
+
 def linear_alpha(gain: float) -> Callable[[np.ndarray], np.ndarray]:
     """Extended class-K function ``alpha(h) = gain * h`` (gain > 0, 1/s)."""
-    gain = check_positive("alpha gain", gain)
-    return lambda h: gain * np.asarray(h, dtype=float)
+    return LinearAlpha(check_positive("alpha gain", gain))
 
 
 def as_alpha(alpha) -> Callable[[np.ndarray], np.ndarray]:
@@ -156,56 +171,202 @@ def _row_norms(A: np.ndarray) -> np.ndarray:
     return s * np.sqrt(np.einsum("ij,ij->i", A / safe[:, None], A / safe[:, None]))
 
 
-def _candidates(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
-    """KKT candidates of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``k <= 2`` rows: each
-    violated row alone active (projection on its line), then both rows active.
-    Yields ``(u, active, multipliers)``."""
-    k = A.shape[0]
-    viol = b - A @ u_ref
+def _rows_ok(u: list, A: list, b: list, uref: list) -> bool:
+    """:func:`satisfies_rows` (rows only, ``atol = 0``, :data:`EXACT_RTOL`) on Python floats,
+    with ``w = max(|u|, |u_ref|)`` componentwise; also requires ``u`` finite."""
+    for x in u:
+        if not -math.inf < x < math.inf:
+            return False
+    w = None
+    for a, bi in zip(A, b):
+        slack = -bi
+        for x, y in zip(a, u):
+            slack += x * y
+        if slack >= 0.0:
+            continue
+        if slack != slack or slack == -math.inf:
+            return False
+        if w is None:
+            w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
+        scale = abs(bi)
+        for x, y in zip(a, w):
+            scale += abs(x) * y
+        if not (scale > 0.0) or -slack > EXACT_RTOL * scale:
+            return False
+    return True
+
+
+def _candidates(u_ref: list, A: list, b: list, U: list, act: list, mult: list) -> None:
+    """KKT candidates of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``k <= 2`` rows (Python
+    floats), appended to ``U``, ``act``, ``mult`` in order: each violated row alone active
+    (projection on its line), then both rows active (``G lam = viol``, ``G = A A^T``)."""
+    k = len(A)
+    viol = []
+    for a, bi in zip(A, b):
+        s = bi
+        for x, y in zip(a, u_ref):
+            s -= x * y
+        viol.append(s)
+    G = [sum([x * x for x in a]) for a in A]
     for i in range(k):
-        n2 = A[i] @ A[i]
-        if viol[i] <= 0 or not (1e-300 < n2 < np.inf):
+        n2 = G[i]
+        if viol[i] <= 0 or not (1e-300 < n2 < math.inf):
             continue
         lam = viol[i] / n2               # u = u_ref + lam_i a_i, lam_i = viol_i / ||a_i||^2
-        act = np.zeros(k, bool); act[i] = True
-        mult = np.zeros(k); mult[i] = lam
-        yield u_ref + lam * A[i], act, mult
-    if k == 2:  # both rows active: G lam = viol, G = A A^T
-        G = A @ A.T
-        det = G[0, 0] * G[1, 1] - G[0, 1] ** 2
-        if np.isfinite(det) and det > 1e-14 * G[0, 0] * G[1, 1]:
-            lam = np.array([G[1, 1] * viol[0] - G[0, 1] * viol[1],
-                            G[0, 0] * viol[1] - G[0, 1] * viol[0]]) / det
-            if np.all(lam >= 0):
-                yield u_ref + A.T @ lam, np.ones(2, bool), lam
+        U.append([x + lam * y for x, y in zip(u_ref, A[i])])
+        act.append(i)
+        mult.append([lam] if k == 1 else [lam, 0.0] if i == 0 else [0.0, lam])
+    if k == 2:
+        g00, g11 = G
+        g01 = sum([x * y for x, y in zip(A[0], A[1])])
+        det = g00 * g11 - g01 * g01
+        if -math.inf < det < math.inf and det > 1e-14 * g00 * g11:
+            l0 = (g11 * viol[0] - g01 * viol[1]) / det
+            l1 = (g00 * viol[1] - g01 * viol[0]) / det
+            if l0 >= 0 and l1 >= 0:
+                U.append([x + l0 * y + l1 * z for x, y, z in zip(u_ref, A[0], A[1])])
+                act.append(2)
+                mult.append([l0, l1])
+
+
+def _row_norm(a: list) -> float:
+    """Euclidean norm of one row without overflow or underflow (as :func:`_row_norms`)."""
+    s = max(map(abs, a))
+    if s == 0.0:
+        return 0.0
+    return s * math.sqrt(sum([(x / s) * (x / s) for x in a]))
+
+
+def _closed_form_floats(u_ref: list, A: list, b: list):
+    """Active-set enumeration for at most two rows (the KKT conditions), on Python floats.
+
+    Returns ``(u, active, multipliers)`` (``active``: -1 none, ``i`` row ``i`` alone, 2 both)
+    or ``None`` when the QP is infeasible. Every candidate is accepted only if it satisfies
+    each row to a tolerance relative to that row (:func:`satisfies_rows` with
+    :data:`EXACT_RTOL`, here evaluated on floats). The candidates are formed first from the
+    rows as given, then, if none passes (rows of extreme scale: overflow, underflow or
+    round-off), from the rows scaled to unit norm (same feasible set). A zero row
+    ``0 >= b_i`` with ``b_i > 0`` is infeasible.
+    """
+    for a, bi in zip(A, b):
+        if bi > 0 and not any(a):
+            return None
+    if _rows_ok(u_ref, A, b, u_ref):
+        return u_ref, -1, [0.0] * len(A)
+    U, act, mult = [], [], []
+    _candidates(u_ref, A, b, U, act, mult)
+    for u, a, mu in zip(U, act, mult):
+        if _rows_ok(u, A, b, u_ref):
+            return u, a, mu
+    sc = [_row_norm(a) or 1.0 for a in A]
+    U, act, mult = [], [], []
+    _candidates(u_ref, [[x / s for x in a] for a, s in zip(A, sc)], [bi / s for bi, s in zip(b, sc)],
+                U, act, mult)
+    for u, a, mu in zip(U, act, mult):
+        if _rows_ok(u, A, b, u_ref):
+            return u, a, [x / s for x, s in zip(mu, sc)]
+    return None
+
+
+_ACTIVE = {(1, -1): (False,), (1, 0): (True,), (2, -1): (False, False), (2, 0): (True, False),
+           (2, 1): (False, True), (2, 2): (True, True), (0, -1): ()}
+_new_result = object.__new__
+
+
+def _pack_closed(sol, k: int) -> FilterResult:
+    """A :class:`FilterResult` from :func:`_closed_form_floats` (built without the frozen
+    dataclass's per-field ``__setattr__``: the per-call cost of the fast path)."""
+    r = _new_result(FilterResult)
+    if sol is None:
+        r.__dict__.update(u=None, status=INFEASIBLE, active=np.zeros(k, bool), multipliers=np.full(k, np.nan),
+                          method="closed_form", retries=0)
+    else:
+        r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=np.array(_ACTIVE[k, sol[1]], bool),
+                          multipliers=np.array(sol[2]), method="closed_form", retries=0)
+    return r
 
 
 def _closed_form(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray) -> FilterResult:
-    """Active-set enumeration for at most two rows (the KKT conditions).
+    """:func:`_closed_form_floats` on validated arrays, packed as a :class:`FilterResult`."""
+    return _pack_closed(_closed_form_floats(u_ref.tolist(), A.tolist(), b.tolist()), A.shape[0])
 
-    Every candidate is accepted only through :func:`satisfies_rows` (each row to a
-    tolerance relative to that row, :data:`EXACT_RTOL`). The candidates are formed first
-    from the rows as given (the same arithmetic as before the relative test, so results
-    are unchanged where they were right), then, if none passes (rows of extreme scale:
-    overflow, underflow or round-off), from the rows scaled to unit norm (same feasible
-    set). A zero row ``0 >= b_i`` with ``b_i > 0`` is infeasible.
-    """
-    k = A.shape[0]
-    nrm = _row_norms(A)
+
+def _accept_batch(U: np.ndarray, A: np.ndarray, b: np.ndarray, U_ref: np.ndarray) -> np.ndarray:
+    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`): ``(n,)`` bool for
+    candidates ``U (n, m)``, rows ``A (n, k, m)``, ``b (n, k)``."""
+    W = np.maximum(np.abs(U), np.abs(U_ref))
+    with np.errstate(invalid="ignore", over="ignore"):
+        slack = (A * U[:, None, :]).sum(-1) - b
+        scale = np.abs(b) + (np.abs(A) * W[:, None, :]).sum(-1)
+        good = (slack >= 0) | ((scale > 0) & (slack > -np.inf) & (-slack <= EXACT_RTOL * scale))
+    return np.all(good, axis=1) & np.all(np.isfinite(U), axis=1)
+
+
+def _candidates_batch(U_ref, A, b):
+    """Vectorised :func:`_candidates`: yields ``(valid (n,), U (n, m), active (k,), mult (n, k))``
+    in the same order (row 0 alone, row 1 alone, both rows)."""
+    n, k, m = A.shape
+    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
+        viol = b - (A * U_ref[:, None, :]).sum(-1)
+        G = [[(A[:, i] * A[:, j]).sum(-1) for j in range(k)] for i in range(k)]
+        for i in range(k):
+            n2 = G[i][i]
+            valid = (viol[:, i] > 0) & (n2 > 1e-300) & (n2 < np.inf)
+            lam = np.where(valid, viol[:, i] / np.where(valid, n2, 1.0), 0.0)
+            mult = np.zeros((n, k)); mult[:, i] = lam
+            act = np.zeros(k, bool); act[i] = True
+            yield valid, U_ref + lam[:, None] * A[:, i], act, mult
+        if k == 2:
+            g00, g11, g01 = G[0][0], G[1][1], G[0][1]
+            det = g00 * g11 - g01 * g01
+            valid = np.isfinite(det) & (det > 1e-14 * g00 * g11)
+            d = np.where(valid, det, 1.0)
+            l0 = (g11 * viol[:, 0] - g01 * viol[:, 1]) / d
+            l1 = (g00 * viol[:, 1] - g01 * viol[:, 0]) / d
+            valid &= (l0 >= 0) & (l1 >= 0)
+            yield (valid, U_ref + l0[:, None] * A[:, 0] + l1[:, None] * A[:, 1], np.ones(2, bool),
+                   np.stack([l0, l1], axis=1))
+
+
+def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
+    """:func:`_closed_form_floats` over a batch: ``U_ref (n, m)``, ``A (n, k, m)``, ``b (n, k)``,
+    ``k <= 2``. Returns ``(ok (n,), U (n, m), active (n, k), mult (n, k))``; ``U`` and ``mult``
+    are NaN where the QP is infeasible. The candidates, their order and the acceptance test
+    are those of the per-call path; each stage is evaluated only on the instances still open."""
+    n, k, m = A.shape
+    U = np.full((n, m), np.nan)
+    act = np.zeros((n, k), bool)
+    mult = np.full((n, k), np.nan)
+    s = np.abs(A).max(axis=2, initial=0.0)                       # (n, k), row norms as _row_norms
+    with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
+        safe = np.where(s > 0, s, 1.0)
+        nrm = s * np.sqrt(((A / safe[..., None]) ** 2).sum(-1))
     zero = nrm == 0.0
-    fail = FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan))
-    if np.any(zero & (b > 0)):
-        return fail
-    if satisfies_rows(u_ref, A, b, u_ref=u_ref):
-        return FilterResult(u_ref.copy(), OPTIMAL, np.zeros(k, bool), np.zeros(k))
-    for u, act, mult in _candidates(u_ref, A, b):
-        if satisfies_rows(u, A, b, u_ref=u_ref):
-            return FilterResult(u, OPTIMAL, act, mult)
+    dead = np.any(zero & (b > 0), axis=1)
+    done = dead.copy()
+    ok0 = ~dead & _accept_batch(U_ref, A, b, U_ref)
+    U[ok0] = U_ref[ok0]; mult[ok0] = 0.0; done |= ok0
     sc = np.where(zero, 1.0, nrm)
-    for u, act, mult in _candidates(u_ref, A / sc[:, None], b / sc):
-        if satisfies_rows(u, A, b, u_ref=u_ref):
-            return FilterResult(u, OPTIMAL, act, mult / sc)
-    return fail
+    for scaled in (False, True):
+        idx = np.flatnonzero(~done)
+        if idx.size == 0:
+            break
+        Ai, bi, Ur = A[idx], b[idx], U_ref[idx]
+        if scaled:
+            Ac, bc = Ai / sc[idx, :, None], bi / sc[idx]
+        else:
+            Ac, bc = Ai, bi
+        open_ = np.ones(idx.size, bool)
+        for valid, Uc, a, mu in _candidates_batch(Ur, Ac, bc):
+            take = open_ & valid
+            if not take.any():
+                continue
+            take[take] = _accept_batch(Uc[take], Ai[take], bi[take], Ur[take])
+            j = idx[take]
+            U[j] = Uc[take]; act[j] = a; mult[j] = mu[take] / sc[j] if scaled else mu[take]
+            open_ &= ~take
+        done[idx[~open_]] = True
+    return done, U, act, mult
 
 
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
@@ -298,6 +459,92 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
     return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), nan_k, "cvxpy", len(attempts) - 1)
 
 
+#: relative tolerance (:func:`row_violation`) at which a DAQP point is accepted: DAQP is an
+#: exact active-set method run at primal tolerance 1e-12 on unit-norm rows, so its point
+#: satisfies every row to round-off of the active-set solve; anything looser goes to cvxpy
+DAQP_RTOL = 1e-9
+_DAQP_INF = 1e30          # DAQP's "no bound"
+_DAQP_OPTS = {"primal_tol": 1e-12}
+
+
+def _daqp_attempt(u_ref, A, b, u_min, u_max):
+    """One DAQP solve on the normalised problem (unit rows, ``u = s w`` as in
+    :func:`_cvxpy_attempt` with ``scaled=True``). Returns ``(u, multipliers)`` in the
+    original units, or ``None`` if DAQP is not installed, fails, reports infeasibility, or
+    its point does not pass :func:`satisfies_rows` (:data:`DAQP_RTOL`)."""
+    try:
+        import daqp
+    except ImportError:
+        return None
+    m, k = u_ref.size, A.shape[0]
+    nrm = _row_norms(A)
+    n = np.where(nrm > 0, nrm, 1.0)
+    A_, b_ = A / n[:, None], b / n
+    s = float(np.max(np.abs(u_ref), initial=0.0))
+    if s == 0.0:
+        s = float(np.max(np.abs(np.concatenate([v for v in (u_min, u_max) if v is not None] or [b_])),
+                         initial=0.0)) or 1.0
+    bu, bl = np.full(k, _DAQP_INF), b_ / s
+    if u_min is not None or u_max is not None:   # simple bounds come first in DAQP's bounds
+        bu = np.concatenate([np.full(m, _DAQP_INF) if u_max is None else u_max / s, bu])
+        bl = np.concatenate([np.full(m, -_DAQP_INF) if u_min is None else u_min / s, bl])
+    try:
+        w, _, flag, info = daqp.solve(np.eye(m), -u_ref / s, np.ascontiguousarray(A_).reshape(k, m),
+                                      bu, bl, **_DAQP_OPTS)
+    except Exception:       # noqa: BLE001  (a crash of the back end is a failed attempt)
+        return None
+    if flag != 1:
+        return None
+    u = np.asarray(w, dtype=float) * s
+    if not satisfies_rows(u, A, b, u_min, u_max, u_ref=u_ref, rtol=DAQP_RTOL):
+        return None
+    lam = np.asarray(info["lam"], dtype=float)[-k:] if k else np.zeros(0)
+    return u, np.maximum(-lam, 0.0) * s / n     # DAQP: H w + f + A^T lam = 0, lam <= 0 at a lower bound
+
+
+def _active_set(u, A, b) -> np.ndarray:
+    """Rows holding with equality (the test of the cvxpy path)."""
+    return np.abs(A @ u - b) <= 1e-6 * (1 + np.abs(b)) if A.shape[0] else np.zeros(0, bool)
+
+
+def _general(u_ref, A, b, u_min, u_max, method: str, solver, solver_opts) -> FilterResult:
+    """Bounds or more than two rows: DAQP (``method`` ``"auto"`` without a cvxpy solver
+    request, or ``"daqp"``), with the cvxpy path and its retries (:func:`_cvxpy`) when DAQP is
+    unavailable, fails, reports infeasibility (confirmed by cvxpy before it is reported) or
+    returns a point the row check rejects; the DAQP attempt then counts as one retry."""
+    solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
+    tried = 0
+    if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
+        sol = _daqp_attempt(u_ref, A, b, u_min, u_max)
+        if sol is not None:
+            return FilterResult(sol[0], OPTIMAL, _active_set(sol[0], A, b), sol[1], "daqp", 0)
+        tried = 1
+    res = _cvxpy(u_ref, A, b, u_min, u_max, solver, solver_opts)
+    return replace(res, retries=res.retries + tried) if tried else res
+
+
+_METHODS = ("auto", "closed_form", "daqp", "cvxpy")
+
+
+def _fast_closed(u_ref, A, b, method):
+    """Per-call fast path: already-validated-looking float64 arrays go straight to the float
+    kernel (finiteness checked on the floats). ``None`` hands the call to the full validation."""
+    if (method != "auto" and method != "closed_form") or type(u_ref) is not np.ndarray \
+            or type(A) is not np.ndarray or type(b) is not np.ndarray:
+        return None
+    if (u_ref.ndim != 1 or A.ndim != 2 or b.ndim != 1 or A.shape[0] > 2 or A.shape[1] != u_ref.shape[0]
+            or b.shape[0] != A.shape[0] or u_ref.dtype != np.float64 or A.dtype != np.float64
+            or b.dtype != np.float64 or u_ref.shape[0] == 0):
+        return None
+    ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
+    tot = sum(ul) + sum(bl)
+    for a in Al:
+        tot += sum(a)
+    if not math.isfinite(tot):
+        return None                     # NaN/inf (or overflow of the sum): full validation
+    return _pack_closed(_closed_form_floats(ul, Al, bl), len(Al))
+
+
 def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
            solver: str | None = None, solver_opts: dict | None = None) -> FilterResult:
     """Solve the CBF-QP ``min ||u - u_ref||^2 s.t. A u >= b, u_min <= u <= u_max``.
@@ -307,10 +554,16 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     u_ref : ``(m,)``  nominal input
     A : ``(k, m)``, b : ``(k,)``  CBF rows (see :func:`cbf_rows`)
     u_min, u_max : ``(m,)`` or scalar, optional  input bounds
-    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds), ``"closed_form"``, ``"cvxpy"``
+    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds; else DAQP, falling back to
+        cvxpy; cvxpy directly when ``solver`` or ``solver_opts`` is given), ``"closed_form"``,
+        ``"daqp"`` (DAQP, falling back to cvxpy), ``"cvxpy"``
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
+    if u_min is None and u_max is None:
+        fast = _fast_closed(u_ref, A, b, method)
+        if fast is not None:
+            return fast
     u_ref = as_array("u_ref", u_ref, (None,))
     m = u_ref.size
     A = as_array("A", np.atleast_2d(A) if np.size(A) else np.zeros((0, m)), (None, m))
@@ -319,14 +572,98 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     if u_min is not None and u_max is not None and np.any(u_min > u_max):
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     has_bounds = u_min is not None or u_max is not None
-    if method not in ("auto", "closed_form", "cvxpy"):
-        raise CbfkitError(f"method must be 'auto', 'closed_form' or 'cvxpy', got {method!r}")
+    if method not in _METHODS:
+        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp' or 'cvxpy', got {method!r}")
     if method == "closed_form" and (has_bounds or A.shape[0] > 2):
         raise CbfkitError("method='closed_form' handles at most 2 CBF rows and no input bounds; "
                           f"got {A.shape[0]} rows and bounds={has_bounds}")
     if method == "closed_form" or (method == "auto" and not has_bounds and A.shape[0] <= 2):
         return _closed_form(u_ref, A, b)
-    return _cvxpy(u_ref, A, b, u_min, u_max, _check_solver(solver), _check_solver_opts(solver_opts))
+    return _general(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
+
+
+@dataclass(frozen=True)
+class FilterBatch:
+    """Outcome of :func:`cbf_qp_batch` / :meth:`SafetyFilter.batch`: one CBF-QP per instance.
+
+    Attributes
+    ----------
+    u : ``(n, m)``  filtered inputs; NaN in the rows whose status is not ``"optimal"``
+        (``"optimal_inaccurate"`` keeps its point), never read those without the status
+    status : ``(n,)`` str  the statuses of :class:`FilterResult`
+    active : ``(n, k)`` bool, multipliers : ``(n, k)``
+    method : ``(n,)`` str  ``"closed_form" | "daqp" | "cvxpy"``
+    retries : ``(n,)`` int
+    """
+
+    u: np.ndarray
+    status: np.ndarray
+    active: np.ndarray
+    multipliers: np.ndarray
+    method: np.ndarray
+    retries: np.ndarray
+
+    @property
+    def ok(self) -> np.ndarray:
+        """``(n,)`` bool: status ``"optimal"``."""
+        return self.status == OPTIMAL
+
+    def __len__(self) -> int:
+        return self.u.shape[0]
+
+    def result(self, i: int) -> FilterResult:
+        """Instance ``i`` as a :class:`FilterResult`."""
+        st = str(self.status[i])
+        u = None if st not in (OPTIMAL, INACCURATE) else self.u[i].copy()
+        return FilterResult(u, st, self.active[i].copy(), self.multipliers[i].copy(),
+                            str(self.method[i]), int(self.retries[i]))
+
+
+def cbf_qp_batch(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto") -> FilterBatch:
+    """:func:`cbf_qp` for ``n`` instances at once.
+
+    Parameters
+    ----------
+    u_ref : ``(n, m)``  nominal inputs
+    A : ``(n, k, m)`` or ``(k, m)`` (shared), b : ``(n, k)`` or ``(k,)``  CBF rows
+    u_min, u_max : ``(m,)`` or scalar, optional  input bounds (shared by all instances)
+    method : as :func:`cbf_qp`; ``"auto"`` and ``"closed_form"`` with ``k <= 2`` and no bounds
+        are vectorised (same candidates and acceptance test as the per-call closed form),
+        anything else loops over :func:`cbf_qp`.
+
+    Returns
+    -------
+    FilterBatch  (``result(i)`` is what ``cbf_qp`` returns for instance ``i``)
+    """
+    U = as_array("u_ref", u_ref, (None, None))
+    n, m = U.shape
+    A = np.asarray(A, dtype=float) if np.size(A) else np.zeros((n, 0, m))
+    if A.ndim == 2:
+        A = np.broadcast_to(A, (n,) + A.shape)
+    A = as_array("A", A, (n, None, m))
+    k = A.shape[1]
+    b = np.asarray(b, dtype=float)
+    b = as_array("b", np.broadcast_to(b, (n, k)) if b.ndim == 1 else b, (n, k))
+    if method not in _METHODS:
+        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp' or 'cvxpy', got {method!r}")
+    bounded = u_min is not None or u_max is not None
+    if method == "closed_form" and (bounded or k > 2):
+        raise CbfkitError("method='closed_form' handles at most 2 CBF rows and no input bounds; "
+                          f"got {k} rows and bounds={bounded}")
+    return _batch(U, A, b, u_min, u_max, method)
+
+
+def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
+    n, k, m = A.shape
+    if method in ("auto", "closed_form") and u_min is None and u_max is None and k <= 2:
+        ok, Uo, act, mult = _closed_form_batch(U, A, b)
+        return FilterBatch(Uo, np.where(ok, OPTIMAL, INFEASIBLE), act, mult,
+                           np.full(n, "closed_form"), np.zeros(n, int))
+    res = [cbf_qp(U[i], A[i], b[i], u_min, u_max, method=method) for i in range(n)]
+    Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)
+    return FilterBatch(Uo, np.array([r.status for r in res]), np.array([r.active for r in res]).reshape(n, k),
+                       np.array([r.multipliers for r in res]).reshape(n, k),
+                       np.array([r.method for r in res]), np.array([r.retries for r in res]))
 
 
 def _as_bound(name: str, value, m: int) -> np.ndarray | None:
@@ -357,12 +694,31 @@ def _check_solver_opts(solver_opts) -> dict | None:
     return solver_opts
 
 
+def _planar_position(x):
+    """Default position output: the first two state coordinates."""
+    return x[:2]
+
+
+@dataclass(frozen=True)
+class _PlanarSelector:
+    """Jacobian ``[I 0]`` (``(2, n)``) of :func:`_planar_position`."""
+
+    n: int
+
+    def __call__(self, x) -> np.ndarray:
+        sel = np.zeros((2, self.n)); sel[0, 0] = sel[1, 1] = 1.0
+        return sel
+
+
 @dataclass(frozen=True)
 class SafetyFilter:
     """A CBF-QP safety filter for barriers defined on a position output ``p = pi(x)``.
 
     Built by :func:`make_safety_filter`; call it as ``filt(x, u_ref) -> (FilterResult, h)``
-    where ``h`` is the ``(k,)`` vector of barrier values at ``x``.
+    where ``h`` is the ``(k,)`` vector of barrier values at ``x``, or over many states with
+    :meth:`batch`. A filter on the default position with quadratic barriers and a linear
+    class-K function evaluates its rows and (at most two rows, no bounds) its QP on Python
+    floats, the checks of the inputs having been done when it was built.
     """
 
     system: object
@@ -374,6 +730,16 @@ class SafetyFilter:
     u_max: np.ndarray | None = None
     method: str = "auto"
     disturbance_bound: float = 0.0
+    _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        from .barriers import QuadraticBarrier
+
+        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha)
+                and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
+            # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
+            quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
+            object.__setattr__(self, "_quad", quad)
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(A, b, h)`` of the CBF rows at state ``x``."""
@@ -389,10 +755,76 @@ class SafetyFilter:
             b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
         return A, b, h
 
+    def _float_rows(self, x: np.ndarray, xl: list):
+        """:meth:`rows` on Python floats (quadratic barriers, default position, linear alpha)."""
+        f, g = self.system.f(x).tolist(), self.system.g(x).tolist()
+        f0, f1, g0, g1 = f[0], f[1], g[0], g[1]
+        px, py = xl[0], xl[1]
+        gain, dbar = self.alpha.gain, self.disturbance_bound
+        A, b, h = [], [], []
+        for cx, cy, e00, e01, e10, e11, r2 in self._quad:
+            dx, dy = px - cx, py - cy
+            ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy      # E (p - c)
+            hi = dx * ex + dy * ey - r2
+            gx, gy = 2.0 * ex, 2.0 * ey                            # dh/dp
+            bi = -(gx * f0 + gy * f1 + gain * hi)                  # -(L_f h + alpha(h))
+            if dbar:
+                bi += math.hypot(gx, gy) * dbar
+            A.append([gx * u + gy * v for u, v in zip(g0, g1)])    # L_g h
+            b.append(bi)
+            h.append(hi)
+        return A, b, h
+
     def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+        if (self._quad is not None and type(x) is np.ndarray and type(u_ref) is np.ndarray
+                and x.dtype == np.float64 and u_ref.dtype == np.float64
+                and x.shape == (self.system.n,) and u_ref.shape == (self.system.m,)):
+            xl, ul = x.tolist(), u_ref.tolist()
+            if math.isfinite(sum(xl) + sum(ul)):
+                A, b, h = self._float_rows(x, xl)
+                if len(A) <= 2 and self.u_min is None and self.u_max is None \
+                        and self.method in ("auto", "closed_form") \
+                        and math.isfinite(sum(b) + sum([sum(a) for a in A])):
+                    return _pack_closed(_closed_form_floats(ul, A, b), len(A)), np.array(h)
+                return cbf_qp(u_ref, np.array(A), np.array(b), self.u_min, self.u_max,
+                              method=self.method), np.array(h)
         x = self.system.check_state(x)
         A, b, h = self.rows(x)
         return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
+
+    def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`rows` at each of ``X (N, n)``: ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
+
+        Vectorised for quadratic barriers on the default position with a linear class-K
+        function when the system's ``f``, ``g`` accept a batch (``system.batched``); else one
+        :meth:`rows` call per state."""
+        X = as_array("X", X, (None, self.system.n))
+        N, k, m = X.shape[0], len(self.barriers), self.system.m
+        if self._quad is None or not getattr(self.system, "batched", False):
+            out = [self.rows(x) for x in X]
+            return (np.array([o[0] for o in out]).reshape(N, k, m), np.array([o[1] for o in out]).reshape(N, k),
+                    np.array([o[2] for o in out]).reshape(N, k))
+        q = np.array(self._quad)                                    # (k, 7)
+        F, G = self.system.f(X), self.system.g(X)                  # (N, n), (N, n, m)
+        D = X[:, None, :2] - q[None, :, :2]                         # (N, k, 2)
+        ex = q[:, 2] * D[..., 0] + q[:, 3] * D[..., 1]
+        ey = q[:, 4] * D[..., 0] + q[:, 5] * D[..., 1]
+        h = D[..., 0] * ex + D[..., 1] * ey - q[:, 6]
+        gx, gy = 2.0 * ex, 2.0 * ey
+        b = -(gx * F[:, None, 0] + gy * F[:, None, 1] + self.alpha.gain * h)
+        if self.disturbance_bound:
+            b = b + np.hypot(gx, gy) * self.disturbance_bound
+        A = gx[..., None] * G[:, None, 0, :] + gy[..., None] * G[:, None, 1, :]
+        return A, b, h
+
+    def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
+        """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
+        ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``)."""
+        A, b, h = self.batch_rows(X)
+        U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+            raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
+        return _batch(U, A, b, self.u_min, self.u_max, self.method), h
 
 
 def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
@@ -415,8 +847,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     if len(barriers) == 0:
         raise CbfkitError("barriers must contain at least one barrier")
     if position is None:
-        sel = np.zeros((2, system.n)); sel[0, 0] = sel[1, 1] = 1.0
-        position, position_jacobian = (lambda x: x[:2]), (lambda x: sel)
+        position, position_jacobian = _planar_position, _PlanarSelector(system.n)
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
     return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,

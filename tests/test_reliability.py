@@ -133,7 +133,7 @@ CLARABEL_UREF = np.array([2.1709, -0.7829])
 
 
 def test_clarabel_cycling_is_retried():
-    r = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B)      # old: status 'solver_error'
+    r = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B, method="cvxpy")   # old: status "solver_error"
     assert r.ok and r.retries >= 1
     assert satisfies_rows(r.u, CLARABEL_A, CLARABEL_B, rtol=1e-6, atol=1e-7)
     ref = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B, solver="OSQP",

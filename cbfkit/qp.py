@@ -366,7 +366,7 @@ def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
             U[j] = Uc[take]; act[j] = a; mult[j] = mu[take] / sc[j] if scaled else mu[take]
             open_ &= ~take
         done[idx[~open_]] = True
-    return done, U, act, mult
+    return done & ~dead, U, act, mult
 
 
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},

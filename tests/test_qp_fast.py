@@ -1,0 +1,289 @@
+"""The per-call float path, the batched closed form and the DAQP path of cbfkit.qp (issue 12).
+
+The oracle of the closed form is the numpy implementation that cbfkit.qp used before the
+float path (kept verbatim below); the DAQP path is checked against cvxpy at tight tolerances.
+Every "optimal" result must satisfy every row to a tolerance relative to that row (issue 9).
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cbfkit import qp
+from cbfkit.barriers import disk, ellipse
+from cbfkit.dynamics import single_integrator, unicycle
+from cbfkit.errors import CbfkitError
+from cbfkit.qp import (EXACT_RTOL, FilterResult, cbf_qp, cbf_qp_batch, make_safety_filter,
+                       satisfies_rows)
+
+TIGHT = dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, tol_ktratio=1e-10)
+
+
+# ---------------------------------------------------------------- oracle: the numpy closed form
+def _old_candidates(u_ref, A, b):
+    k = A.shape[0]
+    viol = b - A @ u_ref
+    for i in range(k):
+        n2 = A[i] @ A[i]
+        if viol[i] <= 0 or not (1e-300 < n2 < np.inf):
+            continue
+        lam = viol[i] / n2
+        act = np.zeros(k, bool); act[i] = True
+        mult = np.zeros(k); mult[i] = lam
+        yield u_ref + lam * A[i], act, mult
+    if k == 2:
+        G = A @ A.T
+        det = G[0, 0] * G[1, 1] - G[0, 1] ** 2
+        if np.isfinite(det) and det > 1e-14 * G[0, 0] * G[1, 1]:
+            lam = np.array([G[1, 1] * viol[0] - G[0, 1] * viol[1],
+                            G[0, 0] * viol[1] - G[0, 1] * viol[0]]) / det
+            if np.all(lam >= 0):
+                yield u_ref + A.T @ lam, np.ones(2, bool), lam
+
+
+def old_closed_form(u_ref, A, b) -> FilterResult:
+    k = A.shape[0]
+    nrm = qp._row_norms(A)
+    zero = nrm == 0.0
+    fail = FilterResult(None, "infeasible", np.zeros(k, bool), np.full(k, np.nan))
+    if np.any(zero & (b > 0)):
+        return fail
+    if satisfies_rows(u_ref, A, b, u_ref=u_ref):
+        return FilterResult(u_ref.copy(), "optimal", np.zeros(k, bool), np.zeros(k))
+    for u, act, mult in _old_candidates(u_ref, A, b):
+        if satisfies_rows(u, A, b, u_ref=u_ref):
+            return FilterResult(u, "optimal", act, mult)
+    sc = np.where(zero, 1.0, nrm)
+    for u, act, mult in _old_candidates(u_ref, A / sc[:, None], b / sc):
+        if satisfies_rows(u, A, b, u_ref=u_ref):
+            return FilterResult(u, "optimal", act, mult / sc)
+    return fail
+
+
+def instances(n, k, m, seed, family):
+    """Random ``(u_ref, A, b)`` with ``k <= 2`` rows: generic, near-parallel / parallel /
+    opposite / zero rows, and rows (with their offsets) scaled over ten decades."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        u_ref = rng.normal(size=m) * 10.0 ** rng.uniform(-2, 2)
+        A = rng.normal(size=(k, m))
+        b = rng.normal(size=k) * 2.0
+        if family == "degenerate" and k == 2:
+            c = rng.integers(5)
+            if c == 0:
+                A[1] = A[0] * rng.uniform(0.5, 2) + rng.normal(size=m) * 10.0 ** rng.uniform(-15, -7)
+            elif c == 1:
+                A[1] = A[0] * rng.uniform(0.5, 2)
+            elif c == 2:
+                A[1] = -A[0] * rng.uniform(0.5, 2)
+            elif c == 3:
+                A[rng.integers(2)] = 0.0
+            else:
+                A[1] = A[0]; b[1] = b[0] * (1 + 1e-12 * rng.normal())
+        elif family == "degenerate" and k == 1 and rng.random() < 0.3:
+            A[0] = 0.0
+        if family == "scales":
+            s = 10.0 ** rng.uniform(-5, 5, size=k)
+            A, b = A * s[:, None], b * s
+        out.append((u_ref, A, b))
+    return out
+
+
+CASES = [(k, m, fam) for fam in ("generic", "degenerate", "scales") for k in (0, 1, 2) for m in (1, 2, 3)]
+
+
+def _same(new: FilterResult, old: FilterResult, A):
+    assert new.status == old.status
+    if old.u is None:
+        assert new.u is None
+        return
+    np.testing.assert_allclose(new.u, old.u, rtol=1e-12, atol=1e-12 * np.abs(old.u).max())
+    np.testing.assert_array_equal(new.active, old.active)
+    np.testing.assert_allclose(new.multipliers, old.multipliers, rtol=1e-12,
+                               atol=1e-12 * np.abs(old.multipliers).max(initial=0.0))
+
+
+
+@pytest.mark.parametrize("k,m,family", CASES)
+def test_float_path_equals_the_numpy_closed_form(k, m, family):
+    statuses = set()
+    for u_ref, A, b in instances(300, k, m, 1000 * k + 10 * m + len(family), family):
+        new, old = cbf_qp(u_ref, A, b), old_closed_form(u_ref, A, b)
+        _same(new, old, A)
+        assert new.method == "closed_form"
+        if new.ok:
+            assert satisfies_rows(new.u, A, b, u_ref=u_ref, rtol=EXACT_RTOL)
+        statuses.add(new.status)
+    assert "optimal" in statuses
+
+
+@pytest.mark.parametrize("k,m,family", [c for c in CASES if c[0] > 0])
+def test_batch_equals_per_call(k, m, family):
+    data = instances(200, k, m, 7 + 100 * k + m, family)
+    U = np.array([d[0] for d in data]); A = np.array([d[1] for d in data]); B = np.array([d[2] for d in data])
+    out = cbf_qp_batch(U, A, B)
+    assert len(out) == len(data)
+    for i, (u_ref, a, b) in enumerate(data):
+        r = out.result(i)
+        _same(r, old_closed_form(u_ref, a, b), a)
+        if r.ok:
+            assert satisfies_rows(r.u, a, b, u_ref=u_ref, rtol=EXACT_RTOL)
+        else:
+            assert np.all(np.isnan(out.u[i]))
+
+
+def test_batch_shared_rows_and_errors():
+    A, b = np.array([[1.0, 0.0]]), np.array([1.0])
+    out = cbf_qp_batch(np.array([[0.0, 0.0], [2.0, 0.0]]), A, b)
+    np.testing.assert_allclose(out.u, [[1.0, 0.0], [2.0, 0.0]])
+    assert out.ok.tolist() == [True, True] and out.active[:, 0].tolist() == [True, False]
+    with pytest.raises(CbfkitError, match="u_ref"):
+        cbf_qp_batch(np.array([[np.nan, 0.0]]), A, b)
+    with pytest.raises(CbfkitError, match="A"):
+        cbf_qp_batch(np.zeros((2, 2)), np.zeros((3, 1, 2)), np.zeros((2, 1)))
+    with pytest.raises(CbfkitError, match="closed_form"):
+        cbf_qp_batch(np.zeros((2, 2)), A, b, -1.0, 1.0, method="closed_form")
+
+
+def test_fast_path_still_validates():
+    with pytest.raises(CbfkitError, match="u_ref"):
+        cbf_qp(np.array([np.nan, 0.0]), np.array([[1.0, 0.0]]), np.array([0.0]))
+    with pytest.raises(CbfkitError, match="A"):
+        cbf_qp(np.array([0.0, 0.0]), np.array([[np.inf, 0.0]]), np.array([0.0]))
+    with pytest.raises(CbfkitError, match="b"):
+        cbf_qp(np.array([0.0, 0.0]), np.array([[1.0, 0.0]]), np.array([np.nan]))
+    with pytest.raises(CbfkitError, match="method"):
+        cbf_qp(np.array([0.0, 0.0]), np.array([[1.0, 0.0]]), np.array([0.0]), method="nope")
+
+
+# ---------------------------------------------------------------- DAQP: bounds and more rows
+def general_instances(n, seed):
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        m, k = int(rng.integers(1, 4)), int(rng.integers(0, 6))
+        u_ref = rng.normal(size=m) * 2
+        A = rng.normal(size=(k, m)) * 10.0 ** rng.uniform(-4, 4, size=(k, 1))
+        b = (rng.normal(size=k) - 0.5) * np.abs(A).sum(axis=1)
+        lo, hi = (-rng.uniform(0.5, 3, size=m), rng.uniform(0.5, 3, size=m)) if rng.random() < 0.7 else (None, None)
+        if lo is None and k <= 2:
+            k += 3
+            A = np.vstack([A, rng.normal(size=(3, m))]); b = np.concatenate([b, rng.normal(size=3) - 1])
+        yield u_ref, A, b, lo, hi
+
+
+def test_daqp_path_agrees_with_cvxpy():
+    n_daqp = statuses = 0
+    seen = set()
+    for u_ref, A, b, lo, hi in general_instances(150, 3):
+        r = cbf_qp(u_ref, A, b, lo, hi)
+        ref = cbf_qp(u_ref, A, b, lo, hi, method="cvxpy", solver_opts=TIGHT)
+        assert r.status == ref.status, (u_ref, A, b, lo, hi)
+        seen.add(r.status)
+        if r.ok:
+            n_daqp += r.method == "daqp"
+            assert satisfies_rows(r.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
+            np.testing.assert_allclose(r.u, ref.u, atol=1e-6 * (1 + np.abs(ref.u).max()))
+            np.testing.assert_array_equal(r.multipliers >= 0, True)
+    assert n_daqp > 100 and seen == {"optimal", "infeasible"}
+
+
+def test_daqp_solves_the_clarabel_cycling_instance():
+    from tests.test_reliability import CLARABEL_A, CLARABEL_B, CLARABEL_UREF
+    r = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B)
+    ref = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B, solver="OSQP",
+                 solver_opts=dict(eps_abs=1e-10, eps_rel=1e-10, max_iter=100000))
+    assert r.ok and r.method == "daqp" and r.retries == 0
+    np.testing.assert_allclose(r.u, ref.u, atol=1e-6)
+
+
+def test_wrong_daqp_point_is_rejected_and_retried(monkeypatch):
+    import daqp
+    real = daqp.solve
+
+    def shifted(*a, **kw):                      # a back end returning a slightly infeasible point
+        x, f, flag, info = real(*a, **kw)
+        return x - 1e-6, f, flag, info
+    monkeypatch.setattr(daqp, "solve", shifted)
+    A, b = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]), np.array([1.0, 1.0, 3.0])
+    r = cbf_qp(np.zeros(2), A, b)
+    assert r.ok and r.method == "cvxpy" and r.retries >= 1
+    assert satisfies_rows(r.u, A, b, rtol=1e-6, atol=1e-7)
+
+
+def test_daqp_trouble_uses_the_cvxpy_retries(monkeypatch):
+    import daqp
+    monkeypatch.setattr(daqp, "solve", lambda *a, **kw: (np.full(2, np.nan), 0.0, -3, {"lam": np.zeros(5)}))
+    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0)
+    assert r.ok and r.method == "cvxpy" and r.retries == 1
+    r = cbf_qp([0.0], [[1.0]], [3.0], u_min=-2, u_max=2)     # infeasible: confirmed by cvxpy
+    assert r.status == "infeasible" and r.u is None and r.method == "cvxpy"
+
+
+def test_infeasible_bounded_is_reported():
+    r = cbf_qp([0.0], [[1.0]], [3.0], u_min=-2, u_max=2)
+    assert r.status == "infeasible" and r.u is None
+    assert cbf_qp([0.0, 0.0], [[0.0, 0.0]], [1.0], -1.0, 1.0).status == "infeasible"
+
+
+def test_solver_request_keeps_cvxpy():
+    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0, solver="CLARABEL")
+    assert r.ok and r.method == "cvxpy"
+    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0, method="daqp")
+    assert r.ok and r.method == "daqp"
+    np.testing.assert_allclose(r.u, [1.0, 0.0], atol=1e-12)
+
+
+# ---------------------------------------------------------------- SafetyFilter fast and batched
+BARS = [disk((0.0, 0.0), 1.0), disk((2.5, 0.5), 0.8), ellipse((-2.0, 1.0), (1.2, 0.5), 0.4)]
+
+
+def _generic(filt, x, u_ref):
+    """The filter's generic path: its rows, then cbf_qp on arrays."""
+    A, b, h = filt.rows(np.asarray(x, float))
+    return cbf_qp(u_ref, A, b, filt.u_min, filt.u_max, method=filt.method), h
+
+
+@pytest.mark.parametrize("system,nb,dbar,bounds", [
+    (single_integrator(2), 1, 0.0, False), (single_integrator(2), 2, 0.3, False),
+    (single_integrator(2), 3, 0.0, False), (single_integrator(2), 2, 0.0, True),
+    (unicycle(), 2, 0.0, False)])
+def test_safety_filter_paths_agree(system, nb, dbar, bounds):
+    lim = dict(u_min=-1.5, u_max=1.5) if bounds else {}
+    filt = make_safety_filter(system, BARS[:nb], 1.3, disturbance_bound=dbar, **lim)
+    assert filt._quad is not None
+    rng = np.random.default_rng(nb)
+    X = np.column_stack([rng.uniform(-4, 4, (200, 2)), rng.uniform(-3, 3, (200, system.n - 2))])
+    U = rng.normal(size=(200, system.m)) * 2
+    out, H = filt.batch(X, U)
+    for i in range(len(X)):
+        r, h = filt(X[i], U[i])
+        g, hg = _generic(filt, X[i], U[i])
+        np.testing.assert_allclose(h, hg, rtol=1e-13, atol=1e-13)
+        np.testing.assert_allclose(H[i], hg, rtol=1e-13, atol=1e-13)
+        for s in (r, out.result(i)):
+            assert s.status == g.status
+            if g.u is not None:
+                np.testing.assert_allclose(s.u, g.u, rtol=1e-12, atol=1e-12 * (1 + np.abs(g.u).max()))
+
+
+def test_safety_filter_fast_path_validates():
+    filt = make_safety_filter(single_integrator(2), BARS[:1], 1.0)
+    with pytest.raises(CbfkitError, match="x"):
+        filt(np.array([np.nan, 0.0]), np.zeros(2))
+    with pytest.raises(CbfkitError, match="u_ref"):
+        filt(np.array([2.0, 0.0]), np.array([np.inf, 0.0]))
+    with pytest.raises(CbfkitError, match="U_ref"):
+        filt.batch(np.zeros((3, 2)) + 2, np.zeros((2, 2)))
+
+
+def test_custom_position_and_alpha_take_the_generic_path():
+    filt = make_safety_filter(single_integrator(2), BARS[:1], lambda h: 2.0 * h ** 3,
+                              position=lambda x: x[:2] + 0.1, position_jacobian=lambda x: np.eye(2))
+    assert filt._quad is None
+    x, u = np.array([1.5, 0.2]), np.array([-1.0, 0.0])
+    r, h = filt(x, u)
+    g, hg = _generic(filt, x, u)
+    np.testing.assert_array_equal(r.u, g.u)
+    out, H = filt.batch(x[None], u[None])
+    np.testing.assert_allclose(out.u[0], g.u, rtol=1e-14)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from operator import mul
 from typing import Callable, Sequence
 
 import numpy as np
@@ -171,67 +172,67 @@ def _row_norms(A: np.ndarray) -> np.ndarray:
     return s * np.sqrt(np.einsum("ij,ij->i", A / safe[:, None], A / safe[:, None]))
 
 
-def _rows_ok(u: list, A: list, b: list, uref: list) -> bool:
-    """:func:`satisfies_rows` (rows only, ``atol = 0``, :data:`EXACT_RTOL`) on Python floats,
-    with ``w = max(|u|, |u_ref|)`` componentwise; also requires ``u`` finite."""
-    for x in u:
-        if not -math.inf < x < math.inf:
-            return False
+def _rows_ok(u: list, A: list, b: list, uref: list, rtol: float = EXACT_RTOL,
+             lo: list | None = None, hi: list | None = None) -> bool:
+    """:func:`satisfies_rows` (``atol = 0``) on Python floats: the same relative measure of
+    :func:`row_violation` per row ``a . u >= b`` and per bound, with ``w = max(|u|, |u_ref|)``
+    componentwise; also requires ``u`` finite. (The per-call paths use it because a numpy
+    evaluation on 1-5 rows costs more than the whole QP; ``tests/test_qp_fast.py`` checks it
+    against :func:`satisfies_rows`.)"""
+    t = sum(u)
+    if t - t != 0.0 and not all(-math.inf < x < math.inf for x in u):   # some entry inf or NaN
+        return False
     w = None
     for a, bi in zip(A, b):
-        slack = -bi
-        for x, y in zip(a, u):
-            slack += x * y
+        slack = sum(map(mul, a, u)) - bi
         if slack >= 0.0:
             continue
         if slack != slack or slack == -math.inf:
             return False
         if w is None:
             w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
-        scale = abs(bi)
-        for x, y in zip(a, w):
-            scale += abs(x) * y
-        if not (scale > 0.0) or -slack > EXACT_RTOL * scale:
+        if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
             return False
+    for lim, sign in ((lo, 1.0), (hi, -1.0)):
+        if lim is None:
+            continue
+        for x, y, r in zip(u, lim, uref):
+            slack = sign * (x - y)
+            if slack < 0.0 and not -slack <= rtol * (abs(y) + max(abs(x), abs(r))):
+                return False
     return True
 
 
-def _candidates(u_ref: list, A: list, b: list, U: list, act: list, mult: list) -> None:
+def _candidates(u_ref: list, A: list, viol: list):
     """KKT candidates of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``k <= 2`` rows (Python
-    floats), appended to ``U``, ``act``, ``mult`` in order: each violated row alone active
-    (projection on its line), then both rows active (``G lam = viol``, ``G = A A^T``)."""
+    floats; ``viol = b - A u_ref``), in order: each violated row alone active (projection on its
+    line), then both rows active (``G lam = viol``, ``G = A A^T``). Returns a list of
+    ``(u, active, multipliers)`` with ``active`` -1 (none), ``i`` (row ``i`` alone) or 2 (both)."""
     k = len(A)
-    viol = []
-    for a, bi in zip(A, b):
-        s = bi
-        for x, y in zip(a, u_ref):
-            s -= x * y
-        viol.append(s)
-    G = [sum([x * x for x in a]) for a in A]
+    out = []
+    G = [sum(map(mul, a, a)) for a in A]
     for i in range(k):
         n2 = G[i]
         if viol[i] <= 0 or not (1e-300 < n2 < math.inf):
             continue
         lam = viol[i] / n2               # u = u_ref + lam_i a_i, lam_i = viol_i / ||a_i||^2
-        U.append([x + lam * y for x, y in zip(u_ref, A[i])])
-        act.append(i)
-        mult.append([lam] if k == 1 else [lam, 0.0] if i == 0 else [0.0, lam])
+        out.append(([x + lam * y for x, y in zip(u_ref, A[i])], i,
+                    [lam] if k == 1 else [lam, 0.0] if i == 0 else [0.0, lam]))
     if k == 2:
         g00, g11 = G
-        g01 = sum([x * y for x, y in zip(A[0], A[1])])
+        g01 = sum(map(mul, A[0], A[1]))
         det = g00 * g11 - g01 * g01
         if -math.inf < det < math.inf and det > 1e-14 * g00 * g11:
             l0 = (g11 * viol[0] - g01 * viol[1]) / det
             l1 = (g00 * viol[1] - g01 * viol[0]) / det
             if l0 >= 0 and l1 >= 0:
-                U.append([x + l0 * y + l1 * z for x, y, z in zip(u_ref, A[0], A[1])])
-                act.append(2)
-                mult.append([l0, l1])
+                out.append(([x + l0 * y + l1 * z for x, y, z in zip(u_ref, A[0], A[1])], 2, [l0, l1]))
+    return out
 
 
 def _row_norm(a: list) -> float:
     """Euclidean norm of one row without overflow or underflow (as :func:`_row_norms`)."""
-    s = max(map(abs, a))
+    s = max(map(abs, a)) if a else 0.0
     if s == 0.0:
         return 0.0
     return s * math.sqrt(sum([(x / s) * (x / s) for x in a]))
@@ -242,29 +243,27 @@ def _closed_form_floats(u_ref: list, A: list, b: list):
 
     Returns ``(u, active, multipliers)`` (``active``: -1 none, ``i`` row ``i`` alone, 2 both)
     or ``None`` when the QP is infeasible. Every candidate is accepted only if it satisfies
-    each row to a tolerance relative to that row (:func:`satisfies_rows` with
-    :data:`EXACT_RTOL`, here evaluated on floats). The candidates are formed first from the
-    rows as given, then, if none passes (rows of extreme scale: overflow, underflow or
+    each row to a tolerance relative to that row (:func:`_rows_ok`, the float form of
+    :func:`satisfies_rows`, with :data:`EXACT_RTOL`). The candidates are formed first from
+    the rows as given, then, if none passes (rows of extreme scale: overflow, underflow or
     round-off), from the rows scaled to unit norm (same feasible set). A zero row
     ``0 >= b_i`` with ``b_i > 0`` is infeasible.
     """
+    if _rows_ok(u_ref, A, b, u_ref):     # (a zero row with b_i > 0 never passes: relative violation 1)
+        return u_ref, -1, [0.0] * len(A)
     for a, bi in zip(A, b):
         if bi > 0 and not any(a):
             return None
-    if _rows_ok(u_ref, A, b, u_ref):
-        return u_ref, -1, [0.0] * len(A)
-    U, act, mult = [], [], []
-    _candidates(u_ref, A, b, U, act, mult)
-    for u, a, mu in zip(U, act, mult):
+    viol = [bi - sum(map(mul, a, u_ref)) for a, bi in zip(A, b)]
+    for u, act, mu in _candidates(u_ref, A, viol):
         if _rows_ok(u, A, b, u_ref):
-            return u, a, mu
+            return u, act, mu
     sc = [_row_norm(a) or 1.0 for a in A]
-    U, act, mult = [], [], []
-    _candidates(u_ref, [[x / s for x in a] for a, s in zip(A, sc)], [bi / s for bi, s in zip(b, sc)],
-                U, act, mult)
-    for u, a, mu in zip(U, act, mult):
+    As = [[x / s for x in a] for a, s in zip(A, sc)]
+    bs = [bi / s for bi, s in zip(b, sc)]
+    for u, act, mu in _candidates(u_ref, As, [bi - sum(map(mul, a, u_ref)) for a, bi in zip(As, bs)]):
         if _rows_ok(u, A, b, u_ref):
-            return u, a, [x / s for x, s in zip(mu, sc)]
+            return u, act, [x / s for x, s in zip(mu, sc)]
     return None
 
 
@@ -467,82 +466,118 @@ _DAQP_INF = 1e30          # DAQP's "no bound"
 _DAQP_OPTS = {"primal_tol": 1e-12}
 
 
-def _daqp_attempt(u_ref, A, b, u_min, u_max):
+def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None):
     """One DAQP solve on the normalised problem (unit rows, ``u = s w`` as in
-    :func:`_cvxpy_attempt` with ``scaled=True``). Returns ``(u, multipliers)`` in the
-    original units, or ``None`` if DAQP is not installed, fails, reports infeasibility, or
-    its point does not pass :func:`satisfies_rows` (:data:`DAQP_RTOL`)."""
+    :func:`_cvxpy_attempt` with ``scaled=True``), on validated Python-float data. Returns
+    ``(u, multipliers)`` (lists, original units), or ``None`` if DAQP is not installed, fails,
+    reports infeasibility, or its point does not pass the row check (:func:`_rows_ok`,
+    :data:`DAQP_RTOL`)."""
     try:
         import daqp
     except ImportError:
         return None
-    m, k = u_ref.size, A.shape[0]
-    nrm = _row_norms(A)
-    n = np.where(nrm > 0, nrm, 1.0)
-    A_, b_ = A / n[:, None], b / n
-    s = float(np.max(np.abs(u_ref), initial=0.0))
+    m, k = len(u_ref), len(A)
+    nrm = [_row_norm(a) or 1.0 for a in A]
+    An = [[x / n for x in a] for a, n in zip(A, nrm)]
+    bn = [bi / n for bi, n in zip(b, nrm)]
+    s = max(map(abs, u_ref))
     if s == 0.0:
-        s = float(np.max(np.abs(np.concatenate([v for v in (u_min, u_max) if v is not None] or [b_])),
-                         initial=0.0)) or 1.0
-    bu, bl = np.full(k, _DAQP_INF), b_ / s
-    if u_min is not None or u_max is not None:   # simple bounds come first in DAQP's bounds
-        bu = np.concatenate([np.full(m, _DAQP_INF) if u_max is None else u_max / s, bu])
-        bl = np.concatenate([np.full(m, -_DAQP_INF) if u_min is None else u_min / s, bl])
+        mags = [abs(v) for lim in (lo, hi) if lim is not None for v in lim] or [abs(v) for v in bn]
+        s = max(mags, default=0.0) or 1.0
+    upper, lower = [_DAQP_INF] * k, [v / s for v in bn]
+    if lo is not None or hi is not None:     # simple bounds come first in DAQP's bounds
+        upper = ([_DAQP_INF] * m if hi is None else [v / s for v in hi]) + upper
+        lower = ([-_DAQP_INF] * m if lo is None else [v / s for v in lo]) + lower
     try:
-        w, _, flag, info = daqp.solve(np.eye(m), -u_ref / s, np.ascontiguousarray(A_).reshape(k, m),
-                                      bu, bl, **_DAQP_OPTS)
+        w, _, flag, info = daqp.solve(_EYE[m] if m < len(_EYE) else np.eye(m),
+                                      np.array([-v / s for v in u_ref]),
+                                      np.array(An).reshape(k, m), np.array(upper), np.array(lower),
+                                      **_DAQP_OPTS)
     except Exception:       # noqa: BLE001  (a crash of the back end is a failed attempt)
         return None
     if flag != 1:
         return None
-    u = np.asarray(w, dtype=float) * s
-    if not satisfies_rows(u, A, b, u_min, u_max, u_ref=u_ref, rtol=DAQP_RTOL):
+    u = [v * s for v in w.tolist()]
+    if not _rows_ok(u, A, b, u_ref, DAQP_RTOL, lo, hi):
         return None
-    lam = np.asarray(info["lam"], dtype=float)[-k:] if k else np.zeros(0)
-    return u, np.maximum(-lam, 0.0) * s / n     # DAQP: H w + f + A^T lam = 0, lam <= 0 at a lower bound
+    lam = info["lam"].tolist()[-k:] if k else []
+    # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
+    return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)]
 
 
-def _active_set(u, A, b) -> np.ndarray:
+_EYE = [np.eye(i) for i in range(9)]
+
+
+def _active_rows(u: list, A: list, b: list) -> list:
     """Rows holding with equality (the test of the cvxpy path)."""
-    return np.abs(A @ u - b) <= 1e-6 * (1 + np.abs(b)) if A.shape[0] else np.zeros(0, bool)
+    return [abs(sum(map(mul, a, u)) - bi) <= 1e-6 * (1 + abs(bi)) for a, bi in zip(A, b)]
 
 
-def _general(u_ref, A, b, u_min, u_max, method: str, solver, solver_opts) -> FilterResult:
-    """Bounds or more than two rows: DAQP (``method`` ``"auto"`` without a cvxpy solver
-    request, or ``"daqp"``), with the cvxpy path and its retries (:func:`_cvxpy`) when DAQP is
-    unavailable, fails, reports infeasibility (confirmed by cvxpy before it is reported) or
-    returns a point the row check rejects; the DAQP attempt then counts as one retry."""
+def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver, solver_opts) -> FilterResult:
+    """Bounds or more than two rows (validated data as float lists): DAQP (``method``
+    ``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
+    retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
+    confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
+    counts as one retry."""
     solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
     tried = 0
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
-        sol = _daqp_attempt(u_ref, A, b, u_min, u_max)
+        sol = _daqp_attempt(u_ref, A, b, lo, hi)
         if sol is not None:
-            return FilterResult(sol[0], OPTIMAL, _active_set(sol[0], A, b), sol[1], "daqp", 0)
+            r = _new_result(FilterResult)
+            r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=np.array(_active_rows(sol[0], A, b), bool),
+                              multipliers=np.array(sol[1]), method="daqp", retries=0)
+            return r
         tried = 1
-    res = _cvxpy(u_ref, A, b, u_min, u_max, solver, solver_opts)
+    arr = lambda v: None if v is None else np.array(v, dtype=float)   # noqa: E731
+    res = _cvxpy(np.array(u_ref), np.array(A, dtype=float).reshape(len(A), m), np.array(b, dtype=float),
+                 arr(lo), arr(hi), solver, solver_opts)
     return replace(res, retries=res.retries + tried) if tried else res
 
 
 _METHODS = ("auto", "closed_form", "daqp", "cvxpy")
+_F64 = np.dtype(np.float64)
 
 
-def _fast_closed(u_ref, A, b, method):
-    """Per-call fast path: already-validated-looking float64 arrays go straight to the float
-    kernel (finiteness checked on the floats). ``None`` hands the call to the full validation."""
-    if (method != "auto" and method != "closed_form") or type(u_ref) is not np.ndarray \
-            or type(A) is not np.ndarray or type(b) is not np.ndarray:
+def _floats(v, ndim: int):
+    """``v`` as nested Python floats if it is a float64 ndarray of that ``ndim`` with finite
+    entries (checked through their sum; an overflowing sum just declines), else ``None``."""
+    if type(v) is not np.ndarray or v.dtype is not _F64 or v.ndim != ndim:
         return None
-    if (u_ref.ndim != 1 or A.ndim != 2 or b.ndim != 1 or A.shape[0] > 2 or A.shape[1] != u_ref.shape[0]
-            or b.shape[0] != A.shape[0] or u_ref.dtype != np.float64 or A.dtype != np.float64
-            or b.dtype != np.float64 or u_ref.shape[0] == 0):
+    out = v.tolist()
+    t = sum(out) if ndim == 1 else sum([sum(r) for r in out])
+    return out if t - t == 0.0 else None
+
+
+def _bound_floats(v, m: int):
+    """A bound as ``m`` Python floats (a finite scalar or ``(m,)`` float64 array), ``None`` for no
+    bound, or ``False`` when it needs the full validation."""
+    if v is None:
         return None
-    ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
-    tot = sum(ul) + sum(bl)
-    for a in Al:
-        tot += sum(a)
-    if not math.isfinite(tot):
-        return None                     # NaN/inf (or overflow of the sum): full validation
-    return _pack_closed(_closed_form_floats(ul, Al, bl), len(Al))
+    if type(v) in (float, int) or isinstance(v, np.floating):
+        f = float(v)
+        return [f] * m if -math.inf < f < math.inf else False
+    out = _floats(v, 1)
+    return out if out is not None and len(out) == m else False
+
+
+def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
+    """Per-call fast path: float64 arrays (and scalar or array bounds) that pass the checks on
+    their Python floats go straight to the float closed form or the DAQP path. ``None`` hands
+    the call to the full validation (which then raises the named error or takes the same path)."""
+    ul, Al, bl = _floats(u_ref, 1), _floats(A, 2), _floats(b, 1)
+    if ul is None or Al is None or bl is None or not ul or len(bl) != len(Al) \
+            or any(len(a) != len(ul) for a in Al):
+        return None
+    m, k = len(ul), len(Al)
+    if u_min is None and u_max is None and k <= 2 and method in ("auto", "closed_form"):
+        return _pack_closed(_closed_form_floats(ul, Al, bl), k)
+    if method not in ("auto", "daqp"):
+        return None
+    lo, hi = _bound_floats(u_min, m), _bound_floats(u_max, m)
+    if lo is False or hi is False or (lo is not None and hi is not None and any(x > y for x, y in zip(lo, hi))):
+        return None
+    return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts)
 
 
 def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
@@ -560,10 +595,9 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
-    if u_min is None and u_max is None:
-        fast = _fast_closed(u_ref, A, b, method)
-        if fast is not None:
-            return fast
+    fast = _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
+    if fast is not None:
+        return fast
     u_ref = as_array("u_ref", u_ref, (None,))
     m = u_ref.size
     A = as_array("A", np.atleast_2d(A) if np.size(A) else np.zeros((0, m)), (None, m))
@@ -579,7 +613,8 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
                           f"got {A.shape[0]} rows and bounds={has_bounds}")
     if method == "closed_form" or (method == "auto" and not has_bounds and A.shape[0] <= 2):
         return _closed_form(u_ref, A, b)
-    return _general(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
+    return _general(u_ref.tolist(), A.tolist(), b.tolist(), None if u_min is None else u_min.tolist(),
+                    None if u_max is None else u_max.tolist(), m, method, solver, solver_opts)
 
 
 @dataclass(frozen=True)
@@ -782,11 +817,15 @@ class SafetyFilter:
             xl, ul = x.tolist(), u_ref.tolist()
             if math.isfinite(sum(xl) + sum(ul)):
                 A, b, h = self._float_rows(x, xl)
-                if len(A) <= 2 and self.u_min is None and self.u_max is None \
-                        and self.method in ("auto", "closed_form") \
-                        and math.isfinite(sum(b) + sum([sum(a) for a in A])):
-                    return _pack_closed(_closed_form_floats(ul, A, b), len(A)), np.array(h)
-                return cbf_qp(u_ref, np.array(A), np.array(b), self.u_min, self.u_max,
+                m = len(ul)
+                lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
+                if math.isfinite(sum(b) + sum([sum(a) for a in A])) and lo is not False and hi is not False:
+                    if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
+                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), np.array(h)
+                    if self.method in ("auto", "daqp") and (lo is None or hi is None
+                                                            or all(x <= y for x, y in zip(lo, hi))):
+                        return _general(ul, A, b, lo, hi, m, self.method, None, None), np.array(h)
+                return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)
         x = self.system.check_state(x)
         A, b, h = self.rows(x)

@@ -287,3 +287,28 @@ def test_custom_position_and_alpha_take_the_generic_path():
     np.testing.assert_array_equal(r.u, g.u)
     out, H = filt.batch(x[None], u[None])
     np.testing.assert_allclose(out.u[0], g.u, rtol=1e-14)
+
+
+def test_float_row_check_matches_satisfies_rows():
+    """The per-call paths' float check (qp._rows_ok) decides exactly as satisfies_rows, including
+    points at the tolerance boundary, bounds, zero rows and non-finite candidates."""
+    rng = np.random.default_rng(5)
+    n_true = n_false = 0
+    for _ in range(3000):
+        m, k = int(rng.integers(1, 4)), int(rng.integers(0, 4))
+        A = rng.normal(size=(k, m)) * 10.0 ** rng.uniform(-5, 5, size=(k, 1))
+        if k and rng.random() < 0.1:
+            A[0] = 0.0
+        u_ref, u = rng.normal(size=m), rng.normal(size=m)
+        b = A @ u + rng.choice([-1, 1, 0], size=k) * rng.choice([1e-15, 1e-13, 1e-9, 1.0]) * (1 + np.abs(A @ u))
+        lo = u - np.abs(rng.normal(size=m)) * rng.choice([0, 1]) if rng.random() < 0.5 else None
+        hi = u + rng.choice([-1e-14, 1e-3, 1.0]) if rng.random() < 0.5 else None
+        if rng.random() < 0.02:
+            u[0] = rng.choice([np.nan, np.inf])
+        for rtol in (EXACT_RTOL, qp.DAQP_RTOL):
+            ref = satisfies_rows(u, A, b, lo, hi, u_ref=u_ref, rtol=rtol)
+            got = qp._rows_ok(u.tolist(), A.tolist(), b.tolist(), u_ref.tolist(), rtol,
+                              None if lo is None else lo.tolist(), None if hi is None else hi.tolist())
+            assert got == ref
+            n_true += ref; n_false += not ref
+    assert n_true > 500 and n_false > 500

@@ -290,82 +290,109 @@ def _closed_form(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray) -> FilterResul
     return _pack_closed(_closed_form_floats(u_ref.tolist(), A.tolist(), b.tolist()), A.shape[0])
 
 
-def _accept_batch(U: np.ndarray, A: np.ndarray, b: np.ndarray, U_ref: np.ndarray) -> np.ndarray:
-    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`): ``(n,)`` bool for
-    candidates ``U (n, m)``, rows ``A (n, k, m)``, ``b (n, k)``."""
-    W = np.maximum(np.abs(U), np.abs(U_ref))
-    with np.errstate(invalid="ignore", over="ignore"):
-        slack = (A * U[:, None, :]).sum(-1) - b
-        scale = np.abs(b) + (np.abs(A) * W[:, None, :]).sum(-1)
-        good = (slack >= 0) | ((scale > 0) & (slack > -np.inf) & (-slack <= EXACT_RTOL * scale))
-    return np.all(good, axis=1) & np.all(np.isfinite(U), axis=1)
+def _dot_c(x: list, y: list):
+    """``sum_j x_j y_j`` over lists of ``(n,)`` component arrays (no reduction over a tiny axis)."""
+    s = x[0] * y[0]
+    for p, q in zip(x[1:], y[1:]):
+        s = s + p * q
+    return s
 
 
-def _candidates_batch(U_ref, A, b):
-    """Vectorised :func:`_candidates`: yields ``(valid (n,), U (n, m), active (k,), mult (n, k))``
-    in the same order (row 0 alone, row 1 alone, both rows)."""
-    n, k, m = A.shape
-    with np.errstate(invalid="ignore", over="ignore", divide="ignore", under="ignore"):
-        viol = b - (A * U_ref[:, None, :]).sum(-1)
-        G = [[(A[:, i] * A[:, j]).sum(-1) for j in range(k)] for i in range(k)]
-        for i in range(k):
-            n2 = G[i][i]
-            valid = (viol[:, i] > 0) & (n2 > 1e-300) & (n2 < np.inf)
-            lam = np.where(valid, viol[:, i] / np.where(valid, n2, 1.0), 0.0)
-            mult = np.zeros((n, k)); mult[:, i] = lam
-            act = np.zeros(k, bool); act[i] = True
-            yield valid, U_ref + lam[:, None] * A[:, i], act, mult
-        if k == 2:
-            g00, g11, g01 = G[0][0], G[1][1], G[0][1]
-            det = g00 * g11 - g01 * g01
-            valid = np.isfinite(det) & (det > 1e-14 * g00 * g11)
-            d = np.where(valid, det, 1.0)
-            l0 = (g11 * viol[:, 0] - g01 * viol[:, 1]) / d
-            l1 = (g00 * viol[:, 1] - g01 * viol[:, 0]) / d
-            valid &= (l0 >= 0) & (l1 >= 0)
-            yield (valid, U_ref + l0[:, None] * A[:, 0] + l1[:, None] * A[:, 1], np.ones(2, bool),
-                   np.stack([l0, l1], axis=1))
+def _accept_c(uc: list, aur: list, a: list, absa: list, bb: list) -> np.ndarray:
+    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`) in component form:
+    candidate ``uc`` (``m`` arrays ``(n,)``), ``aur = |u_ref|``, rows ``a[i][j]``, ``|a|``, ``b[i]``."""
+    ok = np.isfinite(uc[0])
+    for x in uc[1:]:
+        ok &= np.isfinite(x)
+    w = [np.maximum(np.abs(x), y) for x, y in zip(uc, aur)]
+    for ai, abi, bi in zip(a, absa, bb):
+        slack = _dot_c(ai, uc) - bi
+        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (np.abs(bi) + _dot_c(abi, w))))
+    return ok
+
+
+def _candidates_c(ur: list, a: list, bb: list):
+    """Vectorised :func:`_candidates` in component form: yields ``(valid (n,), u (m arrays),
+    active code, multipliers (k arrays))`` in the same order (row 0, row 1, both rows)."""
+    k = len(a)
+    viol = [bi - _dot_c(ai, ur) for ai, bi in zip(a, bb)]
+    G = [_dot_c(ai, ai) for ai in a]
+    zero = np.zeros_like(ur[0])
+    for i in range(k):
+        valid = (viol[i] > 0) & (G[i] > 1e-300) & (G[i] < np.inf)
+        lam = np.where(valid, viol[i] / np.where(valid, G[i], 1.0), 0.0)
+        yield valid, [x + lam * y for x, y in zip(ur, a[i])], i, [lam if j == i else zero for j in range(k)]
+    if k == 2:
+        g01 = _dot_c(a[0], a[1])
+        det = G[0] * G[1] - g01 * g01
+        valid = np.isfinite(det) & (det > 1e-14 * G[0] * G[1])
+        d = np.where(valid, det, 1.0)
+        l0 = (G[1] * viol[0] - g01 * viol[1]) / d
+        l1 = (G[0] * viol[1] - g01 * viol[0]) / d
+        valid &= (l0 >= 0) & (l1 >= 0)
+        yield valid, [x + l0 * y + l1 * z for x, y, z in zip(ur, a[0], a[1])], 2, [l0, l1]
+
+
+_ACT_ROWS = {1: {0: (True,)}, 2: {0: (True, False), 1: (False, True), 2: (True, True)}}
 
 
 def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
     """:func:`_closed_form_floats` over a batch: ``U_ref (n, m)``, ``A (n, k, m)``, ``b (n, k)``,
     ``k <= 2``. Returns ``(ok (n,), U (n, m), active (n, k), mult (n, k))``; ``U`` and ``mult``
     are NaN where the QP is infeasible. The candidates, their order and the acceptance test
-    are those of the per-call path; each stage is evaluated only on the instances still open."""
+    are those of the per-call path, evaluated on component arrays; the unit-row stage runs only
+    on the instances no candidate of the first stage solved."""
     n, k, m = A.shape
     U = np.full((n, m), np.nan)
     act = np.zeros((n, k), bool)
     mult = np.full((n, k), np.nan)
-    s = np.abs(A).max(axis=2, initial=0.0)                       # (n, k), row norms as _row_norms
     with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
-        safe = np.where(s > 0, s, 1.0)
-        nrm = s * np.sqrt(((A / safe[..., None]) ** 2).sum(-1))
-    zero = nrm == 0.0
-    dead = np.any(zero & (b > 0), axis=1)
-    done = dead.copy()
-    ok0 = ~dead & _accept_batch(U_ref, A, b, U_ref)
-    U[ok0] = U_ref[ok0]; mult[ok0] = 0.0; done |= ok0
-    sc = np.where(zero, 1.0, nrm)
-    for scaled in (False, True):
-        idx = np.flatnonzero(~done)
-        if idx.size == 0:
-            break
-        Ai, bi, Ur = A[idx], b[idx], U_ref[idx]
-        if scaled:
-            Ac, bc = Ai / sc[idx, :, None], bi / sc[idx]
-        else:
-            Ac, bc = Ai, bi
-        open_ = np.ones(idx.size, bool)
-        for valid, Uc, a, mu in _candidates_batch(Ur, Ac, bc):
-            take = open_ & valid
-            if not take.any():
-                continue
-            take[take] = _accept_batch(Uc[take], Ai[take], bi[take], Ur[take])
-            j = idx[take]
-            U[j] = Uc[take]; act[j] = a; mult[j] = mu[take] / sc[j] if scaled else mu[take]
-            open_ &= ~take
-        done[idx[~open_]] = True
-    return done & ~dead, U, act, mult
+        a = [[np.ascontiguousarray(A[:, i, j]) for j in range(m)] for i in range(k)]
+        bb = [np.ascontiguousarray(b[:, i]) for i in range(k)]
+        ur = [np.ascontiguousarray(U_ref[:, j]) for j in range(m)]
+        aur = [np.abs(x) for x in ur]
+        absa = [[np.abs(x) for x in ai] for ai in a]
+        done = _accept_c(ur, aur, a, absa, bb)
+        U[done] = U_ref[done]; mult[done] = 0.0
+        dead = np.zeros(n, bool)              # a zero row with b_i > 0: no point passes its check
+        for ai, bi in zip(a, bb):
+            z = bi > 0
+            for x in ai:
+                z &= x == 0.0
+            dead |= z
+        for scaled in (False, True):
+            idx = np.flatnonzero(~done & ~dead)
+            if idx.size == 0:
+                break
+            sub = (lambda v: v[idx]) if idx.size < n else (lambda v: v)
+            ai, bi, ui, auri = [[sub(x) for x in r] for r in a], [sub(x) for x in bb], [sub(x) for x in ur], \
+                [sub(x) for x in aur]
+            absi = [[np.abs(x) for x in r] for r in ai]
+            if scaled:                        # rows to unit norm, as _row_norms (no overflow)
+                sc = []
+                for r in ai:
+                    s = np.abs(r[0])
+                    for x in r[1:]:
+                        s = np.maximum(s, np.abs(x))
+                    s1 = np.where(s > 0, s, 1.0)
+                    nr = s * np.sqrt(_dot_c([x / s1 for x in r], [x / s1 for x in r]))
+                    sc.append(np.where(nr == 0.0, 1.0, nr))
+                ac, bc = [[x / s for x in r] for r, s in zip(ai, sc)], [x / s for x, s in zip(bi, sc)]
+            else:
+                ac, bc = ai, bi
+            open_ = np.ones(idx.size, bool)
+            for valid, uc, code, mu in _candidates_c(ui, ac, bc):
+                take = open_ & valid
+                if not take.any():
+                    continue
+                take &= _accept_c(uc, auri, ai, absi, bi)
+                j = idx[take]
+                U[j] = np.stack([x[take] for x in uc], axis=1)
+                act[j] = _ACT_ROWS[k][code]
+                mult[j] = np.stack([(x / s if scaled else x)[take] for x, s in zip(mu, sc if scaled else mu)], axis=1)
+                open_ &= ~take
+            done[idx[~open_]] = True
+    return done, U, act, mult
 
 
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},

@@ -134,7 +134,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--out", default=str(ROOT / "_build" / "bench" / "qp.json"))
     a = ap.parse_args(argv)
     rounds = a.rounds or (3 if a.quick else 5)
-    n_call, n_cvx, n_batch = (200, 5, 1000) if a.quick else (2000, 40, 10_000)
+    n_call, n_cvx, n_batch = (200, 5, 10_000) if a.quick else (2000, 40, 10_000)
     old = baseline_qp()
     si = single_integrator(2)
     rows = []
@@ -192,6 +192,7 @@ def main(argv=None) -> list[dict]:
         t = {m: v / n_call * 1e6 for m, v in timed(meth, rounds).items()}
         lbl = "2 disks + input bounds" if bounds else "5 disks"
         if old is not None:
+            old.cbf_qp(U[0], A[0], b[0], lo, hi)            # cvxpy's import and first compile
             tc = timed({"old": lambda: [old.cbf_qp(U[i], A[i], b[i], lo, hi) for i in range(n_cvx)]}, 1)
             err = max(float(np.abs(qp.cbf_qp(U[i], A[i], b[i], lo, hi).u - old.cbf_qp(U[i], A[i], b[i], lo, hi).u).max())
                       for i in range(n_cvx) if old.cbf_qp(U[i], A[i], b[i], lo, hi).ok)

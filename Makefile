@@ -52,8 +52,17 @@ nbval: $(STAMP)
 lab: $(STAMP)
 	$(BIN)/jupyter lab notebooks
 
+# Every scripts/bench_*.py (each writes _build/bench/<topic>.json, ratios against a baseline
+# measured in the same run), then one table and _build/bench.json. make bench BENCH_ARGS=--quick: seconds each.
+BENCH_ARGS ?=
 bench: $(STAMP)
-	@for f in scripts/bench_*.py; do echo "== $$f"; $(BIN)/python $$f || exit 1; done
+	@rm -rf _build/bench; mkdir -p _build/bench; fail=""; \
+	for f in scripts/bench_*.py; do \
+	  case $$f in scripts/bench_report.py) continue;; esac; \
+	  echo "== $$f $(BENCH_ARGS)"; nice -n 10 $(BIN)/python $$f $(BENCH_ARGS) || fail="$$fail $$f"; \
+	done; \
+	$(BIN)/python scripts/bench_report.py || fail="$$fail scripts/bench_report.py"; \
+	if [ -n "$$fail" ]; then echo "bench: failed:$$fail"; exit 1; fi
 
 sensitivity:
 	bash scripts/sensitivity.sh

@@ -49,8 +49,15 @@ def single_integrator(n: int = 2) -> ControlAffine:
     """Single integrator ``p' = u`` in R^n (paper A eq. 2), ``n >= 1`` an integer."""
     n = check_int("n", n, 1)
     eye = np.eye(n)
-    return ControlAffine(f"single_integrator_{n}d", n, n, lambda x: np.zeros(np.shape(x)),
-                         lambda x: np.broadcast_to(eye, np.shape(x)[:-1] + (n, n)).copy(), batched=True)
+    zeros = np.zeros(n)
+
+    def f(x):
+        return zeros.copy() if np.ndim(x) == 1 else np.zeros(np.shape(x))
+
+    def g(x):
+        return eye.copy() if np.ndim(x) == 1 else np.broadcast_to(eye, np.shape(x)[:-1] + (n, n)).copy()
+
+    return ControlAffine(f"single_integrator_{n}d", n, n, f, g, batched=True)
 
 
 def double_integrator_matrices() -> tuple[np.ndarray, np.ndarray]:

@@ -5,11 +5,15 @@ call for all N instances), the closed form one call per instance, and a parametr
 problem (DPP, compiled once) solved per instance with CLARABEL, both at its default and at
 the tight tolerances used for verification. Prints microseconds per instance and ratios.
 
-    .venv/bin/python scripts/bench_kkt.py [--n 2000] [--m 2] [--n-cvxpy 300]
+    .venv/bin/python scripts/bench_kkt.py [--quick] [--n 2000] [--m 2] [--n-cvxpy 300]
+
+Writes ``_build/bench/kkt.json`` (the format of ``scripts/bench_report.py``; no targets).
 """
 from __future__ import annotations
 
 import argparse
+import json
+import pathlib
 import time
 import warnings
 
@@ -34,7 +38,11 @@ def main(argv=None) -> dict:
     ap.add_argument("--m", type=int, default=2, help="number of inputs")
     ap.add_argument("--n-cvxpy", type=int, default=300, help="instances solved with cvxpy")
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--quick", action="store_true", help="500 instances, 50 cvxpy solves, 2 repeats")
+    ap.add_argument("--out", default=str(pathlib.Path(__file__).resolve().parents[1] / "_build" / "bench" / "kkt.json"))
     args = ap.parse_args(argv)
+    if args.quick:
+        args.n, args.n_cvxpy, args.repeat = 500, 50, 2
     d = random_instances(args.n, args.m, "generic", seed=42)
     a, c = d.LfV + d.gamma_V, d.Lfh + d.alpha_h
 
@@ -64,6 +72,14 @@ def main(argv=None) -> dict:
         t = out[f"{label}_us"]
         print(f"  {label:34s} {t:10.1f}   ratio vs batched {t / out['closed_batched_us']:9.0f}x, "
               f"vs single {t / out['closed_single_us']:7.1f}x")
+    rows = [{"name": f"CLF-CBF QP m={args.m}, closed form {mode}, vs cvxpy DPP CLARABEL {label[6:]}",
+             "ours": out[key], "baseline": out[f"{label}_us"], "unit": "us per instance",
+             "ratio": out[key] / out[f"{label}_us"], "target": None, "met": None}
+            for mode, key in (("batched", "closed_batched_us"), ("per call", "closed_single_us"))
+            for label in ("cvxpy_default", "cvxpy_tight")]
+    path = pathlib.Path(args.out)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps(rows, indent=1) + "\n")
     return out
 
 

@@ -249,12 +249,19 @@ def _closed_form_floats(u_ref: list, A: list, b: list):
     round-off), from the rows scaled to unit norm (same feasible set). A zero row
     ``0 >= b_i`` with ``b_i > 0`` is infeasible.
     """
-    if _rows_ok(u_ref, A, b, u_ref):     # (a zero row with b_i > 0 never passes: relative violation 1)
+    # u_ref itself: the row check of _rows_ok with w = |u_ref| (u_ref is finite), computing
+    # viol = b - A u_ref = -slack on the way (a zero row with b_i > 0 never passes: violation 1)
+    viol, feasible = [], True
+    for a, bi in zip(A, b):
+        v = bi - sum(map(mul, a, u_ref))
+        viol.append(v)
+        if (v > 0.0 or v != v) and feasible:
+            feasible = v != math.inf and v <= EXACT_RTOL * (abs(bi) + sum(map(mul, map(abs, a), map(abs, u_ref))))
+    if feasible:
         return u_ref, -1, [0.0] * len(A)
     for a, bi in zip(A, b):
         if bi > 0 and not any(a):
             return None
-    viol = [bi - sum(map(mul, a, u_ref)) for a, bi in zip(A, b)]
     for u, act, mu in _candidates(u_ref, A, viol):
         if _rows_ok(u, A, b, u_ref):
             return u, act, mu

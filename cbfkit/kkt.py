@@ -38,6 +38,8 @@ experiment and the notebook share them.
 """
 from __future__ import annotations
 
+import math
+
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -126,12 +128,12 @@ def _single(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, lgh_tol) -> CLFCBFSolution 
         return None
     m = len(b)
     if (m == 0 or len(d) != m or not (p > 0) or p == np.inf or not (tol >= 0) or tol == np.inf
-            or not all(np.isfinite(v) for v in [a, c, float(LfV), float(Lfh)] + b + d)):
+            or not all(math.isfinite(v) for v in [a, c, float(LfV), float(Lfh)] + b + d)):
         return None
     bb = sum(x * x for x in b)
     dd = sum(x * x for x in d)
     bd = sum(x * y for x, y in zip(b, d))
-    if not (np.isfinite(bb) and np.isfinite(dd) and np.isfinite(bd)):
+    if not (math.isfinite(bb) and math.isfinite(dd) and math.isfinite(bd)):
         return None                      # overflow: the array path raises the named error
     dzero = dd <= tol * tol if tol > 0 else dd == 0.0
     ip = 1.0 / p
@@ -157,7 +159,7 @@ def _single(LfV, LgV, gamma_V, Lfh, Lgh, alpha_h, p, lgh_tol) -> CLFCBFSolution 
             l2 = (l1 * bd - c) / dd
             k = c / dd
             u = [-k * y - l1 * x for x, y in zip(bp, d)]
-    if not all(np.isfinite(v) for v in u + [l1, l2, l1 * ip]):
+    if not all(math.isfinite(v) for v in u + [l1, l2, l1 * ip]):
         return None
     return CLFCBFSolution(np.array(u), np.array(l1 * ip), np.array(case), np.array(l1), np.array(l2),
                           np.array(INFEASIBLE if case == 0 else OPTIMAL))

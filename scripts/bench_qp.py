@@ -39,18 +39,18 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 DISKS = [((0.0, 0.0), 1.0), ((2.5, 0.5), 0.8), ((-2.5, 1.0), 0.6), ((0.5, 3.0), 0.7), ((1.0, -2.5), 0.5)]
 
 
-def baseline_qp():
-    """Today's ``cbfkit.qp`` module (``BASELINE_COMMIT``), or None outside a git checkout."""
+def baseline_module(name: str = "qp"):
+    """Today's ``cbfkit.<name>`` module (``BASELINE_COMMIT``), or None outside a git checkout."""
     try:
-        src = subprocess.run(["git", "-C", str(ROOT), "show", f"{BASELINE_COMMIT}:cbfkit/qp.py"],
+        src = subprocess.run(["git", "-C", str(ROOT), "show", f"{BASELINE_COMMIT}:cbfkit/{name}.py"],
                              capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None
-    spec = importlib.util.spec_from_loader("cbfkit._qp_baseline", loader=None)
+    spec = importlib.util.spec_from_loader(f"cbfkit._{name}_baseline", loader=None)
     mod = importlib.util.module_from_spec(spec)
     mod.__package__ = "cbfkit"
     sys.modules[spec.name] = mod
-    exec(compile(src, f"{BASELINE_COMMIT}:cbfkit/qp.py", "exec"), mod.__dict__)
+    exec(compile(src, f"{BASELINE_COMMIT}:cbfkit/{name}.py", "exec"), mod.__dict__)
     return mod
 
 
@@ -135,7 +135,7 @@ def main(argv=None) -> list[dict]:
     a = ap.parse_args(argv)
     rounds = a.rounds or (3 if a.quick else 5)
     n_call, n_cvx, n_batch = (200, 5, 10_000) if a.quick else (2000, 40, 10_000)
-    old = baseline_qp()
+    old = baseline_module("qp")
     si = single_integrator(2)
     rows = []
     warnings.simplefilter("ignore")
@@ -200,6 +200,29 @@ def main(argv=None) -> list[dict]:
             rows.append(row(f"cbf_qp per call, {lbl}, vs today's cvxpy path", t["ours"],
                             tc["old"] / n_cvx * 1e6, "us", 15.0))
         rows.append(row(f"cbf_qp per call, {lbl}, vs DAQP direct (limit)", t["ours"], t["daqp"], "us", 15.0))
+
+    # CLF-CBF QP (paper A eqs. 34-50) per call: kkt.clf_cbf_qp's float path vs today's and vs DAQP
+    from cbfkit.kkt import clf_cbf_qp, random_instances
+    import daqp
+    d = random_instances(n_call, 2, "generic", seed=42)
+    args = [(float(d.LfV[i]), d.LgV[i], float(d.gamma_V[i]), float(d.Lfh[i]), d.Lgh[i], float(d.alpha_h[i]),
+             float(d.p[i])) for i in range(n_call)]
+    Hs = [np.diag([1.0, 1.0, x[6]]) for x in args]
+    As = [np.array([[*x[1], -1.0], [*x[4], 0.0]]) for x in args]
+    bus = [np.array([-(x[0] + x[2]), 1e30]) for x in args]
+    bls = [np.array([-1e30, -(x[3] + x[5])]) for x in args]
+    f0 = np.zeros(3)
+    meth = {"ours": lambda: [clf_cbf_qp(*x) for x in args],
+            "daqp": lambda: [daqp.solve(Hs[i], f0, As[i], bus[i], bls[i]) for i in range(n_call)]}
+    oldk = baseline_module("kkt")
+    if oldk is not None:
+        meth["old"] = lambda: [oldk.clf_cbf_qp(*x) for x in args]
+        err = max(float(np.abs(clf_cbf_qp(*x).u - oldk.clf_cbf_qp(*x).u).max()) for x in args)
+        assert err <= 1e-12, f"CLF-CBF float path differs from today's by {err}"
+    t = {m: v / n_call * 1e6 for m, v in timed(meth, rounds).items()}
+    if oldk is not None:
+        rows.append(row("clf_cbf_qp per call, m = 2, vs today's clf_cbf_qp", t["ours"], t["old"], "us", None))
+    rows.append(row("clf_cbf_qp per call, m = 2, vs DAQP direct (limit)", t["ours"], t["daqp"], "us", None))
 
     path = pathlib.Path(a.out)
     path.parent.mkdir(parents=True, exist_ok=True)

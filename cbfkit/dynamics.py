@@ -55,7 +55,7 @@ def single_integrator(n: int = 2) -> ControlAffine:
         return zeros.copy() if np.ndim(x) == 1 else np.zeros(np.shape(x))
 
     def g(x):
-        return eye.copy() if np.ndim(x) == 1 else np.broadcast_to(eye, np.shape(x)[:-1] + (n, n)).copy()
+        return eye.copy() if np.ndim(x) == 1 else np.broadcast_to(eye, np.shape(x)[:-1] + (n, n))   # read-only view
 
     return ControlAffine(f"single_integrator_{n}d", n, n, f, g, batched=True)
 

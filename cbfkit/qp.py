@@ -231,11 +231,8 @@ def _candidates(u_ref: list, A: list, viol: list):
 
 
 def _row_norm(a: list) -> float:
-    """Euclidean norm of one row without overflow or underflow (as :func:`_row_norms`)."""
-    s = max(map(abs, a)) if a else 0.0
-    if s == 0.0:
-        return 0.0
-    return s * math.sqrt(sum([(x / s) * (x / s) for x in a]))
+    """Euclidean norm of one row without overflow or underflow (``math.hypot``)."""
+    return math.hypot(*a)
 
 
 def _closed_form_floats(u_ref: list, A: list, b: list):
@@ -506,15 +503,17 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     ``(u, multipliers)`` (lists, original units), or ``None`` if DAQP is not installed, fails,
     reports infeasibility, or its point does not pass the row check (:func:`_rows_ok`,
     :data:`DAQP_RTOL`)."""
-    try:
-        import daqp
-    except ImportError:
+    daqp = _daqp_module()
+    if daqp is None:
         return None
     m, k = len(u_ref), len(A)
-    nrm = [_row_norm(a) or 1.0 for a in A]
-    An = [[x / n for x in a] for a, n in zip(A, nrm)]
-    bn = [bi / n for bi, n in zip(b, nrm)]
     s = max(map(abs, u_ref))
+    nrm, An, bn = [], [], []
+    for a, bi in zip(A, b):
+        n = _row_norm(a) or 1.0
+        nrm.append(n)
+        An.append([x / n for x in a])
+        bn.append(bi / n)
     if s == 0.0:
         mags = [abs(v) for lim in (lo, hi) if lim is not None for v in lim] or [abs(v) for v in bn]
         s = max(mags, default=0.0) or 1.0
@@ -537,6 +536,20 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     lam = info["lam"].tolist()[-k:] if k else []
     # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
     return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)]
+
+
+_DAQP = []
+
+
+def _daqp_module():
+    """The ``daqp`` module, or None if it is not installed (imported once)."""
+    if not _DAQP:
+        try:
+            import daqp
+        except ImportError:
+            daqp = None
+        _DAQP.append(daqp)
+    return _DAQP[0]
 
 
 _EYE = [np.eye(i) for i in range(9)]

@@ -39,8 +39,8 @@ class FilterResult:
     active : ``(k,)`` bool  which CBF rows hold with equality
     multipliers : ``(k,)``  KKT multipliers of the CBF rows (>= 0)
     method : ``"closed_form" | "daqp" | "cvxpy"``
-    retries : number of solver attempts after the first (0 when the first was accepted;
-        see :func:`_cvxpy` for the sequence)
+    retries : number of solver attempts after the first (0 when the first was accepted; a
+        rejected DAQP attempt counts as one; see :func:`_general` and :func:`_cvxpy`)
     """
 
     u: np.ndarray | None

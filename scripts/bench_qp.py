@@ -133,8 +133,8 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--out", default=str(ROOT / "_build" / "bench" / "qp.json"))
     a = ap.parse_args(argv)
-    rounds = a.rounds or (3 if a.quick else 5)
-    n_call, n_cvx, n_batch = (200, 5, 10_000) if a.quick else (2000, 40, 10_000)
+    rounds = a.rounds or (2 if a.quick else 5)
+    n_call, n_cvx, n_batch = (100, 3, 10_000) if a.quick else (2000, 40, 10_000)
     old = baseline_module("qp")
     si = single_integrator(2)
     rows = []
@@ -167,7 +167,7 @@ def main(argv=None) -> list[dict]:
         # batched: 10^4 states, rows + QP
         scale = 10_000 / n_batch
         bmeth = {"ours": lambda: new_f.batch(X, U), "minimal": minimal_numpy(X, U, nd)}
-        nl = n_batch if not a.quick else 300
+        nl = n_batch if not a.quick else 200
         if old is not None:
             bmeth["old_loop"] = lambda: [old_f(X[i], U[i]) for i in range(nl)]
         tb = timed(bmeth, max(2, rounds - 2))

@@ -271,8 +271,9 @@ def _closed_form_floats(u_ref: list, A: list, b: list):
     return None
 
 
-_ACTIVE = {(1, -1): (False,), (1, 0): (True,), (2, -1): (False, False), (2, 0): (True, False),
-           (2, 1): (False, True), (2, 2): (True, True), (0, -1): ()}
+_ACTIVE = {key: np.array(v, bool) for key, v in {
+    (1, -1): (False,), (1, 0): (True,), (2, -1): (False, False), (2, 0): (True, False),
+    (2, 1): (False, True), (2, 2): (True, True), (0, -1): ()}.items()}   # templates, copied per result
 _new_result = object.__new__
 
 
@@ -284,7 +285,7 @@ def _pack_closed(sol, k: int) -> FilterResult:
         r.__dict__.update(u=None, status=INFEASIBLE, active=np.zeros(k, bool), multipliers=np.full(k, np.nan),
                           method="closed_form", retries=0)
     else:
-        r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=np.array(_ACTIVE[k, sol[1]], bool),
+        r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=_ACTIVE[k, sol[1]].copy(),
                           multipliers=np.array(sol[2]), method="closed_form", retries=0)
     return r
 
@@ -612,9 +613,14 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
     """Per-call fast path: float64 arrays (and scalar or array bounds) that pass the checks on
     their Python floats go straight to the float closed form or the DAQP path. ``None`` hands
     the call to the full validation (which then raises the named error or takes the same path)."""
-    ul, Al, bl = _floats(u_ref, 1), _floats(A, 2), _floats(b, 1)
-    if ul is None or Al is None or bl is None or not ul or len(bl) != len(Al) \
-            or any(len(a) != len(ul) for a in Al):
+    if (type(u_ref) is not np.ndarray or type(A) is not np.ndarray or type(b) is not np.ndarray
+            or u_ref.dtype is not _F64 or A.dtype is not _F64 or b.dtype is not _F64
+            or u_ref.ndim != 1 or A.ndim != 2 or b.ndim != 1 or A.shape[1] != u_ref.shape[0]
+            or b.shape[0] != A.shape[0] or not u_ref.shape[0]):
+        return None
+    ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
+    t = sum(ul) + sum(bl) + sum([sum(r) for r in Al])
+    if t - t != 0.0:                      # NaN or inf (or an overflowing sum): full validation
         return None
     m, k = len(ul), len(Al)
     if u_min is None and u_max is None and k <= 2 and method in ("auto", "closed_form"):

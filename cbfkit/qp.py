@@ -5,12 +5,16 @@
 with one row per barrier, ``a_i = L_g h_i(x)`` and ``b_i = -(L_f h_i(x) + alpha(h_i(x)))``
 (the CBF condition ``L_f h + L_g h u + alpha(h) >= 0``). Without input bounds and with at
 most two rows the QP is solved in closed form by enumerating active sets (its KKT
-conditions); otherwise through cvxpy. Every result carries a ``status``; an infeasible QP is
-reported as ``"infeasible"`` with ``u`` set to ``None``, never as NaN.
+conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver) with cvxpy as
+the fallback. Every result carries a ``status``; an infeasible QP is reported as
+``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
+:meth:`SafetyFilter.batch` solve many instances at once (vectorised closed form).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
+from operator import mul
 from typing import Callable, Sequence
 
 import numpy as np
@@ -34,9 +38,9 @@ class FilterResult:
     status : ``"optimal" | "optimal_inaccurate" | "infeasible" | "solver_error"``
     active : ``(k,)`` bool  which CBF rows hold with equality
     multipliers : ``(k,)``  KKT multipliers of the CBF rows (>= 0)
-    method : ``"closed_form" | "cvxpy"``
-    retries : number of solver attempts after the first (0 when the first was accepted;
-        see :func:`_cvxpy` for the sequence)
+    method : ``"closed_form" | "daqp" | "cvxpy"``
+    retries : number of solver attempts after the first (0 when the first was accepted; a
+        rejected DAQP attempt counts as one; see :func:`_general` and :func:`_cvxpy`)
     """
 
     u: np.ndarray | None
@@ -51,10 +55,22 @@ class FilterResult:
         return self.status == OPTIMAL
 
 
+@dataclass(frozen=True)
+class LinearAlpha:
+    """Extended class-K function ``alpha(h) = gain * h`` (gain > 0, 1/s); a callable.
+
+    A class rather than a closure so that a filter can see the gain and evaluate it on floats.
+    """
+
+    gain: float
+
+    def __call__(self, h) -> np.ndarray:
+        return self.gain * np.asarray(h, dtype=float)
+
+
 def linear_alpha(gain: float) -> Callable[[np.ndarray], np.ndarray]:
     """Extended class-K function ``alpha(h) = gain * h`` (gain > 0, 1/s)."""
-    gain = check_positive("alpha gain", gain)
-    return lambda h: gain * np.asarray(h, dtype=float)
+    return LinearAlpha(check_positive("alpha gain", gain))
 
 
 def as_alpha(alpha) -> Callable[[np.ndarray], np.ndarray]:
@@ -156,56 +172,232 @@ def _row_norms(A: np.ndarray) -> np.ndarray:
     return s * np.sqrt(np.einsum("ij,ij->i", A / safe[:, None], A / safe[:, None]))
 
 
-def _candidates(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
-    """KKT candidates of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``k <= 2`` rows: each
-    violated row alone active (projection on its line), then both rows active.
-    Yields ``(u, active, multipliers)``."""
-    k = A.shape[0]
-    viol = b - A @ u_ref
+def _rows_ok(u: list, A: list, b: list, uref: list, rtol: float = EXACT_RTOL,
+             lo: list | None = None, hi: list | None = None) -> bool:
+    """:func:`satisfies_rows` (``atol = 0``) on Python floats: the same relative measure of
+    :func:`row_violation` per row ``a . u >= b`` and per bound, with ``w = max(|u|, |u_ref|)``
+    componentwise; also requires ``u`` finite. (The per-call paths use it because a numpy
+    evaluation on 1-5 rows costs more than the whole QP; ``tests/test_qp_fast.py`` checks it
+    against :func:`satisfies_rows`.)"""
+    t = sum(u)
+    if t - t != 0.0 and not all(-math.inf < x < math.inf for x in u):   # some entry inf or NaN
+        return False
+    w = None
+    for a, bi in zip(A, b):
+        slack = sum(map(mul, a, u)) - bi
+        if slack >= 0.0:
+            continue
+        if slack != slack or slack == -math.inf:
+            return False
+        if w is None:
+            w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
+        if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
+            return False
+    for lim, sign in ((lo, 1.0), (hi, -1.0)):
+        if lim is None:
+            continue
+        for x, y, r in zip(u, lim, uref):
+            slack = sign * (x - y)
+            if slack < 0.0 and not -slack <= rtol * (abs(y) + max(abs(x), abs(r))):
+                return False
+    return True
+
+
+def _candidates(u_ref: list, A: list, viol: list):
+    """KKT candidates of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``k <= 2`` rows (Python
+    floats; ``viol = b - A u_ref``), in order: each violated row alone active (projection on its
+    line), then both rows active (``G lam = viol``, ``G = A A^T``). Returns a list of
+    ``(u, active, multipliers)`` with ``active`` -1 (none), ``i`` (row ``i`` alone) or 2 (both)."""
+    k = len(A)
+    out = []
+    G = [sum(map(mul, a, a)) for a in A]
     for i in range(k):
-        n2 = A[i] @ A[i]
-        if viol[i] <= 0 or not (1e-300 < n2 < np.inf):
+        n2 = G[i]
+        if viol[i] <= 0 or not (1e-300 < n2 < math.inf):
             continue
         lam = viol[i] / n2               # u = u_ref + lam_i a_i, lam_i = viol_i / ||a_i||^2
-        act = np.zeros(k, bool); act[i] = True
-        mult = np.zeros(k); mult[i] = lam
-        yield u_ref + lam * A[i], act, mult
-    if k == 2:  # both rows active: G lam = viol, G = A A^T
-        G = A @ A.T
-        det = G[0, 0] * G[1, 1] - G[0, 1] ** 2
-        if np.isfinite(det) and det > 1e-14 * G[0, 0] * G[1, 1]:
-            lam = np.array([G[1, 1] * viol[0] - G[0, 1] * viol[1],
-                            G[0, 0] * viol[1] - G[0, 1] * viol[0]]) / det
-            if np.all(lam >= 0):
-                yield u_ref + A.T @ lam, np.ones(2, bool), lam
+        out.append(([x + lam * y for x, y in zip(u_ref, A[i])], i,
+                    [lam] if k == 1 else [lam, 0.0] if i == 0 else [0.0, lam]))
+    if k == 2:
+        g00, g11 = G
+        g01 = sum(map(mul, A[0], A[1]))
+        det = g00 * g11 - g01 * g01
+        if -math.inf < det < math.inf and det > 1e-14 * g00 * g11:
+            l0 = (g11 * viol[0] - g01 * viol[1]) / det
+            l1 = (g00 * viol[1] - g01 * viol[0]) / det
+            if l0 >= 0 and l1 >= 0:
+                out.append(([x + l0 * y + l1 * z for x, y, z in zip(u_ref, A[0], A[1])], 2, [l0, l1]))
+    return out
+
+
+def _row_norm(a: list) -> float:
+    """Euclidean norm of one row without overflow or underflow (``math.hypot``)."""
+    return math.hypot(*a)
+
+
+def _closed_form_floats(u_ref: list, A: list, b: list):
+    """Active-set enumeration for at most two rows (the KKT conditions), on Python floats.
+
+    Returns ``(u, active, multipliers)`` (``active``: -1 none, ``i`` row ``i`` alone, 2 both)
+    or ``None`` when the QP is infeasible. Every candidate is accepted only if it satisfies
+    each row to a tolerance relative to that row (:func:`_rows_ok`, the float form of
+    :func:`satisfies_rows`, with :data:`EXACT_RTOL`). The candidates are formed first from
+    the rows as given, then, if none passes (rows of extreme scale: overflow, underflow or
+    round-off), from the rows scaled to unit norm (same feasible set). A zero row
+    ``0 >= b_i`` with ``b_i > 0`` is infeasible.
+    """
+    # u_ref itself: the row check of _rows_ok with w = |u_ref| (u_ref is finite), computing
+    # viol = b - A u_ref = -slack on the way (a zero row with b_i > 0 never passes: violation 1)
+    viol, feasible = [], True
+    for a, bi in zip(A, b):
+        v = bi - sum(map(mul, a, u_ref))
+        viol.append(v)
+        if (v > 0.0 or v != v) and feasible:
+            feasible = v != math.inf and v <= EXACT_RTOL * (abs(bi) + sum(map(mul, map(abs, a), map(abs, u_ref))))
+    if feasible:
+        return u_ref, -1, [0.0] * len(A)
+    for a, bi in zip(A, b):
+        if bi > 0 and not any(a):
+            return None
+    for u, act, mu in _candidates(u_ref, A, viol):
+        if _rows_ok(u, A, b, u_ref):
+            return u, act, mu
+    sc = [_row_norm(a) or 1.0 for a in A]
+    As = [[x / s for x in a] for a, s in zip(A, sc)]
+    bs = [bi / s for bi, s in zip(b, sc)]
+    for u, act, mu in _candidates(u_ref, As, [bi - sum(map(mul, a, u_ref)) for a, bi in zip(As, bs)]):
+        if _rows_ok(u, A, b, u_ref):
+            return u, act, [x / s for x, s in zip(mu, sc)]
+    return None
+
+
+_ACTIVE = {key: np.array(v, bool) for key, v in {
+    (1, -1): (False,), (1, 0): (True,), (2, -1): (False, False), (2, 0): (True, False),
+    (2, 1): (False, True), (2, 2): (True, True), (0, -1): ()}.items()}   # templates, copied per result
+_new_result = object.__new__
+
+
+def _pack_closed(sol, k: int) -> FilterResult:
+    """A :class:`FilterResult` from :func:`_closed_form_floats` (built without the frozen
+    dataclass's per-field ``__setattr__``: the per-call cost of the fast path)."""
+    r = _new_result(FilterResult)
+    if sol is None:
+        r.__dict__.update(u=None, status=INFEASIBLE, active=np.zeros(k, bool), multipliers=np.full(k, np.nan),
+                          method="closed_form", retries=0)
+    else:
+        r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=_ACTIVE[k, sol[1]].copy(),
+                          multipliers=np.array(sol[2]), method="closed_form", retries=0)
+    return r
 
 
 def _closed_form(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray) -> FilterResult:
-    """Active-set enumeration for at most two rows (the KKT conditions).
+    """:func:`_closed_form_floats` on validated arrays, packed as a :class:`FilterResult`."""
+    return _pack_closed(_closed_form_floats(u_ref.tolist(), A.tolist(), b.tolist()), A.shape[0])
 
-    Every candidate is accepted only through :func:`satisfies_rows` (each row to a
-    tolerance relative to that row, :data:`EXACT_RTOL`). The candidates are formed first
-    from the rows as given (the same arithmetic as before the relative test, so results
-    are unchanged where they were right), then, if none passes (rows of extreme scale:
-    overflow, underflow or round-off), from the rows scaled to unit norm (same feasible
-    set). A zero row ``0 >= b_i`` with ``b_i > 0`` is infeasible.
-    """
-    k = A.shape[0]
-    nrm = _row_norms(A)
-    zero = nrm == 0.0
-    fail = FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan))
-    if np.any(zero & (b > 0)):
-        return fail
-    if satisfies_rows(u_ref, A, b, u_ref=u_ref):
-        return FilterResult(u_ref.copy(), OPTIMAL, np.zeros(k, bool), np.zeros(k))
-    for u, act, mult in _candidates(u_ref, A, b):
-        if satisfies_rows(u, A, b, u_ref=u_ref):
-            return FilterResult(u, OPTIMAL, act, mult)
-    sc = np.where(zero, 1.0, nrm)
-    for u, act, mult in _candidates(u_ref, A / sc[:, None], b / sc):
-        if satisfies_rows(u, A, b, u_ref=u_ref):
-            return FilterResult(u, OPTIMAL, act, mult / sc)
-    return fail
+
+def _dot_c(x: list, y: list):
+    """``sum_j x_j y_j`` over lists of ``(n,)`` component arrays (no reduction over a tiny axis)."""
+    s = x[0] * y[0]
+    for p, q in zip(x[1:], y[1:]):
+        s = s + p * q
+    return s
+
+
+def _accept_c(uc: list, aur: list, a: list, absa: list, bb: list) -> np.ndarray:
+    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`) in component form:
+    candidate ``uc`` (``m`` arrays ``(n,)``), ``aur = |u_ref|``, rows ``a[i][j]``, ``|a|``, ``b[i]``."""
+    ok = np.isfinite(uc[0])
+    for x in uc[1:]:
+        ok &= np.isfinite(x)
+    w = [np.maximum(np.abs(x), y) for x, y in zip(uc, aur)]
+    for ai, abi, bi in zip(a, absa, bb):
+        slack = _dot_c(ai, uc) - bi
+        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (np.abs(bi) + _dot_c(abi, w))))
+    return ok
+
+
+def _candidates_c(ur: list, a: list, bb: list):
+    """Vectorised :func:`_candidates` in component form: yields ``(valid (n,), u (m arrays),
+    active code, multipliers (k arrays))`` in the same order (row 0, row 1, both rows)."""
+    k = len(a)
+    viol = [bi - _dot_c(ai, ur) for ai, bi in zip(a, bb)]
+    G = [_dot_c(ai, ai) for ai in a]
+    zero = np.zeros_like(ur[0])
+    for i in range(k):
+        valid = (viol[i] > 0) & (G[i] > 1e-300) & (G[i] < np.inf)
+        lam = np.where(valid, viol[i] / np.where(valid, G[i], 1.0), 0.0)
+        yield valid, [x + lam * y for x, y in zip(ur, a[i])], i, [lam if j == i else zero for j in range(k)]
+    if k == 2:
+        g01 = _dot_c(a[0], a[1])
+        det = G[0] * G[1] - g01 * g01
+        valid = np.isfinite(det) & (det > 1e-14 * G[0] * G[1])
+        d = np.where(valid, det, 1.0)
+        l0 = (G[1] * viol[0] - g01 * viol[1]) / d
+        l1 = (G[0] * viol[1] - g01 * viol[0]) / d
+        valid &= (l0 >= 0) & (l1 >= 0)
+        yield valid, [x + l0 * y + l1 * z for x, y, z in zip(ur, a[0], a[1])], 2, [l0, l1]
+
+
+_ACT_ROWS = {1: {0: (True,)}, 2: {0: (True, False), 1: (False, True), 2: (True, True)}}
+
+
+def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
+    """:func:`_closed_form_floats` over a batch: ``U_ref (n, m)``, ``A (n, k, m)``, ``b (n, k)``,
+    ``k <= 2``. Returns ``(ok (n,), U (n, m), active (n, k), mult (n, k))``; ``U`` and ``mult``
+    are NaN where the QP is infeasible. The candidates, their order and the acceptance test
+    are those of the per-call path, evaluated on component arrays; the unit-row stage runs only
+    on the instances no candidate of the first stage solved."""
+    n, k, m = A.shape
+    U = np.full((n, m), np.nan)
+    act = np.zeros((n, k), bool)
+    mult = np.full((n, k), np.nan)
+    with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
+        a = [[np.ascontiguousarray(A[:, i, j]) for j in range(m)] for i in range(k)]
+        bb = [np.ascontiguousarray(b[:, i]) for i in range(k)]
+        ur = [np.ascontiguousarray(U_ref[:, j]) for j in range(m)]
+        aur = [np.abs(x) for x in ur]
+        absa = [[np.abs(x) for x in ai] for ai in a]
+        done = _accept_c(ur, aur, a, absa, bb)
+        U[done] = U_ref[done]; mult[done] = 0.0
+        dead = np.zeros(n, bool)              # a zero row with b_i > 0: no point passes its check
+        for ai, bi in zip(a, bb):
+            z = bi > 0
+            for x in ai:
+                z &= x == 0.0
+            dead |= z
+        for scaled in (False, True):
+            idx = np.flatnonzero(~done & ~dead)
+            if idx.size == 0:
+                break
+            sub = (lambda v: v[idx]) if idx.size < n else (lambda v: v)
+            ai, bi, ui, auri = [[sub(x) for x in r] for r in a], [sub(x) for x in bb], [sub(x) for x in ur], \
+                [sub(x) for x in aur]
+            absi = [[np.abs(x) for x in r] for r in ai]
+            if scaled:                        # rows to unit norm, as _row_norms (no overflow)
+                sc = []
+                for r in ai:
+                    s = np.abs(r[0])
+                    for x in r[1:]:
+                        s = np.maximum(s, np.abs(x))
+                    s1 = np.where(s > 0, s, 1.0)
+                    nr = s * np.sqrt(_dot_c([x / s1 for x in r], [x / s1 for x in r]))
+                    sc.append(np.where(nr == 0.0, 1.0, nr))
+                ac, bc = [[x / s for x in r] for r, s in zip(ai, sc)], [x / s for x, s in zip(bi, sc)]
+            else:
+                ac, bc = ai, bi
+            open_ = np.ones(idx.size, bool)
+            for valid, uc, code, mu in _candidates_c(ui, ac, bc):
+                take = open_ & valid
+                if not take.any():
+                    continue
+                take &= _accept_c(uc, auri, ai, absi, bi)
+                j = idx[take]
+                U[j] = np.stack([x[take] for x in uc], axis=1)
+                act[j] = _ACT_ROWS[k][code]
+                mult[j] = np.stack([(x / s if scaled else x)[take] for x, s in zip(mu, sc if scaled else mu)], axis=1)
+                open_ &= ~take
+            done[idx[~open_]] = True
+    return done, U, act, mult
 
 
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
@@ -298,6 +490,149 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
     return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), nan_k, "cvxpy", len(attempts) - 1)
 
 
+#: relative tolerance (:func:`row_violation`) at which a DAQP point is accepted: DAQP is an
+#: exact active-set method run at primal tolerance 1e-12 on unit-norm rows, so its point
+#: satisfies every row to round-off of the active-set solve; anything looser goes to cvxpy
+DAQP_RTOL = 1e-9
+_DAQP_INF = 1e30          # DAQP's "no bound"
+_DAQP_OPTS = {"primal_tol": 1e-12}
+
+
+def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None):
+    """One DAQP solve on the normalised problem (unit rows, ``u = s w`` as in
+    :func:`_cvxpy_attempt` with ``scaled=True``), on validated Python-float data. Returns
+    ``(u, multipliers)`` (lists, original units), or ``None`` if DAQP is not installed, fails,
+    reports infeasibility, or its point does not pass the row check (:func:`_rows_ok`,
+    :data:`DAQP_RTOL`)."""
+    daqp = _daqp_module()
+    if daqp is None:
+        return None
+    m, k = len(u_ref), len(A)
+    s = max(map(abs, u_ref))
+    nrm, An, bn = [], [], []
+    for a, bi in zip(A, b):
+        n = _row_norm(a) or 1.0
+        nrm.append(n)
+        An.append([x / n for x in a])
+        bn.append(bi / n)
+    if s == 0.0:
+        mags = [abs(v) for lim in (lo, hi) if lim is not None for v in lim] or [abs(v) for v in bn]
+        s = max(mags, default=0.0) or 1.0
+    upper, lower = [_DAQP_INF] * k, [v / s for v in bn]
+    if lo is not None or hi is not None:     # simple bounds come first in DAQP's bounds
+        upper = ([_DAQP_INF] * m if hi is None else [v / s for v in hi]) + upper
+        lower = ([-_DAQP_INF] * m if lo is None else [v / s for v in lo]) + lower
+    try:
+        w, _, flag, info = daqp.solve(_EYE[m] if m < len(_EYE) else np.eye(m),
+                                      np.array([-v / s for v in u_ref]),
+                                      np.array(An).reshape(k, m), np.array(upper), np.array(lower),
+                                      **_DAQP_OPTS)
+    except Exception:       # noqa: BLE001  (a crash of the back end is a failed attempt)
+        return None
+    if flag != 1:
+        return None
+    u = [v * s for v in w.tolist()]
+    if not _rows_ok(u, A, b, u_ref, DAQP_RTOL, lo, hi):
+        return None
+    lam = info["lam"].tolist()[-k:] if k else []
+    # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
+    return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)]
+
+
+_DAQP = []
+
+
+def _daqp_module():
+    """The ``daqp`` module, or None if it is not installed (imported once)."""
+    if not _DAQP:
+        try:
+            import daqp
+        except ImportError:
+            daqp = None
+        _DAQP.append(daqp)
+    return _DAQP[0]
+
+
+_EYE = [np.eye(i) for i in range(9)]
+
+
+def _active_rows(u: list, A: list, b: list) -> list:
+    """Rows holding with equality (the test of the cvxpy path)."""
+    return [abs(sum(map(mul, a, u)) - bi) <= 1e-6 * (1 + abs(bi)) for a, bi in zip(A, b)]
+
+
+def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver, solver_opts) -> FilterResult:
+    """Bounds or more than two rows (validated data as float lists): DAQP (``method``
+    ``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
+    retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
+    confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
+    counts as one retry."""
+    solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
+    tried = 0
+    if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
+        sol = _daqp_attempt(u_ref, A, b, lo, hi)
+        if sol is not None:
+            r = _new_result(FilterResult)
+            r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=np.array(_active_rows(sol[0], A, b), bool),
+                              multipliers=np.array(sol[1]), method="daqp", retries=0)
+            return r
+        tried = 1
+    arr = lambda v: None if v is None else np.array(v, dtype=float)   # noqa: E731
+    res = _cvxpy(np.array(u_ref), np.array(A, dtype=float).reshape(len(A), m), np.array(b, dtype=float),
+                 arr(lo), arr(hi), solver, solver_opts)
+    return replace(res, retries=res.retries + tried) if tried else res
+
+
+_METHODS = ("auto", "closed_form", "daqp", "cvxpy")
+_F64 = np.dtype(np.float64)
+
+
+def _floats(v, ndim: int):
+    """``v`` as nested Python floats if it is a float64 ndarray of that ``ndim`` with finite
+    entries (checked through their sum; an overflowing sum just declines), else ``None``."""
+    if type(v) is not np.ndarray or v.dtype is not _F64 or v.ndim != ndim:
+        return None
+    out = v.tolist()
+    t = sum(out) if ndim == 1 else sum([sum(r) for r in out])
+    return out if t - t == 0.0 else None
+
+
+def _bound_floats(v, m: int):
+    """A bound as ``m`` Python floats (a finite scalar or ``(m,)`` float64 array), ``None`` for no
+    bound, or ``False`` when it needs the full validation."""
+    if v is None:
+        return None
+    if type(v) in (float, int) or isinstance(v, np.floating):
+        f = float(v)
+        return [f] * m if -math.inf < f < math.inf else False
+    out = _floats(v, 1)
+    return out if out is not None and len(out) == m else False
+
+
+def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
+    """Per-call fast path: float64 arrays (and scalar or array bounds) that pass the checks on
+    their Python floats go straight to the float closed form or the DAQP path. ``None`` hands
+    the call to the full validation (which then raises the named error or takes the same path)."""
+    if (type(u_ref) is not np.ndarray or type(A) is not np.ndarray or type(b) is not np.ndarray
+            or u_ref.dtype is not _F64 or A.dtype is not _F64 or b.dtype is not _F64
+            or u_ref.ndim != 1 or A.ndim != 2 or b.ndim != 1 or A.shape[1] != u_ref.shape[0]
+            or b.shape[0] != A.shape[0] or not u_ref.shape[0]):
+        return None
+    ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
+    t = sum(ul) + sum(bl) + sum([sum(r) for r in Al])
+    if t - t != 0.0:                      # NaN or inf (or an overflowing sum): full validation
+        return None
+    m, k = len(ul), len(Al)
+    if u_min is None and u_max is None and k <= 2 and method in ("auto", "closed_form"):
+        return _pack_closed(_closed_form_floats(ul, Al, bl), k)
+    if method not in ("auto", "daqp"):
+        return None
+    lo, hi = _bound_floats(u_min, m), _bound_floats(u_max, m)
+    if lo is False or hi is False or (lo is not None and hi is not None and any(x > y for x, y in zip(lo, hi))):
+        return None
+    return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts)
+
+
 def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
            solver: str | None = None, solver_opts: dict | None = None) -> FilterResult:
     """Solve the CBF-QP ``min ||u - u_ref||^2 s.t. A u >= b, u_min <= u <= u_max``.
@@ -307,10 +642,15 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     u_ref : ``(m,)``  nominal input
     A : ``(k, m)``, b : ``(k,)``  CBF rows (see :func:`cbf_rows`)
     u_min, u_max : ``(m,)`` or scalar, optional  input bounds
-    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds), ``"closed_form"``, ``"cvxpy"``
+    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds; else DAQP, falling back to
+        cvxpy; cvxpy directly when ``solver`` or ``solver_opts`` is given), ``"closed_form"``,
+        ``"daqp"`` (DAQP, falling back to cvxpy), ``"cvxpy"``
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
+    fast = _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
+    if fast is not None:
+        return fast
     u_ref = as_array("u_ref", u_ref, (None,))
     m = u_ref.size
     A = as_array("A", np.atleast_2d(A) if np.size(A) else np.zeros((0, m)), (None, m))
@@ -319,14 +659,99 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     if u_min is not None and u_max is not None and np.any(u_min > u_max):
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     has_bounds = u_min is not None or u_max is not None
-    if method not in ("auto", "closed_form", "cvxpy"):
-        raise CbfkitError(f"method must be 'auto', 'closed_form' or 'cvxpy', got {method!r}")
+    if method not in _METHODS:
+        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp' or 'cvxpy', got {method!r}")
     if method == "closed_form" and (has_bounds or A.shape[0] > 2):
         raise CbfkitError("method='closed_form' handles at most 2 CBF rows and no input bounds; "
                           f"got {A.shape[0]} rows and bounds={has_bounds}")
     if method == "closed_form" or (method == "auto" and not has_bounds and A.shape[0] <= 2):
         return _closed_form(u_ref, A, b)
-    return _cvxpy(u_ref, A, b, u_min, u_max, _check_solver(solver), _check_solver_opts(solver_opts))
+    return _general(u_ref.tolist(), A.tolist(), b.tolist(), None if u_min is None else u_min.tolist(),
+                    None if u_max is None else u_max.tolist(), m, method, solver, solver_opts)
+
+
+@dataclass(frozen=True)
+class FilterBatch:
+    """Outcome of :func:`cbf_qp_batch` / :meth:`SafetyFilter.batch`: one CBF-QP per instance.
+
+    Attributes
+    ----------
+    u : ``(n, m)``  filtered inputs; NaN in the rows whose status is not ``"optimal"``
+        (``"optimal_inaccurate"`` keeps its point), never read those without the status
+    status : ``(n,)`` str  the statuses of :class:`FilterResult`
+    active : ``(n, k)`` bool, multipliers : ``(n, k)``
+    method : ``(n,)`` str  ``"closed_form" | "daqp" | "cvxpy"``
+    retries : ``(n,)`` int
+    """
+
+    u: np.ndarray
+    status: np.ndarray
+    active: np.ndarray
+    multipliers: np.ndarray
+    method: np.ndarray
+    retries: np.ndarray
+
+    @property
+    def ok(self) -> np.ndarray:
+        """``(n,)`` bool: status ``"optimal"``."""
+        return self.status == OPTIMAL
+
+    def __len__(self) -> int:
+        return self.u.shape[0]
+
+    def result(self, i: int) -> FilterResult:
+        """Instance ``i`` as a :class:`FilterResult`."""
+        st = str(self.status[i])
+        u = None if st not in (OPTIMAL, INACCURATE) else self.u[i].copy()
+        return FilterResult(u, st, self.active[i].copy(), self.multipliers[i].copy(),
+                            str(self.method[i]), int(self.retries[i]))
+
+
+def cbf_qp_batch(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto") -> FilterBatch:
+    """:func:`cbf_qp` for ``n`` instances at once.
+
+    Parameters
+    ----------
+    u_ref : ``(n, m)``  nominal inputs
+    A : ``(n, k, m)`` or ``(k, m)`` (shared), b : ``(n, k)`` or ``(k,)``  CBF rows
+    u_min, u_max : ``(m,)`` or scalar, optional  input bounds (shared by all instances)
+    method : as :func:`cbf_qp`; ``"auto"`` and ``"closed_form"`` with ``k <= 2`` and no bounds
+        are vectorised (same candidates and acceptance test as the per-call closed form),
+        anything else loops over :func:`cbf_qp`.
+
+    Returns
+    -------
+    FilterBatch  (``result(i)`` is what ``cbf_qp`` returns for instance ``i``)
+    """
+    U = as_array("u_ref", u_ref, (None, None))
+    n, m = U.shape
+    A = np.asarray(A, dtype=float) if np.size(A) else np.zeros((n, 0, m))
+    if A.ndim == 2:
+        A = np.broadcast_to(A, (n,) + A.shape)
+    A = as_array("A", A, (n, None, m))
+    k = A.shape[1]
+    b = np.asarray(b, dtype=float)
+    b = as_array("b", np.broadcast_to(b, (n, k)) if b.ndim == 1 else b, (n, k))
+    if method not in _METHODS:
+        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp' or 'cvxpy', got {method!r}")
+    bounded = u_min is not None or u_max is not None
+    if method == "closed_form" and (bounded or k > 2):
+        raise CbfkitError("method='closed_form' handles at most 2 CBF rows and no input bounds; "
+                          f"got {k} rows and bounds={bounded}")
+    return _batch(U, A, b, u_min, u_max, method)
+
+
+def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
+    n, k, m = A.shape
+    if method in ("auto", "closed_form") and u_min is None and u_max is None and k <= 2:
+        ok, Uo, act, mult = _closed_form_batch(U, A, b)
+        return FilterBatch(Uo, np.where(ok, OPTIMAL, INFEASIBLE), act, mult,
+                           np.full(n, "closed_form"), np.zeros(n, int))
+    res = [cbf_qp(U[i], A[i], b[i], u_min, u_max, method=method) for i in range(n)]
+    Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)
+    return FilterBatch(Uo, np.array([r.status for r in res]), np.array([r.active for r in res]).reshape(n, k),
+                       np.array([r.multipliers for r in res]).reshape(n, k),
+                       np.array([r.method for r in res]), np.array([r.retries for r in res]))
 
 
 def _as_bound(name: str, value, m: int) -> np.ndarray | None:
@@ -357,12 +782,31 @@ def _check_solver_opts(solver_opts) -> dict | None:
     return solver_opts
 
 
+def _planar_position(x):
+    """Default position output: the first two state coordinates."""
+    return x[:2]
+
+
+@dataclass(frozen=True)
+class _PlanarSelector:
+    """Jacobian ``[I 0]`` (``(2, n)``) of :func:`_planar_position`."""
+
+    n: int
+
+    def __call__(self, x) -> np.ndarray:
+        sel = np.zeros((2, self.n)); sel[0, 0] = sel[1, 1] = 1.0
+        return sel
+
+
 @dataclass(frozen=True)
 class SafetyFilter:
     """A CBF-QP safety filter for barriers defined on a position output ``p = pi(x)``.
 
     Built by :func:`make_safety_filter`; call it as ``filt(x, u_ref) -> (FilterResult, h)``
-    where ``h`` is the ``(k,)`` vector of barrier values at ``x``.
+    where ``h`` is the ``(k,)`` vector of barrier values at ``x``, or over many states with
+    :meth:`batch`. A filter on the default position with quadratic barriers and a linear
+    class-K function evaluates its rows and (at most two rows, no bounds) its QP on Python
+    floats, the checks of the inputs having been done when it was built.
     """
 
     system: object
@@ -374,6 +818,16 @@ class SafetyFilter:
     u_max: np.ndarray | None = None
     method: str = "auto"
     disturbance_bound: float = 0.0
+    _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        from .barriers import QuadraticBarrier
+
+        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha)
+                and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
+            # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
+            quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
+            object.__setattr__(self, "_quad", quad)
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(A, b, h)`` of the CBF rows at state ``x``."""
@@ -389,10 +843,80 @@ class SafetyFilter:
             b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
         return A, b, h
 
+    def _float_rows(self, x: np.ndarray, xl: list):
+        """:meth:`rows` on Python floats (quadratic barriers, default position, linear alpha)."""
+        f, g = self.system.f(x).tolist(), self.system.g(x).tolist()
+        f0, f1, g0, g1 = f[0], f[1], g[0], g[1]
+        px, py = xl[0], xl[1]
+        gain, dbar = self.alpha.gain, self.disturbance_bound
+        A, b, h = [], [], []
+        for cx, cy, e00, e01, e10, e11, r2 in self._quad:
+            dx, dy = px - cx, py - cy
+            ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy      # E (p - c)
+            hi = dx * ex + dy * ey - r2
+            gx, gy = 2.0 * ex, 2.0 * ey                            # dh/dp
+            bi = -(gx * f0 + gy * f1 + gain * hi)                  # -(L_f h + alpha(h))
+            if dbar:
+                bi += math.hypot(gx, gy) * dbar
+            A.append([gx * u + gy * v for u, v in zip(g0, g1)])    # L_g h
+            b.append(bi)
+            h.append(hi)
+        return A, b, h
+
     def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+        if (self._quad is not None and type(x) is np.ndarray and type(u_ref) is np.ndarray
+                and x.dtype == np.float64 and u_ref.dtype == np.float64
+                and x.shape == (self.system.n,) and u_ref.shape == (self.system.m,)):
+            xl, ul = x.tolist(), u_ref.tolist()
+            if math.isfinite(sum(xl) + sum(ul)):
+                A, b, h = self._float_rows(x, xl)
+                m = len(ul)
+                lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
+                if math.isfinite(sum(b) + sum([sum(a) for a in A])) and lo is not False and hi is not False:
+                    if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
+                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), np.array(h)
+                    if self.method in ("auto", "daqp") and (lo is None or hi is None
+                                                            or all(x <= y for x, y in zip(lo, hi))):
+                        return _general(ul, A, b, lo, hi, m, self.method, None, None), np.array(h)
+                return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
+                              method=self.method), np.array(h)
         x = self.system.check_state(x)
         A, b, h = self.rows(x)
         return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
+
+    def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`rows` at each of ``X (N, n)``: ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
+
+        Vectorised for quadratic barriers on the default position with a linear class-K
+        function when the system's ``f``, ``g`` accept a batch (``system.batched``); else one
+        :meth:`rows` call per state."""
+        X = as_array("X", X, (None, self.system.n))
+        N, k, m = X.shape[0], len(self.barriers), self.system.m
+        if self._quad is None or not getattr(self.system, "batched", False):
+            out = [self.rows(x) for x in X]
+            return (np.array([o[0] for o in out]).reshape(N, k, m), np.array([o[1] for o in out]).reshape(N, k),
+                    np.array([o[2] for o in out]).reshape(N, k))
+        q = np.array(self._quad)                                    # (k, 7)
+        F, G = self.system.f(X), self.system.g(X)                  # (N, n), (N, n, m)
+        D = X[:, None, :2] - q[None, :, :2]                         # (N, k, 2)
+        ex = q[:, 2] * D[..., 0] + q[:, 3] * D[..., 1]
+        ey = q[:, 4] * D[..., 0] + q[:, 5] * D[..., 1]
+        h = D[..., 0] * ex + D[..., 1] * ey - q[:, 6]
+        gx, gy = 2.0 * ex, 2.0 * ey
+        b = -(gx * F[:, None, 0] + gy * F[:, None, 1] + self.alpha.gain * h)
+        if self.disturbance_bound:
+            b = b + np.hypot(gx, gy) * self.disturbance_bound
+        A = gx[..., None] * G[:, None, 0, :] + gy[..., None] * G[:, None, 1, :]
+        return A, b, h
+
+    def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
+        """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
+        ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``)."""
+        A, b, h = self.batch_rows(X)
+        U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+            raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
+        return _batch(U, A, b, self.u_min, self.u_max, self.method), h
 
 
 def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
@@ -415,8 +939,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     if len(barriers) == 0:
         raise CbfkitError("barriers must contain at least one barrier")
     if position is None:
-        sel = np.zeros((2, system.n)); sel[0, 0] = sel[1, 1] = 1.0
-        position, position_jacobian = (lambda x: x[:2]), (lambda x: sel)
+        position, position_jacobian = _planar_position, _PlanarSelector(system.n)
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
     return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,

@@ -14,17 +14,31 @@ discs, centred ``a`` behind the points, stay ``margin`` apart), ``e_i = (cos, si
 ``n_i = (-sin, cos)``. ``u = 0`` is feasible whenever every ``h >= 0``.
 
 Every row is scaled to unit norm (same feasible set). Pair and obstacle rows that no
-admissible input can violate are dropped exactly (:meth:`CentralizedCbfQp._select_pairs`). Two solver paths over
-the same rows: OSQP directly (scipy.sparse CSC pattern built once per set of kept pairs and
-rebuilt only when a dropped pair may become active; otherwise its values, bounds and linear
-cost are updated every step, warm-started from the previous solution, with solution
-polishing) and cvxpy through :func:`cbfkit.qp.cbf_qp` (a dense problem rebuilt every step).
+admissible input can violate are dropped exactly (:meth:`CentralizedCbfQp._select_pairs`),
+found with k-d trees (:class:`scipy.spatial.cKDTree`) instead of all pairs, and re-selected
+only when a displacement bound no longer proves the kept sets complete.
+
+Back ends over the same rows (``solver=`` of :meth:`CentralizedCbfQp.solve`):
+
+- ``"auto"`` (default of :func:`run` and :func:`controller`): ``"daqp"`` for
+  ``N <= DAQP_MAX_N`` (20), ``"split"`` above (the fastest measured,
+  ``scripts/bench_multi_agent.py``); ``"osqp"`` when DAQP (extra ``fast``) is missing;
+- ``"daqp"``: DAQP's dual active-set method on the whole QP, dense;
+- ``"split"``: exact constraint generation and decomposition
+  (:meth:`CentralizedCbfQp._daqp`): the candidate rows (previous active rows plus the
+  rows ``u_ref`` violates) split the team into independent groups, each a small dense DAQP
+  problem (or a clip when only its input rows are candidates); rows the combined point
+  violates join and the touched groups are solved again;
+- ``"osqp"``: OSQP directly (scipy.sparse CSC pattern built once per set of kept rows; its
+  values, bounds and linear cost updated every step, warm-started, solution polishing);
+- any other string: cvxpy through :func:`cbfkit.qp.cbf_qp` (a dense problem rebuilt every step).
+
+Every direct back end first checks whether ``u_ref`` satisfies every row exactly; it is then
+the solution and no solver is called.
 """
 from __future__ import annotations
 
-import os
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass
 from itertools import combinations
 
@@ -37,16 +51,22 @@ from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, satisfies_rows
 from .scenarios.amertet import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, SimResult, simulate
 
-__all__ = ["QpStep", "CentralizedCbfQp", "unicycles", "obstacle_barriers", "check_deployment",
-           "deployment_violations", "ellipse_clearance", "run", "summary", "time_solvers"]
+__all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",
+           "deployment_violations", "ellipse_clearance", "run", "summary", "time_solvers",
+           "DIRECT_SOLVERS", "DAQP_MAX_N"]
+
+DIRECT_SOLVERS = ("auto", "daqp", "split", "osqp")
+DAQP_MAX_N = 20          # "auto" uses dense DAQP up to this many agents, "split" above
 
 
 @dataclass(frozen=True)
 class QpStep:
     """One centralized QP: ``u_p`` ``(N, 2)`` point velocities (None unless optimal),
     ``vw`` ``(N, 2)`` the matching ``(v, omega)``, ``h`` barrier values (obstacle rows
-    ``N*M`` agent-major, then pairs), ``status``, ``solve_s`` wall time of the solver call,
-    ``retries`` solver attempts after the first (see :meth:`CentralizedCbfQp.solve`)."""
+    ``N*M`` agent-major, then pairs), ``status``, ``solve_s`` wall time of the back end
+    (from the exact ``u_ref`` test to the acceptance test, rows and pruning excluded),
+    ``retries`` solver attempts after the first (see :meth:`CentralizedCbfQp.solve`),
+    ``solver`` the back end that produced ``u_p`` (``"u_ref"`` when ``u_ref`` was feasible)."""
 
     u_p: np.ndarray | None
     vw: np.ndarray | None
@@ -54,22 +74,52 @@ class QpStep:
     status: str
     solve_s: float
     retries: int = 0
+    solver: str = ""
+
+
+class StackedUnicycleG:
+    """``g(x)`` of :func:`unicycles` as a linear operator: the ``(3n, 2n)`` block-diagonal
+    matrix with blocks ``[[cos th_i, 0], [sin th_i, 0], [0, 1]]``, applied in ``O(n)``
+    (``G @ u``); ``toarray()`` (or ``np.asarray(G)``) gives the dense matrix."""
+
+    def __init__(self, th: np.ndarray):
+        self.c, self.s = np.cos(th), np.sin(th)
+        self.shape = (3 * len(th), 2 * len(th))
+
+    def __matmul__(self, u: np.ndarray) -> np.ndarray:
+        u = np.asarray(u, dtype=float)
+        if u.shape != (self.shape[1],):
+            raise CbfkitError(f"u must have shape ({self.shape[1]},), got {u.shape}")
+        out = np.empty(self.shape[0])
+        out[0::3] = self.c * u[0::2]
+        out[1::3] = self.s * u[0::2]
+        out[2::3] = u[1::2]
+        return out
+
+    def toarray(self) -> np.ndarray:
+        n = len(self.c)
+        G = np.zeros(self.shape)
+        i = np.arange(n)
+        G[3 * i, 2 * i] = self.c
+        G[3 * i + 1, 2 * i] = self.s
+        G[3 * i + 2, 2 * i + 1] = 1.0
+        return G
+
+    def __array__(self, dtype=None, copy=None):
+        G = self.toarray()
+        return G if dtype is None else G.astype(dtype)
 
 
 def unicycles(n: int) -> ControlAffine:
     """``n`` stacked unicycles (eq. 1): state ``(X_1, Y_1, th_1, ..., X_n, Y_n, th_n)``,
-    input ``(v_1, w_1, ..., v_n, w_n)``."""
-    n = check_int("n", n, 1)
+    input ``(v_1, w_1, ..., v_n, w_n)``.
 
-    def g(x: np.ndarray) -> np.ndarray:
-        G = np.zeros((3 * n, 2 * n))
-        th = x[2::3]
-        i = np.arange(n)
-        G[3 * i, 2 * i] = np.cos(th)
-        G[3 * i + 1, 2 * i] = np.sin(th)
-        G[3 * i + 2, 2 * i + 1] = 1.0
-        return G
-    return ControlAffine(f"unicycles_{n}", 3 * n, 2 * n, lambda x: np.zeros(3 * n), g)
+    ``g(x)`` is a :class:`StackedUnicycleG`: ``g(x) @ u`` costs ``O(n)`` (a dense ``g``
+    costs ``O(n^2)`` to build and to multiply, 16 times per RK4 control period) and gives
+    the same numbers (each output is one product, the dense product adds exact zeros)."""
+    n = check_int("n", n, 1)
+    return ControlAffine(f"unicycles_{n}", 3 * n, 2 * n, lambda x: np.zeros(3 * n),
+                         lambda x: StackedUnicycleG(np.asarray(x, float)[2::3]))
 
 
 def _as_barrier(ob: EllipseObstacle) -> QuadraticBarrier:
@@ -80,6 +130,27 @@ def obstacle_barriers(scene: MultiRobotScene) -> list[QuadraticBarrier]:
     """Ellipse barriers on the points, inflated conservatively by ``r + a + margin``
     (:meth:`cbfkit.barriers.QuadraticBarrier.inflate`)."""
     return [_as_barrier(o).inflate(scene.obstacle_inflation) for o in scene.obstacles]
+
+
+def _near(tree_a, tree_b, r: float) -> np.ndarray:
+    if tree_b is None and tree_a.n <= 64:          # small: all pairs (condensed, i < j)
+        from scipy.spatial.distance import pdist
+
+        i, j = np.triu_indices(tree_a.n, 1)
+        keep = pdist(tree_a.data) <= r * (1 + 1e-9) + 1e-12
+        return np.column_stack([i[keep], j[keep]]).astype(np.int64).reshape(-1, 2)
+    return _near_tree(tree_a, tree_b, r)
+
+
+def _near_tree(tree_a, tree_b, r: float) -> np.ndarray:
+    """Index pairs ``(i, j)`` ``(k, 2)`` with ``||a_i - b_j|| <= r`` (slightly more: the
+    caller filters with its own distance formula), or, with ``tree_b=None``, the pairs
+    ``i < j`` of ``tree_a``."""
+    r = r * (1 + 1e-9) + 1e-12
+    if tree_b is None:
+        return np.asarray(tree_a.query_pairs(r, output_type="ndarray"), dtype=np.int64).reshape(-1, 2)
+    m = tree_a.sparse_distance_matrix(tree_b, r, output_type="ndarray")
+    return np.column_stack([m["i"], m["j"]]).astype(np.int64).reshape(-1, 2)
 
 
 class CentralizedCbfQp:
@@ -103,6 +174,8 @@ class CentralizedCbfQp:
     def __init__(self, n: int, barriers, robot: RobotParams, alpha: float, alpha_pair: float,
                  pair_distance: float, *, eps: float = 1e-5, prune: bool = True, buffer: float = 1.0,
                  rho: float = 2.0):
+        from scipy.spatial import cKDTree
+
         self.n = check_int("n", n, 1)
         self.barriers = list(barriers)
         for j, bar in enumerate(self.barriers):
@@ -118,9 +191,7 @@ class CentralizedCbfQp:
         self.buffer = check_positive("buffer", buffer, allow_zero=True)
         self.rho = check_positive("rho", rho)
         self.prune = bool(prune)
-        self.all_pairs = np.array(list(combinations(range(self.n), 2)), dtype=int).reshape(-1, 2)
         M = len(self.barriers)
-        self.all_obs = np.array([(i, j) for i in range(self.n) for j in range(M)], dtype=int).reshape(-1, 2)
         # ||u_p||^2 = v^2 + a^2 omega^2 <= u_max^2 for every admissible input
         self.u_max = float(np.hypot(max(robot.v_max, -robot.v_min), robot.lookahead * robot.omega_max))
         u = self.u_max
@@ -133,16 +204,42 @@ class CentralizedCbfQp:
             self.r_need_obs[j] = (lmax * u + np.sqrt((lmax * u) ** 2 + self.alpha ** 2 * lmin * bar.rho ** 2)) \
                 / (self.alpha * lmin)
         self._centers = np.array([bar.c for bar in self.barriers]).reshape(M, 2)
+        self._Es = np.array([bar.Em for bar in self.barriers]).reshape(M, 2, 2)
+        self._rho2 = np.array([bar.rho ** 2 for bar in self.barriers])
+        self._obs_tree = cKDTree(self._centers) if M else None
+        self._all_pairs = self._all_obs = None
         self.rebuilds = 0
+        self.last_info = None
         self._osqp = None
         self._x_prev = None
-        self._build(self.all_pairs, self.all_obs)
+        self._active = None          # keys of the previous solution's active rows (warm start)
+        self._p_build = None         # look-ahead points at the last selection of rows
+        self._eyes = {}
+        if not self.prune:
+            self._build(self.all_pairs, self.all_obs)
+
+    @property
+    def all_pairs(self) -> np.ndarray:
+        """Every pair ``(i, k)``, ``i < k``, lexicographic, ``(N(N-1)/2, 2)`` (built on first use)."""
+        if self._all_pairs is None:
+            i, k = np.triu_indices(self.n, 1)
+            self._all_pairs = np.column_stack([i, k]).astype(np.int64).reshape(-1, 2)
+        return self._all_pairs
+
+    @property
+    def all_obs(self) -> np.ndarray:
+        """Every (agent, obstacle) row, agent-major, ``(N M, 2)`` (built on first use)."""
+        if self._all_obs is None:
+            M = len(self.barriers)
+            self._all_obs = np.column_stack([np.repeat(np.arange(self.n), M),
+                                             np.tile(np.arange(M), self.n)]).astype(np.int64).reshape(-1, 2)
+        return self._all_obs
 
     def _build(self, pairs: np.ndarray, obs: np.ndarray) -> None:
         """Fix the sparsity pattern: the given (agent, obstacle) rows, pair rows, input rows."""
         import scipy.sparse as sp
 
-        N = self.n
+        N, M = self.n, len(self.barriers)
         self.pairs, self.obs = pairs, obs
         K, P_ = len(obs), len(pairs)
         rows, cols = [], []
@@ -158,59 +255,117 @@ class CentralizedCbfQp:
         self._rows = np.concatenate(rows)
         self._cols = np.concatenate(cols)
         self.m_rows = K + P_ + 2 * N
+        self._n_cbf = K + P_
         nnz = self._rows.size
         coo = sp.coo_matrix((np.arange(1, nnz + 1, dtype=float), (self._rows, self._cols)),
                             shape=(self.m_rows, 2 * N))
         csc = coo.tocsc(); csc.sort_indices()
         self._perm = csc.data.astype(int) - 1           # CSC slot -> COO entry
         self._A_pattern = csc
+        csr = coo.tocsr(); csr.sort_indices()
+        self._perm_csr = csr.data.astype(int) - 1       # CSR slot -> COO entry
+        self._A_csr = csr
+        # the rows as A_acc u >= b_acc (upper input rows negated) for the acceptance test
+        inp = self._rows >= self._n_cbf
+        self._inp_entries = np.flatnonzero(inp)
+        acc = sp.coo_matrix((np.arange(1, nnz + inp.sum() + 1, dtype=float),
+                             (np.concatenate([self._rows, self.m_rows + self._rows[inp] - self._n_cbf]),
+                              np.concatenate([self._cols, self._cols[inp]]))),
+                            shape=(self.m_rows + 2 * N, 2 * N)).tocsr()
+        acc.sort_indices()
+        self._perm_acc = acc.data.astype(int) - 1
+        self._A_acc = acc
+        # row keys (sorted) for carrying the active set across a rebuild
+        self._obs_keys = obs[:, 0] * max(M, 1) + obs[:, 1]
+        self._pair_keys = pairs[:, 0] * N + pairs[:, 1]
+        self._Eo, self._co, self._rho2o = self._Es[obs[:, 1]], self._centers[obs[:, 1]], self._rho2[obs[:, 1]]
+        inp_agent = np.repeat(np.arange(N), 2)
+        self._row_agent = (np.concatenate([obs[:, 0], pairs[:, 0], inp_agent]).astype(np.int64),
+                           np.concatenate([obs[:, 0], pairs[:, 1], inp_agent]).astype(np.int64))
         self._osqp = None
 
     def _select_pairs(self, states: np.ndarray) -> None:
         """Drop rows that no admissible input can violate, which leaves the QP's solution
         unchanged: pair rows with ``alpha_pair h_ik >= 4 ||d|| u_max`` (implied by
         ``||d|| >= r_need``) and obstacle rows with ``alpha h_j >= ||grad h_j|| u_max``
-        (implied by ``||p_i - c_j|| >= r_need_obs[j]``). The kept sets include a ``buffer``
-        (m) and are rebuilt only when an excluded row comes within its radius."""
-        if not self.prune or (len(self.all_pairs) == 0 and len(self.all_obs) == 0):
+        (implied by ``||p_i - c_j|| >= r_need_obs[j]``). The kept sets are the rows within
+        ``r_need + buffer`` (``r_need_obs[j] + buffer``) of the points ``p_b`` of the last
+        selection (k-d tree queries, no all-pairs distances) and are rebuilt only when an
+        excluded row comes within its radius.
+
+        Cheap completeness test (a Verlet-list bound): every excluded pair had
+        ``||d|| >= r_need + buffer`` at ``p_b``, so with ``delta = max_i ||p_i - p_b,i||`` it
+        still has ``||d|| >= r_need + buffer - 2 delta >= r_need`` while ``2 delta <= buffer``
+        (``delta <= buffer`` for obstacle rows); only when the bound fails are the rows within
+        the radii queried (k-d tree) and compared with the kept sets.
+
+        Safety within a step: ``||p_i'|| = ||(v_i, a omega_i)|| <= u_max`` for every
+        admissible input, whatever the heading, so over a period ``dt`` a pair excluded at the
+        sample keeps ``||d|| >= r_need - 2 u_max dt >= D + 2 u_max (1/alpha_pair - dt)``
+        (because ``r_need >= D + 2 u_max / alpha_pair``): it cannot become unsafe
+        (``h_ik < 0``) within the step while ``alpha_pair dt <= 1``. Likewise an excluded
+        obstacle row keeps ``s >= r_need_obs - u_max dt >= rho / sqrt(lmin) + u_max (lmax /
+        (alpha lmin) - dt)``, so ``h_j > 0`` while ``alpha dt <= 1`` (``lmax >= lmin``).
+        """
+        if not self.prune:
             return
+        from scipy.spatial import cKDTree
+
+        N = self.n
         p = lookahead_point(states, self.robot.lookahead)
-        dist = np.linalg.norm(p[self.all_pairs[:, 0]] - p[self.all_pairs[:, 1]], axis=1)
-        dobs = np.linalg.norm(p[self.all_obs[:, 0]] - self._centers[self.all_obs[:, 1]], axis=1)
-        robs = self.r_need_obs[self.all_obs[:, 1]]
-        if self.rebuilds:
-            kp = np.zeros(len(self.all_pairs), bool)
-            kp[np.isin(self.all_pairs[:, 0] * self.n + self.all_pairs[:, 1],
-                       self.pairs[:, 0] * self.n + self.pairs[:, 1])] = True
-            M = max(len(self.barriers), 1)
-            ko = np.zeros(len(self.all_obs), bool)
-            ko[np.isin(self.all_obs[:, 0] * M + self.all_obs[:, 1], self.obs[:, 0] * M + self.obs[:, 1])] = True
-            if not (np.any(~kp & (dist < self.r_need)) or np.any(~ko & (dobs < robs))):
+        tree = None
+        if self._p_build is not None:
+            dp = p - self._p_build
+            delta = float(np.sqrt(np.max(np.einsum("ij,ij->i", dp, dp))))
+            check_pairs, check_obs = 2 * delta > self.buffer, delta > self.buffer
+            if not (check_pairs or check_obs):
                 return
-        self._build(self.all_pairs[dist < self.r_need + self.buffer], self.all_obs[dobs < robs + self.buffer])
+            tree = cKDTree(p)
+            trigger = False
+            if check_pairs and N > 1:
+                c = _near(tree, None, self.r_need)
+                c = c[np.linalg.norm(p[c[:, 0]] - p[c[:, 1]], axis=1) < self.r_need]
+                trigger = not _all_in(c[:, 0] * N + c[:, 1], self._pair_keys)
+            if not trigger and check_obs and len(self.barriers):
+                c = _near(tree, self._obs_tree, float(self.r_need_obs.max()))
+                c = c[np.linalg.norm(p[c[:, 0]] - self._centers[c[:, 1]], axis=1) < self.r_need_obs[c[:, 1]]]
+                trigger = not _all_in(c[:, 0] * len(self.barriers) + c[:, 1], self._obs_keys)
+            if not trigger:
+                return
+        tree = tree or cKDTree(p)
+        pairs = np.zeros((0, 2), np.int64)
+        if N > 1:
+            pairs = _near(tree, None, self.r_need + self.buffer)
+            pairs = pairs[np.linalg.norm(p[pairs[:, 0]] - p[pairs[:, 1]], axis=1) < self.r_need + self.buffer]
+            pairs = pairs[np.argsort(pairs[:, 0] * N + pairs[:, 1], kind="stable")]
+        obs = np.zeros((0, 2), np.int64)
+        M = len(self.barriers)
+        if M:
+            obs = _near(tree, self._obs_tree, float(self.r_need_obs.max()) + self.buffer)
+            obs = obs[np.linalg.norm(p[obs[:, 0]] - self._centers[obs[:, 1]], axis=1)
+                      < self.r_need_obs[obs[:, 1]] + self.buffer]
+            obs = obs[np.argsort(obs[:, 0] * M + obs[:, 1], kind="stable")]
+        self._build(pairs, obs)
+        self._p_build = p.copy()
         self.rebuilds += 1
 
     # ----------------------------------------------------------------- rows
-    def rows(self, states: np.ndarray):
-        """COO values ``(nnz,)``, bounds ``l, u`` ``(m_rows,)`` of the kept rows, and the
-        values of *all* barriers (``N*M`` obstacle, then all ``N(N-1)/2`` pairs) at
-        ``states`` ``(N, 3)``."""
-        N, M = self.n, len(self.barriers)
+    def _kept_rows(self, states: np.ndarray):
+        """COO values ``(nnz,)`` and bounds ``l, u`` ``(m_rows,)`` of the kept rows."""
+        if self._p_build is None and self.prune:
+            self._select_pairs(states)
+        N = self.n
         rob = self.robot
         p = lookahead_point(states, rob.lookahead)
         th = states[:, 2]
         c, s = np.cos(th), np.sin(th)
-        if M:
-            h_all_obs = np.array([b.value(p) for b in self.barriers]).T.reshape(-1)   # (N*M,) agent-major
-            g_all_obs = np.stack([b.grad(p) for b in self.barriers], axis=1).reshape(-1, 2)
-            kept = self.obs[:, 0] * M + self.obs[:, 1]
-            h_obs, g_obs = h_all_obs[kept], g_all_obs[kept]
-        else:
-            h_all_obs, h_obs, g_obs = np.zeros(0), np.zeros(0), np.zeros((0, 2))
+        self._cos, self._sin = c, s
+        w = p[self.obs[:, 0]] - self._co
+        Ew = np.einsum("kij,kj->ki", self._Eo, w)
+        h_obs = np.einsum("ki,ki->k", w, Ew) - self._rho2o
+        g_obs = 2.0 * Ew
         d = p[self.pairs[:, 0]] - p[self.pairs[:, 1]]
         h_pair = np.einsum("ij,ij->i", d, d) - self.D ** 2
-        dall = p[self.all_pairs[:, 0]] - p[self.all_pairs[:, 1]]
-        h_all = np.einsum("ij,ij->i", dall, dall) - self.D ** 2
         # every row is divided by its norm (same feasible set, better conditioned for ADMM)
         so = 1.0 / np.maximum(np.linalg.norm(g_obs, axis=1), 1e-12)
         sp_ = 1.0 / np.maximum(2.0 * np.sqrt(2.0) * np.linalg.norm(d, axis=1), 1e-12)
@@ -222,7 +377,30 @@ class CentralizedCbfQp:
                              np.ravel(np.column_stack([np.full(N, rob.v_min), np.full(N, -aw)]))])
         hi = np.concatenate([np.full(len(h_obs) + len(d), np.inf),
                              np.ravel(np.column_stack([np.full(N, rob.v_max), np.full(N, aw)]))])
-        return vals, lo, hi, np.concatenate([h_all_obs, h_all])
+        return vals, lo, hi, p
+
+    def barrier_values(self, states: np.ndarray) -> np.ndarray:
+        """Values of *all* barriers at ``states`` ``(N, 3)``: ``N*M`` obstacle rows
+        (agent-major), then all ``N(N-1)/2`` pairs (lexicographic), ``O(N M + N^2)``."""
+        from scipy.spatial.distance import pdist
+
+        p = lookahead_point(states, self.robot.lookahead)
+        if len(self.barriers):
+            w0 = p[:, 0, None] - self._centers[None, :, 0]         # (N, M)
+            w1 = p[:, 1, None] - self._centers[None, :, 1]
+            E = self._Es
+            h_obs = (w0 * (E[:, 0, 0] * w0 + E[:, 0, 1] * w1) + w1 * (E[:, 1, 0] * w0 + E[:, 1, 1] * w1)
+                     - self._rho2).reshape(-1)
+        else:
+            h_obs = np.zeros(0)
+        h_pair = pdist(p, "sqeuclidean") - self.D ** 2 if self.n > 1 else np.zeros(0)
+        return np.concatenate([h_obs, h_pair])
+
+    def rows(self, states: np.ndarray):
+        """COO values ``(nnz,)``, bounds ``l, u`` ``(m_rows,)`` of the kept rows, and the
+        values of *all* barriers (:meth:`barrier_values`) at ``states`` ``(N, 3)``."""
+        vals, lo, hi, _ = self._kept_rows(states)
+        return vals, lo, hi, self.barrier_values(states)
 
     def dense_rows(self, states: np.ndarray):
         """The same constraints as ``A u >= b`` (two-sided rows split), dense, for cvxpy."""
@@ -242,40 +420,45 @@ class CentralizedCbfQp:
     def solve(self, states, up_ref, *, solver: str = "osqp") -> QpStep:
         """Filter the nominal point velocities ``up_ref`` ``(N, 2)`` at ``states`` ``(N, 3)``.
 
-        ``solver="osqp"``: direct sparse OSQP, warm-started; any other string is passed to
-        :func:`cbfkit.qp.cbf_qp` as the cvxpy solver (e.g. ``"CLARABEL"``, ``"OSQP"``).
+        ``solver``: ``"auto"``, ``"daqp"``, ``"split"``, ``"osqp"`` (module docstring); any
+        other string is passed to :func:`cbfkit.qp.cbf_qp` as the cvxpy solver (e.g.
+        ``"CLARABEL"``, ``"OSQP"``). The default stays ``"osqp"`` for the single-robot users
+        (:mod:`cbfkit.wmr`); :func:`run` and :func:`controller` use ``"auto"``.
 
         A result is ``"optimal"`` only if it satisfies every kept row to a tolerance relative
-        to that row (:func:`cbfkit.qp.satisfies_rows`). Before a failure is reported, the
-        OSQP path retries: warm-started OSQP, then a cold-started OSQP, then cvxpy with
-        CLARABEL (which has its own retries, :func:`cbfkit.qp.cbf_qp`); ``QpStep.retries``
-        counts the attempts after the first, and the status of a step that every attempt
-        failed is ``"infeasible"`` if one of them certified infeasibility, else the first
-        attempt's status.
+        to that row (:func:`cbfkit.qp.satisfies_rows`). Before a failure is reported, a
+        direct path retries: the chosen back end (``"daqp"``/``"split"``), then
+        warm-started OSQP, then a cold-started OSQP, then cvxpy with CLARABEL (which has its
+        own retries, :func:`cbfkit.qp.cbf_qp`); ``QpStep.retries`` counts the attempts after
+        the first, and the status of a step that every attempt failed is ``"infeasible"`` if
+        one of them certified infeasibility, else the first attempt's status.
         """
         states = as_array("states", states, (self.n, 3))
         up_ref = as_array("up_ref", up_ref, (self.n, 2))
         self._select_pairs(states)
-        if solver == "osqp":
-            return self._solve_osqp(states, up_ref)
+        if solver == "auto":
+            solver = ("daqp" if self.n <= DAQP_MAX_N else "split") if _has_daqp() else "osqp"
+        if solver in DIRECT_SOLVERS:
+            return self._solve_direct(states, up_ref, solver)
         A, b, h = self.dense_rows(states)
         t0 = time.perf_counter()
         res = cbf_qp(up_ref.ravel(), A, b, method="cvxpy", solver=solver)
         dt = time.perf_counter() - t0
         if not res.ok:
-            return QpStep(None, None, h, res.status, dt, res.retries)
+            return QpStep(None, None, h, res.status, dt, res.retries, solver)
         up = res.u.reshape(self.n, 2)
-        return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, res.retries)
+        return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, res.retries, solver)
 
-    def _accept(self, x, Ax, lo, hi, up_ref) -> bool:
-        """Does the OSQP point ``x`` satisfy every kept row ``lo <= A x <= hi``, each to a
-        tolerance relative to that row (OSQP's ``eps`` as the absolute floor)?"""
-        import scipy.sparse as sp
-
-        A = self._A_pattern.copy(); A.data = Ax
-        fin = np.isfinite(hi)
-        return satisfies_rows(x, sp.vstack([A, -A[fin]], format="csr"), np.concatenate([lo, -hi[fin]]),
-                              u_ref=up_ref.ravel(), rtol=10 * self.eps, atol=10 * self.eps)
+    def _accept(self, x, vals, lo, hi, up_ref, tol: float) -> bool:
+        """Does ``x`` satisfy every kept row ``lo <= A x <= hi``, each to the tolerance ``tol``
+        relative to that row (:func:`cbfkit.qp.satisfies_rows`, ``tol`` also the absolute floor)?"""
+        A = self._A_acc
+        A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
+        b = np.concatenate([lo, -hi[self._n_cbf:]])
+        if not np.all(np.isfinite(x)):
+            return False
+        neg = np.flatnonzero(A @ x < b)      # only these rows can have a non-zero violation
+        return satisfies_rows(x, A[neg], b[neg], u_ref=up_ref.ravel(), rtol=tol, atol=tol)
 
     def _osqp_solver(self, q, Ax, lo, hi, warm_x):
         import osqp
@@ -291,90 +474,240 @@ class CentralizedCbfQp:
             s.warm_start(x=warm_x)
         return s
 
-    def _solve_osqp(self, states, up_ref) -> QpStep:
+    def _step(self, states, x, h_fn, status, dt, retries, solver):
+        self._x_prev = np.asarray(x, float).copy()
+        up = self._x_prev.reshape(self.n, 2)
+        return QpStep(up, self._to_vw(states, up), h_fn(), status, dt, retries, solver)
+
+    def _solve_direct(self, states, up_ref, solver: str) -> QpStep:
         import osqp
 
-        vals, lo, hi, h = self.rows(states)
+        vals, lo, hi, _ = self._kept_rows(states)
+        h_fn = lambda: self.barrier_values(states)  # noqa: E731
         q = -2.0 * up_ref.ravel()
         Ax = vals[self._perm]
         t0 = time.perf_counter()
+        A = self._A_csr
+        A.data = vals[self._perm_csr]
+        u0 = up_ref.ravel()
+        r0 = A @ u0
+        if np.all(r0 >= lo) and np.all(r0 <= hi):     # u_ref satisfies every row: it is the solution
+            self._active = None
+            return self._step(states, u0, h_fn, OPTIMAL, time.perf_counter() - t0, 0, "u_ref")
+        statuses, attempt = [], 0
+        if solver in ("daqp", "split"):
+            x, st = self._daqp_dense(vals, lo, hi, u0) if solver == "daqp" else self._daqp(A, lo, hi, u0, vals)
+            if x is not None and self._accept(x, vals, lo, hi, up_ref, 1e-9):
+                return self._step(states, x, h_fn, OPTIMAL, time.perf_counter() - t0, 0, solver)
+            statuses.append(st)
+            attempt = 1
         if self._osqp is None:
             self._osqp = self._osqp_solver(q, Ax, lo, hi, self._x_prev)
         else:
             self._osqp.update(q=q, l=lo, u=hi, Ax=Ax)
-        with _quiet_stdout():
-            res = self._osqp.solve(raise_error=False)
-        dt = time.perf_counter() - t0
-        self.last_info = res.info
+        res = self._osqp.solve(raise_error=False)
         S = osqp.SolverStatus
-        statuses = []
-        for attempt in range(2):
+        for k in range(2):
+            self.last_info = res.info
             st = res.info.status_val
-            if st == S.OSQP_SOLVED and self._accept(np.asarray(res.x, float), Ax, lo, hi, up_ref):
-                self._x_prev = np.asarray(res.x, float).copy()
-                up = self._x_prev.reshape(self.n, 2)
-                return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, attempt)
+            if st == S.OSQP_SOLVED and self._accept(np.asarray(res.x, float), vals, lo, hi, up_ref, 10 * self.eps):
+                y = np.asarray(res.y, float)      # OSQP: y < 0 at an active lower bound, > 0 at an upper one
+                act = np.flatnonzero(np.abs(y) > 1e-9)
+                self._active = self._active_keys(act, np.where(y[act] < 0, 1.0, -1.0))
+                return self._step(states, res.x, h_fn, OPTIMAL, time.perf_counter() - t0, attempt + k, "osqp")
             if st in (S.OSQP_PRIMAL_INFEASIBLE, S.OSQP_PRIMAL_INFEASIBLE_INACCURATE):
                 statuses.append(INFEASIBLE)
             elif st == S.OSQP_SOLVED:
                 statuses.append(f"{SOLVER_ERROR}: osqp solution violates a row beyond tolerance")
             else:
                 statuses.append(f"{SOLVER_ERROR}: osqp {res.info.status}")
-            if attempt == 0:   # cold start: a fresh solver, no warm start
-                t1 = time.perf_counter()
+            if k == 0:   # cold start: a fresh solver, no warm start
                 self._osqp = self._osqp_solver(q, Ax, lo, hi, None)
-                with _quiet_stdout():
-                    res = self._osqp.solve(raise_error=False)
-                dt += time.perf_counter() - t1
-                self.last_info = res.info
+                res = self._osqp.solve(raise_error=False)
         # last resort: the same rows through cvxpy (CLARABEL, then its own retries)
-        A, b, _ = self.dense_rows(states)
-        t1 = time.perf_counter()
-        r = cbf_qp(up_ref.ravel(), A, b, method="cvxpy", solver="CLARABEL")
-        dt += time.perf_counter() - t1
+        Ad, b, _ = self.dense_rows(states)
+        r = cbf_qp(up_ref.ravel(), Ad, b, method="cvxpy", solver="CLARABEL")
+        dt = time.perf_counter() - t0
+        retries = attempt + 2 + r.retries
         if r.ok:
-            self._x_prev = r.u.copy()
             self._osqp = None          # rebuilt, warm-started from this point, at the next step
-            up = r.u.reshape(self.n, 2)
-            return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, 2 + r.retries)
+            return self._step(states, r.u, h_fn, OPTIMAL, dt, retries, "cvxpy CLARABEL")
         status = INFEASIBLE if INFEASIBLE in statuses + [r.status] else statuses[0]
-        return QpStep(None, None, h, status, dt, 2 + r.retries)
+        return QpStep(None, None, h_fn(), status, dt, retries, "")
+
+    # ------------------------------------------------------------- DAQP back ends
+    def _active_keys(self, W: np.ndarray, side: np.ndarray):
+        """Row indices ``W`` with sides (+1 lower, -1 upper) as pattern-independent keys."""
+        K, P_ = len(self.obs), len(self.pairs)
+        cls = np.where(W < K, 0, np.where(W < K + P_, 1, 2))
+        key = np.where(cls == 0, self._obs_keys[np.minimum(W, max(K - 1, 0))] if K else 0,
+                       np.where(cls == 1, self._pair_keys[np.clip(W - K, 0, max(P_ - 1, 0))] if P_ else 0,
+                                W - K - P_))
+        return cls, key, side
+
+    def _warm_rows(self):
+        """The previous solution's active rows mapped into the current pattern."""
+        if self._active is None:
+            return np.zeros(0, np.int64), np.zeros(0)
+        cls, key, side = self._active
+        K, P_ = len(self.obs), len(self.pairs)
+        out_w, out_s = [], []
+        for c, keys, off in ((0, self._obs_keys, 0), (1, self._pair_keys, K)):
+            sel = cls == c
+            if not sel.any() or not len(keys):
+                continue
+            pos = np.searchsorted(keys, key[sel])
+            ok = (pos < len(keys)) & (keys[np.minimum(pos, len(keys) - 1)] == key[sel])
+            out_w.append(off + pos[ok]); out_s.append(side[sel][ok])
+        sel = cls == 2
+        out_w.append(K + P_ + key[sel]); out_s.append(side[sel])
+        return np.concatenate(out_w).astype(np.int64), np.concatenate(out_s).astype(float)
+
+    def _eye2(self, k: int) -> np.ndarray:
+        """``2 I_k`` (cached): the Hessian of ``||u - u_ref||^2``."""
+        H = self._eyes.get(k)
+        if H is None:
+            H = self._eyes[k] = 2.0 * np.eye(k)
+        return H
+
+    def _daqp_dense(self, vals, lo, hi, u0):
+        """The whole QP, dense, by DAQP (cold: its warm start took more iterations here)."""
+        import daqp
+
+        Ad = np.zeros((self.m_rows, 2 * self.n))
+        Ad[self._rows, self._cols] = vals
+        x, _, flag, info = daqp.solve(self._eye2(2 * self.n), -2.0 * u0, Ad,
+                                      np.where(np.isfinite(hi), hi, 1e30), np.where(np.isfinite(lo), lo, -1e30),
+                                      np.zeros(self.m_rows, np.intc))
+        if flag not in (1, 2):
+            return None, (INFEASIBLE if flag == -1 else f"{SOLVER_ERROR}: daqp exit flag {flag}")
+        lam = np.asarray(info["lam"], float)
+        act = np.flatnonzero(lam != 0)
+        self._active = self._active_keys(act, np.where(lam[act] < 0, 1.0, -1.0))
+        return np.asarray(x, float), OPTIMAL
+
+    def _daqp(self, A, lo, hi, u0, vals, max_rounds: int = 50):
+        """Exact solution by constraint generation and decomposition, each part by DAQP.
+
+        ``C`` (candidate rows) starts as the previous step's active rows plus the rows that
+        ``u0`` violates. The QP restricted to ``C`` splits into independent parts: the
+        connected components of the agents linked by a pair row of ``C``. An agent with
+        only its input rows in ``C`` is the projection of ``u0_i`` on its rectangle
+        ``[v_min, v_max] x [-a omega_max, a omega_max]`` in the frame ``(e_i, n_i)`` (a clip);
+        every other part is a small dense QP solved by DAQP (warm-started with its previous
+        active rows). Rows the combined point violates join ``C`` and the parts are solved
+        again. ``C`` only grows, so this ends; the last point is optimal for the restricted
+        QP and satisfies every row, hence is optimal for the full QP (a relaxation's
+        minimiser that is feasible is a minimiser). Returns ``(x or None, status)``."""
+        import daqp
+        from scipy.sparse.csgraph import connected_components
+        import scipy.sparse as sp
+
+        N = self.n
+        nc = self._n_cbf
+        r1, r2 = self._row_agent
+        C = np.zeros(self.m_rows, bool)
+        W, _ = self._warm_rows()
+        C[W] = True
+        r = A @ u0
+        C |= (r < lo) | (r > hi)
+        rob = self.robot
+        aw = rob.lookahead * rob.omega_max
+        lam_all = np.zeros(self.m_rows)
+        x = u0.copy()
+        dirty = np.ones(N, bool)             # agents whose part must be (re)solved
+        ub = np.where(np.isfinite(hi), hi, 1e30); lb = np.where(np.isfinite(lo), lo, -1e30)
+        sense0 = np.zeros(self.m_rows, np.intc)   # DAQP cold: its warm start (sense 1) took more iterations here
+        for rnd in range(max_rounds):
+            self.last_iterations = rnd + 1
+            rows = np.flatnonzero(C)
+            cbf = rows[rows < nc]
+            pr = cbf[cbf >= len(self.obs)]
+            coupled = np.zeros(N, bool)
+            coupled[r1[cbf]] = True
+            coupled[r2[cbf]] = True
+            ncomp, lab = connected_components(
+                sp.csr_matrix((np.ones(len(pr)), (r1[pr], r2[pr])), shape=(N, N)), directed=False)
+            # agents with input rows only: clip in the frame (e_i, n_i)
+            clip = np.zeros(N, bool); clip[r1[rows]] = True; clip &= ~coupled
+            ci = np.flatnonzero(clip)
+            if len(ci):
+                e = np.column_stack([self._cos[ci], self._sin[ci]])
+                nv = np.column_stack([-e[:, 1], e[:, 0]])
+                ue = u0.reshape(N, 2)[ci]
+                a_e = np.clip(np.einsum("ij,ij->i", ue, e), rob.v_min, rob.v_max)
+                a_n = np.clip(np.einsum("ij,ij->i", ue, nv), -aw, aw)
+                x.reshape(N, 2)[ci] = a_e[:, None] * e + a_n[:, None] * nv
+            # coupled parts touched by new rows: DAQP on each (dense blocks from the COO entries)
+            dirty_comp = np.zeros(ncomp, bool); dirty_comp[lab[dirty & coupled]] = True
+            ag = np.flatnonzero(coupled & dirty_comp[lab])
+            if len(ag):
+                ag = ag[np.argsort(lab[ag], kind="stable")]
+                rows_c = rows[coupled[r1[rows]] & dirty_comp[lab[r1[rows]]]]
+                rows_c = rows_c[np.argsort(lab[r1[rows_c]], kind="stable")]
+                la, lr = lab[ag], lab[r1[rows_c]]
+                sa = np.flatnonzero(np.r_[True, la[1:] != la[:-1]])
+                ea = np.r_[sa[1:], len(ag)]
+                sr = np.searchsorted(lr, la[sa]); er = np.searchsorted(lr, la[sa], side="right")
+                ci_of = np.full(N, -1); ci_of[la[sa]] = np.arange(len(sa))       # component -> block
+                loc_a = np.empty(N, np.int64); loc_a[ag] = np.arange(len(ag)) - sa[ci_of[la]]
+                loc_r = np.full(self.m_rows, -1); loc_r[rows_c] = np.arange(len(rows_c)) - sr[ci_of[lr]]
+                ncol = 2 * (ea - sa)
+                off = np.r_[0, np.cumsum((er - sr) * ncol)]
+                ent = np.flatnonzero(loc_r[self._rows] >= 0)
+                er_, ec_ = self._rows[ent], self._cols[ent]
+                blk = ci_of[lab[r1[er_]]]
+                flat = np.zeros(int(off[-1]))
+                flat[off[blk] + loc_r[er_] * ncol[blk] + 2 * loc_a[ec_ // 2] + ec_ % 2] = vals[ent]
+                for k in range(len(sa)):
+                    R = ag[sa[k]:ea[k]]
+                    cols = np.ravel(np.column_stack([2 * R, 2 * R + 1]))
+                    rc = rows_c[sr[k]:er[k]]
+                    nk = len(cols)
+                    xc, _, flag, info = daqp.solve(self._eye2(nk), -2.0 * u0[cols],
+                                                   flat[off[k]:off[k + 1]].reshape(len(rc), nk),
+                                                   ub[rc], lb[rc], sense0[:len(rc)])
+                    if flag not in (1, 2):
+                        return None, (INFEASIBLE if flag == -1 else f"{SOLVER_ERROR}: daqp exit flag {flag}")
+                    x[cols] = xc
+                    lam_all[rc] = info["lam"]
+            r = A @ x
+            tol = 1e-12 * (1.0 + np.abs(r))
+            new = ((r < lo - tol) | (r > hi + tol)) & ~C
+            if not new.any():
+                if not np.all(np.isfinite(x)):
+                    return None, f"{SOLVER_ERROR}: daqp: non-finite point"
+                act = np.flatnonzero(lam_all != 0)
+                # clipped agents: their input rows at a bound are active
+                ib = np.flatnonzero(clip[r1[nc:]] & ((np.abs(r[nc:] - lo[nc:]) <= 1e-12) | (np.abs(r[nc:] - hi[nc:]) <= 1e-12))) + nc
+                sides = np.r_[np.where(lam_all[act] < 0, 1.0, -1.0), np.where(np.abs(r[ib] - lo[ib]) <= 1e-12, 1.0, -1.0)]
+                self._active = self._active_keys(np.r_[act, ib], sides)
+                return x, OPTIMAL
+            C |= new
+            dirty[:] = False
+            nr = np.flatnonzero(new)
+            dirty[r1[nr]] = True
+            dirty[r2[nr]] = True
+        return None, f"{SOLVER_ERROR}: daqp: no convergence in {max_rounds} rounds"
 
 
-class _Sink:
-    def write(self, s):
-        return len(s)
-
-    def flush(self):
-        pass
-
-
-@contextmanager
-def _quiet_stdout():
-    """Silence OSQP's "Polishing not needed" message, printed even with ``verbose=False``
-    (through Python's ``sys.stdout`` or, depending on the build, file descriptor 1)."""
-    import sys
-    old = sys.stdout
+def _has_daqp() -> bool:
+    """Is DAQP (the optional extra ``fast``) installed?"""
     try:
-        old.flush()
-    except (AttributeError, ValueError, OSError):
-        pass
-    sys.stdout = _Sink()
-    try:
-        saved = os.dup(1)
-    except OSError:
-        saved = None
-    devnull = os.open(os.devnull, os.O_WRONLY) if saved is not None else None
-    try:
-        if saved is not None:
-            os.dup2(devnull, 1)
-        yield
-    finally:
-        if saved is not None:
-            os.dup2(saved, 1)
-            os.close(saved)
-            os.close(devnull)
-        sys.stdout = old
+        import daqp  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _all_in(keys: np.ndarray, sorted_keys: np.ndarray) -> bool:
+    """Is every element of ``keys`` in the sorted array ``sorted_keys``?"""
+    if not len(keys):
+        return True
+    if not len(sorted_keys):
+        return False
+    pos = np.minimum(np.searchsorted(sorted_keys, keys), len(sorted_keys) - 1)
+    return bool(np.all(sorted_keys[pos] == keys))
 
 
 # ------------------------------------------------------------- deployment checks
@@ -471,10 +804,11 @@ def _nominal(scene: MultiRobotScene, P: np.ndarray) -> np.ndarray:
     return np.where(nrm > scene.v_nominal, u * (scene.v_nominal / np.maximum(nrm, 1e-300)), u)
 
 
-def controller(scene: MultiRobotScene, *, solver: str = "osqp", qp: CentralizedCbfQp | None = None,
+def controller(scene: MultiRobotScene, *, solver: str = "auto", qp: CentralizedCbfQp | None = None,
                timings: list | None = None):
     """``(t, x) -> ControlStep`` with ``x`` the stacked ``(3N,)`` state and ``u`` the
-    stacked ``(v_i, omega_i)``; appends each solver wall time (s) to ``timings``."""
+    stacked ``(v_i, omega_i)``; appends each solver wall time (s) to ``timings``.
+    ``solver`` as in :meth:`CentralizedCbfQp.solve` (default ``"auto"``)."""
     qp = qp or CentralizedCbfQp(scene.n, obstacle_barriers(scene), scene.robot, scene.alpha,
                                 scene.alpha_pair, scene.pair_distance)
     a = scene.robot.lookahead
@@ -490,7 +824,7 @@ def controller(scene: MultiRobotScene, *, solver: str = "osqp", qp: CentralizedC
     return ctrl, qp
 
 
-def run(scene: MultiRobotScene, *, solver: str = "osqp", t_final: float | None = None,
+def run(scene: MultiRobotScene, *, solver: str = "auto", t_final: float | None = None,
         straight_lines: bool = True, on_failure: str = "raise", timings: list | None = None) -> SimResult:
     """Check the deployment conditions, then simulate the N unicycles (RK4, ZOH).
 
@@ -499,7 +833,7 @@ def run(scene: MultiRobotScene, *, solver: str = "osqp", t_final: float | None =
     check_deployment(scene, straight_lines=straight_lines)
     ctrl, qp = controller(scene, solver=solver, timings=timings)
     x0 = np.asarray(scene.starts, float).ravel()
-    last = lambda x: qp.rows(x.reshape(scene.n, 3))[3]
+    last = lambda x: qp.barrier_values(x.reshape(scene.n, 3))
     return simulate(unicycles(scene.n), ctrl, x0, t_final or scene.t_final, scene.dt,
                     on_failure=on_failure, barrier_values=last)
 

@@ -460,6 +460,19 @@ class CentralizedCbfQp:
         neg = np.flatnonzero(A @ x < b)      # only these rows can have a non-zero violation
         return satisfies_rows(x, A[neg], b[neg], u_ref=up_ref.ravel(), rtol=tol, atol=tol)
 
+    def row_violations(self, states: np.ndarray, u_p: np.ndarray) -> np.ndarray:
+        """Relative violation (:func:`cbfkit.qp.row_violation`) of every kept row (all rows
+        when ``prune=False``; upper input rows after the lower ones) at the point
+        velocities ``u_p`` ``(N, 2)``, the states ``(N, 3)``."""
+        from .qp import row_violation
+
+        states = as_array("states", states, (self.n, 3))
+        u = as_array("u_p", u_p, (self.n, 2)).ravel()
+        vals, lo, hi, _ = self._kept_rows(states)
+        A = self._A_acc
+        A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
+        return row_violation(u, A, np.concatenate([lo, -hi[self._n_cbf:]]))
+
     def _osqp_solver(self, q, Ax, lo, hi, warm_x):
         import osqp
         import scipy.sparse as sp

@@ -249,7 +249,7 @@ def main(argv=None) -> list[dict]:
               f"{r['baseline'] if r['baseline'] is None else round(r['baseline'], 2)!s:>14} "
               f"{'-' if r['ratio'] is None else format(r['ratio'], '.4f'):>8} "
               f"{r['target']!s:>7} {r['met']!s:>5} {r['violations']:>5}  {d['used']}")
-    print(f"wrote {args.out}")
+    print(f"wrote {os.path.relpath(args.out, ROOT)}")
     return recs
 
 

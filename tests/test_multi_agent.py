@@ -147,7 +147,7 @@ def test_ellipse_clearance_exact_cases():
 def test_time_solvers_runs_and_agrees():
     out = ma.time_solvers(benchmark_scene(10), steps=4, cvxpy_steps=2)
     assert out["max_solution_diff"] < 1e-3
-    assert np.isfinite(out["osqp_ms"]) and np.isfinite(out["cvxpy_ms"])
+    assert np.isfinite(out["direct_ms"]) and np.isfinite(out["cvxpy_ms"])
 
 
 def test_bad_scene_input():

@@ -25,7 +25,7 @@ Back ends over the same rows (``solver=`` of :meth:`CentralizedCbfQp.solve`):
   ``scripts/bench_multi_agent.py``); ``"osqp"`` when DAQP (extra ``fast``) is missing;
 - ``"daqp"``: DAQP's dual active-set method on the whole QP, dense;
 - ``"split"``: exact constraint generation and decomposition
-  (:meth:`CentralizedCbfQp._daqp`): the candidate rows (previous active rows plus the
+  (:meth:`CentralizedCbfQp._split`): the candidate rows (previous active rows plus the
   rows ``u_ref`` violates) split the team into independent groups, each a small dense DAQP
   problem (or a clip when only its input rows are candidates); rows the combined point
   violates join and the touched groups are solved again;
@@ -209,7 +209,8 @@ class CentralizedCbfQp:
         self._obs_tree = cKDTree(self._centers) if M else None
         self._all_pairs = self._all_obs = None
         self.rebuilds = 0
-        self.last_info = None
+        self.last_info = None        # OSQP's info of the last OSQP solve
+        self.last_rounds = 0         # constraint-generation rounds of the last "split" solve
         self._osqp = None
         self._x_prev = None
         self._active = None          # keys of the previous solution's active rows (warm start)
@@ -509,7 +510,7 @@ class CentralizedCbfQp:
             return self._step(states, u0, h_fn, OPTIMAL, time.perf_counter() - t0, 0, "u_ref")
         statuses, attempt = [], 0
         if solver in ("daqp", "split"):
-            x, st = self._daqp_dense(vals, lo, hi, u0) if solver == "daqp" else self._daqp(A, lo, hi, u0, vals)
+            x, st = self._daqp_dense(vals, lo, hi, u0) if solver == "daqp" else self._split(A, lo, hi, u0, vals)
             if x is not None and self._accept(x, vals, lo, hi, up_ref, 1e-9):
                 return self._step(states, x, h_fn, OPTIMAL, time.perf_counter() - t0, 0, solver)
             statuses.append(st)
@@ -599,16 +600,16 @@ class CentralizedCbfQp:
         self._active = self._active_keys(act, np.where(lam[act] < 0, 1.0, -1.0))
         return np.asarray(x, float), OPTIMAL
 
-    def _daqp(self, A, lo, hi, u0, vals, max_rounds: int = 50):
+    def _split(self, A, lo, hi, u0, vals, max_rounds: int = 50):
         """Exact solution by constraint generation and decomposition, each part by DAQP.
 
         ``C`` (candidate rows) starts as the previous step's active rows plus the rows that
-        ``u0`` violates. The QP restricted to ``C`` splits into independent parts: the
+        ``u0`` or the previous answer violate. The QP restricted to ``C`` splits into independent parts: the
         connected components of the agents linked by a pair row of ``C``. An agent with
         only its input rows in ``C`` is the projection of ``u0_i`` on its rectangle
         ``[v_min, v_max] x [-a omega_max, a omega_max]`` in the frame ``(e_i, n_i)`` (a clip);
-        every other part is a small dense QP solved by DAQP (warm-started with its previous
-        active rows). Rows the combined point violates join ``C`` and the parts are solved
+        every other part is a small dense QP solved by DAQP (cold: DAQP's warm start took
+        more iterations on these problems). Rows the combined point violates join ``C`` and the parts are solved
         again. ``C`` only grows, so this ends; the last point is optimal for the restricted
         QP and satisfies every row, hence is optimal for the full QP (a relaxation's
         minimiser that is feasible is a minimiser). Returns ``(x or None, status)``."""
@@ -635,7 +636,7 @@ class CentralizedCbfQp:
         ub = np.where(np.isfinite(hi), hi, 1e30); lb = np.where(np.isfinite(lo), lo, -1e30)
         sense0 = np.zeros(self.m_rows, np.intc)   # DAQP cold: its warm start (sense 1) took more iterations here
         for rnd in range(max_rounds):
-            self.last_iterations = rnd + 1
+            self.last_rounds = rnd + 1
             rows = np.flatnonzero(C)
             cbf = rows[rows < nc]
             pr = cbf[cbf >= len(self.obs)]

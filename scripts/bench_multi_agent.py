@@ -233,7 +233,7 @@ def main(argv=None) -> list[dict]:
         ap.error("--steps must be >= 2 and every --n >= 1")
     rmax = args.robotarium_max_n if args.robotarium_max_n is not None else (100 if args.quick else 200)
     try:
-        res = run(ns, steps, args.solver, rmax, 3 if args.quick else 5, args.robotarium_python,
+        res = run(ns, steps, args.solver, rmax, 3, args.robotarium_python,
                   not args.no_robotarium, args.full_rows_max)
     except RuntimeError as e:
         ap.exit(2, f"bench_multi_agent: {e}\n")

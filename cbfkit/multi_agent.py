@@ -604,15 +604,16 @@ class CentralizedCbfQp:
         """Exact solution by constraint generation and decomposition, each part by DAQP.
 
         ``C`` (candidate rows) starts as the previous step's active rows plus the rows that
-        ``u0`` or the previous answer violate. The QP restricted to ``C`` splits into independent parts: the
-        connected components of the agents linked by a pair row of ``C``. An agent with
-        only its input rows in ``C`` is the projection of ``u0_i`` on its rectangle
-        ``[v_min, v_max] x [-a omega_max, a omega_max]`` in the frame ``(e_i, n_i)`` (a clip);
-        every other part is a small dense QP solved by DAQP (cold: DAQP's warm start took
-        more iterations on these problems). Rows the combined point violates join ``C`` and the parts are solved
-        again. ``C`` only grows, so this ends; the last point is optimal for the restricted
-        QP and satisfies every row, hence is optimal for the full QP (a relaxation's
-        minimiser that is feasible is a minimiser). Returns ``(x or None, status)``."""
+        ``u0`` or the previous answer violate. The QP restricted to ``C`` splits into
+        independent parts: the connected components of the agents linked by a pair row of
+        ``C``. An agent with only input rows in ``C`` is the projection of ``u0_i`` on its
+        rectangle ``[v_min, v_max] x [-a omega_max, a omega_max]`` in the frame
+        ``(e_i, n_i)`` (a clip); every other part is a small dense QP solved by DAQP (cold:
+        DAQP's warm start took more iterations on these problems). Rows the combined point
+        violates join ``C`` and the parts they touch are solved again. ``C`` only grows, so
+        this ends; the last point is optimal for a relaxation of the QP (rows between ``C``
+        and all) and satisfies every row, hence is optimal for the full QP. Returns
+        ``(x or None, status)``."""
         import daqp
         from scipy.sparse.csgraph import connected_components
         import scipy.sparse as sp
@@ -634,7 +635,7 @@ class CentralizedCbfQp:
         x = u0.copy()
         dirty = np.ones(N, bool)             # agents whose part must be (re)solved
         ub = np.where(np.isfinite(hi), hi, 1e30); lb = np.where(np.isfinite(lo), lo, -1e30)
-        sense0 = np.zeros(self.m_rows, np.intc)   # DAQP cold: its warm start (sense 1) took more iterations here
+        sense0 = np.zeros(self.m_rows, np.intc)   # DAQP cold (sense 0)
         for rnd in range(max_rounds):
             self.last_rounds = rnd + 1
             rows = np.flatnonzero(C)
@@ -696,8 +697,9 @@ class CentralizedCbfQp:
                     return None, f"{SOLVER_ERROR}: daqp: non-finite point"
                 act = np.flatnonzero(lam_all != 0)
                 # clipped agents: their input rows at a bound are active
-                ib = np.flatnonzero(clip[r1[nc:]] & ((np.abs(r[nc:] - lo[nc:]) <= 1e-12) | (np.abs(r[nc:] - hi[nc:]) <= 1e-12))) + nc
-                sides = np.r_[np.where(lam_all[act] < 0, 1.0, -1.0), np.where(np.abs(r[ib] - lo[ib]) <= 1e-12, 1.0, -1.0)]
+                at_lo, at_hi = np.abs(r[nc:] - lo[nc:]) <= 1e-12, np.abs(r[nc:] - hi[nc:]) <= 1e-12
+                ib = np.flatnonzero(clip[r1[nc:]] & (at_lo | at_hi)) + nc
+                sides = np.r_[np.where(lam_all[act] < 0, 1.0, -1.0), np.where(at_lo[ib - nc], 1.0, -1.0)]
                 self._active = self._active_keys(np.r_[act, ib], sides)
                 return x, OPTIMAL
             C |= new

@@ -16,7 +16,7 @@ Baseline, measured in the same run: the Robotarium simulator's
 the registry, cvxopt, every pair, no obstacle or unicycle rows, its own settings
 ``reltol = feastol = 1e-2``), called on the same look-ahead points and nominal point velocities
 (pre-scaled by it to its ``magnitude_limit = 0.2`` m/s) by a worker in its **own** virtual
-environment (``_build/bench-env``, created on first use with ``python -m venv`` + pip, or
+environment (a user cache folder, :func:`bench_env_dir`, created on first use with ``python -m venv`` + pip, or
 ``--robotarium-python PATH``), never the book's. Its dense ``C(N, 2) x 2N`` matrix limits it to
 N <= ``--robotarium-max-n`` (100 with ``--quick``: 0.4 s per call there; 10 s at N = 200).
 
@@ -30,6 +30,7 @@ baseline``; targets (issue 12): N = 100 <= 3 ms and N = 1,000 <= 60 ms per step,
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import subprocess
@@ -108,27 +109,39 @@ def measure_ours(n: int, steps: int, solver: str = "auto", full_rows_max: int = 
 
 
 # ------------------------------------------------------------------ the Robotarium, in its own venv
+def bench_env_dir() -> Path:
+    """Where the Robotarium's environment lives: ``$CBFKIT_BENCH_ENV`` if set, else
+    ``$XDG_CACHE_HOME/cbfkit-book/bench-env-<pins>`` (``~/.cache`` by default), outside the
+    clone so that ``make book`` (which empties ``_build``) and fresh clones reuse it; ``<pins>``
+    is a hash of ``RPS_PACKAGES``, so changing a pin makes a new one."""
+    if os.environ.get("CBFKIT_BENCH_ENV"):
+        return Path(os.environ["CBFKIT_BENCH_ENV"])
+    cache = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    tag = hashlib.sha256(" ".join(RPS_PACKAGES).encode()).hexdigest()[:10]
+    return cache / "cbfkit-book" / f"bench-env-{tag}"
+
+
 def robotarium_python(path: str | None = None, create: bool = True) -> tuple[str | None, str]:
     """The interpreter of the benchmark's own environment with the Robotarium simulator:
-    ``path`` if given, else ``_build/bench-env`` (created with ``python -m venv`` and pip on
+    ``path`` if given, else :func:`bench_env_dir` (created with ``python -m venv`` and pip on
     first use when ``create``). Returns ``(python or None, note)``."""
     if path:
         return (path, "given") if Path(path).exists() else (None, f"--robotarium-python {path}: no such file")
-    env = ROOT / "_build" / "bench-env"
+    env = bench_env_dir()
     py = env / ("Scripts/python.exe" if os.name == "nt" else "bin/python")
     probe = [str(py), "-c", "import rps.utilities.barrier_certificates, cvxopt"]
     if py.exists() and subprocess.run(probe, capture_output=True).returncode == 0:
-        return str(py), "existing _build/bench-env"
+        return str(py), "existing " + str(env)
     if not create:
-        return None, "no _build/bench-env (run scripts/bench_multi_agent.py once to create it)"
+        return None, f"no {env} (run scripts/bench_multi_agent.py once to create it)"
     try:
         subprocess.run([sys.executable, "-m", "venv", str(env)], check=True, capture_output=True)
         subprocess.run([str(py), "-m", "pip", "install", "-q", *RPS_PACKAGES], check=True,
                        capture_output=True, timeout=900)
     except (subprocess.CalledProcessError, subprocess.TimeoutExpired, OSError) as e:
         err = getattr(e, "stderr", b"") or b""
-        return None, f"could not create _build/bench-env: {e} {err.decode(errors='replace')[-300:]}"
-    return str(py), "created _build/bench-env (" + ", ".join(RPS_PACKAGES) + ")"
+        return None, f"could not create {env}: {e} {err.decode(errors='replace')[-300:]}"
+    return str(py), f"created {env} (" + ", ".join(RPS_PACKAGES) + ")"
 
 
 WORKER = r'''

@@ -5,6 +5,7 @@ hold) while the dynamics are integrated with ``substeps`` classical RK4 steps.
 """
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 from typing import Callable, NamedTuple
@@ -83,7 +84,8 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
              barrier_values: Callable[[np.ndarray], np.ndarray] | None = None,
              stop: Callable[[float, np.ndarray], bool] | None = None,
              disturbance: Callable[[float, np.ndarray], np.ndarray] | None = None,
-             max_steps: int = MAX_STEPS) -> SimResult:
+             max_steps: int = MAX_STEPS,
+             integrator: Callable[..., np.ndarray] | None = None) -> SimResult:
     """Simulate ``x' = f(x) + g(x) u`` with ``u = controller(t, x).u`` held over each ``dt``.
 
     Parameters
@@ -101,6 +103,10 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         evaluated at each sample and held over the period (like the input)
     max_steps : int  cap on ``round(t_final / dt)``; a longer run raises :class:`CbfkitError`
         instead of running (and growing its lists) for ever
+    integrator : optional ``(x, u, h, d) -> x`` replacing one generic RK4 substep over
+        ``system.f`` / ``system.g`` by the same step specialised to ``system`` (e.g.
+        :func:`rk4_unicycle` for :func:`cbfkit.dynamics.unicycle`); ``d`` is the held
+        disturbance or ``None``
 
     Raises
     ------
@@ -127,6 +133,7 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
     ts, xs, us, urefs, hs, stats = [0.0], [x.copy()], [], [], [], []
     completed = True
     h_sub = dt / substeps
+    step_rk4 = (lambda z, u, h, d: _rk4(system, z, u, h, d)) if integrator is None else integrator
     for k in range(n_steps):
         t = k * dt
         step = controller(t, x)
@@ -147,7 +154,7 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         u = as_array("u", step.u, (system.m,))
         d = None if disturbance is None else as_array("disturbance", disturbance(t, x), (system.n,))
         for _ in range(substeps):
-            x = _rk4(system, x, u, h_sub, d)
+            x = step_rk4(x, u, h_sub, d)
         ts.append(t + dt); xs.append(x.copy()); us.append(u); urefs.append(np.asarray(step.u_ref, float))
         stats.append(step.status)
         if not np.all(np.isfinite(x)):
@@ -176,6 +183,32 @@ def _rk4(system, x, u, h, d=None):
         f = lambda z: system.f(z) + system.g(z) @ u + d
     k1 = f(x); k2 = f(x + 0.5 * h * k1); k3 = f(x + 0.5 * h * k2); k4 = f(x + h * k3)
     return x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+def rk4_unicycle(x: np.ndarray, u: np.ndarray, h: float, d: np.ndarray | None = None) -> np.ndarray:
+    """One classical RK4 step of the unicycle ``(X', Y', theta') = (v cos theta, v sin theta, omega)``
+    (paper A eq. 1, :func:`cbfkit.dynamics.unicycle`) with ``u = (v, omega)`` and the optional
+    disturbance ``d`` ``(3,)`` held.
+
+    The arithmetic of :func:`_rk4` on that system, operation for operation, on Python floats
+    (the generic step builds ``f``, ``g`` and ``g @ u`` arrays 4 times per step): the same
+    result to the last bit. ``x`` ``(3,)``, ``h`` in s; returns the new state ``(3,)``.
+    """
+    X, Y, th = float(x[0]), float(x[1]), float(x[2])
+    v, w = float(u[0]), float(u[1])
+    d0, d1, d2 = (0.0, 0.0, 0.0) if d is None else (float(d[0]), float(d[1]), float(d[2]))
+    cos, sin = math.cos, math.sin
+    hh = 0.5 * h
+    k1x, k1y, k1t = v * cos(th) + d0, v * sin(th) + d1, w + d2
+    t2 = th + hh * k1t
+    k2x, k2y, k2t = v * cos(t2) + d0, v * sin(t2) + d1, w + d2
+    t3 = th + hh * k2t
+    k3x, k3y, k3t = v * cos(t3) + d0, v * sin(t3) + d1, w + d2
+    t4 = th + h * k3t
+    k4x, k4y, k4t = v * cos(t4) + d0, v * sin(t4) + d1, w + d2
+    h6 = h / 6.0
+    return np.array([X + h6 * (k1x + 2 * k2x + 2 * k3x + k4x), Y + h6 * (k1y + 2 * k2y + 2 * k3y + k4y),
+                     th + h6 * (k1t + 2 * k2t + 2 * k3t + k4t)])
 
 
 def filtered_controller(safety_filter, nominal: Callable[[float, np.ndarray], np.ndarray]):

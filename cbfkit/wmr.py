@@ -48,11 +48,11 @@ import numpy as np
 
 from .barriers import QuadraticBarrier, check_start_safe, disk
 from .dynamics import lookahead_inverse, lookahead_point, unicycle, unicycle_input_from_point_velocity
-from .errors import CbfkitError, as_array
+from .errors import CbfkitError, as_array, check_positive
 from .metrics import disk_clearance
 from .qp import _check_solver, cbf_qp, cbf_rows
 from .scenarios.amertet import RobotParams, WmrScene
-from .sim import ControlStep, SimResult, simulate
+from .sim import ControlStep, SimResult, rk4_unicycle, simulate
 
 __all__ = ["obstacle_barriers", "input_bound_rows", "go_to_goal_point", "cbf_controller",
            "nominal_controller", "run", "body_clearance", "point_goal_distance", "time_to_goal",
@@ -124,14 +124,16 @@ def go_to_goal_point(goal, k: float, v_sat: float) -> Callable[[np.ndarray], np.
     return law
 
 
-def cbf_controller(scene: WmrScene, *, solver: str = "osqp",
+def cbf_controller(scene: WmrScene, *, solver: str = "planar",
                    barriers: list[QuadraticBarrier] | None = None):
     """The CBF-QP controller ``(t, x) -> ControlStep`` of the module docstring.
 
     ``ControlStep.u`` and ``.u_ref`` are ``(v, omega)``; ``u_ref = T^{-1} u_p_ref`` is the
-    unfiltered nominal (it may exceed the bounds). ``solver="osqp"`` solves the QP with the
-    sparse warm-started OSQP of :class:`cbfkit.multi_agent.CentralizedCbfQp` (N = 1, the
-    same rows); any other string is a cvxpy solver name for :func:`cbfkit.qp.cbf_qp`.
+    unfiltered nominal (it may exceed the bounds). ``solver="planar"`` (default) solves the QP
+    exactly in the plane (:func:`_planar_controller`: DAQP, then the planar enumeration, then
+    OSQP); ``solver="osqp"`` with the sparse warm-started OSQP of
+    :class:`cbfkit.multi_agent.CentralizedCbfQp` (N = 1, the same rows); any other string is a
+    cvxpy solver name for :func:`cbfkit.qp.cbf_qp`.
     """
     rob = scene.robot
     bars = obstacle_barriers(scene) if barriers is None else list(barriers)
@@ -174,59 +176,59 @@ def cbf_controller(scene: WmrScene, *, solver: str = "osqp",
 def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
     """The CBF-QP of :func:`cbf_controller` solved exactly in the plane (``solver="planar"``).
 
-    The same rows (obstacle rows, then :func:`input_bound_rows`), built from stacked barrier
-    data; the nominal ``u_p_ref`` is kept when it satisfies every row
-    (:func:`cbfkit.qp.satisfies_rows`), else DAQP solves the QP and its point is accepted
-    only if it passes the same relative row check; otherwise :func:`cbfkit.planning.qp2d`
-    (exact enumeration, each candidate checked row by row relative to that row). If no
-    candidate passes, the step goes to the OSQP filter of ``solver="osqp"`` with its retries
-    (warm OSQP, cold OSQP, cvxpy), which decides the status.
+    The same rows (obstacle rows, then :func:`input_bound_rows`), built in place from stacked
+    barrier data; DAQP solves the QP (it returns ``u_p_ref`` itself when that satisfies every
+    row) and its point is accepted only by :func:`cbfkit.qp.satisfies_rows` (one row check per
+    step; it is skipped when every row holds with nonnegative slack, where it is True);
+    otherwise :func:`cbfkit.planning.qp2d` (exact enumeration, each candidate checked row by
+    row relative to that row). If no candidate passes, the step goes to the OSQP filter of
+    ``solver="osqp"`` with its retries (warm OSQP, cold OSQP, cvxpy), which decides the status.
     """
+    import daqp
+
     from .planning import qp2d
     from .qp import satisfies_rows
 
     rob = scene.robot
-    a = rob.lookahead
-    law = go_to_goal_point(scene.goal, scene.k_goal, scene.v_nominal)
+    a = check_positive("a (look-ahead distance)", rob.lookahead)
+    gx, gy = (float(v) for v in as_array("goal", scene.goal, (2,)))
+    k_goal, v_sat = float(scene.k_goal), float(scene.v_nominal)
     M = len(barriers)
     C = np.array([b.c for b in barriers]).reshape(M, 2)
     E = np.array([b.Em for b in barriers]).reshape(M, 2, 2)
     rho2 = np.array([b.rho ** 2 for b in barriers])
     alpha = scene.alpha
+    A = np.empty((M + 4, 2)); b = np.empty(M + 4)
+    b[M:] = input_bound_rows(0.0, rob)[1]                 # the bounds do not depend on theta
+    H = np.eye(2); upper = np.full(M + 4, 1e30)
     fallback: list = []
 
     def ctrl(t: float, x: np.ndarray) -> ControlStep:
         th = float(x[2])
         c, s = math.cos(th), math.sin(th)
-        p = np.array([x[0] + a * c, x[1] + a * s])
-        up_ref = law(p)
+        p = np.array([float(x[0]) + a * c, float(x[1]) + a * s])
+        ux, uy = k_goal * (gx - p[0]), k_goal * (gy - p[1])   # go_to_goal_point on floats
+        nrm = math.hypot(ux, uy)
+        if nrm > v_sat:
+            ux, uy = ux * (v_sat / nrm), uy * (v_sat / nrm)
+        up_ref = np.array([ux, uy])
         d = p - C
         Ed = np.einsum("jab,jb->ja", E, d)
         h = np.einsum("ja,ja->j", d, Ed) - rho2
-        A = np.empty((M + 4, 2)); b = np.empty(M + 4)
-        A[:M] = 2.0 * Ed; b[:M] = -alpha * h                  # grad h . u_p >= -alpha h
-        A[M:], b[M:] = input_bound_rows(th, rob)
-        Ti = np.array([[c, s], [-s / a, c / a]])              # T(theta)^-1 (eq. 16, corrected)
-        uref_vw = Ti @ up_ref
-        up = up_ref if satisfies_rows(up_ref, A, b, u_ref=up_ref) else _daqp_planar(up_ref, A, b)
-        if up is None or not satisfies_rows(up, A, b, u_ref=up_ref):
+        np.multiply(Ed, 2.0, out=A[:M]); np.multiply(h, -alpha, out=b[:M])   # grad h . u_p >= -alpha h
+        ci, si = -s / a, c / a                                # T(theta)^-1 rows (eq. 16, corrected)
+        A[M:] = ((c, s), (-c, -s), (ci, si), (-ci, -si))      # input_bound_rows(theta, rob)
+        up, _, flag, _ = daqp.solve(H, -up_ref, A, upper, b)
+        ok = flag == 1 and (bool(np.all(A @ up >= b)) or satisfies_rows(up, A, b, u_ref=up_ref))
+        if not ok:
             up = qp2d(up_ref, A, b)
         if up is None:
             if not fallback:
                 fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers))
             return fallback[0](t, x)
-        return ControlStep(Ti @ up, uref_vw, h, "optimal")
+        return ControlStep(np.array([c * up[0] + s * up[1], ci * up[0] + si * up[1]]),
+                           np.array([c * ux + s * uy, ci * ux + si * uy]), h, "optimal")
     return ctrl
-
-
-def _daqp_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray) -> np.ndarray | None:
-    """``min ||u - u_ref||^2 s.t. A u >= b`` by DAQP (``None`` unless it reports optimal).
-
-    Local and small on purpose (the generic fast QP path belongs to :mod:`cbfkit.qp`)."""
-    import daqp
-
-    u, _, flag, _ = daqp.solve(np.eye(2), -u_ref, np.ascontiguousarray(A), np.full(len(b), 1e30), b)
-    return np.asarray(u, float) if flag == 1 else None
 
 
 def nominal_controller(scene: WmrScene):
@@ -244,9 +246,10 @@ def nominal_controller(scene: WmrScene):
 
 
 def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str = "raise",
-        solver: str = "osqp", t_final: float | None = None, sampling: str = "widen",
+        solver: str = "planar", t_final: float | None = None, sampling: str = "widen",
         goal_outside: bool = True) -> SimResult:
-    """Simulate the unicycle (RK4, zero-order hold every ``scene.dt``) on ``scene``.
+    """Simulate the unicycle (RK4 specialised to the unicycle, :func:`cbfkit.sim.rk4_unicycle`;
+    zero-order hold every ``scene.dt``) on ``scene``.
 
     Parameters
     ----------
@@ -256,8 +259,9 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
         that disc by up to ``delta_s``; body clearance ``>= margin - delta_s``)
     filtered : False runs the nominal law alone (it may collide)
     start : optional ``(3,)`` initial state replacing ``scene.start`` (e.g. a perturbation)
-    solver : ``"osqp"`` (direct, default), ``"planar"`` (the exact planar QP of
-        :func:`_planar_controller`, several times faster) or a cvxpy solver name (e.g. ``"CLARABEL"``)
+    solver : ``"planar"`` (default: the exact planar QP of :func:`_planar_controller`, about 25x
+        faster than OSQP per run), ``"osqp"`` (warm-started sparse OSQP) or a cvxpy solver name
+        (e.g. ``"CLARABEL"``); see :func:`cbf_controller`
     t_final : optional horizon (s) replacing ``scene.t_final``
     on_failure : ``"raise"`` (SolverError naming time and status) or ``"stop"``
 
@@ -287,7 +291,7 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
     t_final = scene.t_final if t_final is None else t_final
     ctrl = cbf_controller(scene, solver=solver, barriers=bars) if filtered else nominal_controller(scene)
     a = scene.robot.lookahead
-    return simulate(unicycle(), ctrl, x0, t_final, scene.dt, on_failure=on_failure,
+    return simulate(unicycle(), ctrl, x0, t_final, scene.dt, on_failure=on_failure, integrator=rk4_unicycle,
                     barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
 
 

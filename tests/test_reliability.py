@@ -176,7 +176,7 @@ def test_warm_osqp_max_iterations_is_retried(monkeypatch):
     from cbfkit.dynamics import lookahead_point, unicycle
     bars = wmr.obstacle_barriers(SEED28)
     a = SEED28.robot.lookahead
-    res = simulate(unicycle(), wmr.cbf_controller(SEED28), np.array(SEED28.start), SEED28.t_final,
+    res = simulate(unicycle(), wmr.cbf_controller(SEED28, solver="osqp"), np.array(SEED28.start), SEED28.t_final,
                    SEED28.dt, barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
     # old: SolverError "controller failed at t = 1.988 s (step 25) ... osqp maximum iterations"
     assert res.completed and set(res.status) == {"optimal"}

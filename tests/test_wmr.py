@@ -169,3 +169,42 @@ def test_planar_solver_is_the_exact_qp_and_keeps_the_guarantees():
     np.testing.assert_allclose(a.x, b.x, atol=1e-6)
     np.testing.assert_allclose(a.h, b.h, atol=1e-5)
     assert wmr.summary(sc, a)["max_bound_violation"] <= 1e-12
+
+
+def test_rk4_unicycle_is_the_generic_rk4_to_the_last_bit():
+    """sim.rk4_unicycle (plain floats) against sim._rk4 over unicycle().f/g, with and without a
+    held disturbance: the same numbers exactly, so the default integrator of wmr.run is unchanged."""
+    from cbfkit.dynamics import unicycle
+    from cbfkit.sim import _rk4, rk4_unicycle
+
+    sys_ = unicycle()
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        x = rng.uniform(-5, 5, 3); u = rng.uniform(-2, 2, 2); h = float(rng.uniform(1e-3, 0.2))
+        d = rng.uniform(-0.3, 0.3, 3)
+        assert np.array_equal(rk4_unicycle(x, u, h), _rk4(sys_, x, u, h))
+        assert np.array_equal(rk4_unicycle(x, u, h, d), _rk4(sys_, x, u, h, d))
+
+
+def test_planar_default_chain_daqp_then_enumeration_then_osqp(monkeypatch):
+    """The default filter (solver="planar"): with DAQP's answers refused the planar enumeration
+    gives the same run; with the enumeration failing too, every step goes to the OSQP filter and
+    its status; all three agree with OSQP on its own."""
+    import daqp
+
+    from cbfkit import planning
+
+    sc = replace(S2, t_final=8.0)
+    ref = wmr.run(sc, solver="osqp")
+    default = wmr.run(sc)
+    assert default.completed and set(default.status) == {"optimal"}
+    np.testing.assert_allclose(default.x, ref.x, atol=1e-6)
+    orig = daqp.solve
+    monkeypatch.setattr(daqp, "solve", lambda *a: (*orig(*a)[:2], -1, {}))   # DAQP "fails" every step
+    enum = wmr.run(sc)
+    np.testing.assert_allclose(enum.x, default.x, atol=1e-12)
+    calls = []
+    monkeypatch.setattr(planning, "qp2d", lambda *a, **k: calls.append(1))   # returns None
+    fall = wmr.run(sc)
+    assert len(calls) == len(fall.u) and fall.completed
+    np.testing.assert_array_equal(fall.x, ref.x)                                # all OSQP

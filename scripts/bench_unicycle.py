@@ -3,9 +3,12 @@
 
 Issue 12: ``wmr.run`` within 2x of a minimal numpy + DAQP loop on the same scene (target
 <= 0.25 s for 2000 steps). Measured in one run, order rotated every round, process CPU time,
-best of the rounds: ``wmr.run`` with the default OSQP filter, ``wmr.run(solver="planar")``
-(exact planar QP) and the minimal loop (same widened discs, rows, RK4 and zero-order hold,
-DAQP on the 2-variable QP, no checks). The trajectories are compared too.
+best of the rounds: ``wmr.run`` with its default filter (``solver="planar"``: DAQP, one
+relative row check per step, RK4 specialised to the unicycle), ``wmr.run(solver="osqp")``
+and the minimal loop (same widened discs, rows, RK4 and zero-order hold, DAQP on the
+2-variable QP, no checks). The trajectories are compared too. Records: each run against the
+minimal loop (target 0.25 s for the default at 2000 steps) and the default's ratio to the
+minimal loop as its own record (unit "x", target 2).
 Writes ``_build/bench/unicycle.json``.
 
     .venv/bin/python scripts/bench_unicycle.py [--quick]
@@ -23,6 +26,7 @@ from cbfkit.scenarios.amertet import WmrScene
 
 OBS = ((-0.5, 0.6, 1.0), (2.2, 1.5, 0.7), (1.5, -1.5, 0.6), (-2.5, 1.5, 0.5), (3.0, 3.0, 0.4))
 TARGET_S = 0.25
+RATIO_TARGET = 2.0
 
 
 def minimal_loop(scene: WmrScene) -> np.ndarray:
@@ -62,7 +66,7 @@ def main(argv=None) -> list[dict]:
     a = ap.parse_args(argv)
     t_final, rounds = (20.0, 2) if a.quick else (100.0, 3)
     sc = WmrScene("S5", (-4.0, -4.0, float(np.pi / 4)), (4.0, 4.0), OBS, t_final=t_final)
-    methods = {"osqp": lambda: wmr.run(sc).x, "planar": lambda: wmr.run(sc, solver="planar").x,
+    methods = {"osqp": lambda: wmr.run(sc, solver="osqp").x, "planar": lambda: wmr.run(sc).x,
                "minimal": lambda: minimal_loop(sc)}
     T = {m: [] for m in methods}; X = {}
     for r in range(rounds):
@@ -74,10 +78,12 @@ def main(argv=None) -> list[dict]:
     for m in ("planar", "minimal"):
         print(f"max state difference {m} vs osqp: {np.abs(X[m] - X['osqp']).max():.3g}")
     target = TARGET_S if steps == 2000 else None
-    rows = [record(f"unicycle wmr.run {steps} steps 5 obstacles, default OSQP filter (CPU)", best["osqp"],
+    rows = [record(f"unicycle wmr.run {steps} steps 5 obstacles, default solver='planar' (CPU)", best["planar"],
                    best["minimal"], "s", target),
-            record(f"unicycle wmr.run {steps} steps 5 obstacles, solver='planar' (CPU)", best["planar"],
-                   best["minimal"], "s", target)]
+            record(f"unicycle wmr.run {steps} steps 5 obstacles, solver='osqp' (CPU)", best["osqp"],
+                   best["minimal"], "s", None),
+            record(f"unicycle wmr.run {steps} steps, default / minimal loop (CPU ratio)",
+                   best["planar"] / best["minimal"], 1.0, "x", RATIO_TARGET)]
     write("unicycle", rows)
     return rows
 

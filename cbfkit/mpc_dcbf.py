@@ -285,7 +285,11 @@ class _Condensed:
     ``v(X_N) = 0`` as equalities) with DAQP; the iteration stops when the step is below
     ``_RT_TOL``. ``U_{N-1}`` has no cost in paper B's objective (it only moves ``X_N``), so its
     step carries a proximal term ``_RT_PROX ||U_{N-1} - U_{N-1}^i||^2``, which vanishes at the
-    fixed point: the limit is a KKT point of the unmodified problem. The converged point is a KKT point of the same problem IPOPT solves; a step
+    fixed point: the limit is a KKT point of the unmodified problem. With ``terminal="stop"``
+    the equalities ``v(X_N) = 0`` pin ``U_{N-1}``; the term is then ``||E (U - U^i)||^2``
+    (``E`` the equality rows, scaled alike), which is constant on the QP's equality set, so the
+    step is the exact Newton step and the iteration keeps its fast local convergence (the
+    proximal term made it linear: 5-8 iterations per step instead of 2). The converged point is a KKT point of the same problem IPOPT solves; a step
     whose QP fails or that does not converge in ``_RT_MAX_ITER`` iterations is reported
     unsuccessful (the caller re-solves it with IPOPT).
     """
@@ -309,11 +313,15 @@ class _Condensed:
         # f(U) = sum_k (X_k - xg)' W_k (X_k - xg) + U'Rb U:  grad = Hf U + Gf (Phi x0 - xg)
         self.Hf = 2.0 * (np.einsum("kam,kab,kbn->mn", Gam[:N], W, Gam[:N]) + Rb)
         self.W, self.Rb = W, Rb
-        self.prox = np.zeros((nu, nu))
-        self.prox[nu - 2:, nu - 2:] = 2.0 * _RT_PROX * np.eye(2)
+        self.Eq = Gam[N, 2:4, :] if terminal == "stop" else None
+        if self.Eq is None:
+            self.prox = np.zeros((nu, nu))
+            self.prox[nu - 2:, nu - 2:] = 2.0 * _RT_PROX * np.eye(2)
+        else:   # v(X_N) = 0 pins U_{N-1}: a term constant on the QP's equality set (exact Newton step)
+            Bv = self.Eq[:, nu - 2:]
+            self.prox = (2.0 * _RT_PROX / float(np.linalg.norm(Bv, 2)) ** 2) * (self.Eq.T @ self.Eq)
         self.Gp = Gam[:, :2, :]                              # positions (N+1, 2, 2N)
         self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
-        self.Eq = Gam[N, 2:4, :] if terminal == "stop" else None
 
     def _rows(self, U, x0, C, rs, gamma):
         """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions."""

@@ -438,7 +438,9 @@ class DcbfRun:
     total_cost : sum of optimal objectives; status : "ok" | "infeasible" | "solver_error" |
     "max_steps"; solve_ms : ``(steps,)`` wall time per closed-loop step (ms; the slow path
     includes building its solver); build_ms : one-time build of the fast solver (0 if cached);
-    iterations : ``(steps,)`` IPOPT iterations.
+    iterations : ``(steps,)`` IPOPT iterations; solve_cpu_ms : ``(steps,)`` process CPU time of
+    the same steps (ms; unlike the wall time it does not count the time other processes held
+    the CPU).
     """
 
     x: np.ndarray
@@ -457,6 +459,7 @@ class DcbfRun:
     build_ms: float = 0.0
     iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
     message: str = ""
+    solve_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     def h(self, barrier: str | None = None) -> np.ndarray:
         """``(n_obs, T+1)`` barrier values along the run (default: the run's own barrier)."""
@@ -548,13 +551,13 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
             hits = _fast_solver.cache_info().hits
             sqp = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
             build_ms += 0.0 if _fast_solver.cache_info().hits > hits else sqp.build_s * 1e3
-    xs, us, times, iters = [x.copy()], [], [], []
+    xs, us, times, iters, cpu = [x.copy()], [], [], [], []
     total_cost, status, message = 0.0, MAX_STEPS, ""
     w0 = np.zeros(4 * (N + 1) + 2 * N)
     for j in range(max_steps):
         C = obstacle_centers(scn, j, N + 1)                      # (n_obs, N+1, 2): m(j+k)
         p = np.r_[x, gamma, np.concatenate([np.r_[C[o, :, 0], C[o, :, 1], radii[o]] for o in range(n_obs)])]
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         if fast:
             stats = {}
             if rt is not None:                                   # real-time path, IPOPT if it fails
@@ -602,6 +605,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         else:
             sol, stats = _slow_solve(scn, N, n_obs, barrier, terminal, p, w0)
         times.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.process_time() - c0) * 1e3)
         iters.append(int(stats.get("iter_count", -1)))
         rs = stats.get("return_status", "")
         if rs not in _SUCCESS:
@@ -633,7 +637,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
             f"that plan satisfies every constraint to a relative {BACKUP_RTOL:g})")
     centers = obstacle_centers(scn, 0, len(X))
     return DcbfRun(X, np.array(us).reshape(-1, 2), centers, radii, len(times), round(len(times) * scn.dt, 10),
-                   total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message)
+                   total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message,
+                   np.array(cpu))
 
 
 # ----------------------------------------------------------------------------- benchmark

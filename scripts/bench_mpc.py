@@ -3,10 +3,14 @@
 
 Issue 12: the corrected DCBF MPC of chapter 3 at <= 0.5 ms per closed-loop step with the
 same verdicts and step counts as the reference path. Both paths run in this process on the
-same rows (chapter 3's gamma sweeps at N = 10 and the N = 20 horizon row); the reference is
-``run_dcbf_mpc(..., solver="ipopt")`` (one parametric IPOPT solver, warm-started). Per row:
-mean and median ms per step (wall; every step, the IPOPT re-solves of failed real-time
-steps included), and whether steps, status and verdict agree. Writes ``_build/bench/mpc.json``.
+same rows (chapter 3's gamma sweeps at N = 10, the N = 20 horizon row and a terminal "stop"
+row); the reference is ``run_dcbf_mpc(..., solver="ipopt")`` (one parametric IPOPT solver,
+warm-started). Per row: mean and median process-CPU ms per step (``DcbfRun.solve_cpu_ms``;
+every step, the IPOPT re-solves of failed real-time steps included; CPU rather than wall time
+because on a loaded machine the wall time of a 0.3 ms step is mostly other processes), the
+mean without the step that ends an infeasible run (there both paths spend 0.2-0.9 s in
+IPOPT's infeasibility detection and its retries), the wall median, and whether steps, status
+and verdict agree. Writes ``_build/bench/mpc.json``.
 ``--table`` prints instead paper B's reproduction mode against the DCBF paths
 (:func:`cbfkit.mpc_dcbf.speed_rows`, issue 3).
 
@@ -40,15 +44,23 @@ def rt_rows(quick: bool) -> list[dict]:
         same = (rt.steps == ref.steps and rt.status == ref.status
                 and _verdict_of(scn, rt.x, rt.centers, rt.radii)[1] == _verdict_of(scn, ref.x, ref.centers, ref.radii)[1])
         label = f"case {scn.case} N={N} gamma={g}" + (" stop" if term == "stop" else "")
+        cut = (lambda a: a[:-1]) if ref.status != "ok" else (lambda a: a)     # the run-ending failed step
+        rc, fc = rt.solve_cpu_ms, ref.solve_cpu_ms
         table.append({"row": label, "steps": ref.steps, "status": ref.status, "same_verdict_steps": same,
-                      "ref_mean_ms": round(float(np.mean(ref.solve_ms)), 3),
-                      "rt_mean_ms": round(float(np.mean(rt.solve_ms)), 3),
-                      "rt_median_ms": round(float(np.median(rt.solve_ms)), 3), "rt_fallbacks": rt.message})
+                      "ref_cpu_mean_ms": round(float(np.mean(fc)), 3), "rt_cpu_mean_ms": round(float(np.mean(rc)), 3),
+                      "rt_cpu_mean_before_end_ms": round(float(np.mean(cut(rc))), 3),
+                      "rt_cpu_median_ms": round(float(np.median(rc)), 3),
+                      "rt_wall_median_ms": round(float(np.median(rt.solve_ms)), 3), "rt_fallbacks": rt.message})
         if not same:
             raise SystemExit(f"bench_mpc: real-time path differs from the reference on {label}")
-        out.append(record(f"dcbf mpc real-time step, {label} (mean over steps)", float(np.mean(rt.solve_ms)),
-                          float(np.mean(ref.solve_ms)), "ms", TARGET_MS))
-        out.append(record(f"dcbf mpc real-time step, {label} (median)", float(np.median(rt.solve_ms)),
+        out.append(record(f"dcbf mpc real-time step, {label} (mean CPU over steps)", float(np.mean(rc)),
+                          float(np.mean(fc)), "ms", TARGET_MS))
+        if ref.status != "ok":
+            out.append(record(f"dcbf mpc real-time step, {label} (mean CPU without the run-ending infeasible step)",
+                              float(np.mean(cut(rc))), float(np.mean(cut(fc))), "ms", TARGET_MS))
+        out.append(record(f"dcbf mpc real-time step, {label} (median CPU)", float(np.median(rc)),
+                          float(np.median(fc)), "ms", TARGET_MS))
+        out.append(record(f"dcbf mpc real-time step, {label} (median wall)", float(np.median(rt.solve_ms)),
                           float(np.median(ref.solve_ms)), "ms", TARGET_MS))
     print_table(table)
     return out

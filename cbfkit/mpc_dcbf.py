@@ -323,9 +323,10 @@ class _Condensed:
         self.Gp = Gam[:, :2, :]                              # positions (N+1, 2, 2N)
         self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
 
-    def _rows(self, U, x0, C, rs, gamma):
-        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions."""
-        X = np.einsum("kab,b->ka", self.Phi, x0) + np.einsum("kam,m->ka", self.Gam, U)
+    def _rows(self, U, X0, C, rs, gamma):
+        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions
+        (``X0 = Phi x_0``, the free response, ``(N+1, 4)``)."""
+        X = X0 + np.einsum("kam,m->ka", self.Gam, U)
         D = X[None, :, :2] - C                               # (n_obs, N+1, 2)
         s = np.einsum("jka,jka->jk", D, D)
         if self.barrier == "squared":
@@ -352,11 +353,12 @@ class _Condensed:
         N, nu = self.N, 2 * self.N
         U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
         lam = np.zeros(self.n_obs * N)
+        X0 = np.einsum("kab,b->ka", self.Phi, x0)               # free response Phi x_0, (N+1, 4)
         e0 = np.einsum("kab,b->ka", self.Phi[:N], x0) - self.xg
         g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
         ub_u, lb_u = np.full(nu, self.u_max), np.full(nu, -self.u_max)
         for it in range(1, _RT_MAX_ITER + 1):
-            X, c, J, D, s = self._rows(U, x0, C, rs, gamma)
+            X, c, J, D, s = self._rows(U, X0, C, rs, gamma)
             HL = self.Hf
             if lam.any():                                    # exact Lagrangian Hessian
                 lj = lam.reshape(self.n_obs, N)
@@ -380,9 +382,10 @@ class _Condensed:
             if self.Eq is not None:
                 v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
                 beq = self.Eq @ U - v
-                A_rows = np.vstack([Jm, self.Eq]); lo = np.r_[lo_r, beq]; hi = np.r_[hi, beq]
-                sense = np.r_[sense, np.full(2, 5, np.int32)]
-            Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.r_[ub_u, hi], np.r_[lb_u, lo],
+                A_rows = np.vstack([Jm, self.Eq]); lo = np.concatenate([lo_r, beq]); hi = np.concatenate([hi, beq])
+                sense = np.concatenate([sense, np.full(2, 5, np.int32)])
+            Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.concatenate([ub_u, hi]),
+                                           np.concatenate([lb_u, lo]),
                                            sense)
             if flag < 1:
                 return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
@@ -391,11 +394,11 @@ class _Condensed:
             step = float(np.max(np.abs(Un - U)))
             U = Un
             if step <= _RT_TOL:
-                X, c, _, _, _ = self._rows(U, x0, C, rs, gamma)
+                X, c, _, _, _ = self._rows(U, X0, C, rs, gamma)
                 viol = float(np.max(-c, initial=0.0))
                 if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
                     break
-                w = np.r_[X.ravel(), U]
+                w = np.concatenate([X.ravel(), U])
                 return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
                                                          "return_status": "Solve_Succeeded"}
         return None, {"success": False, "iter_count": _RT_MAX_ITER, "return_status": "sqp did not converge"}

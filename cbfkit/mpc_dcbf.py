@@ -486,7 +486,7 @@ def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
     u_last = np.zeros((1, 2)) if rest else U[-1:]
     Xs = np.vstack([X[1:], A @ X[-1] + B @ u_last[0]])
     Us = np.vstack([U[1:], u_last])
-    return np.r_[Xs.ravel(), Us.ravel()]
+    return np.concatenate([Xs.ravel(), Us.ravel()])
 
 
 def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier: str = "squared",
@@ -559,7 +559,10 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     w0 = np.zeros(4 * (N + 1) + 2 * N)
     for j in range(max_steps):
         C = obstacle_centers(scn, j, N + 1)                      # (n_obs, N+1, 2): m(j+k)
-        p = np.r_[x, gamma, np.concatenate([np.r_[C[o, :, 0], C[o, :, 1], radii[o]] for o in range(n_obs)])]
+        # the parametric solvers' parameters (the real-time path needs them only if it fails)
+        params = lambda: np.r_[x, gamma, np.concatenate([np.r_[C[o, :, 0], C[o, :, 1], radii[o]]  # noqa: E731
+                                                         for o in range(n_obs)])]
+        p = None if rt is not None else params()
         t0, c0 = time.perf_counter(), time.process_time()
         if fast:
             stats = {}
@@ -567,6 +570,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
                 sol, stats = rt.solve(w0, x, C, radii, gamma)
                 if not stats["success"]:
                     fallbacks += 1
+            if p is None and not stats.get("success"):
+                p = params()
             if sqp is not None:
                 sol = sqp.solver(x0=w0, p=p, lbg=sqp.lbg, ubg=sqp.ubg, lbx=sqp.lbx, ubx=sqp.ubx)
                 stats = dict(sqp.solver.stats())

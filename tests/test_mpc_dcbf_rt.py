@@ -41,3 +41,15 @@ def test_rt_bad_solver_name():
 
     with pytest.raises(CbfkitError, match="solver"):
         run_dcbf_mpc(CASE2, 10, 0.5, solver="realtime")
+
+
+@pytest.mark.parametrize("gamma", [0.5, 0.9])
+def test_rt_stop_rows_converge_like_newton(gamma):
+    """Terminal "stop": the equality rows pin U_{N-1}, so its damping term is ||E (U - U^i)||^2,
+    constant on the QP's equality set. The SQP then takes 2 iterations on the median step (the
+    proximal term on U_{N-1} alone made it 8, with a step re-solved by IPOPT on each run)."""
+    (_, scn, N, g, term, bar), = [r for r in ROWS if r[0] == "II-stop" and r[3] == gamma]
+    rt = run_dcbf_mpc(scn, N, g, terminal=term, barrier=bar, solver="rt")
+    assert np.median(rt.iterations) <= 2
+    assert "re-solved by IPOPT" not in rt.message
+    assert len(rt.solve_cpu_ms) == len(rt.solve_ms) == rt.steps and np.all(rt.solve_cpu_ms >= 0)

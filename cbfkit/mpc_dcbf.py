@@ -272,6 +272,7 @@ def _slow_solve(scn, N, n_obs, barrier, terminal, p, w0):
 _RT_TOL = 1e-9           # SQP stop: max |U_{i+1} - U_i| (m/s^2)
 _RT_MAX_ITER = 25
 _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
+_RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
 
 
 class _Condensed:
@@ -289,7 +290,12 @@ class _Condensed:
     the equalities ``v(X_N) = 0`` pin ``U_{N-1}``; the term is then ``||E (U - U^i)||^2``
     (``E`` the equality rows, scaled alike), which is constant on the QP's equality set, so the
     step is the exact Newton step and the iteration keeps its fast local convergence (the
-    proximal term made it linear: 5-8 iterations per step instead of 2). The converged point is a KKT point of the same problem IPOPT solves; a step
+    proximal term made it linear: 5-8 iterations per step instead of 2). Where the step is
+    not zero on the damped direction (an active row at ``X_N`` with almost every input at its
+    bound) the damping makes the iterates creep (0.15 m/s^2 per iteration across the box, or
+    1.5e-8 per iteration above the stop): a phase that does not converge in ``_RT_MAX_ITER``
+    iterations hands its iterate and multipliers to the next of ``_RT_PROX_PHASES`` (weight
+    1e-2), which converges; chapter 3's runs keep their steps, status and trajectories. The converged point is a KKT point of the same problem IPOPT solves; a step
     whose QP fails or that does not converge in ``_RT_MAX_ITER`` iterations is reported
     unsuccessful (the caller re-solves it with IPOPT).
     """
@@ -357,51 +363,55 @@ class _Condensed:
         e0 = np.einsum("kab,b->ka", self.Phi[:N], x0) - self.xg
         g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
         ub_u, lb_u = np.full(nu, self.u_max), np.full(nu, -self.u_max)
-        for it in range(1, _RT_MAX_ITER + 1):
-            X, c, J, D, s = self._rows(U, X0, C, rs, gamma)
-            HL = self.Hf
-            if lam.any():                                    # exact Lagrangian Hessian
-                lj = lam.reshape(self.n_obs, N)
-                if self.barrier == "squared":
-                    wk = np.zeros(N + 1)
-                    wk[1:] += lj.sum(0); wk[:-1] -= (1.0 - gamma) * lj.sum(0)
-                    HL = self.Hf - np.einsum("k,kmn->mn", wk, self.M2)
-                else:
-                    nd = np.sqrt(s)
-                    n = D / nd[..., None]
-                    S = (np.eye(2)[None, None] - n[..., :, None] * n[..., None, :]) / nd[..., None, None]
-                    wj = np.zeros((self.n_obs, N + 1))
-                    wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
-                    Sk = np.einsum("jk,jkab->kab", wj, S)
-                    HL = self.Hf - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
-            Jm = J.reshape(-1, nu)
-            Hq = _convexified(HL + self.prox, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
-            f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
-            lo_r = Jm @ U - c.ravel()
-            A_rows, lo, hi, sense = Jm, lo_r, np.full(len(lo_r), 1e30), np.zeros(nu + len(lo_r), np.int32)
-            if self.Eq is not None:
-                v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
-                beq = self.Eq @ U - v
-                A_rows = np.vstack([Jm, self.Eq]); lo = np.concatenate([lo_r, beq]); hi = np.concatenate([hi, beq])
-                sense = np.concatenate([sense, np.full(2, 5, np.int32)])
-            Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.concatenate([ub_u, hi]),
-                                           np.concatenate([lb_u, lo]),
-                                           sense)
-            if flag < 1:
-                return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
-            Un = np.asarray(Un, float)
-            lam = np.maximum(-np.asarray(info["lam"], float)[nu:nu + self.n_obs * N], 0.0)
-            step = float(np.max(np.abs(Un - U)))
-            U = Un
-            if step <= _RT_TOL:
-                X, c, _, _, _ = self._rows(U, X0, C, rs, gamma)
-                viol = float(np.max(-c, initial=0.0))
-                if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
-                    break
-                w = np.concatenate([X.ravel(), U])
-                return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
-                                                         "return_status": "Solve_Succeeded"}
-        return None, {"success": False, "iter_count": _RT_MAX_ITER, "return_status": "sqp did not converge"}
+        it = 0
+        for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
+            for _ in range(_RT_MAX_ITER):
+                it += 1
+                X, c, J, D, s = self._rows(U, X0, C, rs, gamma)
+                HL = self.Hf
+                if lam.any():                                    # exact Lagrangian Hessian
+                    lj = lam.reshape(self.n_obs, N)
+                    if self.barrier == "squared":
+                        wk = np.zeros(N + 1)
+                        wk[1:] += lj.sum(0); wk[:-1] -= (1.0 - gamma) * lj.sum(0)
+                        HL = self.Hf - np.einsum("k,kmn->mn", wk, self.M2)
+                    else:
+                        nd = np.sqrt(s)
+                        n = D / nd[..., None]
+                        S = (np.eye(2)[None, None] - n[..., :, None] * n[..., None, :]) / nd[..., None, None]
+                        wj = np.zeros((self.n_obs, N + 1))
+                        wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
+                        Sk = np.einsum("jk,jkab->kab", wj, S)
+                        HL = self.Hf - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
+                Jm = J.reshape(-1, nu)
+                Hq = _convexified(HL + pf * self.prox, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
+                lo_r = Jm @ U - c.ravel()
+                A_rows, lo, hi, sense = Jm, lo_r, np.full(len(lo_r), 1e30), np.zeros(nu + len(lo_r), np.int32)
+                if self.Eq is not None:
+                    v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
+                    beq = self.Eq @ U - v
+                    A_rows = np.vstack([Jm, self.Eq]); lo = np.concatenate([lo_r, beq]); hi = np.concatenate([hi, beq])
+                    sense = np.concatenate([sense, np.full(2, 5, np.int32)])
+                Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.concatenate([ub_u, hi]),
+                                               np.concatenate([lb_u, lo]),
+                                               sense)
+                if flag < 1:
+                    return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
+                Un = np.asarray(Un, float)
+                lam = np.maximum(-np.asarray(info["lam"], float)[nu:nu + self.n_obs * N], 0.0)
+                step = float(np.max(np.abs(Un - U)))
+                U = Un
+                if step <= _RT_TOL:
+                    X, c, _, _, _ = self._rows(U, X0, C, rs, gamma)
+                    viol = float(np.max(-c, initial=0.0))
+                    if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
+                        return None, {"success": False, "iter_count": it,
+                                      "return_status": "sqp stopped at an infeasible point"}
+                    w = np.concatenate([X.ravel(), U])
+                    return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
+                                                             "return_status": "Solve_Succeeded"}
+        return None, {"success": False, "iter_count": it, "return_status": "sqp did not converge"}
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.ndarray:

@@ -272,6 +272,7 @@ def _slow_solve(scn, N, n_obs, barrier, terminal, p, w0):
 _RT_TOL = 1e-9           # SQP stop: max |U_{i+1} - U_i| (m/s^2)
 _RT_MAX_ITER = 25
 _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
+_RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
 
 
 class _Condensed:
@@ -285,7 +286,16 @@ class _Condensed:
     ``v(X_N) = 0`` as equalities) with DAQP; the iteration stops when the step is below
     ``_RT_TOL``. ``U_{N-1}`` has no cost in paper B's objective (it only moves ``X_N``), so its
     step carries a proximal term ``_RT_PROX ||U_{N-1} - U_{N-1}^i||^2``, which vanishes at the
-    fixed point: the limit is a KKT point of the unmodified problem. The converged point is a KKT point of the same problem IPOPT solves; a step
+    fixed point: the limit is a KKT point of the unmodified problem. With ``terminal="stop"``
+    the equalities ``v(X_N) = 0`` pin ``U_{N-1}``; the term is then ``||E (U - U^i)||^2``
+    (``E`` the equality rows, scaled alike), which is constant on the QP's equality set, so the
+    step is the exact Newton step and the iteration keeps its fast local convergence (the
+    proximal term made it linear: 5-8 iterations per step instead of 2). Where the step is
+    not zero on the damped direction (an active row at ``X_N`` with almost every input at its
+    bound) the damping makes the iterates creep (0.15 m/s^2 per iteration across the box, or
+    1.5e-8 per iteration above the stop): a phase that does not converge in ``_RT_MAX_ITER``
+    iterations hands its iterate and multipliers to the next of ``_RT_PROX_PHASES`` (weight
+    1e-2), which converges; chapter 3's runs keep their steps, status and trajectories. The converged point is a KKT point of the same problem IPOPT solves; a step
     whose QP fails or that does not converge in ``_RT_MAX_ITER`` iterations is reported
     unsuccessful (the caller re-solves it with IPOPT).
     """
@@ -309,15 +319,20 @@ class _Condensed:
         # f(U) = sum_k (X_k - xg)' W_k (X_k - xg) + U'Rb U:  grad = Hf U + Gf (Phi x0 - xg)
         self.Hf = 2.0 * (np.einsum("kam,kab,kbn->mn", Gam[:N], W, Gam[:N]) + Rb)
         self.W, self.Rb = W, Rb
-        self.prox = np.zeros((nu, nu))
-        self.prox[nu - 2:, nu - 2:] = 2.0 * _RT_PROX * np.eye(2)
+        self.Eq = Gam[N, 2:4, :] if terminal == "stop" else None
+        if self.Eq is None:
+            self.prox = np.zeros((nu, nu))
+            self.prox[nu - 2:, nu - 2:] = 2.0 * _RT_PROX * np.eye(2)
+        else:   # v(X_N) = 0 pins U_{N-1}: a term constant on the QP's equality set (exact Newton step)
+            Bv = self.Eq[:, nu - 2:]
+            self.prox = (2.0 * _RT_PROX / float(np.linalg.norm(Bv, 2)) ** 2) * (self.Eq.T @ self.Eq)
         self.Gp = Gam[:, :2, :]                              # positions (N+1, 2, 2N)
         self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
-        self.Eq = Gam[N, 2:4, :] if terminal == "stop" else None
 
-    def _rows(self, U, x0, C, rs, gamma):
-        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions."""
-        X = np.einsum("kab,b->ka", self.Phi, x0) + np.einsum("kam,m->ka", self.Gam, U)
+    def _rows(self, U, X0, C, rs, gamma):
+        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions
+        (``X0 = Phi x_0``, the free response, ``(N+1, 4)``)."""
+        X = X0 + np.einsum("kam,m->ka", self.Gam, U)
         D = X[None, :, :2] - C                               # (n_obs, N+1, 2)
         s = np.einsum("jka,jka->jk", D, D)
         if self.barrier == "squared":
@@ -344,53 +359,59 @@ class _Condensed:
         N, nu = self.N, 2 * self.N
         U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
         lam = np.zeros(self.n_obs * N)
+        X0 = np.einsum("kab,b->ka", self.Phi, x0)               # free response Phi x_0, (N+1, 4)
         e0 = np.einsum("kab,b->ka", self.Phi[:N], x0) - self.xg
         g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
         ub_u, lb_u = np.full(nu, self.u_max), np.full(nu, -self.u_max)
-        for it in range(1, _RT_MAX_ITER + 1):
-            X, c, J, D, s = self._rows(U, x0, C, rs, gamma)
-            HL = self.Hf
-            if lam.any():                                    # exact Lagrangian Hessian
-                lj = lam.reshape(self.n_obs, N)
-                if self.barrier == "squared":
-                    wk = np.zeros(N + 1)
-                    wk[1:] += lj.sum(0); wk[:-1] -= (1.0 - gamma) * lj.sum(0)
-                    HL = self.Hf - np.einsum("k,kmn->mn", wk, self.M2)
-                else:
-                    nd = np.sqrt(s)
-                    n = D / nd[..., None]
-                    S = (np.eye(2)[None, None] - n[..., :, None] * n[..., None, :]) / nd[..., None, None]
-                    wj = np.zeros((self.n_obs, N + 1))
-                    wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
-                    Sk = np.einsum("jk,jkab->kab", wj, S)
-                    HL = self.Hf - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
-            Jm = J.reshape(-1, nu)
-            Hq = _convexified(HL + self.prox, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
-            f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
-            lo_r = Jm @ U - c.ravel()
-            A_rows, lo, hi, sense = Jm, lo_r, np.full(len(lo_r), 1e30), np.zeros(nu + len(lo_r), np.int32)
-            if self.Eq is not None:
-                v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
-                beq = self.Eq @ U - v
-                A_rows = np.vstack([Jm, self.Eq]); lo = np.r_[lo_r, beq]; hi = np.r_[hi, beq]
-                sense = np.r_[sense, np.full(2, 5, np.int32)]
-            Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.r_[ub_u, hi], np.r_[lb_u, lo],
-                                           sense)
-            if flag < 1:
-                return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
-            Un = np.asarray(Un, float)
-            lam = np.maximum(-np.asarray(info["lam"], float)[nu:nu + self.n_obs * N], 0.0)
-            step = float(np.max(np.abs(Un - U)))
-            U = Un
-            if step <= _RT_TOL:
-                X, c, _, _, _ = self._rows(U, x0, C, rs, gamma)
-                viol = float(np.max(-c, initial=0.0))
-                if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
-                    break
-                w = np.r_[X.ravel(), U]
-                return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
-                                                         "return_status": "Solve_Succeeded"}
-        return None, {"success": False, "iter_count": _RT_MAX_ITER, "return_status": "sqp did not converge"}
+        it = 0
+        for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
+            for _ in range(_RT_MAX_ITER):
+                it += 1
+                X, c, J, D, s = self._rows(U, X0, C, rs, gamma)
+                HL = self.Hf
+                if lam.any():                                    # exact Lagrangian Hessian
+                    lj = lam.reshape(self.n_obs, N)
+                    if self.barrier == "squared":
+                        wk = np.zeros(N + 1)
+                        wk[1:] += lj.sum(0); wk[:-1] -= (1.0 - gamma) * lj.sum(0)
+                        HL = self.Hf - np.einsum("k,kmn->mn", wk, self.M2)
+                    else:
+                        nd = np.sqrt(s)
+                        n = D / nd[..., None]
+                        S = (np.eye(2)[None, None] - n[..., :, None] * n[..., None, :]) / nd[..., None, None]
+                        wj = np.zeros((self.n_obs, N + 1))
+                        wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
+                        Sk = np.einsum("jk,jkab->kab", wj, S)
+                        HL = self.Hf - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
+                Jm = J.reshape(-1, nu)
+                Hq = _convexified(HL + pf * self.prox, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
+                lo_r = Jm @ U - c.ravel()
+                A_rows, lo, hi, sense = Jm, lo_r, np.full(len(lo_r), 1e30), np.zeros(nu + len(lo_r), np.int32)
+                if self.Eq is not None:
+                    v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
+                    beq = self.Eq @ U - v
+                    A_rows = np.vstack([Jm, self.Eq]); lo = np.concatenate([lo_r, beq]); hi = np.concatenate([hi, beq])
+                    sense = np.concatenate([sense, np.full(2, 5, np.int32)])
+                Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.concatenate([ub_u, hi]),
+                                               np.concatenate([lb_u, lo]),
+                                               sense)
+                if flag < 1:
+                    return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
+                Un = np.asarray(Un, float)
+                lam = np.maximum(-np.asarray(info["lam"], float)[nu:nu + self.n_obs * N], 0.0)
+                step = float(np.max(np.abs(Un - U)))
+                U = Un
+                if step <= _RT_TOL:
+                    X, c, _, _, _ = self._rows(U, X0, C, rs, gamma)
+                    viol = float(np.max(-c, initial=0.0))
+                    if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
+                        return None, {"success": False, "iter_count": it,
+                                      "return_status": "sqp stopped at an infeasible point"}
+                    w = np.concatenate([X.ravel(), U])
+                    return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
+                                                             "return_status": "Solve_Succeeded"}
+        return None, {"success": False, "iter_count": it, "return_status": "sqp did not converge"}
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.ndarray:
@@ -430,7 +451,9 @@ class DcbfRun:
     total_cost : sum of optimal objectives; status : "ok" | "infeasible" | "solver_error" |
     "max_steps"; solve_ms : ``(steps,)`` wall time per closed-loop step (ms; the slow path
     includes building its solver); build_ms : one-time build of the fast solver (0 if cached);
-    iterations : ``(steps,)`` IPOPT iterations.
+    iterations : ``(steps,)`` IPOPT iterations; solve_cpu_ms : ``(steps,)`` process CPU time of
+    the same steps (ms; unlike the wall time it does not count the time other processes held
+    the CPU).
     """
 
     x: np.ndarray
@@ -449,6 +472,7 @@ class DcbfRun:
     build_ms: float = 0.0
     iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
     message: str = ""
+    solve_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
 
     def h(self, barrier: str | None = None) -> np.ndarray:
         """``(n_obs, T+1)`` barrier values along the run (default: the run's own barrier)."""
@@ -472,7 +496,7 @@ def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
     u_last = np.zeros((1, 2)) if rest else U[-1:]
     Xs = np.vstack([X[1:], A @ X[-1] + B @ u_last[0]])
     Us = np.vstack([U[1:], u_last])
-    return np.r_[Xs.ravel(), Us.ravel()]
+    return np.concatenate([Xs.ravel(), Us.ravel()])
 
 
 def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier: str = "squared",
@@ -540,19 +564,24 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
             hits = _fast_solver.cache_info().hits
             sqp = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
             build_ms += 0.0 if _fast_solver.cache_info().hits > hits else sqp.build_s * 1e3
-    xs, us, times, iters = [x.copy()], [], [], []
+    xs, us, times, iters, cpu = [x.copy()], [], [], [], []
     total_cost, status, message = 0.0, MAX_STEPS, ""
     w0 = np.zeros(4 * (N + 1) + 2 * N)
     for j in range(max_steps):
         C = obstacle_centers(scn, j, N + 1)                      # (n_obs, N+1, 2): m(j+k)
-        p = np.r_[x, gamma, np.concatenate([np.r_[C[o, :, 0], C[o, :, 1], radii[o]] for o in range(n_obs)])]
-        t0 = time.perf_counter()
+        # the parametric solvers' parameters (the real-time path needs them only if it fails)
+        params = lambda: np.r_[x, gamma, np.concatenate([np.r_[C[o, :, 0], C[o, :, 1], radii[o]]  # noqa: E731
+                                                         for o in range(n_obs)])]
+        p = None if rt is not None else params()
+        t0, c0 = time.perf_counter(), time.process_time()
         if fast:
             stats = {}
             if rt is not None:                                   # real-time path, IPOPT if it fails
                 sol, stats = rt.solve(w0, x, C, radii, gamma)
                 if not stats["success"]:
                     fallbacks += 1
+            if p is None and not stats.get("success"):
+                p = params()
             if sqp is not None:
                 sol = sqp.solver(x0=w0, p=p, lbg=sqp.lbg, ubg=sqp.ubg, lbx=sqp.lbx, ubx=sqp.ubx)
                 stats = dict(sqp.solver.stats())
@@ -594,6 +623,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         else:
             sol, stats = _slow_solve(scn, N, n_obs, barrier, terminal, p, w0)
         times.append((time.perf_counter() - t0) * 1e3)
+        cpu.append((time.process_time() - c0) * 1e3)
         iters.append(int(stats.get("iter_count", -1)))
         rs = stats.get("return_status", "")
         if rs not in _SUCCESS:
@@ -625,7 +655,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
             f"that plan satisfies every constraint to a relative {BACKUP_RTOL:g})")
     centers = obstacle_centers(scn, 0, len(X))
     return DcbfRun(X, np.array(us).reshape(-1, 2), centers, radii, len(times), round(len(times) * scn.dt, 10),
-                   total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message)
+                   total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message,
+                   np.array(cpu))
 
 
 # ----------------------------------------------------------------------------- benchmark

@@ -68,19 +68,32 @@ def double_integrator() -> ControlAffine:
 
 
 def double_integrator_discrete(dt: float) -> tuple[np.ndarray, np.ndarray]:
-    """Zero-order-hold discretisation ``x_{k+1} = A_d x_k + B_d u_k`` (python-control ``c2d``).
+    """Zero-order-hold discretisation ``x_{k+1} = A_d x_k + B_d u_k``.
+
+    ``[[A_d, B_d], [0, I]] = expm(dt [[A, B], [0, 0]])``: the matrix exponential that
+    python-control's ``c2d(..., method="zoh")`` evaluates (through
+    ``scipy.signal.cont2discrete``), computed here without importing python-control (3 s),
+    with the same bits (``tests/test_core.py`` compares the two with ``==``). Not the closed
+    form ``A_d = [[I, dt I], [0, I]]``, ``B_d = [[dt^2/2 I], [dt I]]``: ``expm`` differs from
+    it in the last bit for some ``dt``.
 
     Parameters
     ----------
     dt : float
         Sampling time in s, > 0. For ``dt = 0.1`` this is paper B's ``A_d, B_d``.
+
+    Returns
+    -------
+    A_d : ``(4, 4)``, B_d : ``(4, 2)``
     """
-    import control
+    from scipy.linalg import expm
 
     dt = check_positive("dt", dt)
     A, B = double_integrator_matrices()
-    sysd = control.c2d(control.ss(A, B, np.eye(4), np.zeros((4, 2))), dt, method="zoh")
-    return np.asarray(sysd.A), np.asarray(sysd.B)
+    em = np.zeros((6, 6))
+    em[:4, :4], em[:4, 4:] = A, B
+    ms = expm(dt * em)[:4, :]
+    return ms[:, :4].copy(), ms[:, 4:].copy()
 
 
 def unicycle() -> ControlAffine:

@@ -1,7 +1,9 @@
 """Tests of the cbfkit core: dynamics, barriers, the CBF-QP filter, simulation, CLI."""
 import json
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,8 +12,8 @@ from hypothesis import strategies as st
 
 from cbfkit import CbfkitError, SolverError
 from cbfkit.barriers import QuadraticBarrier, check_start_safe, disk, ellipse, lie_derivatives
-from cbfkit.dynamics import (double_integrator_discrete, lookahead_inverse, lookahead_jacobian,
-                             lookahead_point, single_integrator, unicycle)
+from cbfkit.dynamics import (double_integrator_discrete, double_integrator_matrices, lookahead_inverse,
+                             lookahead_jacobian, lookahead_point, single_integrator, unicycle)
 from cbfkit.qp import cbf_qp, cbf_rows, make_safety_filter
 from cbfkit.sim import ControlStep, filtered_controller, simulate
 
@@ -23,6 +25,25 @@ def test_c2d_matches_paper_b_matrices():
     B_paper = np.array([[.005, 0], [0, .005], [.1, 0], [0, .1]])
     np.testing.assert_allclose(A, A_paper, rtol=0, atol=1e-15)
     np.testing.assert_allclose(B, B_paper, rtol=0, atol=1e-15)
+
+
+def test_zoh_is_bit_identical_to_python_control_c2d():
+    control = pytest.importorskip("control")
+    A0, B0 = double_integrator_matrices()
+    rng = np.random.default_rng(0)
+    dts = [0.1, 0.05, 0.02, 0.2, 0.01, 0.5, 1.0, *rng.uniform(1e-4, 1.0, 200), *10 ** rng.uniform(-6, 1.5, 100)]
+    for dt in dts:
+        ref = control.c2d(control.ss(A0, B0, np.eye(4), np.zeros((4, 2))), float(dt), method="zoh")
+        A, B = double_integrator_discrete(float(dt))
+        assert np.array_equal(A, np.asarray(ref.A)) and np.array_equal(B, np.asarray(ref.B)), dt
+
+
+def test_discretising_does_not_import_python_control():
+    code = ("import sys; from cbfkit.dynamics import double_integrator_discrete; import cbfkit.mpc_dcbf; "
+            "double_integrator_discrete(0.1); assert 'control' not in sys.modules, 'control imported'")
+    root = str(Path(__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", "")}
+    subprocess.run([sys.executable, "-c", code], check=True, cwd=root, env=env)
 
 
 def test_c2d_rejects_bad_dt():

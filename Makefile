@@ -2,13 +2,22 @@
 #   make book   -> .venv, install, execute every notebook, build _build/html (-W)
 #   make book-student -> the same without the solutions to the exercises, _build/student/html
 #   make test   -> .venv, install, unit tests + nbval over the committed notebooks
+# Each notebook is executed once per CI run: make test's nbval run writes every notebook whose
+# cells all passed to _build/executed/notebooks/ (notebooks/conftest.py), and make book builds
+# from those files when they are newer than every input (notebook, cbfkit/, pins, venv);
+# it executes the others itself (all of them on a fresh clone).
 PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=600
+JOBS   ?= 2
+PYTEST := $(BIN)/python -m pytest -p no:cacheprovider -n $(JOBS) --dist loadfile
+NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
+EXECUTED  := $(NOTEBOOKS:notebooks/%=_build/executed/notebooks/%)
+NB_INPUTS := $(shell find cbfkit -type f ! -path '*/__pycache__/*') requirements.txt pyproject.toml $(STAMP)
 
-.PHONY: book book-student test unit nbval lab clean freeze lock check-platforms colab-cells bench sensitivity
+.PHONY: book book-student test unit nbval executed lab clean freeze lock check-platforms colab-cells bench sensitivity
 UV     ?= $(firstword $(wildcard $(BIN)/uv) uv)
 # The universal lock: requirements.txt holds one pin per package for every platform, with
 # environment markers where a package is platform- or version-specific.
@@ -28,26 +37,45 @@ $(STAMP): requirements.txt pyproject.toml
 	fi
 	@touch $(STAMP)
 
+# An executed notebook is up to date when newer than its inputs; otherwise execute it (timeout and
+# errors as the book's execute settings: 600 s per cell, a failing cell fails). Its time stamp
+# is the start of the execution, so an input edited meanwhile makes it stale.
+_build/executed/notebooks/%.ipynb: notebooks/%.ipynb $(NB_INPUTS)
+	@mkdir -p $(@D)
+	@t=$$(date +%s); echo "executing $<"; \
+	$(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --ExecutePreprocessor.timeout=600 \
+	  --output-dir $(@D) --output .$*.tmp $< && touch -d @$$t $(@D)/.$*.tmp.ipynb && mv $(@D)/.$*.tmp.ipynb $@
+
+executed: $(EXECUTED)
+
+# The book renders the executed notebooks (scripts/stage_book.py: a copy of the sources with
+# them, execute_notebooks: off); Sphinx warnings are errors.
 book: $(STAMP)
-	rm -rf _build
-	$(BIN)/jupyter-book build . -W --keep-going
+	@$(MAKE) --no-print-directory -j$(JOBS) executed
+	rm -rf _build/html _build/.doctrees _build/jupyter_execute
+	$(BIN)/python scripts/stage_book.py _build/src
+	$(BIN)/jupyter-book build _build/src --path-output . -W --keep-going
 
 # The same book without the solutions to the exercises (sphinx-exercise's hide_solutions),
 # for students: _build/student/html. The configuration is _config.yml plus that option.
 book-student: $(STAMP)
+	@$(MAKE) --no-print-directory -j$(JOBS) executed
 	rm -rf _build/student _build/student_config.yml
-	$(BIN)/python scripts/student_config.py _build/student_config.yml
-	$(BIN)/jupyter-book build . --config _build/student_config.yml --path-output _build/student -W --keep-going
+	$(BIN)/python scripts/student_config.py _build/student_config.yml --execute off
+	$(BIN)/python scripts/stage_book.py _build/student_src --config _build/student_config.yml
+	$(BIN)/jupyter-book build _build/student_src --path-output _build/student -W --keep-going
 	mv _build/student/_build/html _build/student/html
 
+# JOBS pytest-xdist workers, one test file or notebook per worker at a time (--dist loadfile
+# keeps a notebook's cells in one kernel); the notebooks first, the longest work first.
 test: $(STAMP)
-	$(BIN)/python -m pytest -p no:cacheprovider tests $(NBVAL) notebooks
+	$(PYTEST) --durations=15 $(NBVAL) notebooks tests
 
 unit: $(STAMP)
-	$(BIN)/python -m pytest -p no:cacheprovider tests
+	$(PYTEST) tests
 
 nbval: $(STAMP)
-	$(BIN)/python -m pytest -p no:cacheprovider $(NBVAL) notebooks
+	$(PYTEST) $(NBVAL) notebooks
 
 lab: $(STAMP)
 	$(BIN)/jupyter lab notebooks

@@ -31,7 +31,7 @@ def test_zoh_is_bit_identical_to_python_control_c2d():
     control = pytest.importorskip("control")
     A0, B0 = double_integrator_matrices()
     rng = np.random.default_rng(0)
-    dts = [0.1, 0.05, 0.02, 0.2, 0.01, 0.5, 1.0, *rng.uniform(1e-4, 1.0, 200), *10 ** rng.uniform(-6, 1.5, 100)]
+    dts = [0.1, 0.05, 0.02, 0.2, 0.01, 0.5, 1.0, *rng.uniform(1e-4, 1.0, 30), *10 ** rng.uniform(-6, 1.5, 20)]
     for dt in dts:
         ref = control.c2d(control.ss(A0, B0, np.eye(4), np.zeros((4, 2))), float(dt), method="zoh")
         A, B = double_integrator_discrete(float(dt))

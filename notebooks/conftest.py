@@ -26,7 +26,9 @@ import pytest
 from cbfkit.planning import ompl_available
 
 NEEDS_OMPL = "nbval-needs-ompl"
-EXECUTED = Path(__file__).resolve().parents[1] / "_build" / "executed" / "notebooks"
+# where the executed notebooks go (CBFKIT_EXECUTED_DIR: another folder, for tests/test_ci.py)
+EXECUTED = Path(os.environ.get("CBFKIT_EXECUTED_DIR")
+                or Path(__file__).resolve().parents[1] / "_build" / "executed" / "notebooks")
 
 
 def pytest_collection_modifyitems(items):

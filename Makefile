@@ -12,7 +12,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 NBVAL  := --nbval --nbval-current-env --nbval-sanitize-with notebooks/sanitize.cfg --nbval-cell-timeout=600
 JOBS   ?= 2
-PYTEST := $(BIN)/python -m pytest -p no:cacheprovider -n $(JOBS) --dist loadfile
+PYTEST := $(BIN)/python -m pytest -p no:cacheprovider -n $(JOBS) --dist loadfile --no-loadscope-reorder
 NOTEBOOKS := $(sort $(wildcard notebooks/*.ipynb))
 EXECUTED  := $(NOTEBOOKS:notebooks/%=_build/executed/notebooks/%)
 NB_INPUTS := $(shell find cbfkit -type f ! -path '*/__pycache__/*') requirements.txt pyproject.toml $(STAMP)
@@ -42,7 +42,7 @@ $(STAMP): requirements.txt pyproject.toml
 # is the start of the execution, so an input edited meanwhile makes it stale.
 _build/executed/notebooks/%.ipynb: notebooks/%.ipynb $(NB_INPUTS)
 	@mkdir -p $(@D)
-	@t=$$(date +%s); echo "executing $<"; \
+	@t=$$(date +%s.%N); echo "executing $<"; \
 	$(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --ExecutePreprocessor.timeout=600 \
 	  --output-dir $(@D) --output .$*.tmp $< && touch -d @$$t $(@D)/.$*.tmp.ipynb && mv $(@D)/.$*.tmp.ipynb $@
 
@@ -67,7 +67,7 @@ book-student: $(STAMP)
 	mv _build/student/_build/html _build/student/html
 
 # JOBS pytest-xdist workers, one test file or notebook per worker at a time (--dist loadfile
-# keeps a notebook's cells in one kernel); the notebooks first, the longest work first.
+# keeps a notebook's cells in one kernel), in the order given: the notebooks (the longest work) first.
 test: $(STAMP)
 	$(PYTEST) --durations=15 $(NBVAL) notebooks tests
 

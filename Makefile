@@ -68,8 +68,10 @@ book-student: $(STAMP)
 
 # JOBS pytest-xdist workers, one test file or notebook per worker at a time (--dist loadfile
 # keeps a notebook's cells in one kernel), in the order given: the notebooks (the longest work) first.
+# TEST_PATHS narrows a run (make test TEST_PATHS="notebooks/01_cbf_basics.ipynb tests/test_core.py").
+TEST_PATHS ?= notebooks tests
 test: $(STAMP)
-	$(PYTEST) --durations=15 $(NBVAL) notebooks tests
+	$(PYTEST) --durations=15 $(NBVAL) $(TEST_PATHS)
 
 unit: $(STAMP)
 	$(PYTEST) tests

@@ -9,7 +9,9 @@ import pytest
 from cbfkit import certify
 from cbfkit.certify import CONTROLLERS, run_campaign, scenario_outcome, segment_min_h
 
-SMALL = dict.fromkeys(CONTROLLERS, 100)   # the same campaign as chapter 10 (about a minute)
+# Chapter 10, executed and checked by nbval in the same make test, runs 100 scenarios of each
+# controller with these assertions; this test keeps the pipeline honest on a quarter of them.
+SMALL = dict.fromkeys(CONTROLLERS, 25)
 
 
 def test_segment_min_h_is_exact_between_samples():

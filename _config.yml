@@ -53,6 +53,7 @@ sphinx:
     mathjax_offline_svg: book/_ext
   config:
     nb_execution_raise_on_error: true
+    nb_render_markdown_format: myst   # markdown outputs (cbfkit.tables) are MyST: captioned {table}s
     nb_execution_show_tb: true
     numfig: true
     math_numfig: true

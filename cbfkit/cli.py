@@ -20,38 +20,21 @@ from __future__ import annotations
 import argparse
 import io
 import json
-import math
 import multiprocessing as mp
 import os
 import signal
 import sys
 
-from . import __version__, claims
+from . import __version__, claims, tables
 from .errors import CbfkitError
 from .experiments import REGISTRY, TRAJECTORIES, get
 
 EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
 
 
-def _fmt(v) -> str:
-    if isinstance(v, float):
-        return f"{v:.6g}" if math.isfinite(v) else str(v)
-    if isinstance(v, dict):
-        return "{" + ", ".join(f"{k}={_fmt(x)}" for k, x in v.items()) + "}"
-    return "-" if v is None else str(v)
-
-
 def print_table(rows: list[dict], out=sys.stdout) -> None:
     """Plain-text table of row dicts (columns: the union of keys, in first-seen order)."""
-    if not rows:
-        print("(no rows)", file=out)
-        return
-    cols = list(dict.fromkeys(k for r in rows for k in r))
-    cells = [[_fmt(r.get(c)) for c in cols] for r in rows]
-    w = [max(len(c), *(len(r[i]) for r in cells)) for i, c in enumerate(cols)]
-    print("  ".join(c.ljust(w[i]) for i, c in enumerate(cols)), file=out)
-    for r in cells:
-        print("  ".join(x.ljust(w[i]) for i, x in enumerate(r)), file=out)
+    print(tables.text(rows), file=out)
 
 
 def _json_default(o):

@@ -8,6 +8,76 @@ from typing import Sequence
 
 import numpy as np
 
+#: Resolution of the book's figures: twice the 100 dpi at which a figure's inches are laid out,
+#: so lines and legends stay sharp on HiDPI screens.
+BOOK_DPI = 200
+
+
+def book_style(*, dpi: float = BOOK_DPI) -> None:
+    """Matplotlib settings of the book's figures: PNGs at ``dpi`` (2x), legends and ticks
+    at 9 pt or more.  Called once, in a chapter's hidden setup cell."""
+    import matplotlib
+
+    matplotlib.rcParams.update({
+        "figure.dpi": 100, "savefig.dpi": dpi, "legend.fontsize": 9, "xtick.labelsize": 9,
+        "ytick.labelsize": 9, "axes.labelsize": 10, "axes.titlesize": 10.5,
+        "animation.ffmpeg_path": _ffmpeg(),
+    })
+    try:                                    # the inline backend writes PNGs at savefig.dpi
+        from matplotlib_inline.backend_inline import set_matplotlib_formats
+        set_matplotlib_formats("png", dpi=dpi)
+    except ImportError:                     # not in a notebook
+        pass
+
+
+def _ffmpeg() -> str:
+    """Path of the ffmpeg executable the ``imageio-ffmpeg`` wheel ships."""
+    import imageio_ffmpeg
+
+    return imageio_ffmpeg.get_ffmpeg_exe()
+
+
+def video(anim, *, width: int = 640, fps: float | None = None, dpi: float = 120):
+    """An animation as an MP4 ``<video>`` (H.264, embedded) with its last frame as poster.
+
+    Parameters
+    ----------
+    anim : ``matplotlib.animation.FuncAnimation``
+    width : displayed width in CSS pixels
+    fps : frames per second (default: from the animation's interval)
+    dpi : resolution of the frames
+
+    Returns ``IPython.display.HTML``; the page carries a few hundred kB, not the megabytes of
+    a JavaScript frame player.
+    """
+    import base64
+    import io
+    import os
+    import tempfile
+
+    import matplotlib
+    from IPython.display import HTML
+    from matplotlib import animation
+
+    matplotlib.rcParams["animation.ffmpeg_path"] = _ffmpeg()
+    fps = fps if fps is not None else 1000.0 / anim._interval
+    writer = animation.FFMpegWriter(fps=fps, codec="h264",
+                                    extra_args=["-pix_fmt", "yuv420p", "-preset", "medium",
+                                                "-crf", "26", "-threads", "1"])
+    fig = anim._fig
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "anim.mp4")
+        anim.save(path, writer=writer, dpi=dpi)
+        with open(path, "rb") as f:
+            mp4 = base64.b64encode(f.read()).decode("ascii")
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)      # the last frame drawn: the run's end state
+    poster = base64.b64encode(buf.getvalue()).decode("ascii")
+    return HTML(f'<video controls width="{width}" preload="metadata" '
+                f'poster="data:image/png;base64,{poster}">'
+                f'<source type="video/mp4" src="data:video/mp4;base64,{mp4}">'
+                "Your browser does not play MP4 video.</video>")
+
 
 def draw_obstacles(ax, barriers: Sequence, *, color="0.35", alpha=0.35, label="obstacle", **kw):
     """Fill each barrier's unsafe set ``{h < 0}`` (disks and ellipses) on ``ax``."""
@@ -44,7 +114,7 @@ def animate_paths(paths: Sequence[np.ndarray], barriers_at, *, dt: float, labels
     barriers_at : ``k -> list of barriers`` at sample ``k`` (moving obstacles allowed)
     every : draw every ``every``-th sample
     dpi : figure resolution (keep it low, e.g. 60, for embedded animations)
-    Returns ``matplotlib.animation.FuncAnimation`` (embed with ``.to_jshtml()``).
+    Returns ``matplotlib.animation.FuncAnimation`` (embed with :func:`video`).
     """
     import matplotlib.pyplot as plt
     from matplotlib import animation
@@ -64,7 +134,7 @@ def animate_paths(paths: Sequence[np.ndarray], barriers_at, *, dt: float, labels
     obst_patches: list = []
     txt = ax.text(0.02, 0.97, "", transform=ax.transAxes, va="top")
     if labels is not None:
-        ax.legend(loc="lower right", fontsize=8)
+        ax.legend(loc="lower right", fontsize=9)
 
     def update(k):
         for p in obst_patches:

@@ -111,7 +111,7 @@ def point_path(scene, res) -> np.ndarray:
     return lookahead_point(res.x, scene.robot.lookahead)
 
 
-def animate_single(scene, runs: dict, *, frames: int = 60, dpi: float = 60):
+def animate_single(scene, runs: dict, *, frames: int = 60, dpi: float = 100):
     """Animation of single-robot runs on one scene: axle-centre paths and body discs
     (radius r) against the true obstacles (not the inflated ones), at most ``frames`` frames.
 

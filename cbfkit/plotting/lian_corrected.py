@@ -73,7 +73,7 @@ def plot_clearance(ax, runs: Sequence, labels: Sequence[str], dt: float, *, titl
 
 
 def animate_case(scn, runs: Sequence, labels: Sequence[str], *, max_frames: int = 45, title: str = "",
-                 dpi: int = 50):
+                 dpi: int = 100):
     """Animation of several runs on one scenario; obstacles drawn from the runs' own centres.
 
     All runs share the obstacle motion (the moving centre is ``m(j)`` at sample ``j`` in every
@@ -93,5 +93,5 @@ def animate_case(scn, runs: Sequence, labels: Sequence[str], *, max_frames: int 
     anim = animate_paths([r.x[:, :2] for r in runs], barriers_at, dt=scn.dt, labels=list(labels),
                          robot_radius=scn.robot_radius, every=every, xlim=(-1, 11.5), ylim=(-1, 11.5),
                          title=title)
-    anim._fig.set_dpi(dpi)          # keep the embedded animation small
+    anim._fig.set_dpi(dpi)
     return anim

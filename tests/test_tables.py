@@ -1,0 +1,41 @@
+"""cbfkit.tables: the one table helper (book: captioned MyST table; text: nbval and the CLI)."""
+import numpy as np
+import pytest
+
+from cbfkit.errors import CbfkitError
+from cbfkit.tables import Column, cell, mark, table, text
+
+ROWS = [{"item": "cost", "ours": 1104570.0, "paper": 1104570.0, "match": True},
+        {"item": "time", "ours": 0.1234567, "paper": 0.12, "match": np.bool_(False)}]
+
+
+def test_one_number_format_per_column_and_match_marks():
+    t = table(ROWS, [Column("item"), Column("ours", fmt=".0f"), Column("paper", fmt=".0f"),
+                     Column("match", "ok")])
+    assert t.cells() == [["cost", "1104570", "1104570", "✓"], ["time", "0", "0", "✗"]]
+    assert mark(None) == "–" and cell(None) == "-" and cell(float("nan")) == "nan"
+
+
+def test_markdown_is_a_captioned_labelled_myst_table_with_alignment():
+    md = table(ROWS, caption="Paper B Table I: ours | paper", name="tab-x").markdown()
+    lines = md.splitlines()
+    assert lines[0] == "```{table} Paper B Table I: ours \\| paper" and lines[1] == ":name: tab-x"
+    assert "|:--|--:|--:|:-:|" in lines and lines[-1] == "```"
+    assert "| time | 0.123457 | 0.12 | ✗ |" in lines
+
+
+def test_text_is_what_the_cli_printed_and_repr_is_text():
+    t = table(ROWS)
+    assert repr(t) == text(ROWS)
+    assert text(ROWS).splitlines()[0].split() == ["item", "ours", "paper", "match"]
+    assert text([]) == "(no rows)"
+    assert text([{"a": {"k": 0.5}}]).splitlines()[1] == "{k=0.5}"
+
+
+@pytest.mark.parametrize("kw, msg", [({"columns": ["nope"]}, "occur in no row"),
+                                     ({"name": "tab-y"}, "needs a caption")])
+def test_bad_input_is_named(kw, msg):
+    with pytest.raises(CbfkitError, match=msg):
+        table(ROWS, **kw)
+    with pytest.raises(CbfkitError, match="align"):
+        Column("a", align="middle")

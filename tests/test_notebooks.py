@@ -26,12 +26,38 @@ def test_every_code_cell_has_stored_output(path):
         if cell["cell_type"] != "code" or not "".join(cell["source"]).strip():
             continue
         colab_setup = "colab-setup" in cell.get("metadata", {}).get("tags", [])
-        if not cell.get("outputs") and not colab_setup:   # the Colab install cell prints nothing elsewhere
+        # executed: outputs, or an execution count for a silent cell (imports, asserts);
+        # a stripped notebook has neither
+        silent = cell.get("execution_count") is not None
+        if not cell.get("outputs") and not silent and not colab_setup:   # the Colab install cell prints nothing elsewhere
             missing.append(i)
         if any(o.get("output_type") == "error" for o in cell.get("outputs", [])):
             errors.append(i)
     assert not missing, f"{path.name}: code cells without stored output: {missing}"
     assert not errors, f"{path.name}: cells with stored errors: {errors}"
+
+
+# Chapters whose code cells were being edited elsewhere when the plumbing was moved out of view
+# (issue 11); their comments become tags when they are next re-executed.
+PLUMBING_PENDING = {"05_clf_cbf_kkt", "08_multi_robot"}
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_plumbing_is_out_of_the_readers_view(path):
+    """nbval's ignore marker is a cell tag, not a comment; version and run-time prints are in
+    removed cells; the box is at the top, under its own heading."""
+    nb = json.loads(path.read_text())
+    md = [i for i, c in enumerate(nb["cells"]) if c["cell_type"] == "markdown"]
+    box = [i for i in md if "## Reproduced / differs, and why" in "".join(nb["cells"][i]["source"])]
+    assert box == [md[1]], f"{path.name}: the box is not the cell after the objectives block"
+    if path.stem in PLUMBING_PENDING:
+        return
+    for i, c in enumerate(nb["cells"]):
+        src = "".join(c["source"])
+        tags = c.get("metadata", {}).get("tags", [])
+        assert "NBVAL_IGNORE_OUTPUT" not in src, f"{path.name} cell {i}: use the nbval-ignore-output tag"
+        if re.search(r"__version__|run time", src) and c["cell_type"] == "code":
+            assert "remove-cell" in tags, f"{path.name} cell {i}: version/run-time print in view"
 
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)

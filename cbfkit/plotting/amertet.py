@@ -32,7 +32,7 @@ def plot_trajectory(ax, scene, results: Sequence, labels: Sequence[str], *, bodi
     ax.plot(*scene.goal, "k*", ms=11, label="goal")
     ax.axhline(0, color="0.6", lw=0.6); ax.axvline(0, color="0.6", lw=0.6)
     setup_plane(ax, title=title)
-    ax.legend(loc="upper left", fontsize=7)
+    ax.legend(loc="upper left", fontsize=9)
     return ax
 
 
@@ -64,7 +64,7 @@ def plot_states_response(scene, res, *, title: str = ""):
     axs[1, 1].axhline(0, color="k", lw=0.8)
     axs[1, 1].set_ylabel("barrier value [m^2]"); axs[1, 1].set_title("barrier values at the point")
     for ax in axs.ravel():
-        ax.grid(True, alpha=0.3); ax.legend(fontsize=7, loc="best")
+        ax.grid(True, alpha=0.3); ax.legend(fontsize=9, loc="best")
     for ax in axs[1]:
         ax.set_xlabel("time [s]")
     fig.suptitle(title)
@@ -85,7 +85,7 @@ def plot_multi(ax, scene, res, *, title: str | None = None):
         ax.plot(X[0, i, 0], X[0, i, 1], "o", color=line.get_color(), ms=4)
         ax.plot(*scene.goals[i], "*", color=line.get_color(), ms=9)
     setup_plane(ax, title=title)
-    ax.legend(loc="upper left", fontsize=7)
+    ax.legend(loc="upper left", fontsize=9)
     return ax
 
 

@@ -38,7 +38,7 @@ def plot_paths(ax, scene, runs, *, show_plans: bool = True, title: str | None = 
     ax.plot(*scene.start[:2], "ks", ms=6, label="start")
     ax.plot(*scene.goal, "k*", ms=11, label="goal")
     setup_plane(ax, title=title or f"{scene.name}: paths of the axle midpoint")
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=9, loc="upper left")
     return ax
 
 
@@ -66,7 +66,7 @@ def plot_states(axes, scene, runs):
     for ax, yl, ttl in zip(axes, ("distance to goal d(t) [m]", "speed v [m/s]", "control energy J(t) [m$^2$/s]"),
                            ("position", "velocity", "control effort")):
         ax.set_xlabel("t [s]"); ax.set_ylabel(yl); ax.set_title(f"{scene.name}: {ttl}"); ax.grid(True, alpha=0.3)
-    axes[0].legend(fontsize=7)
+    axes[0].legend(fontsize=9)
     return axes
 
 
@@ -80,5 +80,5 @@ def plot_ompl_comparison(axes, rows):
             ax.axhline(np.nanmean([r[key] for r in sel]), color=c, lw=0.8, ls="--")
         ax.set_xlabel("seed"); ax.set_ylabel(yl); ax.grid(True, alpha=0.3)
         ax.set_title(yl.split(" [")[0] + " (dashed: mean)")
-    axes[0].legend(fontsize=8)
+    axes[0].legend(fontsize=9)
     return axes

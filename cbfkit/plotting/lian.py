@@ -41,7 +41,7 @@ def plot_trajectories(ax, scn, runs: Sequence, labels: Sequence[str], *, title: 
     setup_plane(ax, title=title)
     ax.set_xlim(-1, 11.5)
     ax.set_ylim(-1, 11.5)
-    ax.legend(fontsize=7, loc="upper left")
+    ax.legend(fontsize=9, loc="upper left")
     return ax
 
 
@@ -55,7 +55,7 @@ def plot_clearance(ax, t_list, clear_list, labels, *, title: str, tol: float = 1
     ax.set_ylabel("clearance [m]")
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=9)
     return ax
 
 
@@ -78,5 +78,5 @@ def zoom_closest(ax, run, scn, centre, radius_sum: float, *, half_width: float =
     setup_plane(ax, title=title)
     ax.set_xlim(p[i_star, 0] - half_width, p[i_star, 0] + half_width)
     ax.set_ylim(p[i_star, 1] - half_width, p[i_star, 1] + half_width)
-    ax.legend(fontsize=7, loc="best")
+    ax.legend(fontsize=9, loc="best")
     return ax

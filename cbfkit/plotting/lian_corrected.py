@@ -49,7 +49,7 @@ def plot_table(ax, scn, runs: Sequence, labels: Sequence[str], *, title: str):
     setup_plane(ax, title=title)
     ax.set_xlim(-1, 11.5)
     ax.set_ylim(-1, 11.5)
-    ax.legend(fontsize=6, loc="upper left")
+    ax.legend(fontsize=9, loc="upper left")
     return ax
 
 
@@ -68,7 +68,7 @@ def plot_clearance(ax, runs: Sequence, labels: Sequence[str], dt: float, *, titl
     ax.set_yscale("symlog", linthresh=1e-2)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=6)
+    ax.legend(fontsize=9)
     return ax
 
 

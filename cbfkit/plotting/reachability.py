@@ -29,7 +29,7 @@ def plot_wall_problem(spec, values, exact, *, x_wall: float, title: str = ""):
     ax.plot([], [], "k", lw=2, label="V = 0 (grid)")
     ax.plot([], [], "y--", lw=2, label="braking curve (exact)")
     ax.plot([], [], color="0.3", ls=":", label="wall x1 = x_wall")
-    ax.set_xlabel("x1 [m]"); ax.set_ylabel("x2 [m/s]"); ax.legend(loc="lower left", fontsize=8)
+    ax.set_xlabel("x1 [m]"); ax.set_ylabel("x2 [m/s]"); ax.legend(loc="lower left", fontsize=9)
     ax.set_title(title or "value function and viability kernel")
     ax = axes[1]
     cs = ax.pcolormesh(x1, x2, np.abs(values - exact).T, shading="auto", cmap="viridis")
@@ -71,7 +71,7 @@ def plot_theta_slices(vf, thetas: Sequence[float], *, center, radius: float, loo
     axes[0].plot([], [], "r", label="h = 0 (position CBF)")
     if lookahead is not None:
         axes[0].plot([], [], color="orange", ls="--", label="look-ahead h = 0")
-    axes[0].legend(loc="lower left", fontsize=7)
+    axes[0].legend(loc="lower left", fontsize=9)
     if title:
         fig.suptitle(title)
     fig.tight_layout()
@@ -104,7 +104,7 @@ def plot_filter_runs(runs: Mapping[str, object], values_along: Mapping[str, np.n
     lo, hi = allx.min(0) - 0.4, allx.max(0) + 0.4
     ax.set_xlim(min(lo[0], -radius + center[0] - 0.3), max(hi[0], radius + center[0] + 0.3))
     ax.set_ylim(min(lo[1], center[1] - radius - 0.5), max(hi[1], center[1] + radius + 0.5))
-    ax.legend(fontsize=7, loc="upper center", bbox_to_anchor=(0.5, -0.28), ncol=2)
+    ax.legend(fontsize=9, loc="upper center", bbox_to_anchor=(0.5, -0.28), ncol=2)
     ax = axes[1]
     for name, r in runs.items():
         ax.plot(r.t, values_along[name], lw=1.6, label=name)

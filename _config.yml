@@ -51,6 +51,7 @@ sphinx:
     - sphinx_exercise
   local_extensions:     # MathJax served from _build/html/_static (offline), SVG output
     mathjax_offline_svg: book/_ext
+    bibstyle_authoryear: book/_ext   # bibliography labels author-year, as cited
   config:
     nb_execution_raise_on_error: true
     nb_render_markdown_format: myst   # markdown outputs (cbfkit.tables) are MyST: captioned {table}s
@@ -59,4 +60,6 @@ sphinx:
     math_numfig: true
     math_eqref_format: "({number})"
     bibtex_reference_style: author_year
+    bibtex_default_style: authoryear
+    html_domain_indices: false      # no unlinked proof index of raw labels (prf-prf.html)
     suppress_warnings: []

@@ -375,64 +375,82 @@ def _fmt_metric(key: str, v, std=None) -> str:
     return _fmt(v, std)
 
 
-def table_text(rows: list[dict], scene: str, baseline: str) -> str:
-    """Paper A Table 1 (``baseline="RRT"``) or Table 2 (``"AMPC"``) in the paper's layout,
-    each cell ``ours [paper]``; then the % change: ours, the paper's printed value and the
-    value recomputed from the paper's own cells (``!`` marks a printed cell that disagrees;
-    ``~0`` marks an error cell where both of our errors are below :data:`ERROR_FLOOR`, so a
-    percentage of them would only measure round-off, and ``n/a`` one where only the
-    baseline's is; errors below the floor are printed as ``<1e-3``)."""
+_METRIC_NAMES = {"settling_s": "settling time Ts [s]", "rise_s": "rise time Tr [s]", "error": "error"}
+
+
+def paper_table(rows: list[dict], scene: str, baseline: str):
+    """Paper A Table 1 (``baseline="RRT"``) or Table 2 (``"AMPC"``), one row per signal and
+    metric: ours beside the paper's for both methods, then the % change of CBF-QP over the
+    baseline (ours, the paper's printed value, the value recomputed from the paper's own cells,
+    and whether printed and recomputed agree).
+
+    An ``error`` below :data:`ERROR_FLOOR` is printed as the bound ``<1e-3`` (its digits are
+    round-off); our % change of an error cell is ``~0`` when both of our errors are below the
+    floor and ``n/a`` when only the baseline's is. RRT cells are mean ± std over the seeds.
+    Returns a :class:`cbfkit.tables.Table` (a captioned table in the book, text elsewhere).
+    """
+    from ..tables import Column, table
+
     by = {(r["scene"], r["method"], r["signal"]): r for r in rows}
-    head = (f"{scene}: CBF-QP vs {baseline}; cells: ours [paper]; ± = std over "
-            f"{by[(scene, baseline, 'position')]['runs']} run(s)\n")
-    lines = [head + f"{'':18s}| {'CBF-QP Ts s':>16s} {'Tr s':>16s} {'error':>18s} "
-             f"| {baseline + ' Ts s':>16s} {'Tr s':>16s} {'error':>18s}"]
+    out = []
     for sig in SIGNALS:
         c, b = by[(scene, "CBF-QP", sig)], by[(scene, baseline, sig)]
         pc, pb = PAPER[("CBF-QP", sig)], PAPER[(baseline, sig)]
-        cells = []
-        for r, p in ((c, pc), (b, pb)):
-            for i, key in enumerate(METRICS):
-                cells.append(f"{_fmt_metric(key, r[key], r[key + '_std'])} [{p[i]:g}]")
-        lines.append(f"{_UNITS[sig]:18s}| " + " ".join(f"{x:>16s}" if i % 3 != 2 else f"{x:>18s}"
-                                                        for i, x in enumerate(cells[:3]))
-                     + " | " + " ".join(f"{x:>16s}" if i % 3 != 2 else f"{x:>18s}"
-                                         for i, x in enumerate(cells[3:])))
-    lines.append(f"% change of CBF-QP over {baseline}: ours / paper printed / paper recomputed")
-    for sig in SIGNALS:
-        c, b = by[(scene, "CBF-QP", sig)], by[(scene, baseline, sig)]
-        cells = []
         for i, key in enumerate(METRICS):
             ours = percent_change(c[key], b[key]) if np.isfinite(c[key]) and np.isfinite(b[key]) else float("nan")
-            rec = percent_change(PAPER[("CBF-QP", sig)][i], PAPER[(baseline, sig)][i])
+            rec = percent_change(pc[i], pb[i])
             printed = PAPER_PERCENT[(baseline, sig)][i]
-            flag = "" if round(rec) == printed else " !"
             if key == "error" and max(abs(c[key]), abs(b[key])) < ERROR_FLOOR:
                 mine = "~0"          # both converged: a percentage would measure round-off
             elif key == "error" and abs(b[key]) < ERROR_FLOOR:
                 mine = "n/a"         # baseline converged, CBF-QP not: % of a round-off number
             else:
                 mine = _fmt(ours, digits=3)
-            cells.append(f"{key}: {mine} / {printed} / {rec:.2f}{flag}")
-        lines.append(f"  {_UNITS[sig]:18s} " + "; ".join(cells))
-    return "\n".join(lines)
+            out.append({"signal": _UNITS[sig] if i == 0 else "", "metric": _METRIC_NAMES[key],
+                        "cbf": _fmt_metric(key, c[key], c[key + "_std"]), "cbf_paper": f"{pc[i]:g}",
+                        "base": _fmt_metric(key, b[key], b[key + "_std"]), "base_paper": f"{pb[i]:g}",
+                        "pct": mine, "pct_printed": printed, "pct_rec": f"{rec:.2f}",
+                        "ok": round(rec) == printed})
+    runs = by[(scene, baseline, "position")]["runs"]
+    table_no = 1 if baseline == "RRT" else 2
+    cols = [Column("signal", "signal"), Column("metric", "metric"),
+            Column("cbf", "CBF-QP ours", align="right"), Column("cbf_paper", "CBF-QP paper", align="right"),
+            Column("base", f"{baseline} ours", align="right"),
+            Column("base_paper", f"{baseline} paper", align="right"),
+            Column("pct", "% change ours", align="right"), Column("pct_printed", "% paper printed"),
+            Column("pct_rec", "% paper recomputed", align="right"), Column("ok", "printed = recomputed")]
+    return table(out, cols, name=f"tab-ch09-{scene.lower()}-{baseline.lower()}",
+                 caption=f"Paper A Table {table_no} on scene {scene}: CBF-QP vs {baseline}, ours beside "
+                         f"the paper's (± = std over {runs} run(s); % change of CBF-QP over {baseline})")
+
+
+def table_text(rows: list[dict], scene: str, baseline: str) -> str:
+    """:func:`paper_table` as plain text."""
+    return paper_table(rows, scene, baseline).text()
+
+
+def summary_table(rows: list[dict], scene: str, *, timing: bool = False, caption: str | None = None,
+                  name: str | None = None):
+    """Success rate, minimum and mean body clearance (m), executed path length (m) per method;
+    with ``timing``, controller ms per step and planning ms (wall clock, machine dependent).
+    Returns a :class:`cbfkit.tables.Table`."""
+    from ..tables import Column, table
+
+    by = {(r["scene"], r["method"]): r for r in rows if r["signal"] == "position"}
+    out = [{"method": m, "runs": r["runs"], "success": r["success"], "clearance": r["clearance"],
+            "clearance_mean": r["clearance_mean"],
+            "path": _fmt(r["path_length"], r["path_length_std"], 4),
+            "ms": r["compute_ms_per_step"], "plan": r["plan_ms"]}
+           for m in METHODS if (r := by.get((scene, m))) is not None]
+    cols = [Column("method", "method"), Column("runs", "runs"), Column("success", "success", ".0%"),
+            Column("clearance", "min clear. [m]", ".4f"), Column("clearance_mean", "mean clear. [m]", ".4f"),
+            Column("path", "path [m]", align="right")]
+    if timing:
+        cols += [Column("ms", "ms/step", ".2f"), Column("plan", "plan ms", ".1f")]
+    return table(out, cols, caption=caption or f"Scene {scene}: success, body clearance and path length",
+                 name=name)
 
 
 def summary_text(rows: list[dict], scene: str, *, timing: bool = False) -> str:
-    """Success rate, minimum body clearance (m), executed path length (m) per method;
-    with ``timing``, controller ms per step and planning ms (wall clock, machine dependent)."""
-    by = {(r["scene"], r["method"]): r for r in rows if r["signal"] == "position"}
-    hdr = f"{'method':8s} {'runs':>4s} {'success':>8s} {'min clear. m':>13s} {'mean clear. m':>14s} {'path m':>13s}"
-    if timing:
-        hdr += f" {'ms/step':>8s} {'plan ms':>8s}"
-    out = [f"{scene}", hdr]
-    for m in METHODS:
-        r = by.get((scene, m))
-        if r is None:
-            continue
-        s = (f"{m:8s} {r['runs']:4d} {r['success']:8.0%} {r['clearance']:13.4f} {r['clearance_mean']:14.4f} "
-             f"{_fmt(r['path_length'], r['path_length_std'], 4):>13s}")
-        if timing:
-            s += f" {r['compute_ms_per_step']:8.2f} {r['plan_ms']:8.1f}"
-        out.append(s)
-    return "\n".join(out)
+    """:func:`summary_table` as plain text, headed by the scene."""
+    return f"{scene}\n" + summary_table(rows, scene, timing=timing).text()

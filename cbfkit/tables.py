@@ -37,13 +37,13 @@ def cell(v: Any, fmt: str | Callable[[Any], str] | None = None) -> str:
     """One cell as text.
 
     ``fmt`` is a format spec (``".4g"``, ``".2f"``, ``"d"``), a callable, or ``None`` for the
-    default: floats with 6 significant digits, booleans as match marks, dicts as
+    default (a missing value, ``None``, is ``-`` whatever the format): floats with 6 significant digits, booleans as match marks, dicts as
     ``{k=v, ...}``, ``None`` as ``-``.  Non-finite floats are printed as they are.
     """
-    if callable(fmt):
-        return fmt(v)
     if v is None:
         return "-"
+    if callable(fmt):
+        return fmt(v)
     if isinstance(v, (bool, np.bool_)):
         return mark(bool(v))
     if isinstance(v, dict):

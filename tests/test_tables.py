@@ -14,6 +14,7 @@ def test_one_number_format_per_column_and_match_marks():
                      Column("match", "ok")])
     assert t.cells() == [["cost", "1104570", "1104570", "✓"], ["time", "0", "0", "✗"]]
     assert mark(None) == "–" and cell(None) == "-" and cell(float("nan")) == "nan"
+    assert cell(None, lambda v: f"{v:.2f}") == "-" and cell(None, ".3f") == "-"   # missing: a dash
 
 
 def test_markdown_is_a_captioned_labelled_myst_table_with_alignment():

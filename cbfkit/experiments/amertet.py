@@ -375,7 +375,7 @@ def _fmt_metric(key: str, v, std=None) -> str:
     return _fmt(v, std)
 
 
-_METRIC_NAMES = {"settling_s": "settling time Ts [s]", "rise_s": "rise time Tr [s]", "error": "error"}
+_METRIC_NAMES = {"settling_s": "Ts [s]", "rise_s": "Tr [s]", "error": "error"}
 
 
 def paper_table(rows: list[dict], scene: str, baseline: str):
@@ -417,11 +417,12 @@ def paper_table(rows: list[dict], scene: str, baseline: str):
             Column("cbf", "CBF-QP ours", align="right"), Column("cbf_paper", "CBF-QP paper", align="right"),
             Column("base", f"{baseline} ours", align="right"),
             Column("base_paper", f"{baseline} paper", align="right"),
-            Column("pct", "% change ours", align="right"), Column("pct_printed", "% paper printed"),
-            Column("pct_rec", "% paper recomputed", align="right"), Column("ok", "printed = recomputed")]
+            Column("pct", "% ours", align="right"), Column("pct_printed", "% paper"),
+            Column("pct_rec", "% recomputed", align="right"), Column("ok", "✓")]
     return table(out, cols, name=f"tab-ch09-{scene.lower()}-{baseline.lower()}",
-                 caption=f"Paper A Table {table_no} on scene {scene}: CBF-QP vs {baseline}, ours beside "
-                         f"the paper's (± = std over {runs} run(s); % change of CBF-QP over {baseline})")
+                 caption=f"Paper A Table {table_no}, scene {scene}: CBF-QP vs {baseline}, ours beside the "
+                         f"paper's (± = std over {runs} runs; % = change of CBF-QP over {baseline}; "
+                         f"✓ = the paper's printed % equals its recomputed value)")
 
 
 def table_text(rows: list[dict], scene: str, baseline: str) -> str:

@@ -37,11 +37,6 @@ def test_every_code_cell_has_stored_output(path):
     assert not errors, f"{path.name}: cells with stored errors: {errors}"
 
 
-# Chapters whose code cells were being edited elsewhere when the plumbing was moved out of view
-# (issue 11); their comments become tags when they are next re-executed.
-PLUMBING_PENDING = {"05_clf_cbf_kkt", "08_multi_robot"}
-
-
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_plumbing_is_out_of_the_readers_view(path):
     """nbval's ignore marker is a cell tag, not a comment; version and run-time prints are in
@@ -50,8 +45,6 @@ def test_plumbing_is_out_of_the_readers_view(path):
     md = [i for i, c in enumerate(nb["cells"]) if c["cell_type"] == "markdown"]
     box = [i for i in md if "## Reproduced / differs, and why" in "".join(nb["cells"][i]["source"])]
     assert box == [md[1]], f"{path.name}: the box is not the cell after the objectives block"
-    if path.stem in PLUMBING_PENDING:
-        return
     for i, c in enumerate(nb["cells"]):
         src = "".join(c["source"])
         tags = c.get("metadata", {}).get("tags", [])

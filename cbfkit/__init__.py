@@ -1,11 +1,46 @@
 """cbfkit: control barrier functions, CBF-QP safety filters and MPC with CBFs.
 
-The package behind *cbfkit-book*. One module per concept:
+The package behind *cbfkit-book* (distribution name ``cbfkit-book``; not the CBFKit toolbox
+``bardhh/cbfkit``, which is also imported as ``cbfkit``). The names below are the stable
+top-level API: importing ``cbfkit`` loads only numpy and these small modules (no casadi,
+jax, cvxpy or matplotlib).
+
+=========================  ==============================================================
+systems                    :class:`ControlAffine`, :func:`single_integrator`,
+                           :func:`double_integrator`, :func:`unicycle`
+barriers                   :class:`QuadraticBarrier`, :func:`disk`, :func:`ellipse`
+safety filters             :func:`cbf_qp`, :func:`make_safety_filter`, :class:`SafetyFilter`,
+                           :class:`FilterResult`, :func:`clf_cbf_qp`
+simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`SimResult`,
+                           :class:`ControlStep`
+errors                     :class:`CbfkitError`, :class:`CbfkitWarning`,
+                           :class:`InfeasibleError`, :class:`SolverError`
+=========================  ==============================================================
+
+A point robot ``p' = u`` heading for a disk of radius 0.5 m centred 1 m ahead: the filter
+keeps ``h = ||p - c||^2 - r^2`` non-negative by cutting the nominal speed to 0.375 m/s.
+
+>>> import numpy as np
+>>> import cbfkit
+>>> robot = cbfkit.single_integrator(2)
+>>> filt = cbfkit.make_safety_filter(robot, [cbfkit.disk((1.0, 0.0), 0.5)], alpha=1.0)
+>>> res, h = filt(np.zeros(2), np.array([1.0, 0.0]))
+>>> res.status, res.u.tolist(), h.tolist()
+('optimal', [0.375, 0.0], [0.75])
+
+The same filter in closed loop for 5 s (control period 0.05 s):
+
+>>> run = cbfkit.simulate(robot, cbfkit.filtered_controller(filt, lambda t, x: np.array([1.0, 0.0])),
+...                       np.zeros(2), 5.0, 0.05)
+>>> run.completed, bool(run.min_h >= 0)
+(True, True)
+
+Every other concept has its own module (import it by name, e.g. ``from cbfkit import mpc``):
 
 ``errors``        input validation and the package exceptions
 ``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point)
 ``barriers``      disk and ellipse barrier functions, Lie derivatives, inflation
-``qp``            CBF-QP safety filter (closed form and cvxpy), robust rows
+``qp``            CBF-QP safety filter (closed form, DAQP and cvxpy), robust rows
 ``kkt``           closed-form CLF-CBF QP (paper A eqs. 34-50), exposed as ``qp.clf_cbf_qp``
 ``analysis``      equilibria of CLF-CBF QP closed loops (paper A eqs. 29-51), table arithmetic
 ``sim``           closed-loop simulation of sampled controllers (RK4, zero-order hold)
@@ -24,7 +59,24 @@ The package behind *cbfkit-book*. One module per concept:
 ``certify``       randomized safety campaign (``python -m cbfkit certify``), joblib or Dask
 ``claims``        the claims ledger of both papers (``claims.yaml``): verdicts, evidence, book page
 """
+from .barriers import QuadraticBarrier, disk, ellipse
+from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
+from .kkt import clf_cbf_qp
+from .qp import FilterResult, SafetyFilter, cbf_qp, make_safety_filter
+from .sim import ControlStep, SimResult, filtered_controller, simulate
 
 __version__ = "0.1.0"
-__all__ = ["CbfkitError", "CbfkitWarning", "InfeasibleError", "SolverError", "__version__"]
+__all__ = [
+    # systems
+    "ControlAffine", "single_integrator", "double_integrator", "unicycle",
+    # barriers
+    "QuadraticBarrier", "disk", "ellipse",
+    # safety filters
+    "cbf_qp", "make_safety_filter", "SafetyFilter", "FilterResult", "clf_cbf_qp",
+    # simulation
+    "simulate", "filtered_controller", "SimResult", "ControlStep",
+    # errors
+    "CbfkitError", "CbfkitWarning", "InfeasibleError", "SolverError",
+    "__version__",
+]

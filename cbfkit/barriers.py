@@ -116,13 +116,29 @@ def _points(p) -> np.ndarray:
 
 
 def disk(center, radius: float) -> QuadraticBarrier:
-    """Disk obstacle of ``radius`` (m) at ``center`` (m): ``h = ||p - c||^2 - r^2``."""
+    """Disk obstacle of ``radius`` (m) at ``center`` (m): ``h = ||p - c||^2 - r^2``.
+
+    Examples
+    --------
+    >>> from cbfkit import disk
+    >>> obstacle = disk((1.0, 0.0), 0.5)
+    >>> float(obstacle.value((0.0, 0.0))), obstacle.grad((0.0, 0.0)).tolist()
+    (0.75, [-2.0, 0.0])
+    """
     radius = check_positive("radius", radius)
     return QuadraticBarrier(tuple(center), ((1.0, 0.0), (0.0, 1.0)), radius)
 
 
 def ellipse(center, semi_axes, angle: float = 0.0) -> QuadraticBarrier:
-    """Ellipse with semi-axes ``(a, b)`` (m) rotated by ``angle`` (rad), written with ``rho = 1``."""
+    """Ellipse with semi-axes ``(a, b)`` (m) rotated by ``angle`` (rad), written with ``rho = 1``.
+
+    Examples
+    --------
+    >>> from cbfkit import ellipse
+    >>> wall = ellipse((0.0, 0.0), (2.0, 0.5))
+    >>> float(wall.value((2.0, 0.0))), float(wall.value((0.0, 1.0))), wall.semi_axes.tolist()
+    (0.0, 3.0, [2.0, 0.5])
+    """
     ab = as_array("semi_axes", semi_axes, (2,))
     for i, s in enumerate(ab):
         check_positive(f"semi_axes[{i}]", s)

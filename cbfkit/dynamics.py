@@ -27,6 +27,17 @@ class ControlAffine:
     batched : bool
         True if ``f`` and ``g`` also accept a batch ``(N, n) -> (N, n), (N, n, m)``
         (used by :meth:`cbfkit.qp.SafetyFilter.batch`).
+
+    Examples
+    --------
+    A planar double integrator, state ``(x, y, vx, vy)``, input ``(ax, ay)``:
+
+    >>> import numpy as np
+    >>> from cbfkit import ControlAffine
+    >>> B = np.vstack([np.zeros((2, 2)), np.eye(2)])
+    >>> cart = ControlAffine("cart", 4, 2, f=lambda x: np.r_[x[2:], 0.0, 0.0], g=lambda x: B)
+    >>> cart(np.array([0.0, 0.0, 1.0, 2.0]), np.array([0.5, 0.0])).tolist()
+    [1.0, 2.0, 0.5, 0.0]
     """
 
     name: str

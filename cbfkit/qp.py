@@ -635,7 +635,7 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
 
 def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
            solver: str | None = None, solver_opts: dict | None = None) -> FilterResult:
-    """Solve the CBF-QP ``min ||u - u_ref||^2 s.t. A u >= b, u_min <= u <= u_max``.
+    """Solve the CBF-QP ``min ||u - u_ref||^2`` subject to ``A u >= b``, ``u_min <= u <= u_max``.
 
     Parameters
     ----------

@@ -6,7 +6,7 @@
   when a node can be joined to the goal by a free segment. Seeded (``numpy`` ``PCG64``).
 * :func:`shortcut` -- seeded random shortcutting of a polyline (optional post-processing).
 * :func:`ompl_rrt` -- the same problem solved by OMPL's ``geometric.RRT`` (Sucan et al. 2012)
-  for a cross-check of path quality. OMPL is optional (extra ``cbfkit[ompl]``; wheels for
+  for a cross-check of path quality. OMPL is optional (extra ``cbfkit-book[ompl]``; wheels for
   Linux and macOS >= 15 only): :func:`ompl_available` tells whether it can be imported.
 * :func:`qp2d` -- exact solution of a two-variable QP ``min ||u - u_ref||^2, A u >= b`` by
   enumerating active sets (used for the input projection and for the CBF-QP rows).
@@ -192,7 +192,7 @@ def shortcut(path, barriers: Sequence, *, seed: int = 0, iterations: int = 200,
 
 
 # --------------------------------------------------------------------------- OMPL
-OMPL_INSTALL = ('install it with pip install "cbfkit[ompl]" (OMPL ships wheels for Linux and '
+OMPL_INSTALL = ('install it with pip install "cbfkit-book[ompl]" (OMPL ships wheels for Linux and '
                 'macOS >= 15; requirements.txt installs it on Linux)')
 
 

@@ -51,7 +51,7 @@ def cell_source(url: str, branch: str) -> str:
         "# Written by scripts/add_colab_cell.py from _config.yml (repository url and branch).\n"
         "import sys\n"
         "if \"google.colab\" in sys.modules:\n"
-        f"    %pip install -q -c {raw}/{branch}/requirements.txt \"cbfkit[reach,ompl] @ git+{url}@{branch}\""
+        f"    %pip install -q -c {raw}/{branch}/requirements.txt \"cbfkit-book[notebooks,ompl] @ git+{url}@{branch}\""
     )
 
 

@@ -81,7 +81,7 @@ def test_without_ompl_the_cross_check_says_how_to_install_it(monkeypatch):
         ompl_rrt(START, GOAL, BARS, BOUNDS, seed=2)
 
 
-@pytest.mark.skipif(not ompl_available(), reason="OMPL is optional and not installed (pip install 'cbfkit[ompl]')")
+@pytest.mark.skipif(not ompl_available(), reason="OMPL is optional and not installed (pip install 'cbfkit-book[ompl]')")
 def test_ompl_rrt_paths_are_valid_deterministic_and_agree_with_ours_in_quality():
     a = ompl_rrt(START, GOAL, BARS, BOUNDS, seed=2)
     b = ompl_rrt(START, GOAL, BARS, BOUNDS, seed=2)

@@ -77,7 +77,7 @@ def test_path_clearance_of_a_segment_past_a_disk():
 def test_without_ompl_the_cross_check_says_how_to_install_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "ompl", None)          # import ompl now raises ImportError
     assert not ompl_available()
-    with pytest.raises(ImportError, match=r"cbfkit\[ompl\]"):
+    with pytest.raises(ImportError, match=r"cbfkit-book\[ompl\]"):
         ompl_rrt(START, GOAL, BARS, BOUNDS, seed=2)
 
 

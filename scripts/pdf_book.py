@@ -79,7 +79,9 @@ def pdf_config(config: dict, toc: dict, root: Path = ROOT) -> dict:
     latex_elements["preamble"] = latex_elements.get("preamble", "") + part_preamble(toc)
     # sphinx-jupyterbook-latex's document class requires bbm.sty, which Debian ships only in
     # the 1.4 GB texlive-fonts-extra: a three-line stand-in is copied next to the .tex file.
-    sphinx["config"] = {**config_, "latex_elements": latex_elements,
+    # The general index ({index} entries): Sphinx asks XeLaTeX builds for xindy, which Debian
+    # ships in a separate package; makeindex (texlive-binaries, always there) does the job.
+    sphinx["config"] = {**config_, "latex_elements": latex_elements, "latex_use_xindy": False,
                         "latex_additional_files": [str(LATEX_FILES / "bbm.sty")]}
     out["sphinx"] = sphinx
     return out

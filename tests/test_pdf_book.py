@@ -35,6 +35,9 @@ def test_pdf_config_uses_stored_outputs_and_changes_nothing_else_of_the_book():
         assert Path(path).is_absolute() and (Path(path) / f"{name}.py").is_file(), name
     for f in sphinx["config"]["latex_additional_files"]:
         assert Path(f).is_file(), f
+    # the chapters carry {index} entries: the index is made by makeindex, not xindy (which
+    # Debian ships separately; its absence failed the build after the entries were added)
+    assert sphinx["config"]["latex_use_xindy"] is False
 
 
 def test_part_preamble_numbers_only_the_numbered_parts():

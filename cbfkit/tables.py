@@ -14,6 +14,7 @@ Match columns hold booleans; they are drawn as ✓ / ✗ (``None`` as a dash).
 from __future__ import annotations
 
 import math
+import dataclasses
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence
 
@@ -21,7 +22,7 @@ import numpy as np
 
 from .errors import CbfkitError
 
-__all__ = ["Column", "Table", "table", "text", "cell", "mark", "MARK_OK", "MARK_BAD"]
+__all__ = ["Column", "Table", "table", "text", "cell", "mark", "fields_table", "MARK_OK", "MARK_BAD"]
 
 MARK_OK, MARK_BAD, MARK_NONE = "✓", "✗", "–"
 
@@ -179,3 +180,31 @@ def table(rows: Sequence[dict], columns: Sequence[Column | str] | None = None, *
 def text(rows: Sequence[dict], columns: Sequence[Column | str] | None = None) -> str:
     """Plain-text table of row dicts (columns: the union of keys, in first-seen order)."""
     return table(rows, columns).text()
+
+
+def fields_table(objs: dict[str, Any], *, caption: str, name: str | None = None) -> Table:
+    """The fields of dataclass instances side by side: one row per field, one column per object.
+
+    Parameters
+    ----------
+    objs : column heading -> dataclass instance (e.g. ``{"case I": CASE1, "case II": CASE2}``);
+        the rows are the fields of the first, in declaration order (a field another object
+        lacks is shown as ``-``)
+    caption, name : as for :func:`table`
+
+    Raises
+    ------
+    CbfkitError : no objects, or an object that is not a dataclass instance
+    """
+    if not objs:
+        raise CbfkitError("fields_table needs at least one object, got none")
+    for label, o in objs.items():
+        if not dataclasses.is_dataclass(o) or isinstance(o, type):
+            raise CbfkitError(f"fields_table: {label!r} must be a dataclass instance, "
+                              f"got {type(o).__name__}")
+    first = next(iter(objs.values()))
+    rows = [{"field": f.name, **{label: getattr(o, f.name, None) for label, o in objs.items()}}
+            for f in dataclasses.fields(first)]
+    cols = [Column("field", "field")] + [Column(label, align="left") for label in objs]
+    return table(rows, cols, caption=caption, name=name)
+

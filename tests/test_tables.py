@@ -1,9 +1,11 @@
 """cbfkit.tables: the one table helper (book: captioned MyST table; text: nbval and the CLI)."""
+import dataclasses
+
 import numpy as np
 import pytest
 
 from cbfkit.errors import CbfkitError
-from cbfkit.tables import Column, cell, mark, table, text
+from cbfkit.tables import Column, cell, fields_table, mark, table, text
 
 ROWS = [{"item": "cost", "ours": 1104570.0, "paper": 1104570.0, "match": True},
         {"item": "time", "ours": 0.1234567, "paper": 0.12, "match": np.bool_(False)}]
@@ -40,3 +42,20 @@ def test_bad_input_is_named(kw, msg):
         table(ROWS, **kw)
     with pytest.raises(CbfkitError, match="align"):
         Column("a", align="middle")
+
+
+def test_fields_table_puts_dataclass_fields_side_by_side():
+    from cbfkit.scenarios.lian import CASE1, CASE2
+
+    t = fields_table({"case I": CASE1, "case II": CASE2}, caption="Scenarios", name="tab-x")
+    lines = t.text().splitlines()
+    assert lines[0] == "Scenarios" and lines[1].split() == ["field", "case", "I", "case", "II"]
+    moving = next(ln for ln in lines if ln.startswith("moving"))
+    assert moving.split()[1] == "-" and "MovingDisk(" in moving  # None in case I, a disk in II
+    assert len(lines) == 2 + len(dataclasses.fields(CASE1))
+    assert max(map(len, lines)) < len(repr(CASE2))  # narrower than the one-line repr
+    assert ":name: tab-x" in t.markdown()
+    with pytest.raises(CbfkitError, match="'b' must be a dataclass instance, got dict"):
+        fields_table({"a": CASE1, "b": {}}, caption="x")
+    with pytest.raises(CbfkitError, match="at least one object"):
+        fields_table({}, caption="x")

@@ -1,4 +1,4 @@
-"""Shared by this branch's ``scripts/bench_*.py``: timing and the ``_build/bench/<topic>.json`` record.
+"""Shared by the ``scripts/bench_*.py``: timing and the ``_build/bench/<topic>.json`` record.
 
 Each record is ``{"name", "ours", "baseline", "unit", "ratio", "target", "met"}`` with
 ``ratio = ours / baseline`` (times, both measured in the same run), ``target`` the issue's
@@ -25,7 +25,8 @@ def cpu_time(fn, repeat: int = 1) -> tuple[float, object]:
 
 def record(name: str, ours: float, baseline: float, unit: str, target: float | None = None) -> dict:
     """One benchmark record (see the module docstring)."""
-    return {"name": name, "ours": float(ours), "baseline": float(baseline), "unit": unit,
+    return {"name": name, "ours": float(ours),
+            "baseline": None if baseline is None else float(baseline), "unit": unit,
             "ratio": float(ours) / float(baseline) if baseline else None,
             "target": target, "met": None if target is None else bool(ours <= target)}
 

@@ -19,6 +19,8 @@ import warnings
 
 import numpy as np
 
+from _benchlib import record
+
 from cbfkit.kkt import CvxpyReference, clf_cbf_qp, random_instances
 
 
@@ -72,9 +74,8 @@ def main(argv=None) -> dict:
         t = out[f"{label}_us"]
         print(f"  {label:34s} {t:10.1f}   ratio vs batched {t / out['closed_batched_us']:9.0f}x, "
               f"vs single {t / out['closed_single_us']:7.1f}x")
-    rows = [{"name": f"CLF-CBF QP m={args.m}, closed form {mode}, vs cvxpy DPP CLARABEL {label[6:]}",
-             "ours": out[key], "baseline": out[f"{label}_us"], "unit": "us per instance",
-             "ratio": out[key] / out[f"{label}_us"], "target": None, "met": None}
+    rows = [record(f"CLF-CBF QP m={args.m}, closed form {mode}, vs cvxpy DPP CLARABEL {label[6:]}",
+                   out[key], out[f"{label}_us"], "us per instance")
             for mode, key in (("batched", "closed_batched_us"), ("per call", "closed_single_us"))
             for label in ("cvxpy_default", "cvxpy_tight")]
     path = pathlib.Path(args.out)

@@ -30,6 +30,8 @@ import warnings
 
 import numpy as np
 
+from _benchlib import record
+
 from cbfkit import qp
 from cbfkit.barriers import disk
 from cbfkit.dynamics import single_integrator
@@ -79,9 +81,7 @@ def timed(methods: dict, rounds: int) -> dict:
 
 
 def row(name, ours, baseline, unit, target):
-    ratio = None if baseline in (None, 0) else ours / baseline
-    return {"name": name, "ours": ours, "baseline": baseline, "unit": unit, "ratio": ratio,
-            "target": target, "met": None if target is None else bool(ours <= target)}
+    return record(name, ours, baseline, unit, target)
 
 
 def daqp_direct(U, A, b, lo=None, hi=None):

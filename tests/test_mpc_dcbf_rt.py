@@ -31,7 +31,10 @@ def test_rt_path_matches_reference(table, scn, N, gamma, terminal, barrier):
     # centimetres without changing steps, status or verdict; elsewhere the paths agree closely.
     loose = scn.case == 1 and terminal == "stop"
     assert trajectory_difference(rt.x, ref.x, symmetric=scn.case == 1) < (0.05 if loose else 1e-4)
-    assert rt.total_cost == pytest.approx(ref.total_cost, rel=1e-2 if loose else 1e-6)
+    # The two paths stop at different solver tolerances (IPOPT 1e-8, the SQP's step 1e-9), so
+    # their costs agree to what those allow, not to round-off: typically 1e-7 relative, and
+    # 1.6e-6 on case I, N = 20 under OpenBLAS Prescott + numpy's baseline SIMD (measured).
+    assert rt.total_cost == pytest.approx(ref.total_cost, rel=1e-2 if loose else 1e-5)
     h = rt.h()                                               # (DCBF) along the closed loop
     assert np.all(h[:, 1:] >= (1 - gamma) * h[:, :-1] - 1e-6 * (1 + np.abs(h[:, :-1])))
 

@@ -273,6 +273,7 @@ _RT_TOL = 1e-9           # SQP stop: max |U_{i+1} - U_i| (m/s^2)
 _RT_MAX_ITER = 25
 _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
 _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
+_RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
 
 
 class _Condensed:
@@ -328,21 +329,30 @@ class _Condensed:
             self.prox = (2.0 * _RT_PROX / float(np.linalg.norm(Bv, 2)) ** 2) * (self.Eq.T @ self.Eq)
         self.Gp = Gam[:, :2, :]                              # positions (N+1, 2, 2N)
         self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
+        # flattened once, so that each SQP iteration is a few matrix-vector products
+        self.Gam2 = np.ascontiguousarray(Gam.reshape(-1, nu))       # ((N+1)*4, 2N)
+        self.Gpx, self.Gpy = np.ascontiguousarray(self.Gp[:, 0]), np.ascontiguousarray(self.Gp[:, 1])
+        self.Gp2 = np.ascontiguousarray(self.Gp.reshape(-1, nu))    # ((N+1)*2, 2N)
+        self.ub = np.concatenate([np.full(nu, self.u_max), np.full(n_obs * N, 1e30)])
+        self.sense = np.zeros(nu + n_obs * N + (2 if self.Eq is not None else 0), np.int32)
+        self.sense[nu + n_obs * N:] = 5                              # the equalities v(X_N) = 0
+        self.H0 = {pf: self.Hf + pf * self.prox for pf in _RT_PROX_PHASES}   # positive definite
 
     def _rows(self, U, X0, C, rs, gamma):
         """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions
         (``X0 = Phi x_0``, the free response, ``(N+1, 4)``)."""
-        X = X0 + np.einsum("kam,m->ka", self.Gam, U)
+        X = X0 + (self.Gam2 @ U).reshape(X0.shape)
         D = X[None, :, :2] - C                               # (n_obs, N+1, 2)
-        s = np.einsum("jka,jka->jk", D, D)
+        Dx, Dy = D[..., 0], D[..., 1]
+        s = Dx * Dx + Dy * Dy
         if self.barrier == "squared":
-            h = s - (rs ** 2)[:, None]
-            Gh = 2.0 * D
+            h = s - (rs * rs)[:, None]
+            gx, gy = 2.0 * Dx, 2.0 * Dy
         else:
             nd = np.sqrt(s)
             h = nd - rs[:, None]
-            Gh = D / nd[..., None]
-        Jh = np.einsum("jka,kam->jkm", Gh, self.Gp)          # (n_obs, N+1, 2N)
+            gx, gy = Dx / nd, Dy / nd
+        Jh = gx[..., None] * self.Gpx + gy[..., None] * self.Gpy   # (n_obs, N+1, 2N)
         c = h[:, 1:] - (1.0 - gamma) * h[:, :-1]
         J = Jh[:, 1:] - (1.0 - gamma) * Jh[:, :-1]
         return X, c, J, D, s
@@ -356,62 +366,109 @@ class _Condensed:
         """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
         import daqp
 
-        N, nu = self.N, 2 * self.N
+        N, nu, n_obs = self.N, 2 * self.N, self.n_obs
+        m = n_obs * N
         U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
-        lam = np.zeros(self.n_obs * N)
-        X0 = np.einsum("kab,b->ka", self.Phi, x0)               # free response Phi x_0, (N+1, 4)
-        e0 = np.einsum("kab,b->ka", self.Phi[:N], x0) - self.xg
+        lam = np.zeros(m)
+        X0 = (self.Phi @ x0)                                    # free response Phi x_0, (N+1, 4)
+        e0 = X0[:N] - self.xg
         g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
-        ub_u, lb_u = np.full(nu, self.u_max), np.full(nu, -self.u_max)
+        lb = np.empty(len(self.sense))
+        lb[:nu] = -self.u_max
+        ub = self.ub.copy() if self.Eq is None else np.concatenate([self.ub, np.zeros(2)])
+        if self.Eq is not None:
+            veq = self.Phi[N, 2:4] @ x0
         it = 0
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
+            H0 = self.H0[pf]
             for _ in range(_RT_MAX_ITER):
                 it += 1
                 X, c, J, D, s = self._rows(U, X0, C, rs, gamma)
-                HL = self.Hf
+                Jm = J.reshape(m, nu)
                 if lam.any():                                    # exact Lagrangian Hessian
-                    lj = lam.reshape(self.n_obs, N)
+                    lj = lam.reshape(n_obs, N)
                     if self.barrier == "squared":
+                        ls = lj.sum(0)
                         wk = np.zeros(N + 1)
-                        wk[1:] += lj.sum(0); wk[:-1] -= (1.0 - gamma) * lj.sum(0)
-                        HL = self.Hf - np.einsum("k,kmn->mn", wk, self.M2)
+                        wk[1:] += ls; wk[:-1] -= (1.0 - gamma) * ls
+                        HL = H0 - np.einsum("k,kmn->mn", wk, self.M2)
                     else:
                         nd = np.sqrt(s)
                         n = D / nd[..., None]
                         S = (np.eye(2)[None, None] - n[..., :, None] * n[..., None, :]) / nd[..., None, None]
-                        wj = np.zeros((self.n_obs, N + 1))
+                        wj = np.zeros((n_obs, N + 1))
                         wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
                         Sk = np.einsum("jk,jkab->kab", wj, S)
-                        HL = self.Hf - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
-                Jm = J.reshape(-1, nu)
-                Hq = _convexified(HL + pf * self.prox, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                        HL = H0 - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
+                    Hq = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                else:
+                    Hq = H0                                      # the cost's Hessian: positive definite
                 f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
-                lo_r = Jm @ U - c.ravel()
-                A_rows, lo, hi, sense = Jm, lo_r, np.full(len(lo_r), 1e30), np.zeros(nu + len(lo_r), np.int32)
+                lb[nu:nu + m] = Jm @ U - c.ravel()
+                A_rows = Jm
                 if self.Eq is not None:
-                    v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
-                    beq = self.Eq @ U - v
-                    A_rows = np.vstack([Jm, self.Eq]); lo = np.concatenate([lo_r, beq]); hi = np.concatenate([hi, beq])
-                    sense = np.concatenate([sense, np.full(2, 5, np.int32)])
-                Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.concatenate([ub_u, hi]),
-                                               np.concatenate([lb_u, lo]),
-                                               sense)
+                    beq = self.Eq @ U - (self.Eq @ U + veq)
+                    A_rows = np.vstack([Jm, self.Eq])
+                    lb[nu + m:] = beq; ub[nu + m:] = beq
+                Un, _, flag, info = daqp.solve(Hq, f, A_rows, ub, lb, self.sense)
                 if flag < 1:
-                    return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
-                Un = np.asarray(Un, float)
-                lam = np.maximum(-np.asarray(info["lam"], float)[nu:nu + self.n_obs * N], 0.0)
+                    return None, self._failed(it, f"daqp exitflag {flag}", X0, x0, C, rs, gamma)
+                lam = np.maximum(-info["lam"][nu:nu + m], 0.0)
                 step = float(np.max(np.abs(Un - U)))
                 U = Un
                 if step <= _RT_TOL:
                     X, c, _, _, _ = self._rows(U, X0, C, rs, gamma)
                     viol = float(np.max(-c, initial=0.0))
                     if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
-                        return None, {"success": False, "iter_count": it,
-                                      "return_status": "sqp stopped at an infeasible point"}
+                        return None, self._failed(it, "sqp stopped at an infeasible point", X0, x0, C, rs, gamma)
                     w = np.concatenate([X.ravel(), U])
                     return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
                                                              "return_status": "Solve_Succeeded"}
-        return None, {"success": False, "iter_count": it, "return_status": "sqp did not converge"}
+        return None, self._failed(it, "sqp did not converge", X0, x0, C, rs, gamma)
+
+    def _failed(self, it, why, X0, x0, C, rs, gamma):
+        """Stats of a failed SQP: ``certified`` (the caller reports the step infeasible without
+        IPOPT) when :meth:`infeasibility_certificate` proves the problem infeasible."""
+        cert = self.infeasibility_certificate(X0, x0, C, rs, gamma)
+        if cert is None:
+            return {"success": False, "iter_count": it, "return_status": why}
+        o, k, gap = cert
+        return {"success": False, "iter_count": it, "certified": True,
+                "return_status": f"Infeasible (reachable-box certificate: obstacle {o} at X_{k} "
+                                 f"misses its bound by {-gap:.3g} for every input in the box)"}
+
+    def infeasibility_certificate(self, X0, x0, C, rs, gamma):
+        """A proof that no input sequence satisfies the (DCBF) rows, or ``None``.
+
+        Chaining the rows ``h(X_{j+1}) >= (1 - gamma) h(X_j)`` from ``X_0 = x_0`` gives the
+        necessary condition ``h(X_k, c_k) >= (1 - gamma)^k h(x_0, c_0)`` for every ``k`` and
+        obstacle. ``X_k = Phi_k x_0 + Gam_k U`` with ``|U| <= u_max`` puts the position of
+        ``X_k`` in the box ``a_k +- u_max |Gp_k| 1`` (exact for the double integrator, an outer
+        bound for any linear model), and ``h`` (convex in the position, increasing in the
+        distance) is largest over that box at the corner farthest from ``c_k``: if even that
+        corner misses the bound, the problem is infeasible. The margin covers what IPOPT
+        accepts: rows violated by up to ``_RT_CERT_SLACK`` each (its acceptable constraint
+        violation 1e-2, so ``k`` of them in the chain) and the input box widened by its bound
+        relaxation (1e-8 relative), plus 1e-9 relative round-off. Returns ``(obstacle, k, gap)``
+        for the most violated ``k`` (``gap < 0``, units of ``h``) or ``None``.
+        """
+        N = self.N
+        w = (self.u_max * (1.0 + 1e-7)) * np.abs(self.Gp).sum(-1)       # (N+1, 2) half-widths
+        d = np.abs(X0[None, :, :2] - C) + w[None]
+        smax = np.einsum("jka,jka->jk", d, d)                             # (n_obs, N+1)
+        D0 = x0[:2] - C[:, 0]
+        s0 = np.einsum("ja,ja->j", D0, D0)
+        if self.barrier == "squared":
+            hmax, h0 = smax - (rs ** 2)[:, None], s0 - rs ** 2
+        else:
+            hmax, h0 = np.sqrt(smax) - rs[:, None], np.sqrt(s0) - rs
+        k = np.arange(N + 1)
+        req = (1.0 - gamma) ** k[None, :] * h0[:, None]
+        gap = (hmax - req + _RT_CERT_SLACK * k[None, :] + 1e-9 * (1.0 + np.abs(req)))[:, 1:]
+        if gap.min() >= 0.0:
+            return None
+        o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
+        return int(o), int(kk) + 1, float(gap[o, kk])
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.ndarray:
@@ -420,19 +477,36 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.n
 
     On the rows active in the previous QP (held as equalities by the linearisation) the added
     term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
-    kept; the exact Lagrangian Hessian is often indefinite off that null space.
+    kept; the exact Lagrangian Hessian is often indefinite off that null space. The clipping
+    uses ``scipy.linalg.eigh``: numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker
+    thread at N = 20 (40 x 40), which then spins for about 50 ms of CPU (measured).
     """
-    K = J_act.T @ J_act + np.diag(at_bound.astype(float))
-    scale = max(float(np.abs(H).max()), 1.0) / max(float(np.abs(K).max(initial=0.0)), 1e-300)
-    for sigma in (0.0, 1.0, 1e2, 1e4):
+    from scipy.linalg import eigh
+
+    K = J_act.T @ J_act
+    K[np.diag_indices_from(K)] += at_bound
+    kmax = float(np.abs(K).max(initial=0.0))
+    scale = max(float(np.abs(H).max()), 1.0) / max(kmax, 1e-300)
+    for sigma in ((0.0, 1.0, 1e2, 1e4) if kmax > 0.0 else (0.0,)):   # K = 0: every rung is H
         Hs = H + (sigma * scale) * K if sigma else H
         try:
             np.linalg.cholesky(Hs)
             return Hs
         except np.linalg.LinAlgError:
             continue
-    ev, V = np.linalg.eigh(H)
+    ev, V = eigh(H)
     return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T
+
+
+@lru_cache(maxsize=8)
+def _plant(dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`cbfkit.dynamics.double_integrator_discrete` (``A_d (4, 4)``, ``B_d (4, 2)``), cached
+    per ``dt`` (s) and read-only. Its ``scipy.linalg.expm`` wakes scipy's OpenBLAS worker thread,
+    which then spins for about 0.1 s of CPU: once per closed-loop run that was more CPU than a
+    whole real-time run (70 steps of 0.3 ms)."""
+    A, B = double_integrator_discrete(dt)
+    A.flags.writeable = B.flags.writeable = False
+    return A, B
 
 
 @lru_cache(maxsize=32)
@@ -535,7 +609,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     check_scenario(scn)
     N, gamma = _check(N, gamma, barrier, terminal)
     max_steps = check_int("max_steps", max_steps, 1)
-    A, B = double_integrator_discrete(scn.dt)
+    A, B = _plant(scn.dt)
     radii = obstacle_radii(scn)
     n_obs = len(radii)
     x = np.asarray(scn.start, float)
@@ -580,7 +654,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
                 sol, stats = rt.solve(w0, x, C, radii, gamma)
                 if not stats["success"]:
                     fallbacks += 1
-            if p is None and not stats.get("success"):
+            if p is None and not stats.get("success") and not stats.get("certified"):
                 p = params()
             if sqp is not None:
                 sol = sqp.solver(x0=w0, p=p, lbg=sqp.lbg, ubg=sqp.ubg, lbx=sqp.lbx, ubx=sqp.ubx)
@@ -589,10 +663,10 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
                     stats["return_status"] = "Solve_Succeeded"
                 else:
                     fallbacks += 1
-            if not stats.get("success"):
+            if not stats.get("success") and not stats.get("certified"):
                 sol = built.solver(x0=w0, p=p, lbg=built.lbg, ubg=built.ubg, lbx=built.lbx, ubx=built.ubx)
                 stats = built.solver.stats()
-            if stats.get("return_status", "") not in _SUCCESS:
+            if stats.get("return_status", "") not in _SUCCESS and not stats.get("certified"):
                 # Before a failure is reported: IPOPT can declare a feasible problem infeasible
                 # from an unlucky warm start. Retry from zeros, then with the SQP method (warm,
                 # then cold); a retry that succeeds is used, and the run says how many it took.
@@ -610,7 +684,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
                         sol, stats = sol_r, st_r
                         retries += 1
                         break
-            if stats.get("return_status", "") not in _SUCCESS and terminal == "stop" and j > 0:
+            if stats.get("return_status", "") not in _SUCCESS and terminal == "stop" and j > 0 \
+                    and not stats.get("certified"):
                 # Every solve failed. With the terminal rest constraint the previous plan, shifted
                 # and held at rest, is feasible in exact arithmetic (recursive feasibility); the
                 # solver's tolerances can leave the new problem infeasible by ~1e-8. Apply that
@@ -628,7 +703,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         rs = stats.get("return_status", "")
         if rs not in _SUCCESS:
             status = INFEASIBLE if "Infeasible" in rs else SOLVER_ERROR
-            message = f"IPOPT returned {rs!r} at step {j + 1} from state {np.round(x, 6).tolist()}"
+            message = (f"{'the real-time path' if stats.get('certified') else 'IPOPT'} returned {rs!r} "
+                       f"at step {j + 1} from state {np.round(x, 6).tolist()}")
             break
         w = np.asarray(sol["x"]).ravel()
         total_cost += float(sol["f"])

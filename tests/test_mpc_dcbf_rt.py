@@ -56,3 +56,90 @@ def test_rt_stop_rows_converge_like_newton(gamma):
     assert np.median(rt.iterations) <= 2
     assert "re-solved by IPOPT" not in rt.message
     assert len(rt.solve_cpu_ms) == len(rt.solve_ms) == rt.steps and np.all(rt.solve_cpu_ms >= 0)
+
+
+def test_rt_certified_infeasible_rows_agree_with_ipopt():
+    """Chapter 3's case I rows at gamma 0.7 / 0.9 end infeasible at step 14; the real-time path
+    proves that itself (reachable-box certificate, no IPOPT), and the reference's IPOPT,
+    started from the real-time path's own state, agrees that step is infeasible."""
+    from cbfkit.scenarios.lian import CASE1
+
+    for g in (0.7, 0.9):
+        ref = run_dcbf_mpc(CASE1, 10, g)
+        rt = run_dcbf_mpc(CASE1, 10, g, solver="rt")
+        assert (rt.steps, rt.status) == (ref.steps, ref.status) == (14, "infeasible")
+        assert rt.message.startswith("the real-time path returned 'Infeasible (reachable-box certificate")
+        assert "IPOPT" in ref.message and "certificate" not in ref.message
+
+
+def test_rt_certificate_is_sound_on_solved_steps():
+    """The certificate claims infeasibility only where no input sequence is feasible: at every
+    step that a solver solved (a feasible point exists) it must stay silent, on every row."""
+    from cbfkit import mpc_dcbf as M
+
+    calls = []
+    orig = M._Condensed.solve
+
+    def spy(self, w0, x0, C, rs, gamma):
+        sol, st = orig(self, w0, x0, C, rs, gamma)
+        calls.append((self, x0.copy(), C.copy(), rs, gamma, st))
+        return sol, st
+
+    M._Condensed.solve = spy
+    try:
+        for (_, scn, N, gamma, terminal, barrier) in ROWS[::3]:
+            run_dcbf_mpc(scn, N, gamma, terminal=terminal, barrier=barrier, solver="rt")
+    finally:
+        M._Condensed.solve = orig
+    solved = [c for c in calls if c[5]["success"]]
+    assert len(solved) > 500
+    for self, x0, C, rs, gamma, _ in solved:
+        assert self.infeasibility_certificate(self.Phi @ x0, x0, C, rs, gamma) is None
+
+
+def test_rt_certificate_fires_on_an_obviously_infeasible_state():
+    """1 m from the static disk's surface, heading at it at 8 m/s with |u| <= 2 m/s^2: every
+    input sequence enters the disk; both the certificate and IPOPT say so."""
+    from cbfkit import mpc_dcbf as M
+    from cbfkit.scenarios.lian import CASE1
+
+    rt = M._rt_solver(10, 1, "squared", "none", M._scn_key(CASE1))
+    c, r = np.array([5.0, 5.0]), M.obstacle_radii(CASE1)
+    x0 = np.r_[c - (r[0] + 1.0) / np.sqrt(2), 8 / np.sqrt(2), 8 / np.sqrt(2)]
+    C = M.obstacle_centers(CASE1, 0, 11)
+    cert = rt.infeasibility_certificate(rt.Phi @ x0, x0, C, r, 0.5)
+    assert cert is not None and cert[2] < 0
+    built = M._fast_solver(10, 1, "squared", "none", M._scn_key(CASE1))
+    p = np.r_[x0, 0.5, C[0, :, 0], C[0, :, 1], r[0]]
+    built.solver(x0=np.zeros(4 * 11 + 20), p=p, lbg=built.lbg, ubg=built.ubg, lbx=built.lbx, ubx=built.ubx)
+    assert "Infeasible" in built.solver.stats()["return_status"]
+
+
+def test_plant_matrices_computed_once_per_dt(monkeypatch):
+    """run_dcbf_mpc takes A_d, B_d from a per-dt cache: scipy's expm behind them wakes an
+    OpenBLAS worker thread that spins for ~0.1 s of CPU, more than a whole real-time run."""
+    from cbfkit import mpc_dcbf as M
+
+    M.run_dcbf_mpc(CASE2, 10, 0.5, solver="rt", max_steps=1)
+    calls = []
+    monkeypatch.setattr(M, "double_integrator_discrete", lambda dt: calls.append(dt))
+    M.run_dcbf_mpc(CASE2, 10, 0.5, solver="rt", max_steps=2)
+    assert calls == []
+    A, B = M._plant(CASE2.dt)
+    assert not A.flags.writeable and not B.flags.writeable
+
+
+def test_convexified_clips_like_numpy_eigh():
+    """The eigenvalue clipping (scipy's eigh) gives numpy's result and a positive definite matrix."""
+    from cbfkit.mpc_dcbf import _convexified
+
+    rng = np.random.default_rng(3)
+    for n in (20, 40):
+        M_ = rng.standard_normal((n, n))
+        H = M_ + M_.T
+        J = np.zeros((0, n))
+        Hc = _convexified(H, J, np.zeros(n, bool))
+        ev, V = np.linalg.eigh(H)
+        ref = (V * np.maximum(ev, 1e-6 * ev.max())) @ V.T
+        assert np.abs(Hc - ref).max() < 1e-10 * np.abs(H).max()
+        np.linalg.cholesky(Hc)

@@ -273,6 +273,7 @@ _RT_TOL = 1e-9           # SQP stop: max |U_{i+1} - U_i| (m/s^2)
 _RT_MAX_ITER = 25
 _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
 _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
+_RT_CREEP = 0.9         # a phase whose steps shrink by less than this factor hands over early
 _RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
 
 
@@ -333,29 +334,31 @@ class _Condensed:
         self.Gam2 = np.ascontiguousarray(Gam.reshape(-1, nu))       # ((N+1)*4, 2N)
         self.Gpx, self.Gpy = np.ascontiguousarray(self.Gp[:, 0]), np.ascontiguousarray(self.Gp[:, 1])
         self.Gp2 = np.ascontiguousarray(self.Gp.reshape(-1, nu))    # ((N+1)*2, 2N)
-        self.ub = np.concatenate([np.full(nu, self.u_max), np.full(n_obs * N, 1e30)])
         self.sense = np.zeros(nu + n_obs * N + (2 if self.Eq is not None else 0), np.int32)
         self.sense[nu + n_obs * N:] = 5                              # the equalities v(X_N) = 0
+        self.ub = np.concatenate([np.full(nu, self.u_max), np.full(len(self.sense) - nu, 1e30)])
         self.H0 = {pf: self.Hf + pf * self.prox for pf in _RT_PROX_PHASES}   # positive definite
+        self.dH0 = {pf: -pf * self.prox for pf in _RT_PROX_PHASES}            # Hf - H0
 
-    def _rows(self, U, X0, C, rs, gamma):
-        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions
+    def _rows(self, U, X0, C, rs, gamma, out=None):
+        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` (written to ``out``,
+        ``(n_obs * N, 2N)``, if given), the differences ``D = p_k - c_k`` and ``s = |D|^2``
         (``X0 = Phi x_0``, the free response, ``(N+1, 4)``)."""
-        X = X0 + (self.Gam2 @ U).reshape(X0.shape)
-        D = X[None, :, :2] - C                               # (n_obs, N+1, 2)
-        Dx, Dy = D[..., 0], D[..., 1]
-        s = Dx * Dx + Dy * Dy
+        N = self.N
+        P = X0[:, :2] + (self.Gp2 @ U).reshape(N + 1, 2)
+        D = P[None] - C                                      # (n_obs, N+1, 2)
+        s = np.einsum("jka,jka->jk", D, D)
         if self.barrier == "squared":
             h = s - (rs * rs)[:, None]
-            gx, gy = 2.0 * Dx, 2.0 * Dy
+            G = 2.0 * D
         else:
-            nd = np.sqrt(s)
-            h = nd - rs[:, None]
-            gx, gy = Dx / nd, Dy / nd
-        Jh = gx[..., None] * self.Gpx + gy[..., None] * self.Gpy   # (n_obs, N+1, 2N)
+            h = np.sqrt(s) - rs[:, None]
+            G = D / np.sqrt(s)[..., None]
+        Jh = G[..., 0, None] * self.Gpx + G[..., 1, None] * self.Gpy   # (n_obs, N+1, 2N)
         c = h[:, 1:] - (1.0 - gamma) * h[:, :-1]
-        J = Jh[:, 1:] - (1.0 - gamma) * Jh[:, :-1]
-        return X, c, J, D, s
+        J = np.subtract(Jh[:, 1:], (1.0 - gamma) * Jh[:, :-1],
+                        out=None if out is None else out.reshape(self.n_obs, N, 2 * N))
+        return c, J, D, s
 
     def _cost(self, X, U):
         """Paper B's objective."""
@@ -370,22 +373,30 @@ class _Condensed:
         m = n_obs * N
         U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
         lam = np.zeros(m)
-        X0 = (self.Phi @ x0)                                    # free response Phi x_0, (N+1, 4)
+        X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
         e0 = X0[:N] - self.xg
         g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
         lb = np.empty(len(self.sense))
         lb[:nu] = -self.u_max
-        ub = self.ub.copy() if self.Eq is None else np.concatenate([self.ub, np.zeros(2)])
+        ub = self.ub.copy()
+        A = np.empty((len(self.sense) - nu, nu))                # QP rows: (DCBF) Jacobian, then Eq
+        Jm = A[:m]
         if self.Eq is not None:
+            A[m:] = self.Eq
             veq = self.Phi[N, 2:4] @ x0
         it = 0
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
-            H0 = self.H0[pf]
-            for _ in range(_RT_MAX_ITER):
+            H0, dH0 = self.H0[pf], self.dH0[pf]
+            prev = np.inf
+            for k_phase in range(_RT_MAX_ITER):
                 it += 1
-                X, c, J, D, s = self._rows(U, X0, C, rs, gamma)
-                Jm = J.reshape(m, nu)
-                if lam.any():                                    # exact Lagrangian Hessian
+                c, _, D, s = self._rows(U, X0, C, rs, gamma, out=Jm)
+                lb[nu:nu + m] = Jm @ U - c.ravel()
+                if self.Eq is not None:
+                    beq = self.Eq @ U - (self.Eq @ U + veq)
+                    lb[nu + m:] = beq; ub[nu + m:] = beq
+                exact_qp = not lam.any()
+                if not exact_qp:                                 # exact Lagrangian Hessian
                     lj = lam.reshape(n_obs, N)
                     if self.barrier == "squared":
                         ls = lj.sum(0)
@@ -400,30 +411,34 @@ class _Condensed:
                         wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
                         Sk = np.einsum("jk,jkab->kab", wj, S)
                         HL = H0 - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
+                    # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
                     Hq = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
-                else:
-                    Hq = H0                                      # the cost's Hessian: positive definite
-                f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
-                lb[nu:nu + m] = Jm @ U - c.ravel()
-                A_rows = Jm
-                if self.Eq is not None:
-                    beq = self.Eq @ U - (self.Eq @ U + veq)
-                    A_rows = np.vstack([Jm, self.Eq])
-                    lb[nu + m:] = beq; ub[nu + m:] = beq
-                Un, _, flag, info = daqp.solve(Hq, f, A_rows, ub, lb, self.sense)
+                    Un, _, flag, info = daqp.solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, self.sense)
+                else:                                            # the cost's Hessian: positive definite
+                    Un, _, flag, info = daqp.solve(H0, dH0 @ U + g0, A, ub, lb, self.sense)
                 if flag < 1:
                     return None, self._failed(it, f"daqp exitflag {flag}", X0, x0, C, rs, gamma)
                 lam = np.maximum(-info["lam"][nu:nu + m], 0.0)
-                step = float(np.max(np.abs(Un - U)))
+                step = float(abs(Un - U).max())
                 U = Un
-                if step <= _RT_TOL:
-                    X, c, _, _, _ = self._rows(U, X0, C, rs, gamma)
+                # With no multiplier before or after, this QP was the exact problem with the
+                # rows dropped (cost Hessian, the damping decoupled or constant on the
+                # equalities): if its solution satisfies the rows it is a KKT point, and the
+                # next iteration would return it again (step 0); the test below accepts it.
+                if step <= _RT_TOL or (exact_qp and not lam.any()):
+                    c = self._rows(U, X0, C, rs, gamma)[0]
                     viol = float(np.max(-c, initial=0.0))
                     if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
+                        if step > _RT_TOL:                       # a row the linearisation missed
+                            continue
                         return None, self._failed(it, "sqp stopped at an infeasible point", X0, x0, C, rs, gamma)
+                    X = X0 + (self.Gam2 @ U).reshape(X0.shape)
                     w = np.concatenate([X.ravel(), U])
                     return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
                                                              "return_status": "Solve_Succeeded"}
+                if pf != _RT_PROX_PHASES[-1] and k_phase >= 2 and step > _RT_CREEP * prev:
+                    break                    # creeping (linear rate > _RT_CREEP): on to the next phase
+                prev = step
         return None, self._failed(it, "sqp did not converge", X0, x0, C, rs, gamma)
 
     def _failed(self, it, why, X0, x0, C, rs, gamma):
@@ -484,10 +499,11 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.n
     from scipy.linalg import eigh
 
     K = J_act.T @ J_act
-    K[np.diag_indices_from(K)] += at_bound
-    kmax = float(np.abs(K).max(initial=0.0))
-    scale = max(float(np.abs(H).max()), 1.0) / max(kmax, 1e-300)
-    for sigma in ((0.0, 1.0, 1e2, 1e4) if kmax > 0.0 else (0.0,)):   # K = 0: every rung is H
+    K.flat[::len(K) + 1] += at_bound
+    kmax = float(abs(K).max(initial=0.0))
+    scale = max(float(abs(H).max()), 1.0) / max(kmax, 1e-300)
+    ladder = (0.0, 1.0, 1e2, 1e4) if kmax > 0.0 else (0.0,)        # K = 0: every rung is H
+    for sigma in ladder:
         Hs = H + (sigma * scale) * K if sigma else H
         try:
             np.linalg.cholesky(Hs)

@@ -9,8 +9,10 @@ warm-started). Per row: mean and median process-CPU ms per step (``DcbfRun.solve
 every step, the IPOPT re-solves of failed real-time steps included; CPU rather than wall time
 because on a loaded machine the wall time of a 0.3 ms step is mostly other processes), the
 mean without the step that ends an infeasible run (there both paths spend 0.2-0.9 s in
-IPOPT's infeasibility detection and its retries), the wall median, and whether steps, status
-and verdict agree. Writes ``_build/bench/mpc.json``.
+IPOPT's infeasibility detection and its retries, unless the real-time path certifies the
+infeasibility itself), the wall median, and whether steps, status and verdict agree; the table
+adds the real-time path's run-ending step, its SQP iterations (median/max per step, an
+IPOPT re-solve counts IPOPT's) and how many steps it re-solved with IPOPT. Writes ``_build/bench/mpc.json``.
 ``--table`` prints instead paper B's reproduction mode against the DCBF paths
 (:func:`cbfkit.mpc_dcbf.speed_rows`, issue 3).
 
@@ -19,6 +21,8 @@ and verdict agree. Writes ``_build/bench/mpc.json``.
 from __future__ import annotations
 
 import argparse
+import re
+import time
 
 import numpy as np
 
@@ -28,6 +32,11 @@ from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc, speed_rows
 from cbfkit.scenarios.lian import CASE1, CASE2
 
 TARGET_MS = 0.5
+IDLE_S = 0.3
+"""Pause (s) before each timed run: after a BLAS call that used its worker threads, OpenBLAS
+keeps them spinning for about 0.1 s, and that CPU (process CPU time counts every thread) would
+otherwise be charged to the first steps of the next run, whichever path it is."""
+FALLBACKS = re.compile(r"(\d+) step\(s\) re-solved by IPOPT")
 
 
 def rt_rows(quick: bool) -> list[dict]:
@@ -39,7 +48,9 @@ def rt_rows(quick: bool) -> list[dict]:
     out, table = [], []
     for scn, N, g, term in rows:
         run_dcbf_mpc(scn, N, g, terminal=term, max_steps=2)                  # build outside the timing
+        time.sleep(IDLE_S)
         ref = run_dcbf_mpc(scn, N, g, terminal=term)
+        time.sleep(IDLE_S)
         rt = run_dcbf_mpc(scn, N, g, terminal=term, solver="rt")
         same = (rt.steps == ref.steps and rt.status == ref.status
                 and _verdict_of(scn, rt.x, rt.centers, rt.radii)[1] == _verdict_of(scn, ref.x, ref.centers, ref.radii)[1])
@@ -50,7 +61,11 @@ def rt_rows(quick: bool) -> list[dict]:
                       "ref_cpu_mean_ms": round(float(np.mean(fc)), 3), "rt_cpu_mean_ms": round(float(np.mean(rc)), 3),
                       "rt_cpu_mean_before_end_ms": round(float(np.mean(cut(rc))), 3),
                       "rt_cpu_median_ms": round(float(np.median(rc)), 3),
-                      "rt_wall_median_ms": round(float(np.median(rt.solve_ms)), 3), "rt_fallbacks": rt.message})
+                      "rt_wall_median_ms": round(float(np.median(rt.solve_ms)), 3),
+                      "rt_cpu_end_step_ms": round(float(rc[-1]), 3),
+                      "rt_sqp_iter_median_max": f"{int(np.median(rt.iterations))}/{int(np.max(rt.iterations))}",
+                      "rt_ipopt_fallbacks": int(m.group(1)) if (m := FALLBACKS.search(rt.message)) else 0,
+                      "rt_message": rt.message})
         if not same:
             raise SystemExit(f"bench_mpc: real-time path differs from the reference on {label}")
         out.append(record(f"dcbf mpc real-time step, {label} (mean CPU over steps)", float(np.mean(rc)),

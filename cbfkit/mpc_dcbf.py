@@ -339,6 +339,7 @@ class _Condensed:
         self.ub = np.concatenate([np.full(nu, self.u_max), np.full(len(self.sense) - nu, 1e30)])
         self.H0 = {pf: self.Hf + pf * self.prox for pf in _RT_PROX_PHASES}   # positive definite
         self.dH0 = {pf: -pf * self.prox for pf in _RT_PROX_PHASES}            # Hf - H0
+        self._M2d: dict = {}                                          # per gamma, see solve
 
     def _rows(self, U, X0, C, rs, gamma, out=None):
         """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` (written to ``out``,
@@ -384,6 +385,9 @@ class _Condensed:
         if self.Eq is not None:
             A[m:] = self.Eq
             veq = self.Phi[N, 2:4] @ x0
+        M2d = self._M2d.get(gamma)
+        if M2d is None and self.barrier == "squared":
+            M2d = self._M2d[gamma] = self.M2[1:] - (1.0 - gamma) * self.M2[:-1]
         it = 0
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
             H0, dH0 = self.H0[pf], self.dH0[pf]
@@ -398,11 +402,8 @@ class _Condensed:
                 exact_qp = not lam.any()
                 if not exact_qp:                                 # exact Lagrangian Hessian
                     lj = lam.reshape(n_obs, N)
-                    if self.barrier == "squared":
-                        ls = lj.sum(0)
-                        wk = np.zeros(N + 1)
-                        wk[1:] += ls; wk[:-1] -= (1.0 - gamma) * ls
-                        HL = H0 - np.einsum("k,kmn->mn", wk, self.M2)
+                    if self.barrier == "squared":              # sum_k lam_k (M2_{k+1} - (1-gamma) M2_k)
+                        HL = H0 - np.einsum("k,kmn->mn", lj.sum(0), M2d)
                     else:
                         nd = np.sqrt(s)
                         n = D / nd[..., None]
@@ -497,6 +498,7 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.n
     thread at N = 20 (40 x 40), which then spins for about 50 ms of CPU (measured).
     """
     from scipy.linalg import eigh
+    from scipy.linalg.lapack import dpotrf   # a Cholesky test at a quarter of np.linalg.cholesky's cost
 
     K = J_act.T @ J_act
     K.flat[::len(K) + 1] += at_bound
@@ -505,11 +507,8 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.n
     ladder = (0.0, 1.0, 1e2, 1e4) if kmax > 0.0 else (0.0,)        # K = 0: every rung is H
     for sigma in ladder:
         Hs = H + (sigma * scale) * K if sigma else H
-        try:
-            np.linalg.cholesky(Hs)
+        if dpotrf(Hs, lower=1, clean=0)[1] == 0:     # info 0: positive definite
             return Hs
-        except np.linalg.LinAlgError:
-            continue
     ev, V = eigh(H)
     return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T
 
@@ -668,7 +667,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
             stats = {}
             if rt is not None:                                   # real-time path, IPOPT if it fails
                 sol, stats = rt.solve(w0, x, C, radii, gamma)
-                if not stats["success"]:
+                if not stats["success"] and not stats.get("certified"):
                     fallbacks += 1
             if p is None and not stats.get("success") and not stats.get("certified"):
                 p = params()

@@ -273,6 +273,8 @@ _RT_TOL = 1e-9           # SQP stop: max |U_{i+1} - U_i| (m/s^2)
 _RT_MAX_ITER = 25
 _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
 _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
+_RT_KKT_STEP = 1e-6      # below this step, a point that is stationary to _RT_KKT_RTOL is accepted
+_RT_KKT_RTOL = 1e-9
 _RT_CREEP = 0.9         # a phase whose steps shrink by less than this factor hands over early
 _RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
 
@@ -400,6 +402,7 @@ class _Condensed:
                     beq = self.Eq @ U - (self.Eq @ U + veq)
                     lb[nu + m:] = beq; ub[nu + m:] = beq
                 exact_qp = not lam.any()
+                second_order = True          # HL positive definite on the active rows' null space
                 if not exact_qp:                                 # exact Lagrangian Hessian
                     lj = lam.reshape(n_obs, N)
                     if self.barrier == "squared":              # sum_k lam_k (M2_{k+1} - (1-gamma) M2_k)
@@ -413,7 +416,7 @@ class _Condensed:
                         Sk = np.einsum("jk,jkab->kab", wj, S)
                         HL = H0 - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
                     # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
-                    Hq = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                    Hq, second_order = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
                     Un, _, flag, info = daqp.solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, self.sense)
                 else:                                            # the cost's Hessian: positive definite
                     Un, _, flag, info = daqp.solve(H0, dH0 @ U + g0, A, ub, lb, self.sense)
@@ -426,7 +429,13 @@ class _Condensed:
                 # rows dropped (cost Hessian, the damping decoupled or constant on the
                 # equalities): if its solution satisfies the rows it is a KKT point, and the
                 # next iteration would return it again (step 0); the test below accepts it.
-                if step <= _RT_TOL or (exact_qp and not lam.any()):
+                # Or the step is small, the Lagrangian Hessian is positive definite on the active
+                # rows' null space (no eigenvalue clipping: not a saddle the iteration is leaving)
+                # and U satisfies the problem's own first-order condition (the damping creeps at
+                # ~1e-8 per iteration along a flat direction: KKT to 1e-10 relative).
+                if step <= _RT_TOL or (exact_qp and not lam.any()) or (
+                        step <= _RT_KKT_STEP and second_order
+                        and self._stationary(U, info["lam"], X0, C, rs, gamma, g0)):
                     c = self._rows(U, X0, C, rs, gamma)[0]
                     viol = float(np.max(-c, initial=0.0))
                     if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
@@ -441,6 +450,18 @@ class _Condensed:
                     break                    # creeping (linear rate > _RT_CREEP): on to the next phase
                 prev = step
         return None, self._failed(it, "sqp did not converge", X0, x0, C, rs, gamma)
+
+    def _stationary(self, U, lam_qp, X0, C, rs, gamma, g0) -> bool:
+        """Whether ``U`` with the QP's multipliers ``lam_qp`` (DAQP's sign convention: inputs,
+        rows, equalities) satisfies the stationarity of the unmodified problem to
+        ``_RT_KKT_RTOL * (1 + max|grad f|)``: ``grad f(U) + [I; J(U); E]' lam = 0``."""
+        nu, m = 2 * self.N, self.n_obs * self.N
+        grad = self.Hf @ U + g0
+        J = self._rows(U, X0, C, rs, gamma)[1].reshape(m, nu)
+        r = grad + lam_qp[:nu] + J.T @ lam_qp[nu:nu + m]
+        if self.Eq is not None:
+            r += self.Eq.T @ lam_qp[nu + m:]
+        return float(abs(r).max()) <= _RT_KKT_RTOL * (1.0 + float(abs(grad).max()))
 
     def _failed(self, it, why, X0, x0, C, rs, gamma):
         """Stats of a failed SQP: ``certified`` (the caller reports the step infeasible without
@@ -487,9 +508,11 @@ class _Condensed:
         return int(o), int(kk) + 1, float(gap[o, kk])
 
 
-def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.ndarray:
+def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:
     """``H + sigma (J_act' J_act + diag(at_bound))`` for the smallest ``sigma`` in a short
-    ladder that makes it positive definite (eigenvalue clipping if none does).
+    ladder that makes it positive definite (eigenvalue clipping if none does), and whether
+    the ladder sufficed (then ``H`` is positive definite on the null space of the active rows
+    and bounds, to the ladder's resolution).
 
     On the rows active in the previous QP (held as equalities by the linearisation) the added
     term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
@@ -508,9 +531,9 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.n
     for sigma in ladder:
         Hs = H + (sigma * scale) * K if sigma else H
         if dpotrf(Hs, lower=1, clean=0)[1] == 0:     # info 0: positive definite
-            return Hs
+            return Hs, True
     ev, V = eigh(H)
-    return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T
+    return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T, False
 
 
 @lru_cache(maxsize=8)

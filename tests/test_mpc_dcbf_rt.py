@@ -138,7 +138,8 @@ def test_convexified_clips_like_numpy_eigh():
         M_ = rng.standard_normal((n, n))
         H = M_ + M_.T
         J = np.zeros((0, n))
-        Hc = _convexified(H, J, np.zeros(n, bool))
+        Hc, ladder = _convexified(H, J, np.zeros(n, bool))
+        assert not ladder
         ev, V = np.linalg.eigh(H)
         ref = (V * np.maximum(ev, 1e-6 * ev.max())) @ V.T
         assert np.abs(Hc - ref).max() < 1e-10 * np.abs(H).max()

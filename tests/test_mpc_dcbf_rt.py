@@ -144,3 +144,22 @@ def test_convexified_clips_like_numpy_eigh():
         ref = (V * np.maximum(ev, 1e-6 * ev.max())) @ V.T
         assert np.abs(Hc - ref).max() < 1e-10 * np.abs(H).max()
         np.linalg.cholesky(Hc)
+
+
+BENCH_ROWS = [(c, 10, g, "none") for c in (1, 2) for g in (0.2, 0.5, 0.7, 0.9)] + [(2, 20, 0.5, "none"), (2, 10, 0.5, "stop")]
+
+
+@pytest.mark.parametrize("case, N, gamma, terminal", BENCH_ROWS)
+def test_rt_benchmark_rows_solve_every_step_without_ipopt(case, N, gamma, terminal):
+    """scripts/bench_mpc.py's rows: the real-time path re-solves no step with IPOPT, except
+    the step that ends an infeasible run when its certificate does not decide it (case I,
+    gamma 0.5: there IPOPT, with its retries, reports the infeasibility)."""
+    import re
+
+    from cbfkit.scenarios.lian import CASE1
+
+    rt = run_dcbf_mpc({1: CASE1, 2: CASE2}[case], N, gamma, terminal=terminal, solver="rt")
+    m = re.search(r"(\d+) step\(s\) re-solved by IPOPT", rt.message)
+    ipopt_end = rt.status == "infeasible" and rt.message.startswith("IPOPT returned")
+    assert (int(m.group(1)) if m else 0) == (1 if ipopt_end else 0)
+    assert ipopt_end == ((case, gamma) == (1, 0.5))

@@ -297,11 +297,19 @@ class _Condensed:
     proximal term made it linear: 5-8 iterations per step instead of 2). Where the step is
     not zero on the damped direction (an active row at ``X_N`` with almost every input at its
     bound) the damping makes the iterates creep (0.15 m/s^2 per iteration across the box, or
-    1.5e-8 per iteration above the stop): a phase that does not converge in ``_RT_MAX_ITER``
-    iterations hands its iterate and multipliers to the next of ``_RT_PROX_PHASES`` (weight
-    1e-2), which converges; chapter 3's runs keep their steps, status and trajectories. The converged point is a KKT point of the same problem IPOPT solves; a step
-    whose QP fails or that does not converge in ``_RT_MAX_ITER`` iterations is reported
-    unsuccessful (the caller re-solves it with IPOPT).
+    1.5e-8 per iteration above the stop): a phase whose steps shrink by less than
+    ``_RT_CREEP`` per iteration (or that does not converge in ``_RT_MAX_ITER`` iterations)
+    hands its iterate and multipliers to the next of ``_RT_PROX_PHASES`` (weight 1e-2), which
+    converges; chapter 3's runs keep their steps, status and trajectories. Two more ways to
+    stop, each at a KKT point of the problem IPOPT solves: an iteration with no active row
+    multiplier before and after solved that problem exactly with the rows dropped, so a point
+    satisfying the rows is accepted without a confirming iteration; a step below
+    ``_RT_KKT_STEP`` is accepted if the point is stationary to ``_RT_KKT_RTOL`` with the QP's
+    multipliers and the Lagrangian Hessian needed no eigenvalue clipping (the last
+    phase's creep along a flat direction). A step whose QP fails or that does not converge is
+    reported unsuccessful (the caller re-solves it with IPOPT), unless
+    :meth:`infeasibility_certificate` proves the problem infeasible: then it is reported
+    infeasible (``stats["certified"]``) without IPOPT.
     """
 
     def __init__(self, N: int, n_obs: int, barrier: str, terminal: str, scn: LianScenario):
@@ -631,7 +639,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         convexified Hessian; a step where it does not converge is re-solved by IPOPT, which then
         decides the status; ``DcbfRun.message`` counts these fallbacks) or ``"rt"`` (the real-time
         path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
-        :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way)
+        :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way, unless
+        its reachable-box certificate proves the step infeasible, which then ends the run)
 
     Returns
     -------

@@ -273,6 +273,10 @@ _RT_TOL = 1e-9           # SQP stop: max |U_{i+1} - U_i| (m/s^2)
 _RT_MAX_ITER = 25
 _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal weight on its step
 _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
+_RT_KKT_STEP = 1e-6      # below this step, a point that is stationary to _RT_KKT_RTOL is accepted
+_RT_KKT_RTOL = 1e-9
+_RT_CREEP = 0.9         # a phase whose steps shrink by less than this factor hands over early
+_RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
 
 
 class _Condensed:
@@ -293,11 +297,19 @@ class _Condensed:
     proximal term made it linear: 5-8 iterations per step instead of 2). Where the step is
     not zero on the damped direction (an active row at ``X_N`` with almost every input at its
     bound) the damping makes the iterates creep (0.15 m/s^2 per iteration across the box, or
-    1.5e-8 per iteration above the stop): a phase that does not converge in ``_RT_MAX_ITER``
-    iterations hands its iterate and multipliers to the next of ``_RT_PROX_PHASES`` (weight
-    1e-2), which converges; chapter 3's runs keep their steps, status and trajectories. The converged point is a KKT point of the same problem IPOPT solves; a step
-    whose QP fails or that does not converge in ``_RT_MAX_ITER`` iterations is reported
-    unsuccessful (the caller re-solves it with IPOPT).
+    1.5e-8 per iteration above the stop): a phase whose steps shrink by less than
+    ``_RT_CREEP`` per iteration (or that does not converge in ``_RT_MAX_ITER`` iterations)
+    hands its iterate and multipliers to the next of ``_RT_PROX_PHASES`` (weight 1e-2), which
+    converges; chapter 3's runs keep their steps, status and trajectories. Two more ways to
+    stop, each at a KKT point of the problem IPOPT solves: an iteration with no active row
+    multiplier before and after solved that problem exactly with the rows dropped, so a point
+    satisfying the rows is accepted without a confirming iteration; a step below
+    ``_RT_KKT_STEP`` is accepted if the point is stationary to ``_RT_KKT_RTOL`` with the QP's
+    multipliers and the Lagrangian Hessian needed no eigenvalue clipping (the last
+    phase's creep along a flat direction). A step whose QP fails or that does not converge is
+    reported unsuccessful (the caller re-solves it with IPOPT), unless
+    :meth:`infeasibility_certificate` proves the problem infeasible: then it is reported
+    infeasible (``stats["certified"]``) without IPOPT.
     """
 
     def __init__(self, N: int, n_obs: int, barrier: str, terminal: str, scn: LianScenario):
@@ -328,24 +340,36 @@ class _Condensed:
             self.prox = (2.0 * _RT_PROX / float(np.linalg.norm(Bv, 2)) ** 2) * (self.Eq.T @ self.Eq)
         self.Gp = Gam[:, :2, :]                              # positions (N+1, 2, 2N)
         self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
+        # flattened once, so that each SQP iteration is a few matrix-vector products
+        self.Gam2 = np.ascontiguousarray(Gam.reshape(-1, nu))       # ((N+1)*4, 2N)
+        self.Gpx, self.Gpy = np.ascontiguousarray(self.Gp[:, 0]), np.ascontiguousarray(self.Gp[:, 1])
+        self.Gp2 = np.ascontiguousarray(self.Gp.reshape(-1, nu))    # ((N+1)*2, 2N)
+        self.sense = np.zeros(nu + n_obs * N + (2 if self.Eq is not None else 0), np.int32)
+        self.sense[nu + n_obs * N:] = 5                              # the equalities v(X_N) = 0
+        self.ub = np.concatenate([np.full(nu, self.u_max), np.full(len(self.sense) - nu, 1e30)])
+        self.H0 = {pf: self.Hf + pf * self.prox for pf in _RT_PROX_PHASES}   # positive definite
+        self.dH0 = {pf: -pf * self.prox for pf in _RT_PROX_PHASES}            # Hf - H0
+        self._M2d: dict = {}                                          # per gamma, see solve
 
-    def _rows(self, U, X0, C, rs, gamma):
-        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` and the positions
+    def _rows(self, U, X0, C, rs, gamma, out=None):
+        """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` (written to ``out``,
+        ``(n_obs * N, 2N)``, if given), the differences ``D = p_k - c_k`` and ``s = |D|^2``
         (``X0 = Phi x_0``, the free response, ``(N+1, 4)``)."""
-        X = X0 + np.einsum("kam,m->ka", self.Gam, U)
-        D = X[None, :, :2] - C                               # (n_obs, N+1, 2)
+        N = self.N
+        P = X0[:, :2] + (self.Gp2 @ U).reshape(N + 1, 2)
+        D = P[None] - C                                      # (n_obs, N+1, 2)
         s = np.einsum("jka,jka->jk", D, D)
         if self.barrier == "squared":
-            h = s - (rs ** 2)[:, None]
-            Gh = 2.0 * D
+            h = s - (rs * rs)[:, None]
+            G = 2.0 * D
         else:
-            nd = np.sqrt(s)
-            h = nd - rs[:, None]
-            Gh = D / nd[..., None]
-        Jh = np.einsum("jka,kam->jkm", Gh, self.Gp)          # (n_obs, N+1, 2N)
+            h = np.sqrt(s) - rs[:, None]
+            G = D / np.sqrt(s)[..., None]
+        Jh = G[..., 0, None] * self.Gpx + G[..., 1, None] * self.Gpy   # (n_obs, N+1, 2N)
         c = h[:, 1:] - (1.0 - gamma) * h[:, :-1]
-        J = Jh[:, 1:] - (1.0 - gamma) * Jh[:, :-1]
-        return X, c, J, D, s
+        J = np.subtract(Jh[:, 1:], (1.0 - gamma) * Jh[:, :-1],
+                        out=None if out is None else out.reshape(self.n_obs, N, 2 * N))
+        return c, J, D, s
 
     def _cost(self, X, U):
         """Paper B's objective."""
@@ -356,83 +380,179 @@ class _Condensed:
         """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
         import daqp
 
-        N, nu = self.N, 2 * self.N
+        N, nu, n_obs = self.N, 2 * self.N, self.n_obs
+        m = n_obs * N
         U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
-        lam = np.zeros(self.n_obs * N)
-        X0 = np.einsum("kab,b->ka", self.Phi, x0)               # free response Phi x_0, (N+1, 4)
-        e0 = np.einsum("kab,b->ka", self.Phi[:N], x0) - self.xg
+        lam = np.zeros(m)
+        X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
+        e0 = X0[:N] - self.xg
         g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
-        ub_u, lb_u = np.full(nu, self.u_max), np.full(nu, -self.u_max)
+        lb = np.empty(len(self.sense))
+        lb[:nu] = -self.u_max
+        ub = self.ub.copy()
+        A = np.empty((len(self.sense) - nu, nu))                # QP rows: (DCBF) Jacobian, then Eq
+        Jm = A[:m]
+        if self.Eq is not None:
+            A[m:] = self.Eq
+            veq = self.Phi[N, 2:4] @ x0
+        M2d = self._M2d.get(gamma)
+        if M2d is None and self.barrier == "squared":
+            M2d = self._M2d[gamma] = self.M2[1:] - (1.0 - gamma) * self.M2[:-1]
         it = 0
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
-            for _ in range(_RT_MAX_ITER):
+            H0, dH0 = self.H0[pf], self.dH0[pf]
+            prev = np.inf
+            for k_phase in range(_RT_MAX_ITER):
                 it += 1
-                X, c, J, D, s = self._rows(U, X0, C, rs, gamma)
-                HL = self.Hf
-                if lam.any():                                    # exact Lagrangian Hessian
-                    lj = lam.reshape(self.n_obs, N)
-                    if self.barrier == "squared":
-                        wk = np.zeros(N + 1)
-                        wk[1:] += lj.sum(0); wk[:-1] -= (1.0 - gamma) * lj.sum(0)
-                        HL = self.Hf - np.einsum("k,kmn->mn", wk, self.M2)
+                c, _, D, s = self._rows(U, X0, C, rs, gamma, out=Jm)
+                lb[nu:nu + m] = Jm @ U - c.ravel()
+                if self.Eq is not None:
+                    beq = self.Eq @ U - (self.Eq @ U + veq)
+                    lb[nu + m:] = beq; ub[nu + m:] = beq
+                exact_qp = not lam.any()
+                second_order = True          # HL positive definite on the active rows' null space
+                if not exact_qp:                                 # exact Lagrangian Hessian
+                    lj = lam.reshape(n_obs, N)
+                    if self.barrier == "squared":              # sum_k lam_k (M2_{k+1} - (1-gamma) M2_k)
+                        HL = H0 - np.einsum("k,kmn->mn", lj.sum(0), M2d)
                     else:
                         nd = np.sqrt(s)
                         n = D / nd[..., None]
                         S = (np.eye(2)[None, None] - n[..., :, None] * n[..., None, :]) / nd[..., None, None]
-                        wj = np.zeros((self.n_obs, N + 1))
+                        wj = np.zeros((n_obs, N + 1))
                         wj[:, 1:] += lj; wj[:, :-1] -= (1.0 - gamma) * lj
                         Sk = np.einsum("jk,jkab->kab", wj, S)
-                        HL = self.Hf - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
-                Jm = J.reshape(-1, nu)
-                Hq = _convexified(HL + pf * self.prox, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
-                f = self.Hf @ U + g0 - Hq @ U                    # QP in the new U: grad f(U) - Hq U
-                lo_r = Jm @ U - c.ravel()
-                A_rows, lo, hi, sense = Jm, lo_r, np.full(len(lo_r), 1e30), np.zeros(nu + len(lo_r), np.int32)
-                if self.Eq is not None:
-                    v = self.Eq @ U + np.einsum("ab,b->a", self.Phi[N, 2:4], x0)
-                    beq = self.Eq @ U - v
-                    A_rows = np.vstack([Jm, self.Eq]); lo = np.concatenate([lo_r, beq]); hi = np.concatenate([hi, beq])
-                    sense = np.concatenate([sense, np.full(2, 5, np.int32)])
-                Un, _, flag, info = daqp.solve(Hq, f, np.ascontiguousarray(A_rows), np.concatenate([ub_u, hi]),
-                                               np.concatenate([lb_u, lo]),
-                                               sense)
+                        HL = H0 - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
+                    # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
+                    Hq, second_order = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                    Un, _, flag, info = daqp.solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, self.sense)
+                else:                                            # the cost's Hessian: positive definite
+                    Un, _, flag, info = daqp.solve(H0, dH0 @ U + g0, A, ub, lb, self.sense)
                 if flag < 1:
-                    return None, {"success": False, "iter_count": it, "return_status": f"daqp exitflag {flag}"}
-                Un = np.asarray(Un, float)
-                lam = np.maximum(-np.asarray(info["lam"], float)[nu:nu + self.n_obs * N], 0.0)
-                step = float(np.max(np.abs(Un - U)))
+                    return None, self._failed(it, f"daqp exitflag {flag}", X0, x0, C, rs, gamma)
+                lam = np.maximum(-info["lam"][nu:nu + m], 0.0)
+                step = float(abs(Un - U).max())
                 U = Un
-                if step <= _RT_TOL:
-                    X, c, _, _, _ = self._rows(U, X0, C, rs, gamma)
+                # With no multiplier before or after, this QP was the exact problem with the
+                # rows dropped (cost Hessian, the damping decoupled or constant on the
+                # equalities): if its solution satisfies the rows it is a KKT point, and the
+                # next iteration would return it again (step 0); the test below accepts it.
+                # Or the step is small, the Lagrangian Hessian is positive definite on the active
+                # rows' null space (no eigenvalue clipping: not a saddle the iteration is leaving)
+                # and U satisfies the problem's own first-order condition (the damping creeps at
+                # ~1e-8 per iteration along a flat direction: KKT to 1e-10 relative).
+                if step <= _RT_TOL or (exact_qp and not lam.any()) or (
+                        step <= _RT_KKT_STEP and second_order
+                        and self._stationary(U, info["lam"], X0, C, rs, gamma, g0)):
+                    c = self._rows(U, X0, C, rs, gamma)[0]
                     viol = float(np.max(-c, initial=0.0))
                     if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
-                        return None, {"success": False, "iter_count": it,
-                                      "return_status": "sqp stopped at an infeasible point"}
+                        if step > _RT_TOL:                       # a row the linearisation missed
+                            continue
+                        return None, self._failed(it, "sqp stopped at an infeasible point", X0, x0, C, rs, gamma)
+                    X = X0 + (self.Gam2 @ U).reshape(X0.shape)
                     w = np.concatenate([X.ravel(), U])
                     return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
                                                              "return_status": "Solve_Succeeded"}
-        return None, {"success": False, "iter_count": it, "return_status": "sqp did not converge"}
+                if pf != _RT_PROX_PHASES[-1] and k_phase >= 2 and step > _RT_CREEP * prev:
+                    break                    # creeping (linear rate > _RT_CREEP): on to the next phase
+                prev = step
+        return None, self._failed(it, "sqp did not converge", X0, x0, C, rs, gamma)
+
+    def _stationary(self, U, lam_qp, X0, C, rs, gamma, g0) -> bool:
+        """Whether ``U`` with the QP's multipliers ``lam_qp`` (DAQP's sign convention: inputs,
+        rows, equalities) satisfies the stationarity of the unmodified problem to
+        ``_RT_KKT_RTOL * (1 + max|grad f|)``: ``grad f(U) + [I; J(U); E]' lam = 0``."""
+        nu, m = 2 * self.N, self.n_obs * self.N
+        grad = self.Hf @ U + g0
+        J = self._rows(U, X0, C, rs, gamma)[1].reshape(m, nu)
+        r = grad + lam_qp[:nu] + J.T @ lam_qp[nu:nu + m]
+        if self.Eq is not None:
+            r += self.Eq.T @ lam_qp[nu + m:]
+        return float(abs(r).max()) <= _RT_KKT_RTOL * (1.0 + float(abs(grad).max()))
+
+    def _failed(self, it, why, X0, x0, C, rs, gamma):
+        """Stats of a failed SQP: ``certified`` (the caller reports the step infeasible without
+        IPOPT) when :meth:`infeasibility_certificate` proves the problem infeasible."""
+        cert = self.infeasibility_certificate(X0, x0, C, rs, gamma)
+        if cert is None:
+            return {"success": False, "iter_count": it, "return_status": why}
+        o, k, gap = cert
+        return {"success": False, "iter_count": it, "certified": True,
+                "return_status": f"Infeasible (reachable-box certificate: obstacle {o} at X_{k} "
+                                 f"misses its bound by {-gap:.3g} for every input in the box)"}
+
+    def infeasibility_certificate(self, X0, x0, C, rs, gamma):
+        """A proof that no input sequence satisfies the (DCBF) rows, or ``None``.
+
+        Chaining the rows ``h(X_{j+1}) >= (1 - gamma) h(X_j)`` from ``X_0 = x_0`` gives the
+        necessary condition ``h(X_k, c_k) >= (1 - gamma)^k h(x_0, c_0)`` for every ``k`` and
+        obstacle. ``X_k = Phi_k x_0 + Gam_k U`` with ``|U| <= u_max`` puts the position of
+        ``X_k`` in the box ``a_k +- u_max |Gp_k| 1`` (exact for the double integrator, an outer
+        bound for any linear model), and ``h`` (convex in the position, increasing in the
+        distance) is largest over that box at the corner farthest from ``c_k``: if even that
+        corner misses the bound, the problem is infeasible. The margin covers what IPOPT
+        accepts: rows violated by up to ``_RT_CERT_SLACK`` each (its acceptable constraint
+        violation 1e-2, so ``k`` of them in the chain) and the input box widened by its bound
+        relaxation (1e-8 relative), plus 1e-9 relative round-off. Returns ``(obstacle, k, gap)``
+        for the most violated ``k`` (``gap < 0``, units of ``h``) or ``None``.
+        """
+        N = self.N
+        w = (self.u_max * (1.0 + 1e-7)) * np.abs(self.Gp).sum(-1)       # (N+1, 2) half-widths
+        d = np.abs(X0[None, :, :2] - C) + w[None]
+        smax = np.einsum("jka,jka->jk", d, d)                             # (n_obs, N+1)
+        D0 = x0[:2] - C[:, 0]
+        s0 = np.einsum("ja,ja->j", D0, D0)
+        if self.barrier == "squared":
+            hmax, h0 = smax - (rs ** 2)[:, None], s0 - rs ** 2
+        else:
+            hmax, h0 = np.sqrt(smax) - rs[:, None], np.sqrt(s0) - rs
+        k = np.arange(N + 1)
+        req = (1.0 - gamma) ** k[None, :] * h0[:, None]
+        gap = (hmax - req + _RT_CERT_SLACK * k[None, :] + 1e-9 * (1.0 + np.abs(req)))[:, 1:]
+        if gap.min() >= 0.0:
+            return None
+        o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
+        return int(o), int(kk) + 1, float(gap[o, kk])
 
 
-def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> np.ndarray:
+def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:
     """``H + sigma (J_act' J_act + diag(at_bound))`` for the smallest ``sigma`` in a short
-    ladder that makes it positive definite (eigenvalue clipping if none does).
+    ladder that makes it positive definite (eigenvalue clipping if none does), and whether
+    the ladder sufficed (then ``H`` is positive definite on the null space of the active rows
+    and bounds, to the ladder's resolution).
 
     On the rows active in the previous QP (held as equalities by the linearisation) the added
     term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
-    kept; the exact Lagrangian Hessian is often indefinite off that null space.
+    kept; the exact Lagrangian Hessian is often indefinite off that null space. The clipping
+    uses ``scipy.linalg.eigh``: numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker
+    thread at N = 20 (40 x 40), which then spins for about 50 ms of CPU (measured).
     """
-    K = J_act.T @ J_act + np.diag(at_bound.astype(float))
-    scale = max(float(np.abs(H).max()), 1.0) / max(float(np.abs(K).max(initial=0.0)), 1e-300)
-    for sigma in (0.0, 1.0, 1e2, 1e4):
+    from scipy.linalg import eigh
+    from scipy.linalg.lapack import dpotrf   # a Cholesky test at a quarter of np.linalg.cholesky's cost
+
+    K = J_act.T @ J_act
+    K.flat[::len(K) + 1] += at_bound
+    kmax = float(abs(K).max(initial=0.0))
+    scale = max(float(abs(H).max()), 1.0) / max(kmax, 1e-300)
+    ladder = (0.0, 1.0, 1e2, 1e4) if kmax > 0.0 else (0.0,)        # K = 0: every rung is H
+    for sigma in ladder:
         Hs = H + (sigma * scale) * K if sigma else H
-        try:
-            np.linalg.cholesky(Hs)
-            return Hs
-        except np.linalg.LinAlgError:
-            continue
-    ev, V = np.linalg.eigh(H)
-    return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T
+        if dpotrf(Hs, lower=1, clean=0)[1] == 0:     # info 0: positive definite
+            return Hs, True
+    ev, V = eigh(H)
+    return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T, False
+
+
+@lru_cache(maxsize=8)
+def _plant(dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`cbfkit.dynamics.double_integrator_discrete` (``A_d (4, 4)``, ``B_d (4, 2)``), cached
+    per ``dt`` (s) and read-only. Its ``scipy.linalg.expm`` wakes scipy's OpenBLAS worker thread,
+    which then spins for about 0.1 s of CPU: once per closed-loop run that was more CPU than a
+    whole real-time run (70 steps of 0.3 ms)."""
+    A, B = double_integrator_discrete(dt)
+    A.flags.writeable = B.flags.writeable = False
+    return A, B
 
 
 @lru_cache(maxsize=32)
@@ -519,7 +639,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         convexified Hessian; a step where it does not converge is re-solved by IPOPT, which then
         decides the status; ``DcbfRun.message`` counts these fallbacks) or ``"rt"`` (the real-time
         path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
-        :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way)
+        :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way, unless
+        its reachable-box certificate proves the step infeasible, which then ends the run)
 
     Returns
     -------
@@ -535,7 +656,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     check_scenario(scn)
     N, gamma = _check(N, gamma, barrier, terminal)
     max_steps = check_int("max_steps", max_steps, 1)
-    A, B = double_integrator_discrete(scn.dt)
+    A, B = _plant(scn.dt)
     radii = obstacle_radii(scn)
     n_obs = len(radii)
     x = np.asarray(scn.start, float)
@@ -578,9 +699,9 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
             stats = {}
             if rt is not None:                                   # real-time path, IPOPT if it fails
                 sol, stats = rt.solve(w0, x, C, radii, gamma)
-                if not stats["success"]:
+                if not stats["success"] and not stats.get("certified"):
                     fallbacks += 1
-            if p is None and not stats.get("success"):
+            if p is None and not stats.get("success") and not stats.get("certified"):
                 p = params()
             if sqp is not None:
                 sol = sqp.solver(x0=w0, p=p, lbg=sqp.lbg, ubg=sqp.ubg, lbx=sqp.lbx, ubx=sqp.ubx)
@@ -589,10 +710,10 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
                     stats["return_status"] = "Solve_Succeeded"
                 else:
                     fallbacks += 1
-            if not stats.get("success"):
+            if not stats.get("success") and not stats.get("certified"):
                 sol = built.solver(x0=w0, p=p, lbg=built.lbg, ubg=built.ubg, lbx=built.lbx, ubx=built.ubx)
                 stats = built.solver.stats()
-            if stats.get("return_status", "") not in _SUCCESS:
+            if stats.get("return_status", "") not in _SUCCESS and not stats.get("certified"):
                 # Before a failure is reported: IPOPT can declare a feasible problem infeasible
                 # from an unlucky warm start. Retry from zeros, then with the SQP method (warm,
                 # then cold); a retry that succeeds is used, and the run says how many it took.
@@ -610,7 +731,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
                         sol, stats = sol_r, st_r
                         retries += 1
                         break
-            if stats.get("return_status", "") not in _SUCCESS and terminal == "stop" and j > 0:
+            if stats.get("return_status", "") not in _SUCCESS and terminal == "stop" and j > 0 \
+                    and not stats.get("certified"):
                 # Every solve failed. With the terminal rest constraint the previous plan, shifted
                 # and held at rest, is feasible in exact arithmetic (recursive feasibility); the
                 # solver's tolerances can leave the new problem infeasible by ~1e-8. Apply that
@@ -628,7 +750,8 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
         rs = stats.get("return_status", "")
         if rs not in _SUCCESS:
             status = INFEASIBLE if "Infeasible" in rs else SOLVER_ERROR
-            message = f"IPOPT returned {rs!r} at step {j + 1} from state {np.round(x, 6).tolist()}"
+            message = (f"{'the real-time path' if stats.get('certified') else 'IPOPT'} returned {rs!r} "
+                       f"at step {j + 1} from state {np.round(x, 6).tolist()}")
             break
         w = np.asarray(sol["x"]).ravel()
         total_cost += float(sol["f"])

@@ -12,10 +12,19 @@ import numpy as np
 #: so lines and legends stay sharp on HiDPI screens.
 BOOK_DPI = 200
 
+#: The widest the book theme's text column gets, in CSS pixels (756 at a 1400 px window, 774 at
+#: 1920 px and wider). A figure wider than the column is shown at the column's width, so its PNG
+#: needs no more than twice this many pixels across to be sharp at 2x.
+COLUMN_PX = 780
+
 
 def book_style(*, dpi: float = BOOK_DPI) -> None:
     """Matplotlib settings of the book's figures: PNGs at ``dpi`` (2x), legends and ticks
-    at 9 pt or more.  Called once, in a chapter's hidden setup cell."""
+    at 9 pt or more.  Called once, in a chapter's hidden setup cell.
+
+    In a notebook it also makes :func:`figure_png` the inline backend's PNG writer, so every
+    figure a cell shows is at most ``2 * COLUMN_PX`` pixels wide, palette-quantised, and
+    displayed at half its pixel size (2x on every screen)."""
     import matplotlib
 
     matplotlib.rcParams.update({
@@ -26,8 +35,100 @@ def book_style(*, dpi: float = BOOK_DPI) -> None:
     try:                                    # the inline backend writes PNGs at savefig.dpi
         from matplotlib_inline.backend_inline import set_matplotlib_formats
         set_matplotlib_formats("png", dpi=dpi)
+        from IPython import get_ipython
     except ImportError:                     # not in a notebook
-        pass
+        return
+    shell = get_ipython()
+    if shell is None:
+        return
+    from functools import partial
+
+    from matplotlib.figure import Figure
+
+    shell.display_formatter.formatters["image/png"].for_type(
+        Figure, partial(_inline_png, dpi=dpi))
+
+
+def _inline_png(fig, *, dpi: float) -> tuple[str, dict] | None:
+    """The inline backend's PNG of ``fig``: base64 text and its display size (IPython formatter)."""
+    import base64
+
+    if not fig.axes and not fig.lines:
+        return None                         # an empty figure shows nothing, as in matplotlib_inline
+    png, meta = figure_png(fig, dpi=dpi)
+    return base64.b64encode(png).decode("ascii"), meta
+
+
+def figure_png(fig, *, dpi: float = BOOK_DPI, max_px: int = 2 * COLUMN_PX, colors: int = 256,
+               tight: bool = True) -> tuple[bytes, dict]:
+    """The book's PNG of a matplotlib figure, and its display size.
+
+    Parameters
+    ----------
+    fig : ``matplotlib.figure.Figure``
+    dpi : resolution (pixels per inch of the figure's size); lowered for a figure so wide that
+        it would be more than ``max_px`` pixels across (tight bounding box)
+    max_px : most pixels across: twice the widest text column (:data:`COLUMN_PX`), where a
+        wider figure is scaled down anyway
+    colors : size of the palette the image is quantised to (median cut, no dithering: line
+        art has a few hundred colours, all but the antialiasing shades kept exactly); 0 keeps
+        the full-colour PNG
+    tight : crop to the drawn content (``bbox_inches="tight"``, as the inline backend does);
+        ``False`` keeps the figure's own size (a video's poster frame)
+
+    Returns
+    -------
+    png : bytes
+        Opaque (white background) PNG, palette mode when ``colors`` > 0.
+    meta : dict
+        ``{"width": w, "height": h}`` in CSS pixels, half the PNG's pixels, rounded down: the
+        size the page shows it at (never more than the column's width), so it is 2x.
+    """
+    import io
+
+    from PIL import Image
+
+    def render(d: float) -> Image.Image:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=d, bbox_inches="tight" if tight else None,
+                    facecolor="white")
+        buf.seek(0)
+        return Image.open(buf)
+
+    img = render(dpi)
+    for _ in range(2):                      # the tight box scales with dpi up to a pixel or two
+        if img.width <= max_px:
+            break
+        dpi *= max_px / img.width
+        img = render(dpi)
+    if img.width > max_px:
+        img = img.resize((max_px, round(img.height * max_px / img.width)), Image.LANCZOS)
+    png = quantize_png(img, colors=colors)
+    return png, {"width": img.width // 2, "height": img.height // 2}
+
+
+def quantize_png(img, *, colors: int = 256) -> bytes:
+    """``img`` (a PIL image, or PNG bytes) as an opaque PNG, quantised to ``colors`` colours.
+
+    Transparent parts become white (the page's background). Median-cut quantisation without
+    dithering: a figure's flat fills and lines keep their exact colours, antialiased edges
+    snap to the nearest of 256 shades, and the file is 2-3 times smaller than the RGBA one.
+    ``colors=0`` writes the full-colour RGB PNG."""
+    import io
+
+    from PIL import Image
+
+    if isinstance(img, (bytes, bytearray)):
+        img = Image.open(io.BytesIO(img))
+    if img.mode in ("RGBA", "LA", "P"):
+        img = img.convert("RGBA")
+        img = Image.alpha_composite(Image.new("RGBA", img.size, (255, 255, 255, 255)), img)
+    img = img.convert("RGB")
+    if colors:
+        img = img.quantize(colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    out = io.BytesIO()
+    img.save(out, format="PNG", optimize=True)
+    return out.getvalue()
 
 
 def _ffmpeg() -> str:
@@ -37,46 +138,94 @@ def _ffmpeg() -> str:
     return imageio_ffmpeg.get_ffmpeg_exe()
 
 
-def video(anim, *, width: int = 640, fps: float | None = None, dpi: float = 120):
-    """An animation as an MP4 ``<video>`` (H.264, embedded) with its last frame as poster.
+#: Shortest playing time of a book animation (s): long enough to follow the robots.
+MIN_SECONDS = 6.0
+
+
+class Video:
+    """An embedded MP4 with a poster frame, as a notebook output.
+
+    HTML (the book's pages, Jupyter): ``<video>`` with the poster, an ``aria-label`` and the
+    alt text as fallback content. PNG (the PDF, viewers without video): the poster. Plain
+    text: the alt text. Build it with :func:`video`.
+    """
+
+    def __init__(self, mp4: bytes, poster: bytes, *, width: int, alt: str, seconds: float):
+        self.mp4, self.poster, self.width, self.alt, self.seconds = mp4, poster, width, alt, seconds
+
+    def _repr_html_(self) -> str:
+        import base64
+        import html
+
+        alt = html.escape(self.alt, quote=True)
+        mp4 = base64.b64encode(self.mp4).decode("ascii")
+        poster = base64.b64encode(self.poster).decode("ascii")
+        return (f'<video controls width="{self.width}" preload="metadata" aria-label="{alt}" '
+                f'poster="data:image/png;base64,{poster}">'
+                f'<source type="video/mp4" src="data:video/mp4;base64,{mp4}">'
+                f"<p>{alt} (Your browser does not play MP4 video.)</p></video>")
+
+    def _repr_png_(self):
+        import io
+
+        from PIL import Image
+
+        w, h = Image.open(io.BytesIO(self.poster)).size
+        return self.poster, {"width": w // 2, "height": h // 2}
+
+    def __repr__(self) -> str:
+        return f"Video ({self.seconds:.0f} s): {self.alt}"
+
+
+def video(anim, *, alt: str, width: int = 640, seconds: float = MIN_SECONDS,
+          fps: float | None = None, dpi: float = 120, hold: float = 1.5) -> Video:
+    """An animation as an embedded MP4 (H.264) with its last frame as poster.
 
     Parameters
     ----------
     anim : ``matplotlib.animation.FuncAnimation``
+    alt : what the animation shows, in a sentence (the video's label, its fallback text and
+        the plain-text output)
     width : displayed width in CSS pixels
-    fps : frames per second (default: from the animation's interval)
-    dpi : resolution of the frames
+    seconds : playing time (s) of the frames at the default frame rate: ``fps`` defaults to
+        the animation's own rate, lowered so the frames last at least ``seconds``
+        (fewer frames per second rather than more frames: the file stays small)
+    fps : frames per second, overriding ``seconds``
+    dpi : resolution of the frames (the poster is drawn at twice the displayed width, 2x)
+    hold : seconds the last frame stays on screen before the video ends
 
-    Returns ``IPython.display.HTML``; the page carries a few hundred kB, not the megabytes of
-    a JavaScript frame player.
+    Returns a :class:`Video`: a few hundred kB in the page, not the megabytes of a JavaScript
+    frame player.
     """
-    import base64
-    import io
     import os
     import tempfile
 
     import matplotlib
-    from IPython.display import HTML
     from matplotlib import animation
 
+    from cbfkit.errors import CbfkitError
+
+    if not alt or not alt.strip():
+        raise CbfkitError("video: alt must describe the animation, got an empty string")
+    n = sum(1 for _ in anim.new_saved_frame_seq())
+    if fps is None:
+        fps = min(1000.0 / anim._interval, n / seconds)
+    if not fps > 0:
+        raise CbfkitError(f"video: fps must be > 0, got {fps}")
     matplotlib.rcParams["animation.ffmpeg_path"] = _ffmpeg()
-    fps = fps if fps is not None else 1000.0 / anim._interval
-    writer = animation.FFMpegWriter(fps=fps, codec="h264",
-                                    extra_args=["-pix_fmt", "yuv420p", "-preset", "medium",
-                                                "-crf", "26", "-threads", "1"])
+    writer = animation.FFMpegWriter(
+        fps=fps, codec="h264",
+        extra_args=["-vf", f"tpad=stop_mode=clone:stop_duration={hold:g}", "-pix_fmt", "yuv420p",
+                    "-preset", "medium", "-crf", "26", "-threads", "1"])
     fig = anim._fig
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "anim.mp4")
         anim.save(path, writer=writer, dpi=dpi)
         with open(path, "rb") as f:
-            mp4 = base64.b64encode(f.read()).decode("ascii")
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)      # the last frame drawn: the run's end state
-    poster = base64.b64encode(buf.getvalue()).decode("ascii")
-    return HTML(f'<video controls width="{width}" preload="metadata" '
-                f'poster="data:image/png;base64,{poster}">'
-                f'<source type="video/mp4" src="data:video/mp4;base64,{mp4}">'
-                "Your browser does not play MP4 video.</video>")
+            mp4 = f.read()
+    # the last frame drawn (the run's end state), at 2x the displayed width
+    poster, _ = figure_png(fig, dpi=2 * width / fig.get_figwidth(), max_px=2 * width, tight=False)
+    return Video(mp4, poster, width=width, alt=alt.strip(), seconds=n / fps + hold)
 
 
 def draw_obstacles(ax, barriers: Sequence, *, color="0.35", alpha=0.35, label="obstacle", **kw):

@@ -50,11 +50,11 @@ sphinx:
     - sphinx_proof
     - sphinx_exercise
     - sphinx.ext.autodoc       # book/api.md: the API reference from the docstrings
-    - sphinx.ext.autosummary
     - sphinx.ext.napoleon      # numpy-style docstring sections
   local_extensions:     # MathJax served from _build/html/_static (offline), SVG output
     mathjax_offline_svg: book/_ext
     bibstyle_authoryear: book/_ext   # bibliography labels author-year, as cited
+    api_summary: book/_ext           # book/api.md: docstring summary tables ({api-modules}, {api-members})
   config:
     nb_execution_raise_on_error: true
     nb_render_markdown_format: myst   # markdown outputs (cbfkit.tables) are MyST: captioned {table}s
@@ -66,7 +66,6 @@ sphinx:
     bibtex_default_style: authoryear
     html_domain_indices: false      # no unlinked proof index of raw labels (prf-prf.html)
     suppress_warnings: []
-    autosummary_generate: false     # book/api.md's tables link to its own autodoc entries
     autodoc_member_order: bysource
     autodoc_typehints: none
     napoleon_google_docstring: false

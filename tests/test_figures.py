@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-NOTEBOOKS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
+NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))   # the chapters and the appendix
 #: Bytes of images and videos one chapter page may load. A page's own HTML (text, tables,
 #: code, MathJax markup) is at most about 0.3 MB, so the page stays under issue 11's 1 MB.
 MEDIA_BUDGET = 650_000
@@ -85,7 +85,7 @@ def test_wide_figure_is_capped_at_twice_the_column_and_quantised():
     img = Image.open(io.BytesIO(png))
     assert img.width <= 2 * plotting.COLUMN_PX and img.width >= 2 * plotting.COLUMN_PX - 4
     assert img.mode == "P"                # palette
-    assert meta == {"width": img.width // 2, "height": img.height // 2}
+    assert meta == {"width": img.width // 2}     # no fixed height: it would distort a narrowed image
     full, _ = plotting.figure_png(fig, colors=0)
     assert Image.open(io.BytesIO(full)).mode == "RGB" and len(png) < len(full)
 
@@ -156,6 +156,7 @@ def test_every_png_is_2x_and_at_most_twice_the_column(path):
         meta = out.get("metadata", {}).get("image/png", {})
         assert img.width <= 2 * plotting.COLUMN_PX, f"cell {i}: {img.width} px wide"
         assert meta.get("width") == img.width // 2, f"cell {i}: shown at {meta.get('width')}, not 2x"
+        assert "height" not in meta, f"cell {i}: a fixed height distorts the image on narrow screens"
         assert img.mode == "P", f"cell {i}: not palette-quantised ({img.mode})"
 
 

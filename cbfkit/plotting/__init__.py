@@ -81,8 +81,9 @@ def figure_png(fig, *, dpi: float = BOOK_DPI, max_px: int = 2 * COLUMN_PX, color
     png : bytes
         Opaque (white background) PNG, palette mode when ``colors`` > 0.
     meta : dict
-        ``{"width": w, "height": h}`` in CSS pixels, half the PNG's pixels, rounded down: the
-        size the page shows it at (never more than the column's width), so it is 2x.
+        ``{"width": w}``: the width in CSS pixels the page shows it at, half the PNG's pixels
+        (rounded down), so it is 2x; the column's ``max-width`` narrows it on small screens
+        and the height follows (no fixed height that would distort it).
     """
     import io
 
@@ -104,7 +105,7 @@ def figure_png(fig, *, dpi: float = BOOK_DPI, max_px: int = 2 * COLUMN_PX, color
     if img.width > max_px:
         img = img.resize((max_px, round(img.height * max_px / img.width)), Image.LANCZOS)
     png = quantize_png(img, colors=colors)
-    return png, {"width": img.width // 2, "height": img.height // 2}
+    return png, {"width": img.width // 2}
 
 
 def quantize_png(img, *, colors: int = 256) -> bytes:
@@ -170,15 +171,15 @@ class Video:
 
         from PIL import Image
 
-        w, h = Image.open(io.BytesIO(self.poster)).size
-        return self.poster, {"width": w // 2, "height": h // 2}
+        w = Image.open(io.BytesIO(self.poster)).width
+        return self.poster, {"width": w // 2}
 
     def __repr__(self) -> str:
         return f"Video ({self.seconds:.0f} s): {self.alt}"
 
 
 def video(anim, *, alt: str, width: int = 640, seconds: float = MIN_SECONDS,
-          fps: float | None = None, dpi: float = 120, hold: float = 1.5) -> Video:
+          fps: float | None = None, dpi: float | None = None, hold: float = 1.5) -> Video:
     """An animation as an embedded MP4 (H.264) with its last frame as poster.
 
     Parameters
@@ -191,7 +192,8 @@ def video(anim, *, alt: str, width: int = 640, seconds: float = MIN_SECONDS,
         the animation's own rate, lowered so the frames last at least ``seconds``
         (fewer frames per second rather than more frames: the file stays small)
     fps : frames per second, overriding ``seconds``
-    dpi : resolution of the frames (the poster is drawn at twice the displayed width, 2x)
+    dpi : resolution of the frames; default: twice the displayed width across (2x, as the
+        poster frame)
     hold : seconds the last frame stays on screen before the video ends
 
     Returns a :class:`Video`: a few hundred kB in the page, not the megabytes of a JavaScript
@@ -215,9 +217,12 @@ def video(anim, *, alt: str, width: int = 640, seconds: float = MIN_SECONDS,
     matplotlib.rcParams["animation.ffmpeg_path"] = _ffmpeg()
     writer = animation.FFMpegWriter(
         fps=fps, codec="h264",
-        extra_args=["-vf", f"tpad=stop_mode=clone:stop_duration={hold:g}", "-pix_fmt", "yuv420p",
+        extra_args=["-vf", f"tpad=stop_mode=clone:stop_duration={hold:g},"
+                    "pad=ceil(iw/2)*2:ceil(ih/2)*2",   # H.264 4:2:0 needs even sizes
+                    "-pix_fmt", "yuv420p",
                     "-preset", "medium", "-crf", "26", "-threads", "1"])
     fig = anim._fig
+    dpi = dpi if dpi is not None else 2 * width / fig.get_figwidth()
     with tempfile.TemporaryDirectory() as tmp:
         path = os.path.join(tmp, "anim.mp4")
         anim.save(path, writer=writer, dpi=dpi)

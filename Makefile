@@ -46,6 +46,9 @@ _build/executed/notebooks/%.ipynb: notebooks/%.ipynb $(NB_INPUTS)
 	$(BIN)/jupyter nbconvert --log-level=WARN --to notebook --execute --ExecutePreprocessor.timeout=600 \
 	  --output-dir $(@D) --output .$*.tmp $< && touch -d @$$t $(@D)/.$*.tmp.ipynb && mv $(@D)/.$*.tmp.ipynb $@
 
+# The appendix "Using cbfkit on your own robot" runs examples/own_robot.py.
+_build/executed/notebooks/own_robot.ipynb: examples/own_robot.py
+
 executed: $(EXECUTED)
 
 # The book renders the executed notebooks (scripts/stage_book.py: a copy of the sources with

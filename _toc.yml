@@ -33,6 +33,6 @@ parts:
       - file: book/claims
       - file: book/errata
       - file: book/reproducibility
-      - file: book/own_robot
+      - file: notebooks/own_robot
       - file: book/api
       - file: book/bibliography

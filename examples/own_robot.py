@@ -11,7 +11,8 @@ proportional law drives the robot to the goal; ``cbfkit.simulate`` runs the clos
 
 Prints the smallest barrier value over the run, the smallest clearance to each obstacle
 and the distance left to the goal; ``tests/test_examples.py`` runs this script and checks
-those lines. ``--plot`` saves the path and ``h(t)`` (needs matplotlib).
+those lines. ``--plot`` saves the path and ``h(t)`` (needs matplotlib). The book's appendix
+(``notebooks/own_robot.ipynb``) imports this file and shows :func:`report` and :func:`figure`.
 """
 from __future__ import annotations
 
@@ -92,9 +93,8 @@ def clearance(res: cbfkit.SimResult, samples: int = 3600) -> list[float]:
     return [float(d_crate) - ROBOT_RADIUS, float(d_post) - ROBOT_RADIUS]
 
 
-def plot(res: cbfkit.SimResult, path: str) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
+def figure(res: cbfkit.SimResult):
+    """The path among the obstacles and ``h(t)`` of both barriers: a matplotlib figure."""
     import matplotlib.pyplot as plt
 
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 3.6))
@@ -114,8 +114,28 @@ def plot(res: cbfkit.SimResult, path: str) -> None:
     bx.set(xlabel="t (s)", ylabel="h", title="barrier values (symlog)")
     bx.legend()
     fig.tight_layout()
+    return fig
+
+
+def plot(res: cbfkit.SimResult, path: str) -> None:
+    """Save :func:`figure` to ``path`` (no display needed)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig = figure(res)
     fig.savefig(path, dpi=120)
     plt.close(fig)
+
+
+def report(res: cbfkit.SimResult) -> list[str]:
+    """The three result lines the script prints (and ``tests/test_examples.py`` checks)."""
+    goal_left = float(np.linalg.norm(res.x[-1, :2] - GOAL))
+    crate, post = clearance(res)
+    return [f"completed: {res.completed}; every sample safe (min h >= 0): {res.min_h >= 0}; stalled: {res.stalled}",
+            f"smallest clearance: crate {crate:.3f} m, post {post:.3f} m",
+            f"distance to the goal at t = {res.t[-1]:.0f} s: "
+            f"{'< 1e-3' if goal_left < 1e-3 else f'{goal_left:.3f}'} m"]
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -129,11 +149,7 @@ def main(argv: list[str] | None = None) -> int:
             print("own_robot.py: --plot needs matplotlib (pip install 'cbfkit-book[plot]')", file=sys.stderr)
             return 2
     res = run()
-    goal_left = float(np.linalg.norm(res.x[-1, :2] - GOAL))
-    crate, post = clearance(res)
-    print(f"completed: {res.completed}; every sample safe (min h >= 0): {res.min_h >= 0}; stalled: {res.stalled}")
-    print(f"smallest clearance: crate {crate:.3f} m, post {post:.3f} m")
-    print(f"distance to the goal at t = {res.t[-1]:.0f} s: {'< 1e-3' if goal_left < 1e-3 else f'{goal_left:.3f}'} m")
+    print("\n".join(report(res)))
     if args.plot:
         plot(res, args.plot)
         print(f"wrote {args.plot}")

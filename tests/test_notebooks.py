@@ -7,6 +7,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
+CHAPTERS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))   # not the appendix own_robot
 
 
 def _toc_files():
@@ -37,7 +38,7 @@ def test_every_code_cell_has_stored_output(path):
     assert not errors, f"{path.name}: cells with stored errors: {errors}"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.name)
 def test_plumbing_is_out_of_the_readers_view(path):
     """nbval's ignore marker is a cell tag, not a comment; version and run-time prints are in
     removed cells; the box is at the top, under its own heading."""
@@ -53,7 +54,7 @@ def test_plumbing_is_out_of_the_readers_view(path):
             assert "remove-cell" in tags, f"{path.name} cell {i}: version/run-time print in view"
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", CHAPTERS, ids=lambda p: p.name)
 def test_chapter_has_summary_box_and_assert(path):
     nb = json.loads(path.read_text())
     md = "\n".join("".join(c["source"]) for c in nb["cells"] if c["cell_type"] == "markdown")

@@ -35,10 +35,10 @@ def test_public_members_are_the_modules_own_classes_and_functions():
 
 
 def test_every_library_module_has_a_section_and_no_paper_module_is_listed():
-    listed = re.findall(r"^cbfkit\.(\w+)$", PAGE.split("```{api-modules}")[1].split("```")[0], re.M)
+    listed = re.findall(r"^   cbfkit\.(\w+)$", PAGE.split(".. api-modules::")[1].split("```")[0], re.M)
     assert tuple(listed) == LIBRARY
     for m in LIBRARY:
-        assert f"(api-cbfkit-{m})=" in PAGE and f"```{{api-members}} cbfkit.{m}" in PAGE
+        assert f"(api-cbfkit-{m})=" in PAGE and f".. api-members:: cbfkit.{m}\n" in PAGE
     for paper in ("scenarios", "experiments", "papers", "amertet", "lian"):
         assert f"cbfkit.{paper}" not in PAGE
 

@@ -2,12 +2,13 @@
 
 Sphinx's autosummary shows the first *sentence* of a docstring and cuts it at the first full
 stop, so "Unicycle (paper A eq. 1): state ..." became "Unicycle (paper A eq.". These
-directives show the whole first *paragraph* (the numpy-style summary) instead:
+directives (reStructuredText; in book/api.md inside ``{eval-rst}`` blocks) show the whole first
+*paragraph* (the numpy-style summary) instead:
 
-``{api-modules}``
+``.. api-modules::``
     content: one module name per line; a two-column table (module, the first paragraph of its
     docstring), each module linked to the section of the page that documents it.
-``{api-members} MODULE``
+``.. api-members:: MODULE``
     a two-column table of MODULE's public classes and functions (``__all__`` when the module
     has one, else the classes and functions defined in it, in source order), or only the
     names listed in the content. A name of the top-level API (``cbfkit.NAME``, documented in

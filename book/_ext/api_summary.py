@@ -25,9 +25,12 @@ from docutils.statemachine import StringList
 
 
 def first_paragraph(obj) -> str:
-    """The docstring's first paragraph, on one line ('' without a docstring)."""
+    """The docstring's first paragraph, on one line ('' without a docstring); a ``|`` outside
+    inline literals is escaped (``|x|`` is an absolute value, not a substitution)."""
     doc = inspect.getdoc(obj) or ""
-    return " ".join(doc.strip().split("\n\n", 1)[0].split())
+    text = " ".join(doc.strip().split("\n\n", 1)[0].split())
+    parts = text.split("``")
+    return "``".join(p if k % 2 else p.replace("|", "\\|") for k, p in enumerate(parts))
 
 
 def public_members(module) -> list[str]:

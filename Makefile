@@ -52,12 +52,14 @@ _build/executed/notebooks/own_robot.ipynb: examples/own_robot.py
 executed: $(EXECUTED)
 
 # The book renders the executed notebooks (scripts/stage_book.py: a copy of the sources with
-# them, execute_notebooks: off); Sphinx warnings are errors.
+# them, execute_notebooks: off); Sphinx warnings are errors, and so is a page that loads more
+# than 1 MB (HTML + its images and videos, scripts/page_sizes.py).
 book: $(STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) executed
 	rm -rf _build/html _build/.doctrees _build/jupyter_execute
 	$(BIN)/python scripts/stage_book.py _build/src
 	$(BIN)/jupyter-book build _build/src --path-output . -W --keep-going
+	$(BIN)/python scripts/page_sizes.py _build/html   # each page + its images/videos < 1 MB (issue 11)
 
 # The same book without the solutions to the exercises (sphinx-exercise's hide_solutions),
 # for students: _build/student/html. The configuration is _config.yml plus that option.

@@ -181,3 +181,30 @@ def test_every_figure_and_video_is_numbered_captioned_described_and_referenced(p
         else:
             alt = cell["metadata"].get("mystnb", {}).get("image", {}).get("alt", "")
             assert len(alt) > 20, f"cell {i}: figure without alt text"
+
+
+# --- scripts/page_sizes.py ----------------------------------------------------------------------
+def test_page_sizes_counts_html_and_the_local_media_it_loads(tmp_path):
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("page_sizes", ROOT / "scripts" / "page_sizes.py")
+    ps = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(ps)
+    (tmp_path / "_images").mkdir()
+    (tmp_path / "_static").mkdir()
+    (tmp_path / "notebooks").mkdir()
+    (tmp_path / "_images" / "a.png").write_bytes(b"x" * 1000)
+    (tmp_path / "_images" / "v.mp4").write_bytes(b"y" * 500)
+    (tmp_path / "_static" / "logo.png").write_bytes(b"z" * 300)
+    page = ('<img src="../_images/a.png"><img src="../_images/a.png">'      # counted once
+            '<img src="../_static/logo.png"><img src="https://example.org/b.png">'
+            '<video poster="../_images/a.png"><source src="../_images/v.mp4"></video>'
+            '<img src="data:image/png;base64,AAAA">')
+    (tmp_path / "notebooks" / "ch.html").write_text(page)
+    (tmp_path / "index.html").write_text("<html></html>")
+    rows = {r["page"]: r for r in ps.measure(tmp_path)}
+    ch = rows["notebooks/ch.html"]
+    assert ch["media"] == 1500 and ch["html"] == len(page) and ch["total"] == 1500 + len(page)
+    assert ps.main([str(tmp_path), "--budget", "100000"]) == 0
+    assert ps.main([str(tmp_path), "--budget", "1000"]) == 1         # over the budget: exit 1
+    assert ps.main([str(tmp_path / "missing")]) == 2

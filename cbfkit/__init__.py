@@ -35,16 +35,15 @@ The same filter in closed loop for 5 s (control period 0.05 s):
 >>> run.completed, bool(run.min_h >= 0)
 (True, True)
 
-Every other concept has its own module (import it by name, e.g. ``from cbfkit import mpc``):
+Every other concept has its own module (import it by name, e.g. ``from cbfkit import mpc_dcbf``):
 
 ``errors``        input validation and the package exceptions
 ``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point)
 ``barriers``      disk and ellipse barrier functions, Lie derivatives, inflation
 ``qp``            CBF-QP safety filter (closed form, DAQP and cvxpy), robust rows
 ``kkt``           closed-form CLF-CBF QP (paper A eqs. 34-50), exposed as ``qp.clf_cbf_qp``
-``analysis``      equilibria of CLF-CBF QP closed loops (paper A eqs. 29-51), table arithmetic
+``analysis``      equilibria of CLF-CBF QP closed loops (paper A eqs. 29-51)
 ``sim``           closed-loop simulation of sampled controllers (RK4, zero-order hold)
-``mpc``           paper B's MPC-DC / MPC-CBF exactly as published (reproduction mode)
 ``mpc_dcbf``      discrete-time CBF MPC with predicted obstacles, built once and warm-started
 ``hocbf``         higher-order CBF-QP for the double integrator, LQR nominal
 ``reachability``  Hamilton-Jacobi value functions (hj_reachability) and value-function filters
@@ -53,11 +52,15 @@ Every other concept has its own module (import it by name, e.g. ``from cbfkit im
 ``planning``      RRT (own and OMPL) and path following
 ``ampc``          adaptive (re-linearised) MPC baseline
 ``metrics``       clearance, verdicts, step-response metrics
-``scenarios``     frozen dataclasses stating every experiment, and the papers' printed tables
+``scenes``        robots, obstacles and tasks as frozen dataclasses (look-ahead unicycle, disc scenes)
 ``plotting``      figures and animations
-``experiments``   one module per ``python -m cbfkit reproduce NAME``, trajectory files (``output``)
 ``certify``       randomized safety campaign (``python -m cbfkit certify``), joblib or Dask
 ``claims``        the claims ledger of both papers (``claims.yaml``): verdicts, evidence, book page
+
+The reproduction layer, :mod:`cbfkit.papers`, builds the papers' and chapters' instances from
+these (one subpackage per paper, named after its bib key: ``lian2024``, ``amertet2025``; and
+``chapters``) and holds the experiments ``python -m cbfkit reproduce NAME`` runs. It imports
+the library; no library module imports it (``tests/test_layers.py``).
 """
 from .barriers import QuadraticBarrier, disk, ellipse
 from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle

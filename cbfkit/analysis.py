@@ -15,21 +15,19 @@ solved in closed form by :func:`cbfkit.qp.clf_cbf_qp`. Here the goal is the orig
 
 Functions here locate the closed-loop equilibria (root finding on the field and the
 semi-analytic boundary condition), compute Jacobians by central differences, classify
-them, give the predicted eigenvalues of boundary equilibria, and check the arithmetic of
-paper A's Tables 1-2. Shapes: batches of states ``(..., n)``.
+them and give the predicted eigenvalues of boundary equilibria (the arithmetic of paper A's
+Tables 1-2 is in :mod:`cbfkit.papers.amertet2025.tables`). Shapes: batches of states ``(..., n)``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Callable
 
 import numpy as np
 
 from .barriers import QuadraticBarrier
 from .dynamics import ControlAffine, lookahead_point, single_integrator, unicycle
 from .errors import CbfkitError, as_array, check_int, check_positive
-from .metrics import percent_change
-from .scenarios.amertet import PAPER_A_TABLE_1, PAPER_A_TABLE_2, PaperTable  # noqa: F401
 from .sim import ControlStep
 
 MODELS = ("point", "unicycle")
@@ -478,41 +476,3 @@ def free_space_distance(r0: float, t, gains: ClfCbfGains) -> np.ndarray:
         out.append(np.sqrt(brentq(lambda V: 1.0 / V - 4 * p * np.log(V) - rhs, 1e-300, V0 * (1 + 1e-12))
                            ) if ti > 0 else r0)
     return np.array(out) if np.ndim(t) else float(out[0])
-
-
-# ------------------------------------------------------------------ paper A, Tables 1-2
-
-# The printed tables live with the other facts of paper A (cbfkit.scenarios.amertet).
-
-
-def _round_half_up(x: float) -> int:
-    return int(np.floor(x + 0.5))
-
-
-def table_percent_changes(table: PaperTable) -> list[dict]:
-    """Recompute every "% change" cell as ``100 (baseline - CBF) / baseline``.
-
-    Returns one dict per cell: ``table, row, column, cbf, baseline, printed_pct,
-    computed_pct`` (unrounded), ``rounded_pct`` (half-up integer) and ``ok``
-    (``rounded_pct == printed_pct``).
-    """
-    if not isinstance(table, PaperTable):
-        raise CbfkitError(f"table must be a PaperTable, got {type(table).__name__}")
-    out = []
-    for row, cbf, base, printed in table.rows:
-        if not (len(cbf) == len(base) == len(printed) == len(table.columns)):
-            raise CbfkitError(f"row {row!r} must have {len(table.columns)} values in each group")
-        for col, a, b, pr in zip(table.columns, cbf, base, printed):
-            if b <= 0:
-                raise CbfkitError(f"baseline value in {row!r}/{col!r} must be > 0, got {b}")
-            pct = percent_change(a, b)                       # 100 (baseline - CBF) / baseline
-            out.append({"table": table.name, "row": row, "column": col, "cbf": a, "baseline": b,
-                        "printed_pct": pr, "computed_pct": pct, "rounded_pct": _round_half_up(pct),
-                        "ok": _round_half_up(pct) == pr})
-    return out
-
-
-def cells_with_printed(tables: Sequence[PaperTable], value: float) -> list[tuple[str, str, str]]:
-    """``(table, row, column)`` of every cell whose printed % change equals ``value``."""
-    return [(c["table"], c["row"], c["column"]) for t in tables for c in table_percent_changes(t)
-            if c["printed_pct"] == value]

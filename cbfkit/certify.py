@@ -67,7 +67,7 @@ outside the limits, raised, NaN, solver failure) in N independent scenarios,
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -174,7 +174,7 @@ def _single_integrator(seed: int) -> Outcome:
 
 def _unicycle(seed: int) -> Outcome:
     from . import wmr
-    from .scenarios.amertet import RobotParams, WmrScene
+    from .scenes import RobotParams, WmrScene
 
     rng = np.random.default_rng(seed)
     vmax = float(rng.uniform(0.3, 1.5))
@@ -214,7 +214,7 @@ def _unicycle(seed: int) -> Outcome:
 def _multi_robot(seed: int) -> Outcome:
     from . import multi_agent
     from .dynamics import lookahead_point
-    from .scenarios.amertet import EllipseObstacle, MultiRobotScene, RobotParams
+    from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
     from .sim import simulate
 
     rng = np.random.default_rng(seed)
@@ -285,10 +285,10 @@ def dcbf_mpc_scene(seed: int):
     """The ``dcbf-mpc`` scenario of ``seed``: ``(scenario, N, gamma)`` (ranges in the module
     docstring), so that one scenario can be re-run alone with
     ``run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)``."""
-    from .scenarios.lian import CASE1, Disk
+    from .scenes import Disk, DiskScene
 
     rng = np.random.default_rng(seed)
-    rr, goal = CASE1.robot_radius, np.array(DCBF_GOAL)
+    rr, goal = DiskScene.robot_radius, np.array(DCBF_GOAL)
     for _attempt in range(100):
         c, rad = rng.uniform(2.0, 4.5, 2), float(rng.uniform(0.3, 1.5))
         start = rng.uniform(0.0, 2.0, 2)
@@ -296,8 +296,8 @@ def dcbf_mpc_scene(seed: int):
             break
     N = int(rng.choice([8, 10]))
     gamma = float(rng.uniform(0.1, 1.0))
-    scn = replace(CASE1, static=Disk(float(c[0]), float(c[1]), rad), goal=(*DCBF_GOAL, 0.0, 0.0),
-                  start=(float(start[0]), float(start[1]), 0.0, 0.0))
+    scn = DiskScene(static=Disk(float(c[0]), float(c[1]), rad), goal=(*DCBF_GOAL, 0.0, 0.0),
+                    start=(float(start[0]), float(start[1]), 0.0, 0.0))
     return scn, N, gamma
 
 

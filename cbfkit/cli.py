@@ -8,7 +8,10 @@ Failures are one line on stderr: exit code 2 for a user error (bad argument, unu
 folder, existing file without ``--force``), 1 for a failure during the run (solver error, file
 system error, output not writable), 130 when interrupted (Ctrl-C). The output folder is checked
 before anything is computed, and files are written only after the computation, atomically
-(:mod:`cbfkit.experiments.output`).
+(:mod:`cbfkit.papers.output`).
+
+The experiments are those of the reproduction layer's registry, :mod:`cbfkit.papers.registry`,
+imported when a command needs it (so ``import cbfkit.cli`` loads no paper module).
 
 The computation runs in a forked child process that ignores SIGINT; the parent waits for it.
 CasADi's IPOPT interface catches SIGINT inside a solve (and then carries on), so an interrupt
@@ -27,7 +30,6 @@ import sys
 
 from . import __version__, claims, tables
 from .errors import CbfkitError
-from .experiments import REGISTRY, TRAJECTORIES, get
 
 EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
 
@@ -110,6 +112,8 @@ def run_isolated(job, *args):
 
 
 def _reproduce_job(name: str, tdir):
+    from .papers.registry import get
+
     rows = get(name)(save_trajectories=tdir)
     return rows, ({} if tdir is None else tdir.files)
 
@@ -169,6 +173,7 @@ def _scheduler(s: str) -> str:
 
 def _parser() -> argparse.ArgumentParser:
     from .certify import CONTROLLERS
+    from .papers.registry import REGISTRY, TRAJECTORIES
 
     parser = argparse.ArgumentParser(
         prog="python -m cbfkit",
@@ -199,6 +204,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _main(args) -> int:
+    from .papers.registry import REGISTRY, TRAJECTORIES
+
     if args.command == "claims":
         return claims.run(args)
     if args.command == "list":
@@ -216,7 +223,7 @@ def _main(args) -> int:
         if args.name not in TRAJECTORIES:
             raise _Failure(f"reproduce {args.name} writes no trajectories; --save-trajectories is only "
                            f"for {', '.join(sorted(TRAJECTORIES))}", EXIT_USAGE)
-        from .experiments.output import TrajectoryDir
+        from .papers.output import TrajectoryDir
         try:
             tdir = TrajectoryDir(args.save_trajectories, force=args.force)
         except CbfkitError as e:

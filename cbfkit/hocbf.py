@@ -20,7 +20,7 @@ non-negative. The nominal input is LQR on the continuous model, ``u_nom = -K (x 
 ``|u_i| <= 2`` makes the QP go through cvxpy (:func:`cbfkit.qp.cbf_qp`), and an infeasible QP
 (bounds and CBF rows incompatible) is reported with status ``"infeasible"``.
 
-Time convention, shared with :mod:`cbfkit.mpc` and :mod:`cbfkit.mpc_dcbf`: at time ``t`` the
+Time convention, shared with :mod:`cbfkit.papers.lian2024.published_mpc` and :mod:`cbfkit.mpc_dcbf`: at time ``t`` the
 moving centre is ``m(t/dt)`` (paper B's ``m(i)`` with a real argument, so at the samples
 ``t_j = j dt`` it is exactly the centre paired with ``x_j``). Its velocity ``c'`` is the one-sided (forward) slope,
 +-1 m/s; at the reversals ``c'' `` is an impulse the HOCBF does not model.
@@ -34,14 +34,14 @@ import numpy as np
 from .dynamics import double_integrator, double_integrator_matrices
 from .errors import CbfkitError, check_positive
 from .qp import cbf_qp
-from .scenarios.lian import LianScenario
+from .scenes import DiskScene
 from .sim import ControlStep, simulate
 
 OK = "ok"
 MAX_STEPS = "max_steps"
 
 
-def lqr_gain(scn: LianScenario) -> np.ndarray:
+def lqr_gain(scn: DiskScene) -> np.ndarray:
     """``K (2, 4)`` of continuous LQR (``control.lqr``) with paper B's ``Q`` and ``R``."""
     import control
 
@@ -50,7 +50,7 @@ def lqr_gain(scn: LianScenario) -> np.ndarray:
     return np.asarray(K)
 
 
-def moving_center(scn: LianScenario, t: float) -> tuple[np.ndarray, np.ndarray]:
+def moving_center(scn: DiskScene, t: float) -> tuple[np.ndarray, np.ndarray]:
     """Centre ``(2,)`` (m) and forward velocity ``(2,)`` (m/s) of the moving disk at time ``t``."""
     mv = scn.moving
     s = t / scn.dt
@@ -65,7 +65,7 @@ def moving_center(scn: LianScenario, t: float) -> tuple[np.ndarray, np.ndarray]:
     return c, np.array([vx, 0.0])
 
 
-def obstacles_at(scn: LianScenario, t: float):
+def obstacles_at(scn: DiskScene, t: float):
     """List of ``(centre (2,), velocity (2,), radius sum)`` of every obstacle at time ``t``."""
     out = [(np.array([scn.static.cx, scn.static.cy]), np.zeros(2), scn.static.r + scn.robot_radius)]
     if scn.moving is not None:
@@ -122,9 +122,9 @@ class HocbfRun:
                          for j in range(len(self.radii))])
 
 
-def run_hocbf_qp(scn: LianScenario, a1: float = 1.0, a2: float = 1.0, *, t_max: float = 60.0,
+def run_hocbf_qp(scn: DiskScene, a1: float = 1.0, a2: float = 1.0, *, t_max: float = 60.0,
                  substeps: int = 4, solver: str | None = None) -> HocbfRun:
-    """Simulate LQR + HOCBF CBF-QP (``|u_i| <= u_max``) on a paper B scenario.
+    """Simulate LQR + HOCBF CBF-QP (``|u_i| <= u_max``) on a :class:`~cbfkit.scenes.DiskScene` (e.g. paper B's).
 
     The stop test is paper B's (``||x - x_g|| <= 0.1`` on the state a control step starts
     from, so one step is applied after the goal region is reached); ``time_s = steps * dt``.

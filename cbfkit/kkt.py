@@ -296,27 +296,6 @@ def region_case(a, c, b, d, p) -> np.ndarray:
     return np.select([c1, c2, c3, c4], [1, 2, 3, 4], 0)
 
 
-def paper_regions(a, c, b, d, p) -> dict:
-    """Paper A's case regions *as printed*, for the errata (boolean arrays, shape ``(...)``).
-
-    ``eq32`` (CLF active, CBF inactive): ``a >= 0`` and ``(b.d) a < c (1/p + ||b||)``
-    (norm not squared); ``eq33`` / ``eq50`` (both active): ``(b.d) c/a <= ||d||^2`` and
-    ``b.d >= c/a (||b||^2 + 1/p)`` resp. ``c/a (||d||^2 + 1/p)``; ``eq44`` (CBF active, CLF
-    inactive): ``c <= 0`` and ``(b.d) c > a ||d||^2``. Compare with :func:`region_case`.
-    """
-    a, c, p = (np.asarray(v, dtype=float) for v in (a, c, p))
-    b, d = np.asarray(b, dtype=float), np.asarray(d, dtype=float)
-    bb, dd, bd = (b * b).sum(-1), (d * d).sum(-1), (b * d).sum(-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = c / a
-        return dict(
-            eq32=(a >= 0) & (bd * a < c * (1 / p + np.sqrt(bb))),
-            eq33=(bd * r <= dd) & (bd >= r * (bb + 1 / p)),
-            eq44=(c <= 0) & (bd * c > a * dd),
-            eq50=(bd * r <= dd) & (bd >= r * (dd + 1 / p)),
-        )
-
-
 # --------------------------------------------------------------------------- verification
 
 def kkt_residual(sol: CLFCBFSolution, data: QPData) -> np.ndarray:

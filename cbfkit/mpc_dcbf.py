@@ -9,7 +9,7 @@ along the horizon with its known motion instead of being frozen at its current p
 Along the closed loop (only ``k = 0`` is applied) this gives
 ``h(x_j) >= (1 - gamma)^j h(x_0) > 0``: the discrete-time safe set is forward invariant.
 
-Everything else is paper B's problem so the tables are comparable (``cbfkit.scenarios.lian``):
+Everything else is paper B's problem so the tables are comparable (a :class:`cbfkit.scenes.DiskScene`, e.g. ``cbfkit.papers.lian2024.scenario.CASE1``):
 dt = 0.1 s, the discrete double integrator as the plant, ``|u_i| <= 2``, the cost
 ``sum_{k=0}^{N-2} (X_k-x_g)'Q(X_k-x_g) + U_k'RU_k + (X_{N-1}-x_g)'H(X_{N-1}-x_g)`` with
 ``Q = diag(10,10,2,2)``, ``R = I``, ``H = 100 I`` (as in the public code: ``X_N`` and ``U_{N-1}``
@@ -17,9 +17,9 @@ carry no cost), the stop test ``||x - x_g|| <= 0.1`` evaluated on the state a so
 from (so one solve happens after the goal region is reached), time = solves * dt and total
 cost = sum of the optimal objective values.
 
-Time convention (the same as :mod:`cbfkit.mpc`): the closed-loop state ``x_j`` (time ``j dt``,
+Time convention (the same as :mod:`cbfkit.papers.lian2024.published_mpc`): the closed-loop state ``x_j`` (time ``j dt``,
 ``j = 0, 1, ...``) is paired with the moving centre ``m(j)`` of
-:meth:`cbfkit.scenarios.lian.MovingDisk.center`, the obstacle's position at time ``j dt``
+:meth:`cbfkit.scenes.MovingDisk.center`, the obstacle's position at time ``j dt``
 (paper B's solve ``i``, which starts from ``x_{i-1}``, uses ``m(i)``, the centre at the time of
 its ``X_1 = x_i``). Predicted state ``X_k`` of the solve from ``x_j`` is at time ``(j + k) dt``,
 hence paired with ``m(j + k)``: with paper B's 1-based step counter ``i = j + 1`` that is
@@ -46,7 +46,7 @@ import numpy as np
 
 from .dynamics import double_integrator_discrete
 from .errors import CbfkitError, check_int, check_interval
-from .scenarios.lian import LianScenario, check_scenario
+from .scenes import DiskScene, check_disk_scene
 
 OK = "ok"
 INFEASIBLE = "infeasible"
@@ -59,7 +59,7 @@ _IPOPT_OPTS = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes"}
 
 
 # ----------------------------------------------------------------------------- scenario data
-def obstacle_radii(scn: LianScenario) -> np.ndarray:
+def obstacle_radii(scn: DiskScene) -> np.ndarray:
     """``(n_obs,)`` radius sums robot + obstacle (m): static first, then the moving disk."""
     r = [scn.static.r + scn.robot_radius]
     if scn.moving is not None:
@@ -67,7 +67,7 @@ def obstacle_radii(scn: LianScenario) -> np.ndarray:
     return np.array(r)
 
 
-def obstacle_centers(scn: LianScenario, j0: int, K: int) -> np.ndarray:
+def obstacle_centers(scn: DiskScene, j0: int, K: int) -> np.ndarray:
     """Centres ``(n_obs, K, 2)`` (m) of every obstacle at closed-loop samples ``j0 .. j0+K-1``.
 
     Sample ``j`` (time ``j dt``) uses the moving centre ``m(j)`` (the module's convention).
@@ -144,7 +144,7 @@ def _problem(ca, sym, N: int, n_obs: int, barrier: str, terminal: str, A, B, Q, 
     return ca.vertcat(X, U), f, ca.vertcat(*g), lbg, ubg
 
 
-def _matrices(scn: LianScenario):
+def _matrices(scn: DiskScene):
     A, B = double_integrator_discrete(scn.dt)
     return A, B, np.diag(scn.Q), np.diag(scn.R), scn.H * np.eye(4), np.asarray(scn.goal, float)
 
@@ -245,7 +245,7 @@ def backup_violation(built: _Built, w: np.ndarray, p: np.ndarray) -> float:
 _SCN_BY_KEY: dict = {}
 
 
-def _scn_key(scn: LianScenario) -> tuple:
+def _scn_key(scn: DiskScene) -> tuple:
     key = (scn.dt, scn.Q, scn.R, scn.H, scn.goal, scn.u_max)
     _SCN_BY_KEY[key] = scn
     return key
@@ -300,7 +300,7 @@ class _Condensed:
     unsuccessful (the caller re-solves it with IPOPT).
     """
 
-    def __init__(self, N: int, n_obs: int, barrier: str, terminal: str, scn: LianScenario):
+    def __init__(self, N: int, n_obs: int, barrier: str, terminal: str, scn: DiskScene):
         A, B, Q, R, H, xg = _matrices(scn)
         self.N, self.n_obs, self.barrier, self.terminal = N, n_obs, barrier, terminal
         self.u_max, self.xg = float(scn.u_max), xg
@@ -499,14 +499,14 @@ def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
     return np.concatenate([Xs.ravel(), Us.ravel()])
 
 
-def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier: str = "squared",
+def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: str = "squared",
                  terminal: str = "none", fast: bool = True, warm_start: bool = True, max_steps: int = 600,
                  solver: str = "ipopt") -> DcbfRun:
-    """Closed-loop DCBF MPC on a paper B scenario (see the module docstring).
+    """Closed-loop DCBF MPC on a disc scene (see the module docstring).
 
     Parameters
     ----------
-    scn : :data:`cbfkit.scenarios.lian.CASE1` or ``CASE2``
+    scn : a :class:`~cbfkit.scenes.DiskScene` (or paper B's ``CASE1``, ``CASE2``: same fields)
     N : int >= 1  prediction horizon (steps)
     gamma : float in (0, 1]  DCBF decay rate (``gamma = 1`` is the distance constraint h(X_{k+1}) >= 0)
     barrier : ``"squared"`` (m^2, paper B's h) or ``"distance"`` (m)
@@ -532,7 +532,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
     recursively feasible backup, needed when the solvers' ~1e-8 tolerances leave the new problem
     infeasible by that much; ``message`` counts these steps.
     """
-    check_scenario(scn)
+    check_disk_scene(scn)
     N, gamma = _check(N, gamma, barrier, terminal)
     max_steps = check_int("max_steps", max_steps, 1)
     A, B = double_integrator_discrete(scn.dt)
@@ -660,7 +660,7 @@ def run_dcbf_mpc(scn: LianScenario, N: int = 10, gamma: float = 0.5, *, barrier:
 
 
 # ----------------------------------------------------------------------------- benchmark
-def _verdict_of(scn: LianScenario, x: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> tuple[float, str]:
+def _verdict_of(scn: DiskScene, x: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> tuple[float, str]:
     from .metrics import disk_clearance, verdict
 
     m = min(float(disk_clearance(x[:, :2], centers[j], radii[j]).min()) for j in range(len(radii)))
@@ -682,64 +682,3 @@ def trajectory_difference(a: np.ndarray, b: np.ndarray, *, symmetric: bool = Fal
         return float("inf")
     d = float(np.abs(a - b).max())
     return min(d, float(np.abs(a - _mirror(b)).max())) if symmetric else d
-
-
-def speed_rows(cases=None, horizons=(10, 20), gamma: float = 0.2, *, slow: bool = True,
-               sqp: bool = True, max_steps: int | None = None) -> list[dict]:
-    """Per-step wall time of paper B's reproduction mode vs the DCBF MPC, measured in one run.
-
-    For every scenario and horizon: ``paper`` = :func:`cbfkit.mpc.run_paper_mpc` (MPC-CBF,
-    a new solver and a zero initial guess at every step), ``dcbf_slow`` = this module with
-    ``fast=False`` (a new solver every step, warm start), ``dcbf_fast`` (one parametric solver,
-    built once: its build time is reported separately and in ``amortised_ms``) with IPOPT and,
-    with ``sqp``, ``dcbf_fast_sqp`` (SQP + qpOASES, IPOPT fallback). Ratios are ``paper``
-    median (min) over the mode's median (min). ``max_dx_vs_slow`` is the largest state
-    difference from the slow DCBF trajectory (m, m/s; case 1 up to its mirror symmetry).
-    ``max_steps`` truncates every run (same steps for all modes, e.g. to keep a notebook short).
-    Timings depend on the machine and its load; nothing here is asserted in tests.
-    """
-    from .mpc import run_paper_mpc
-    from .scenarios.lian import CASE1, CASE2
-
-    cases = (CASE1, CASE2) if cases is None else cases
-    out = []
-    for scn in cases:
-        radii = obstacle_radii(scn)
-        for N in horizons:
-            kw = {} if max_steps is None else {"max_steps": max_steps}
-            pr = run_paper_mpc(scn, "mpc_cbf", N, gamma, **kw)
-            pms = np.asarray(pr.solve_time_s) * 1e3
-            pc = obstacle_centers(scn, 0, len(pr.x))
-            if pr.moving_centers is not None:
-                pc[1] = pr.moving_centers
-            runs = [("paper", pms, 0.0, pr.steps, pr.status, _verdict_of(scn, pr.x, pc, radii))]
-            _fast_solver.cache_clear()
-            fr = run_dcbf_mpc(scn, N, gamma, **kw)
-            qr = run_dcbf_mpc(scn, N, gamma, solver="sqp", **kw) if sqp else None
-            sr = run_dcbf_mpc(scn, N, gamma, fast=False, **kw) if slow else None
-            if sr is not None:
-                runs.append(("dcbf_slow", sr.solve_ms, 0.0, sr.steps, sr.status,
-                             _verdict_of(scn, sr.x, sr.centers, sr.radii)))
-            runs.append(("dcbf_fast", fr.solve_ms, fr.build_ms, fr.steps, fr.status,
-                         _verdict_of(scn, fr.x, fr.centers, fr.radii)))
-            if qr is not None:
-                runs.append(("dcbf_fast_sqp", qr.solve_ms, qr.build_ms, qr.steps, qr.status,
-                             _verdict_of(scn, qr.x, qr.centers, qr.radii)))
-            ref = sr if sr is not None else fr
-            xs = {"dcbf_slow": None if sr is None else sr.x, "dcbf_fast": fr.x,
-                  "dcbf_fast_sqp": None if qr is None else qr.x}
-            for mode, ms, build, steps, status, (mc, v) in runs:
-                dx = None
-                if mode != "paper" and (mode != "dcbf_slow" or sr is not None):
-                    dx = trajectory_difference(xs[mode], ref.x, symmetric=scn.case == 1)
-                out.append({
-                    "case": scn.case, "N": N, "gamma": gamma, "mode": mode, "steps": int(steps),
-                    "ms_median": round(float(np.median(ms)), 3), "ms_min": round(float(np.min(ms)), 3),
-                    "build_ms": round(build, 1),
-                    "amortised_ms": round(float((np.sum(ms) + build) / len(ms)), 3),
-                    "ratio_median": round(float(np.median(pms) / np.median(ms)), 2),
-                    "ratio_min": round(float(np.min(pms) / np.min(ms)), 2),
-                    "min_clearance": round(mc, 6), "verdict": v, "status": status,
-                    "max_dx_vs_slow": dx if sr is not None else None,
-                })
-    return out

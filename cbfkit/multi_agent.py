@@ -48,7 +48,7 @@ from .barriers import QuadraticBarrier, ellipse
 from .dynamics import ControlAffine, lookahead_point
 from .errors import CbfkitError, as_array, check_int, check_positive
 from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, satisfies_rows
-from .scenarios.amertet import EllipseObstacle, MultiRobotScene, RobotParams
+from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, SimResult, simulate
 
 __all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",

@@ -368,7 +368,7 @@ class PathFollower:
     Parameters
     ----------
     path : ``(K, 2)`` polyline for the look-ahead point (m)
-    robot : :class:`cbfkit.scenarios.amertet.RobotParams` (lookahead a, bounds)
+    robot : :class:`cbfkit.scenes.RobotParams` (lookahead a, bounds)
     params : :class:`FollowerParams`
     """
 

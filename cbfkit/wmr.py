@@ -51,7 +51,7 @@ from .dynamics import lookahead_inverse, lookahead_point, unicycle, unicycle_inp
 from .errors import CbfkitError, as_array, check_positive
 from .metrics import disk_clearance
 from .qp import _check_solver, cbf_qp, cbf_rows
-from .scenarios.amertet import RobotParams, WmrScene
+from .scenes import RobotParams, WmrScene
 from .sim import ControlStep, SimResult, rk4_unicycle, simulate
 
 __all__ = ["obstacle_barriers", "input_bound_rows", "go_to_goal_point", "cbf_controller",

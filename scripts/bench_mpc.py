@@ -12,7 +12,7 @@ mean without the step that ends an infeasible run (there both paths spend 0.2-0.
 IPOPT's infeasibility detection and its retries), the wall median, and whether steps, status
 and verdict agree. Writes ``_build/bench/mpc.json``.
 ``--table`` prints instead paper B's reproduction mode against the DCBF paths
-(:func:`cbfkit.mpc_dcbf.speed_rows`, issue 3).
+(:func:`cbfkit.papers.lian2024.speed.speed_rows`, issue 3).
 
     .venv/bin/python scripts/bench_mpc.py [--quick] [--table [--gamma 0.2] [--max-steps K] ...]
 """
@@ -24,8 +24,9 @@ import numpy as np
 
 from _benchlib import record, write
 from cbfkit.cli import print_table
-from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc, speed_rows
-from cbfkit.scenarios.lian import CASE1, CASE2
+from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc
+from cbfkit.papers.lian2024.speed import speed_rows
+from cbfkit.papers.lian2024.scenario import CASE1, CASE2
 
 TARGET_MS = 0.5
 

@@ -58,7 +58,7 @@ def measure_ours(n: int, steps: int, solver: str = "auto", full_rows_max: int = 
     from cbfkit.dynamics import lookahead_point
     from cbfkit.multi_agent import CentralizedCbfQp, _nominal, obstacle_barriers, unicycles
     from cbfkit.qp import OPTIMAL
-    from cbfkit.scenarios.amertet import benchmark_scene
+    from cbfkit.papers.amertet2025.scenes import benchmark_scene
     from cbfkit.sim import _rk4
 
     sc = benchmark_scene(n)
@@ -189,7 +189,7 @@ def run(ns, steps: int, solver: str = "auto", robotarium_max_n: int = 100, robot
         robotarium_py: str | None = None, use_robotarium: bool = True, full_rows_max: int = 200) -> dict:
     """Measure ours at every N, then the Robotarium at N <= ``robotarium_max_n`` on the
     same states; returns ``{"ours": [...], "robotarium": [...], "robotarium_note": str}``."""
-    from cbfkit.scenarios.amertet import benchmark_scene
+    from cbfkit.papers.amertet2025.scenes import benchmark_scene
 
     ours = [measure_ours(n, steps, solver, full_rows_max,
                          keep=robotarium_calls if use_robotarium and n <= robotarium_max_n else 0) for n in ns]

@@ -22,7 +22,7 @@ import numpy as np
 
 from _benchlib import record, write
 from cbfkit import wmr
-from cbfkit.scenarios.amertet import WmrScene
+from cbfkit.scenes import WmrScene
 
 OBS = ((-0.5, 0.6, 1.0), (2.2, 1.5, 0.7), (1.5, -1.5, 0.6), (-2.5, 1.5, 0.5), (3.0, 3.0, 0.4))
 TARGET_S = 0.25

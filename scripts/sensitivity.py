@@ -14,9 +14,9 @@ import time
 import casadi
 import numpy as np
 
-from cbfkit.experiments.lian import row as audit_row
-from cbfkit.mpc import run_paper_mpc
-from cbfkit.scenarios.lian import CASE1, CASE2, PAPER_ROWS
+from cbfkit.papers.lian2024.audit import row as audit_row
+from cbfkit.papers.lian2024.published_mpc import run_paper_mpc
+from cbfkit.papers.lian2024.scenario import CASE1, CASE2, PAPER_ROWS
 
 
 def main(argv=None) -> int:

@@ -4,6 +4,7 @@ import pytest
 
 from cbfkit import CbfkitError
 from cbfkit import analysis as A
+from cbfkit.papers.amertet2025 import tables as T
 from cbfkit.barriers import disk, ellipse
 from cbfkit.sim import simulate
 
@@ -197,7 +198,7 @@ def test_find_equilibria_simple_field():
 # ---------------------------------------------------------------- paper A tables
 
 def test_table_arithmetic_flags_only_table2_position_error():
-    cells = A.table_percent_changes(A.PAPER_A_TABLE_1) + A.table_percent_changes(A.PAPER_A_TABLE_2)
+    cells = T.table_percent_changes(T.PAPER_A_TABLE_1) + T.table_percent_changes(T.PAPER_A_TABLE_2)
     assert len(cells) == 18
     bad = [c for c in cells if not c["ok"]]
     assert [(c["table"], c["row"], c["column"]) for c in bad] == [("Table 2", "Position (m)", "error")]
@@ -205,14 +206,14 @@ def test_table_arithmetic_flags_only_table2_position_error():
     one = {(c["table"], c["row"], c["column"]): c for c in cells}
     assert one[("Table 1", "Position (m)", "settling time")]["computed_pct"] == pytest.approx(100 * 0.12 / 1.1)
     assert one[("Table 2", "Position (m)", "settling time")]["computed_pct"] == pytest.approx(100 * 0.72 / 1.7)
-    assert A.cells_with_printed([A.PAPER_A_TABLE_1, A.PAPER_A_TABLE_2], 93) == [
+    assert T.cells_with_printed([T.PAPER_A_TABLE_1, T.PAPER_A_TABLE_2], 93) == [
         ("Table 1", "Control gain (J)", "error")]
 
 
 def test_table_transcription_agrees_with_baselines_module():
-    am = pytest.importorskip("cbfkit.experiments.amertet")
+    am = pytest.importorskip("cbfkit.papers.amertet2025.experiments")
     sig = {"Position (m)": "position", "Velocity (m/s)": "velocity", "Control gain (J)": "control"}
-    for tab, base in ((A.PAPER_A_TABLE_1, "RRT"), (A.PAPER_A_TABLE_2, "AMPC")):
+    for tab, base in ((T.PAPER_A_TABLE_1, "RRT"), (T.PAPER_A_TABLE_2, "AMPC")):
         for row, cbf, other, printed in tab.rows:
             assert tuple(cbf) == tuple(am.PAPER[("CBF-QP", sig[row])])
             assert tuple(other) == tuple(am.PAPER[(base, sig[row])])
@@ -250,10 +251,10 @@ def test_validation_errors():
     with pytest.raises(CbfkitError, match="point"):
         A.locate_equilibria(A.GoalObstacleProblem(pr.barrier, model="unicycle"))
     with pytest.raises(CbfkitError, match="PaperTable"):
-        A.table_percent_changes({"rows": []})
-    bad = A.PaperTable("T", "X", ("a",), (("r", (1.0,), (0.0,), (0,)),))
+        T.table_percent_changes({"rows": []})
+    bad = T.PaperTable("T", "X", ("a",), (("r", (1.0,), (0.0,), (0,)),))
     with pytest.raises(CbfkitError, match="baseline value"):
-        A.table_percent_changes(bad)
+        T.table_percent_changes(bad)
     with pytest.raises(CbfkitError, match="r0"):
         A.free_space_distance(0.0, 1.0, GAINS)
 

@@ -93,7 +93,7 @@ def test_backup_violation_measures_relative_rows():
     import numpy as np
 
     from cbfkit import mpc_dcbf
-    from cbfkit.scenarios.lian import CASE1
+    from cbfkit.papers.lian2024.scenario import CASE1
 
     N = 8
     built = mpc_dcbf._fast_solver(N, 1, "squared", "stop", mpc_dcbf._scn_key(CASE1))

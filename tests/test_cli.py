@@ -91,7 +91,8 @@ def test_existing_files_symlinks_and_force(tmp_path, capsys):
 def test_failure_during_the_run_is_one_line_exit_1(tmp_path, capsys, monkeypatch):
     def failing(save_trajectories=None):
         raise SolverError("controller failed at t = 1.000 s (step 20) with status 'solver_error'\nat state [0, 0]")
-    monkeypatch.setattr(cli, "get", lambda name: failing)     # inherited by the forked child
+    from cbfkit.papers import registry
+    monkeypatch.setattr(registry, "get", lambda name: failing)     # inherited by the forked child
     d = tmp_path / "new" / "deeper"
     rc = cli.main(["reproduce", "basics", "--save-trajectories", str(d)])
     assert rc == 1

@@ -140,7 +140,7 @@ def test_ch07_unicycle_inputs_invert_the_lookahead_map():
 
 def test_ch08_redundancy_radius_is_the_package_radius_and_the_worst_row_root():
     from cbfkit.multi_agent import CentralizedCbfQp, obstacle_barriers
-    from cbfkit.scenarios.amertet import FIELD8
+    from cbfkit.papers.amertet2025.scenes import FIELD8
     qp = CentralizedCbfQp(FIELD8.n, obstacle_barriers(FIELD8), FIELD8.robot, FIELD8.alpha,
                           FIELD8.alpha_pair, FIELD8.pair_distance)
     R = ch08_prune.redundancy_radius(qp.u_max, FIELD8.alpha_pair, FIELD8.pair_distance)
@@ -169,7 +169,7 @@ def test_ch09_rise_and_settling_of_a_first_order_response(k):
 
 @pytest.mark.parametrize("d_bar,a,r", [(0.2, 1.0, 1.0), (0.5, 2.0, 0.8), (1.0, 0.5, 1.5)])
 def test_ch10_radial_penetration_reaches_the_issf_bound(d_bar, a, r):
-    from cbfkit.experiments.robustness import issf_penetration_bound
+    from cbfkit.papers.chapters.robustness import issf_penetration_bound
     depth = ch10_penetration.radial_penetration(d_bar, a, r)
     bound = issf_penetration_bound(d_bar, a, r)
     assert 0 < depth <= bound + 1e-9

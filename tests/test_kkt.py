@@ -233,7 +233,7 @@ def test_paper_case1_claim_and_eq50_division_are_wrong():
 
 
 def test_printed_regions_of_the_paper():
-    from cbfkit.kkt import paper_regions
+    from cbfkit.papers.amertet2025.errata import paper_regions
     d = random_instances(3000, 2, "generic", seed=9)
     a, c = d.LfV + d.gamma_V, d.Lfh + d.alpha_h
     rc = region_case(a, c, d.LgV, d.Lgh, d.p)

@@ -3,11 +3,11 @@ import numpy as np
 import pytest
 
 from cbfkit.errors import CbfkitError
-from cbfkit.experiments import lian_corrected as lc
+from cbfkit.papers.lian2024 import corrected as lc
 from cbfkit.hocbf import hocbf_row, moving_center, obstacles_at, run_hocbf_qp
 from cbfkit.mpc_dcbf import (INFEASIBLE, OK, barrier_value, obstacle_centers, run_dcbf_mpc,
                              trajectory_difference)
-from cbfkit.scenarios.lian import CASE1, CASE2
+from cbfkit.papers.lian2024.scenario import CASE1, CASE2
 
 
 @pytest.fixture(scope="module")

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from cbfkit.errors import CbfkitError
-from cbfkit.experiments import lian as exp
-from cbfkit.mpc import SUCCESS_STATUSES, build_paper_nlp, run_paper_mpc
-from cbfkit.scenarios.lian import CASE1, CASE2, PAPER_ROWS, MovingDisk
+from cbfkit.papers.lian2024 import audit as exp
+from cbfkit.papers.lian2024.published_mpc import SUCCESS_STATUSES, build_paper_nlp, run_paper_mpc
+from cbfkit.papers.lian2024.scenario import CASE1, CASE2, PAPER_ROWS
+from cbfkit.scenes import MovingDisk
 
 # Quickest rows that still cover each code path: case I MPC-DC (with infeasible solves),
 # case I MPC-CBF, and case II MPC-DC N = 8, which only matches with the public code's
@@ -165,7 +166,7 @@ def test_translated_scene_and_animation_centre():
     assert s.start[:2] == (-5.0, 2.0) and s.goal[:2] == (5.0, 12.0)
     assert (s.static.cx, s.static.cy) == (-3.0, 6.0)
     assert s.moving.center(7) == (CASE2.moving.center(7)[0] - 5.0, 8.0)
-    from cbfkit.scenarios.lian import animation_center
+    from cbfkit.papers.lian2024.scenario import animation_center
     xs = [animation_center(f)[0] for f in range(21)]
     assert xs[0] == 7 and xs[10] == 9 and xs[20] == 7
     np.testing.assert_allclose(np.abs(np.diff(xs)), 0.2)   # 2 m/s at 10 fps: twice the simulation

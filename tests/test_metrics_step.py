@@ -73,7 +73,7 @@ def test_metric_inputs_are_checked():
 
 
 def test_percent_change_reproduces_the_paper_columns_except_one_cell():
-    from cbfkit.experiments.amertet import paper_arithmetic
+    from cbfkit.papers.amertet2025.experiments import paper_arithmetic
 
     rows = paper_arithmetic()
     assert len(rows) == 18
@@ -88,8 +88,8 @@ def test_qp2d_cbf_controller_matches_the_shared_cvxpy_controller():
     """The CBF-QP rows solved by the planar enumeration give wmr.cbf_controller's trajectory."""
     from dataclasses import replace
 
-    from cbfkit.experiments.amertet import run_cbf_qp
-    from cbfkit.scenarios.amertet import S1
+    from cbfkit.papers.amertet2025.experiments import run_cbf_qp
+    from cbfkit.papers.amertet2025.scenes import S1
 
     scn = replace(S1, t_final=6.0)                 # covers the obstacle encounter
     a = run_cbf_qp(scn).sim

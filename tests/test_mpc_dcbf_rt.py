@@ -5,9 +5,9 @@ import pytest
 
 pytest.importorskip("daqp")
 
-from cbfkit.experiments import lian_corrected as lc  # noqa: E402
+from cbfkit.papers.lian2024 import corrected as lc  # noqa: E402
 from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc, trajectory_difference  # noqa: E402
-from cbfkit.scenarios.lian import CASE2  # noqa: E402
+from cbfkit.papers.lian2024.scenario import CASE2  # noqa: E402
 
 ROWS = [(t, scn, p["N"], p["gamma"], "stop" if m == "dcbf_mpc_stop" else "none", "squared")
         for t, scn, m, p in lc.specs() if m.startswith("dcbf")]

@@ -7,7 +7,8 @@ import pytest
 from cbfkit import multi_agent as ma
 from cbfkit.dynamics import lookahead_point, unicycle
 from cbfkit.errors import CbfkitError
-from cbfkit.scenarios.amertet import FIELD8, EllipseObstacle, benchmark_scene
+from cbfkit.papers.amertet2025.scenes import FIELD8, benchmark_scene
+from cbfkit.scenes import EllipseObstacle
 
 
 def _qp(scene, **kw):

@@ -10,7 +10,7 @@ import pytest
 
 from cbfkit import multi_agent as ma
 from cbfkit.dynamics import lookahead_point
-from cbfkit.scenarios.amertet import FIELD8, benchmark_scene
+from cbfkit.papers.amertet2025.scenes import FIELD8, benchmark_scene
 from cbfkit.sim import _rk4
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -119,7 +119,7 @@ def test_qp2d_detects_infeasibility():
 
 def test_follower_tracks_a_path_within_the_bounds():
     from cbfkit.dynamics import unicycle
-    from cbfkit.scenarios.amertet import RobotParams
+    from cbfkit.scenes import RobotParams
     from cbfkit.sim import ControlStep, simulate
 
     rob = RobotParams()
@@ -137,7 +137,7 @@ def test_follower_tracks_a_path_within_the_bounds():
 
 
 def test_follower_rejects_degenerate_paths():
-    from cbfkit.scenarios.amertet import RobotParams
+    from cbfkit.scenes import RobotParams
     with pytest.raises(CbfkitError, match="path"):
         PathFollower(np.zeros((1, 2)), RobotParams())
     with pytest.raises(CbfkitError, match="carrot"):

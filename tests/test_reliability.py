@@ -21,9 +21,11 @@ from cbfkit.multi_agent import CentralizedCbfQp
 from cbfkit.planning import qp2d
 from cbfkit.qp import cbf_qp, make_safety_filter, row_violation, satisfies_rows
 from cbfkit.reachability import scalar_box_qp
-from cbfkit.scenarios.amertet import RobotParams, WmrScene, S1
-from cbfkit.scenarios.basics import BasicsScenario
-from cbfkit.scenarios.lian import CASE1, Disk, LianScenario, MovingDisk
+from cbfkit.papers.amertet2025.scenes import S1
+from cbfkit.scenes import RobotParams, WmrScene
+from cbfkit.papers.chapters.basics_scenario import BasicsScenario
+from cbfkit.papers.lian2024.scenario import CASE1, LianScenario
+from cbfkit.scenes import Disk, MovingDisk
 from cbfkit.sim import ControlStep, filtered_controller, simulate
 
 nan = float("nan")
@@ -256,7 +258,7 @@ def test_bad_input_gets_a_named_error(cid, call, word):
 
 
 def test_paper_mpc_entry_points_validate_before_casadi():
-    from cbfkit.mpc import run_paper_mpc
+    from cbfkit.papers.lian2024.published_mpc import run_paper_mpc
     from cbfkit.mpc_dcbf import run_dcbf_mpc
     with pytest.raises(CbfkitError, match="scn"):
         run_paper_mpc(object(), "mpc_dc", 5)

@@ -7,10 +7,10 @@ import pytest
 from cbfkit import CbfkitError, SolverError
 from cbfkit.barriers import disk
 from cbfkit.dynamics import single_integrator
-from cbfkit.experiments import robustness as R
+from cbfkit.papers.chapters import robustness as R
 from cbfkit.qp import make_safety_filter
-from cbfkit.scenarios import ROBUSTNESS
-from cbfkit.scenarios.basics import BasicsScenario
+from cbfkit.papers.chapters.robustness_scenario import ROBUSTNESS
+from cbfkit.papers.chapters.basics_scenario import BasicsScenario
 
 FAST = replace(ROBUSTNESS, base=BasicsScenario(t_final=5.0, dt=0.02))
 

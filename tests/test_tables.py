@@ -45,7 +45,7 @@ def test_bad_input_is_named(kw, msg):
 
 
 def test_fields_table_puts_dataclass_fields_side_by_side():
-    from cbfkit.scenarios.lian import CASE1, CASE2
+    from cbfkit.papers.lian2024.scenario import CASE1, CASE2
 
     t = fields_table({"case I": CASE1, "case II": CASE2}, caption="Scenarios", name="tab-x")
     lines = t.text().splitlines()

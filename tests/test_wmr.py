@@ -7,7 +7,8 @@ import pytest
 from cbfkit import wmr
 from cbfkit.dynamics import lookahead_inverse, lookahead_jacobian, lookahead_point
 from cbfkit.errors import CbfkitError, SolverError
-from cbfkit.scenarios.amertet import S0, S1, S2, RobotParams, WmrScene
+from cbfkit.papers.amertet2025.scenes import S0, S1, S2
+from cbfkit.scenes import RobotParams, WmrScene
 
 
 @pytest.fixture(scope="module")

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import draw_obstacles, setup_plane
+from ...plotting import draw_obstacles, setup_plane
 
 COLORS = {"CBF-QP": "C3", "RRT": "C0", "AMPC": "C2", "CBF-RRT": "C1"}
 
@@ -13,8 +13,8 @@ def plot_paths(ax, scene, runs, *, show_plans: bool = True, title: str | None = 
     inflated discs the look-ahead point must avoid (dashed), start and goal."""
     from matplotlib.patches import Circle
 
-    from ..barriers import disk
-    from ..wmr import obstacle_barriers
+    from ...barriers import disk
+    from ...wmr import obstacle_barriers
 
     bars = [disk((cx, cy), r) for (cx, cy, r) in scene.obstacles]
     draw_obstacles(ax, bars, label="obstacle")
@@ -45,8 +45,8 @@ def plot_paths(ax, scene, runs, *, show_plans: bool = True, title: str | None = 
 def plot_states(axes, scene, runs):
     """Paper-style "states response": distance of the look-ahead point to the goal (m), speed
     v (m/s) and control energy J(t) (m^2/s) against time, one line per run."""
-    from ..dynamics import lookahead_point
-    from ..wmr import point_velocity
+    from ...dynamics import lookahead_point
+    from ...wmr import point_velocity
 
     seen = set()
     for r in runs:

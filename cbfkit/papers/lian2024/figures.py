@@ -5,7 +5,7 @@ from typing import Sequence
 
 import numpy as np
 
-from . import setup_plane
+from ...plotting import setup_plane
 
 
 def draw_case(ax, scn, moving_centers=None, *, moving_every: int = 0):

@@ -7,69 +7,23 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
-
-from ..errors import CbfkitError, as_array, check_int, check_positive_fields
+from ...errors import CbfkitError
+from ...scenes import Disk, MovingDisk, validate_disk_scene
 
 ROBOT_RADIUS = 0.5  # m
 
 
 @dataclass(frozen=True)
-class Disk:
-    """A disk obstacle: centre (m) and radius (m, without the robot's)."""
-
-    cx: float
-    cy: float
-    r: float
-
-    def __post_init__(self):
-        _finite_fields(self, "cx", "cy")
-        check_positive_fields(self, "r")
-
-
-@dataclass(frozen=True)
-class MovingDisk:
-    """Paper B's moving obstacle: radius ``r`` (m) at height ``y`` (m), oscillating in x
-    between ``x_lo`` and ``x_hi`` at 1 m/s with a 40-step (4 s) period.
-
-    Its centre at the 1-based closed-loop step ``i`` is ``(m(i), y)`` with
-    ``q = i mod 40``, ``m = x_lo + 2q/20`` if ``q <= 20`` else ``x_hi - 2(q-20)/20``.
-    """
-
-    y: float = 6.0
-    r: float = 1.0
-    x_lo: float = 7.0
-    x_hi: float = 9.0
-    period_steps: int = 40
-
-    def __post_init__(self):
-        _finite_fields(self, "y", "x_lo", "x_hi")
-        check_positive_fields(self, "r")
-        if self.x_lo > self.x_hi:
-            raise CbfkitError(f"x_lo must be <= x_hi, got {self.x_lo!r} and {self.x_hi!r}")
-        check_int("period_steps", self.period_steps, 2)
-
-    def center(self, i: int) -> tuple[float, float]:
-        """Centre (m) at closed-loop step ``i`` (1-based, as in the public code)."""
-        half = self.period_steps // 2
-        q = i % self.period_steps
-        span = self.x_hi - self.x_lo
-        if q <= half:
-            x = self.x_lo + (span * q) / half
-        else:
-            x = self.x_hi - (span * (q - half)) / half
-        return x, self.y
-
-
-@dataclass(frozen=True)
 class LianScenario:
-    """One of paper B's two cases.
+    """One of paper B's two cases: the fields of a :class:`cbfkit.scenes.DiskScene` (validated
+    the same way, accepted wherever one is), the paper's values as defaults, the case first.
 
     Attributes
     ----------
     case : 1 (one static disk) or 2 (static disk + moving disk)
     static : the static obstacle
     moving : the moving obstacle (case 2) or ``None``
+    the others : as :class:`~cbfkit.scenes.DiskScene`
     """
 
     case: int
@@ -88,17 +42,7 @@ class LianScenario:
     def __post_init__(self):
         if self.case not in (1, 2) or isinstance(self.case, bool):
             raise CbfkitError(f"case must be 1 or 2, got {self.case!r}")
-        if not isinstance(self.static, Disk):
-            raise CbfkitError(f"static must be a Disk, got {self.static!r}")
-        if self.moving is not None and not isinstance(self.moving, MovingDisk):
-            raise CbfkitError(f"moving must be a MovingDisk or None, got {self.moving!r}")
-        check_positive_fields(self, "dt", "u_max", "goal_tol", "H", "robot_radius",
-                              allow_zero=("H", "robot_radius"))
-        for name, n in (("start", 4), ("goal", 4), ("Q", 4), ("R", 2)):
-            a = _tuple_field(self, name, n)
-            if name in ("Q", "R") and np.any(a < 0) or name == "R" and np.any(a == 0):
-                rng = "[0, inf)" if name == "Q" else "(0, inf)"
-                raise CbfkitError(f"{name} (diagonal weights) must be finite and in {rng}, got {getattr(self, name)!r}")
+        validate_disk_scene(self)
 
 
 def check_scenario(scn) -> "LianScenario":
@@ -106,29 +50,6 @@ def check_scenario(scn) -> "LianScenario":
     if not isinstance(scn, LianScenario):
         raise CbfkitError(f"scn must be a LianScenario, got {scn!r}")
     return scn
-
-
-def _is_number(v) -> bool:
-    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)
-
-
-def _finite_fields(obj, *names: str) -> None:
-    """Each named field must be a finite real number (a numeric string is stored as float)."""
-    for name in names:
-        raw = getattr(obj, name)
-        v = float(as_array(name, raw, ()))
-        if not _is_number(raw):
-            object.__setattr__(obj, name, v)
-
-
-def _tuple_field(obj, name: str, n: int) -> np.ndarray:
-    """Field ``name`` must be ``n`` finite numbers; stored as a tuple of floats only if it was
-    not already a tuple of numbers (so the paper's values keep their exact types)."""
-    raw = getattr(obj, name)
-    a = as_array(name, raw, (n,))
-    if not (isinstance(raw, tuple) and all(_is_number(v) for v in raw)):
-        object.__setattr__(obj, name, tuple(float(v) for v in a))
-    return a
 
 
 CASE1 = LianScenario(case=1, static=Disk(5.0, 5.0, 2.0), moving=None)

@@ -1,6 +1,6 @@
 """Paper B (Lian 2024) Tables I-IV in reproduction mode, with a clearance audit.
 
-Each published row is re-run with :func:`cbfkit.mpc.run_paper_mpc` and audited from its
+Each published row is re-run with :func:`cbfkit.papers.lian2024.published_mpc.run_paper_mpc` and audited from its
 closed-loop trajectory. Clearance is centre distance minus both radii (m). The moving
 obstacle is paired with the state the way the simulation pairs them: ``x[i]`` (time
 ``i dt``, the ``X_1`` of solve ``i``) with ``m(i)``, the centre solve ``i`` used, which is
@@ -14,11 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..metrics import disk_clearance, verdict
-from ..mpc import PaperRun, run_paper_mpc
-from ..scenarios.lian import CASE1, CASE2, PAPER_ROWS, LianScenario
+from ...metrics import disk_clearance, verdict
+from .published_mpc import PaperRun, run_paper_mpc
+from .scenario import CASE1, CASE2, PAPER_ROWS, LianScenario
 
-DATA_DIR = Path(__file__).resolve().parents[1] / "data"
+DATA_DIR = Path(__file__).resolve().parents[2] / "data"   # cbfkit/data (package data)
 """Package data: results of ``make sensitivity`` (installed with the package, also on Colab)."""
 
 PAPER_VERDICTS = {"barely": "barely", "yes": "avoided", "no": "collision"}
@@ -83,8 +83,8 @@ def trajectory_name(case: int, method: str, N: int, gamma: float | None) -> str:
 
 def write_states_csv(path: str, dt: float, x: np.ndarray, u: np.ndarray, centers: dict) -> None:
     """Write :func:`states_csv_text` to ``path`` (atomically, see
-    :func:`cbfkit.experiments.output.write_text_atomic`; an existing file is replaced)."""
-    from .output import write_text_atomic
+    :func:`cbfkit.papers.output.write_text_atomic`; an existing file is replaced)."""
+    from ..output import write_text_atomic
 
     write_text_atomic(path, states_csv_text(dt, x, u, centers), force=True)
 
@@ -193,8 +193,8 @@ def run_rows(selection=None, processes: int = 1) -> list[tuple[tuple, PaperRun]]
 
 def rows_from_runs(runs, save_trajectories=None) -> list[dict]:
     """Table rows from :func:`run_rows` output; ``save_trajectories`` (a folder or a
-    :class:`~cbfkit.experiments.output.TrajectoryDir`) receives one CSV per row."""
-    from .output import save_files
+    :class:`~cbfkit.papers.output.TrajectoryDir`) receives one CSV per row."""
+    from ..output import save_files
 
     out, files = [], {}
     for pr, run in runs:
@@ -276,7 +276,7 @@ def model_defect(run: PaperRun, dt: float = 0.1) -> np.ndarray:
     Zero to round-off when the solve succeeded; after an infeasible solve the applied ``X_1``
     is IPOPT's last iterate, which need not satisfy the dynamics: the closed loop then jumps.
     """
-    from ..mpc import paper_matrices
+    from .published_mpc import paper_matrices
 
     A, B = paper_matrices(dt)
     return np.linalg.norm(run.x[1:] - (run.x[:-1] @ A.T + run.u @ B.T), axis=1)
@@ -313,10 +313,10 @@ def animation_clearance(run: PaperRun, scn: LianScenario) -> np.ndarray | None:
     """Clearance (m) to the moving obstacle as the author's animation draws it.
 
     Frame ``f`` shows the robot at ``x[f+1]`` and the obstacle at
-    :func:`cbfkit.scenarios.lian.animation_center` ``(f)`` (2 m/s instead of 1 m/s).
+    :func:`cbfkit.papers.lian2024.scenario.animation_center` ``(f)`` (2 m/s instead of 1 m/s).
     Shape ``(T,)``; ``None`` without a moving obstacle.
     """
-    from ..scenarios.lian import animation_center
+    from .scenario import animation_center
 
     if scn.moving is None:
         return None

@@ -5,9 +5,9 @@ from typing import Sequence
 
 import numpy as np
 
-from . import draw_obstacles, setup_plane
-from ..barriers import disk
-from ..dynamics import lookahead_point
+from ...plotting import draw_obstacles, setup_plane
+from ...barriers import disk
+from ...dynamics import lookahead_point
 
 
 def plot_trajectory(ax, scene, results: Sequence, labels: Sequence[str], *, bodies_every: float = 2.0,
@@ -74,7 +74,7 @@ def plot_states_response(scene, res, *, title: str = ""):
 
 def plot_multi(ax, scene, res, *, title: str | None = None):
     """Paths of N robots (axle centres), ellipses and their inflation, starts and goals."""
-    from ..multi_agent import _as_barrier, obstacle_barriers
+    from ...multi_agent import _as_barrier, obstacle_barriers
 
     draw_obstacles(ax, [_as_barrier(o) for o in scene.obstacles], color="k", alpha=0.45)
     draw_obstacles(ax, obstacle_barriers(scene), color="k", alpha=0.08, label="inflated")
@@ -91,8 +91,8 @@ def plot_multi(ax, scene, res, *, title: str | None = None):
 
 def animate_multi(scene, res, *, frames: int = 60):
     """Animation of the N robots (axle centres, body radius), at most ``frames`` frames."""
-    from . import animate_paths
-    from ..multi_agent import _as_barrier
+    from ...plotting import animate_paths
+    from ...multi_agent import _as_barrier
 
     N = scene.n
     X = res.x.reshape(len(res.x), N, 3)
@@ -117,8 +117,8 @@ def animate_single(scene, runs: dict, *, frames: int = 60, dpi: float = 100):
 
     runs : label -> SimResult of :func:`cbfkit.wmr.run` (states ``(T+1, 3)``)
     """
-    from . import animate_paths
-    from ..barriers import disk
+    from ...plotting import animate_paths
+    from ...barriers import disk
 
     bars = [disk((cx, cy), rad) for (cx, cy, rad) in scene.obstacles]
     paths = [r.x[:, :2] for r in runs.values()]

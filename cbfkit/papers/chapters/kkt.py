@@ -18,8 +18,8 @@ import warnings
 
 import numpy as np
 
-from ..errors import CbfkitError
-from ..kkt import (FAMILIES, REF_TOL, CLFCBFSolution, certificate, clf_cbf_qp, compare,
+from ...errors import CbfkitError
+from ...kkt import (FAMILIES, REF_TOL, CLFCBFSolution, certificate, clf_cbf_qp, compare,
                    kkt_residual, random_instances, solve_reference)
 
 #: instances per (family, m) group: 6 families x 3 m x 560 = 10,080 instances

@@ -1,9 +1,9 @@
 """Paper A Tables 1-2: CBF-QP against RRT + path following, adaptive MPC and CBF-RRT.
 
-All four controllers drive the same unicycle (:class:`cbfkit.scenarios.amertet.RobotParams`:
+All four controllers drive the same unicycle (:class:`cbfkit.scenes.RobotParams`:
 body radius, look-ahead distance ``a``, bounds ``v_min <= v <= v_max``, ``|omega| <=
 omega_max``) from the same start to the same goal of the look-ahead point, on the scenes
-:data:`~cbfkit.scenarios.amertet.S1` and :data:`~cbfkit.scenarios.amertet.S2`, sampled
+:data:`~cbfkit.papers.amertet2025.scenes.S1` and :data:`~cbfkit.papers.amertet2025.scenes.S2`, sampled
 every ``scene.dt`` s with zero-order hold and integrated by RK4 (:func:`cbfkit.sim.simulate`):
 
 * ``CBF-QP``  -- the controller of :func:`cbfkit.wmr.cbf_controller` (go-to-goal nominal on
@@ -27,15 +27,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..ampc import AdaptiveMPC, AMPCParams
-from ..barriers import disk
-from ..dynamics import lookahead_inverse, lookahead_point, unicycle
-from ..metrics import percent_change, step_response_metrics
-from ..planning import FollowerParams, PathFollower, path_length, point_input_rows, qp2d, rrt, shortcut
-from ..qp import cbf_rows
-from ..scenarios.amertet import PAPER_A_TABLE_1, PAPER_A_TABLE_2, S1, S2, WmrScene
-from ..sim import ControlStep, SimResult, simulate
-from .. import wmr
+from ...ampc import AdaptiveMPC, AMPCParams
+from ...barriers import disk
+from ...dynamics import lookahead_inverse, lookahead_point, unicycle
+from ...metrics import percent_change, step_response_metrics
+from ...planning import FollowerParams, PathFollower, path_length, point_input_rows, qp2d, rrt, shortcut
+from ...qp import cbf_rows
+from ...scenes import WmrScene
+from .scenes import S1, S2
+from .tables import PAPER_A_TABLE_1, PAPER_A_TABLE_2
+from ...sim import ControlStep, SimResult, simulate
+from ... import wmr
 
 METHODS = ("CBF-QP", "RRT", "AMPC", "CBF-RRT")
 SIGNALS = ("position", "velocity", "control")
@@ -301,8 +303,8 @@ def percent_rows(rows: list[dict]) -> list[dict]:
 
 def paper_arithmetic() -> list[dict]:
     """The paper's percentage columns recomputed from its own cells (no simulation), via
-    :func:`cbfkit.analysis.table_percent_changes` (the same check the errata page cites)."""
-    from ..analysis import table_percent_changes
+    :func:`cbfkit.papers.amertet2025.tables.table_percent_changes` (the same check the errata page cites)."""
+    from .tables import table_percent_changes
 
     out = []
     for tab in (PAPER_A_TABLE_1, PAPER_A_TABLE_2):
@@ -329,8 +331,8 @@ def rows(save_trajectories=None, scenes=(S1, S2), cfg: BaselineConfig = CONFIG) 
     AMPC, ``pct_change`` (CBF-QP over the baseline: ours, the paper's printed and recomputed %).
     Each metric also has ``<metric>_std`` (over seeds) and ``<metric>_undefined`` (runs where
     it is undefined, e.g. never settled). ``save_trajectories`` (folder or
-    :class:`~cbfkit.experiments.output.TrajectoryDir`) receives one ``t,X,Y,theta`` CSV per run."""
-    from .output import csv_text, save_files
+    :class:`~cbfkit.papers.output.TrajectoryDir`) receives one ``t,X,Y,theta`` CSV per run."""
+    from ..output import csv_text, save_files
 
     out, files = [], {}
     for scn in scenes:
@@ -389,7 +391,7 @@ def paper_table(rows: list[dict], scene: str, baseline: str):
     floor and ``n/a`` when only the baseline's is. RRT cells are mean ± std over the seeds.
     Returns a :class:`cbfkit.tables.Table` (a captioned table in the book, text elsewhere).
     """
-    from ..tables import Column, table
+    from ...tables import Column, table
 
     by = {(r["scene"], r["method"], r["signal"]): r for r in rows}
     out = []
@@ -435,7 +437,7 @@ def summary_table(rows: list[dict], scene: str, *, timing: bool = False, caption
     """Success rate, minimum and mean body clearance (m), executed path length (m) per method;
     with ``timing``, controller ms per step and planning ms (wall clock, machine dependent).
     Returns a :class:`cbfkit.tables.Table`."""
-    from ..tables import Column, table
+    from ...tables import Column, table
 
     by = {(r["scene"], r["method"]): r for r in rows if r["signal"] == "position"}
     out = [{"method": m, "runs": r["runs"], "success": r["success"], "clearance": r["clearance"],

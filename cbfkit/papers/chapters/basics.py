@@ -3,12 +3,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..barriers import check_start_safe, disk
-from ..dynamics import single_integrator
-from ..qp import make_safety_filter
-from ..scenarios.basics import BASICS, BasicsScenario
-from ..sim import SimResult, filtered_controller, simulate
-from .output import csv_text, save_files
+from ...barriers import check_start_safe, disk
+from ...dynamics import single_integrator
+from ...qp import make_safety_filter
+from .basics_scenario import BASICS, BasicsScenario
+from ...sim import SimResult, filtered_controller, simulate
+from ..output import csv_text, save_files
 
 
 def go_to_goal(goal, k: float, v_max: float):
@@ -40,8 +40,8 @@ def run_all(scn: BasicsScenario = BASICS) -> dict[float, SimResult]:
 def rows(save_trajectories=None, scn: BasicsScenario = BASICS) -> list[dict]:
     """One row per alpha: min h (m^2), min clearance (m), final distance to goal (m), max ||u - u_ref||.
 
-    ``save_trajectories``: a folder name or :class:`~cbfkit.experiments.output.TrajectoryDir`
-    receiving ``basics_alpha<alpha>.csv`` (t, x, y), see :func:`~cbfkit.experiments.output.save_files`.
+    ``save_trajectories``: a folder name or :class:`~cbfkit.papers.output.TrajectoryDir`
+    receiving ``basics_alpha<alpha>.csv`` (t, x, y), see :func:`~cbfkit.papers.output.save_files`.
     """
     out, files = [], {}
     goal = np.asarray(scn.goal)

@@ -2,7 +2,7 @@
 
 Each entry maps a name to ``"module:function"``. The function takes keyword arguments
 (``save_trajectories``: ``None``, a folder name or a
-:class:`~cbfkit.experiments.output.TrajectoryDir`) and returns a list of JSON-serialisable
+:class:`~cbfkit.papers.output.TrajectoryDir`) and returns a list of JSON-serialisable
 dicts, one per table row. Only the experiments in :data:`TRAJECTORIES` write trajectory
 files; the others reject ``save_trajectories``. Modules are imported lazily so ``--help``
 stays fast.
@@ -13,17 +13,17 @@ import importlib
 from typing import Callable
 
 REGISTRY: dict[str, tuple[str, str]] = {
-    "basics": ("cbfkit.experiments.basics:rows",
+    "basics": ("cbfkit.papers.chapters.basics:rows",
                "Chapter 1: single integrator past a disk, min h for several alpha"),
-    "robustness": ("cbfkit.experiments.robustness:rows",
+    "robustness": ("cbfkit.papers.chapters.robustness:rows",
                    "Chapter 10: disturbance, noise, sampling and input bounds vs the CBF-QP guarantee"),
-    "lian": ("cbfkit.experiments.lian:rows",
+    "lian": ("cbfkit.papers.lian2024.audit:rows",
              "Paper B Tables I-IV reproduced (published formulation) with clearance audit"),
-    "lian-corrected": ("cbfkit.experiments.lian_corrected:rows",
+    "lian-corrected": ("cbfkit.papers.lian2024.corrected:rows",
                        "Paper B scenarios with a discrete-time CBF MPC and a HOCBF CBF-QP"),
-    "kkt": ("cbfkit.experiments.kkt:rows",
+    "kkt": ("cbfkit.papers.chapters.kkt:rows",
             "Paper A eqs. 34-50: closed-form CLF-CBF QP checked against cvxpy"),
-    "amertet": ("cbfkit.experiments.amertet:rows",
+    "amertet": ("cbfkit.papers.amertet2025.experiments:rows",
                 "Paper A Tables 1-2: CBF-QP vs RRT vs adaptive MPC on unicycle robots"),
 }
 

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..errors import CbfkitError, as_array, check_positive, check_positive_fields
+from ...errors import CbfkitError, as_array, check_positive, check_positive_fields
 
 
 @dataclass(frozen=True)

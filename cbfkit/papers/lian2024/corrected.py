@@ -21,10 +21,10 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..hocbf import run_hocbf_qp
-from ..metrics import disk_clearance, verdict
-from ..mpc_dcbf import DcbfRun, run_dcbf_mpc
-from ..scenarios.lian import CASE1, CASE2, PAPER_ROWS, LianScenario
+from ...hocbf import run_hocbf_qp
+from ...metrics import disk_clearance, verdict
+from ...mpc_dcbf import DcbfRun, run_dcbf_mpc
+from .scenario import CASE1, CASE2, PAPER_ROWS, LianScenario
 
 GAMMAS = (0.2, 0.5, 0.7, 0.9)
 HORIZONS = {1: (5, 9, 13, 20), 2: (5, 8, 13, 20)}
@@ -132,9 +132,9 @@ def trajectory_name(scn: LianScenario, method: str, params: dict) -> str:
 
 
 def trajectory_text(scn: LianScenario, run) -> str:
-    """One line per sample from t = 0 (:func:`cbfkit.experiments.lian.states_csv_text`):
+    """One line per sample from t = 0 (:func:`cbfkit.papers.lian2024.audit.states_csv_text`):
     t, x, y, vx, vy, ux, uy (empty where no input was applied), obstacle centres."""
-    from .lian import states_csv_text
+    from .audit import states_csv_text
 
     centers = {"static": run.centers[0]}
     if scn.moving is not None:
@@ -144,16 +144,16 @@ def trajectory_text(scn: LianScenario, run) -> str:
 
 def save_trajectory(path: str, scn: LianScenario, run) -> None:
     """Write :func:`trajectory_text` to ``path`` (atomically; an existing file is replaced)."""
-    from .output import write_text_atomic
+    from ..output import write_text_atomic
 
     write_text_atomic(path, trajectory_text(scn, run), force=True)
 
 
 def rows(save_trajectories=None, runs: list | None = None) -> list[dict]:
     """All corrected rows (see the module docstring); ``runs`` reuses :func:`run_all` output;
-    ``save_trajectories`` (a folder or a :class:`~cbfkit.experiments.output.TrajectoryDir`)
+    ``save_trajectories`` (a folder or a :class:`~cbfkit.papers.output.TrajectoryDir`)
     receives one CSV per row."""
-    from .output import save_files
+    from ..output import save_files
 
     runs = run_all() if runs is None else runs
     out, files = [], {}

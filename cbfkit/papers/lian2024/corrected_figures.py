@@ -9,15 +9,15 @@ from typing import Sequence
 
 import numpy as np
 
-from . import animate_paths, setup_plane
+from ...plotting import animate_paths, setup_plane
 
 
 def draw_scene(ax, scn):
-    """Paper B's scene (:func:`cbfkit.plotting.lian.draw_case`) plus the static disk grown by
+    """Paper B's scene (:func:`cbfkit.papers.lian2024.figures.draw_case`) plus the static disk grown by
     the robot radius (dashed), the start and the goal."""
     from matplotlib.patches import Circle
 
-    from .lian import draw_case
+    from .figures import draw_case
 
     draw_case(ax, scn)
     s = scn.static
@@ -79,7 +79,7 @@ def animate_case(scn, runs: Sequence, labels: Sequence[str], *, max_frames: int 
     All runs share the obstacle motion (the moving centre is ``m(j)`` at sample ``j`` in every
     controller), so the longest run's ``centers`` is used for every frame.
     """
-    from ..barriers import disk
+    from ...barriers import disk
 
     longest = max(runs, key=lambda r: len(r.x))
     T = len(longest.x)

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from ..errors import check_positive, check_positive_fields
-from .basics import BASICS, BasicsScenario
+from ...errors import check_positive, check_positive_fields
+from .basics_scenario import BASICS, BasicsScenario
 
 
 @dataclass(frozen=True)

@@ -8,12 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..barriers import disk
-from ..dynamics import single_integrator
-from ..errors import CbfkitError, SolverError
-from ..qp import cbf_qp, make_safety_filter
-from ..scenarios.robustness import ROBUSTNESS, RobustnessScenario
-from ..sim import ControlStep, SimResult, filtered_controller, simulate
+from ...barriers import disk
+from ...dynamics import single_integrator
+from ...errors import CbfkitError, SolverError
+from ...qp import cbf_qp, make_safety_filter
+from .robustness_scenario import ROBUSTNESS, RobustnessScenario
+from ...sim import ControlStep, SimResult, filtered_controller, simulate
 from .basics import go_to_goal
 
 

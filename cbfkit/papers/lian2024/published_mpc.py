@@ -36,8 +36,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import CbfkitError, check_int, check_interval
-from .scenarios.lian import LianScenario, check_scenario
+from ...errors import CbfkitError, check_int, check_interval
+from .scenario import LianScenario, check_scenario
 
 METHODS = ("mpc_dc", "mpc_cbf")
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")

@@ -1,6 +1,7 @@
 """Figures and animations shared by all chapters (labelled axes, metres and seconds).
 
-Chapter-specific figures live in submodules (``cbfkit.plotting.<topic>``).
+Topic figures live in submodules (``cbfkit.plotting.reachability``); the papers' figures in
+the reproduction layer (``cbfkit.papers.<key>.figures``).
 """
 from __future__ import annotations
 
@@ -89,6 +90,37 @@ def draw_obstacles(ax, barriers: Sequence, *, color="0.35", alpha=0.35, label="o
         ang = np.degrees(np.arctan2(V[1, 0], V[0, 0]))
         ax.add_patch(Ellipse(b.center, 2 * axes[0], 2 * axes[1], angle=ang, color=color, alpha=alpha,
                              label=label if j == 0 else None, **kw))
+    return ax
+
+
+def plot_clearance(ax, t_list: Sequence, clear_list: Sequence, labels: Sequence[str], *, title: str,
+                   tol: float = 1e-3, ylabel: str = "clearance [m]", linthresh: float | None = None):
+    """Clearance (m) over time (s) for several runs, with the touching band ``|c| <= tol``.
+
+    Parameters
+    ----------
+    t_list : one array of times ``(T,)`` per run (s)
+    clear_list : one clearance array per run: ``(T,)``, or ``(k, T)`` for ``k`` obstacles (the
+        first drawn solid with the run's label, the others dotted in the same colour)
+    labels : one legend label per run
+    title, ylabel : axis texts; tol : m, half-width of the touching band
+    linthresh : if given, a symlog y axis linear within ``±linthresh`` (m)
+    """
+    for t, c, lab in zip(t_list, clear_list, labels):
+        c = np.asarray(c)
+        rows = c[None] if c.ndim == 1 else c
+        line, = ax.plot(t, rows[0], lw=1.2, label=lab)
+        for r in rows[1:]:
+            ax.plot(t, r, ":", lw=1.2, color=line.get_color())
+    ax.axhline(0.0, color="k", lw=0.8)
+    ax.axhspan(-tol, tol, color="tab:orange", alpha=0.3, label=f"touching band ±{tol:g} m")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel(ylabel)
+    if linthresh is not None:
+        ax.set_yscale("symlog", linthresh=linthresh)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=9)
     return ax
 
 

@@ -10,6 +10,7 @@ from typing import Sequence
 import numpy as np
 
 from ...plotting import animate_paths, setup_plane
+from ...plotting import plot_clearance as _plot_clearance
 
 
 def draw_scene(ax, scn):
@@ -54,22 +55,11 @@ def plot_table(ax, scn, runs: Sequence, labels: Sequence[str], *, title: str):
 
 
 def plot_clearance(ax, runs: Sequence, labels: Sequence[str], dt: float, *, title: str, tol: float = 1e-3):
-    """Clearance (m) over time: solid to the static disk, dotted to the moving one."""
-    for run, lab in zip(runs, labels):
-        c = run.clearance()
-        t = np.arange(c.shape[1]) * dt
-        line, = ax.plot(t, c[0], lw=1.2, label=lab)
-        if len(c) > 1:
-            ax.plot(t, c[1], ":", lw=1.2, color=line.get_color())
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.axhspan(-tol, tol, color="tab:orange", alpha=0.3, label=f"touching band ±{tol:g} m")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("clearance [m] (solid: static, dotted: moving)")
-    ax.set_yscale("symlog", linthresh=1e-2)
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=9)
-    return ax
+    """Clearance (m) over time of runs with ``clearance()`` ``(n_obs, T)`` (:func:`cbfkit.plotting.plot_clearance`):
+    solid to the static disk, dotted to the moving one, symlog axis."""
+    clear = [run.clearance() for run in runs]
+    return _plot_clearance(ax, [np.arange(c.shape[1]) * dt for c in clear], clear, labels, title=title, tol=tol,
+                           ylabel="clearance [m] (solid: static, dotted: moving)", linthresh=1e-2)
 
 
 def animate_case(scn, runs: Sequence, labels: Sequence[str], *, max_frames: int = 45, title: str = "",

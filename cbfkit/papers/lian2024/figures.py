@@ -45,20 +45,6 @@ def plot_trajectories(ax, scn, runs: Sequence, labels: Sequence[str], *, title: 
     return ax
 
 
-def plot_clearance(ax, t_list, clear_list, labels, *, title: str, tol: float = 1e-3):
-    """Clearance (m) over time for several runs, with the touching band ``|c| <= tol``."""
-    for t, c, lab in zip(t_list, clear_list, labels):
-        ax.plot(t, c, lw=1.2, label=lab)
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.axhspan(-tol, tol, color="tab:orange", alpha=0.3, label=f"touching band ±{tol:g} m")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("clearance [m]")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=9)
-    return ax
-
-
 def zoom_closest(ax, run, scn, centre, radius_sum: float, *, half_width: float = 0.6,
                  title: str = "", moving_centers=None, i_star: int | None = None):
     """Zoom on the closest approach: samples of the path and the inflated obstacle boundary.

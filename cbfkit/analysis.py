@@ -28,7 +28,7 @@ import numpy as np
 from .barriers import QuadraticBarrier
 from .dynamics import ControlAffine, lookahead_point, single_integrator, unicycle
 from .errors import CbfkitError, as_array, check_int, check_positive
-from .sim import ControlStep
+from .sim import ControlStep, rk4_step
 
 MODELS = ("point", "unicycle")
 
@@ -437,7 +437,7 @@ def symbolic_origin_jacobian():
 
 def flow(field_fn: Callable[[np.ndarray], np.ndarray], X0, t_final: float, dt: float,
          *, keep_every: int = 0) -> np.ndarray | tuple[np.ndarray, np.ndarray]:
-    """Integrate ``x' = f(x)`` for a batch of starts with classical RK4 (no sampling/ZOH).
+    """Integrate ``x' = f(x)`` for a batch of starts with classical RK4 (:func:`cbfkit.sim.rk4_step`; no sampling/ZOH).
 
     Parameters
     ----------
@@ -449,9 +449,7 @@ def flow(field_fn: Callable[[np.ndarray], np.ndarray], X0, t_final: float, dt: f
     steps = int(round(t_final / dt))
     path = [X.copy()] if keep_every else None
     for k in range(steps):
-        k1 = field_fn(X); k2 = field_fn(X + 0.5 * dt * k1)
-        k3 = field_fn(X + 0.5 * dt * k2); k4 = field_fn(X + dt * k3)
-        X = X + (dt / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+        X = rk4_step(field_fn, X, dt)
         if keep_every and (k + 1) % keep_every == 0:
             path.append(X.copy())
     return (X, np.array(path)) if keep_every else X

@@ -46,6 +46,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import CbfkitError, InfeasibleError, as_array, check_positive, check_positive_fields
+from .sim import rk4_step
 
 OPTIMAL = "optimal"
 INFEASIBLE = "infeasible"
@@ -689,10 +690,6 @@ class PlanarExample:
         C = np.empty((steps + 1, x.shape[0]), int)
         X[0], C[0] = x, self.qp(x).case
         for k in range(steps):
-            k1 = self.velocity(x)
-            k2 = self.velocity(x + 0.5 * dt * k1)
-            k3 = self.velocity(x + 0.5 * dt * k2)
-            k4 = self.velocity(x + dt * k3)
-            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = rk4_step(self.velocity, x, dt)
             X[k + 1], C[k + 1] = x, self.qp(x).case
         return X, C

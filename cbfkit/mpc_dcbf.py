@@ -38,12 +38,12 @@ Two code paths solve the same problem:
 from __future__ import annotations
 
 import time
-from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import lru_cache
 
 import numpy as np
 
+from ._util import quiet_stdout
 from .dynamics import double_integrator_discrete
 from .errors import CbfkitError, check_int, check_interval
 from .scenes import DiskScene, check_disk_scene
@@ -171,37 +171,6 @@ _SQP_OPTS = {"qpsol": "qpoases", "qpsol_options": {"printLevel": "none", "error_
 SOLVERS = ("ipopt", "sqp", "rt")
 
 
-@contextmanager
-def _quiet_stdout():
-    """Silence writes to stdout, both C-level (file descriptor 1) and Python-level."""
-    import os
-    import sys
-
-    def c_flush():
-        try:
-            import ctypes
-            ctypes.CDLL(None).fflush(None)   # C stdio buffers go to the redirected descriptor
-        except (OSError, AttributeError):   # pragma: no cover - non-POSIX
-            pass
-
-    import contextlib
-    import io
-
-    sys.stdout.flush()
-    c_flush()
-    saved = os.dup(1)
-    try:
-        with open(os.devnull, "w") as devnull, contextlib.redirect_stdout(io.StringIO()):
-            os.dup2(devnull.fileno(), 1)         # C-level writes (scripts) ...
-            try:                                 # ... and CasADi's Python-level stream (Jupyter)
-                yield
-            finally:
-                c_flush()
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-
-
 @lru_cache(maxsize=32)
 def _fast_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple,
                  method: str = "ipopt") -> _Built:
@@ -214,7 +183,7 @@ def _fast_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple
     w, f, g, lbg, ubg = _problem(ca, ca.SX, N, n_obs, barrier, terminal, *_matrices(scn), P)
     nlp = {"x": w, "f": f, "g": g, "p": P}
     if method == "sqp":
-        with _quiet_stdout():            # qpOASES prints its licence banner when it is created
+        with quiet_stdout():             # qpOASES prints its licence banner when it is created
             solver = ca.nlpsol("dcbf_mpc_sqp", "sqpmethod", nlp, dict(_SQP_OPTS))
     else:
         solver = ca.nlpsol("dcbf_mpc", "ipopt", nlp, dict(_IPOPT_OPTS))

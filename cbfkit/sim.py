@@ -176,13 +176,19 @@ def _barrier_row(h, t: float) -> np.ndarray:
     return h
 
 
+def rk4_step(f: Callable[[np.ndarray], np.ndarray], x: np.ndarray, h: float) -> np.ndarray:
+    """One classical Runge-Kutta 4 step of ``x' = f(x)`` over ``h`` (s): the one integrator
+    of the package (closed loops, flows, batches: ``x`` may be ``(n,)`` or ``(..., n)``)."""
+    k1 = f(x); k2 = f(x + 0.5 * h * k1); k3 = f(x + 0.5 * h * k2); k4 = f(x + h * k3)
+    return x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def _rk4(system, x, u, h, d=None):
     if d is None:
         f = lambda z: system.f(z) + system.g(z) @ u
     else:
         f = lambda z: system.f(z) + system.g(z) @ u + d
-    k1 = f(x); k2 = f(x + 0.5 * h * k1); k3 = f(x + 0.5 * h * k2); k4 = f(x + h * k3)
-    return x + (h / 6.0) * (k1 + 2 * k2 + 2 * k3 + k4)
+    return rk4_step(f, x, h)
 
 
 def rk4_unicycle(x: np.ndarray, u: np.ndarray, h: float, d: np.ndarray | None = None) -> np.ndarray:

@@ -8,12 +8,12 @@ also the obstacle's position at time ``i dt`` (1 m/s, 0.1 m per step); ``x[0]`` 
 """
 from __future__ import annotations
 
-import os
 import re
 from pathlib import Path
 
 import numpy as np
 
+from ..._util import quiet_stdout
 from ...metrics import disk_clearance, verdict
 from .published_mpc import PaperRun, run_paper_mpc
 from .scenario import CASE1, CASE2, PAPER_ROWS, LianScenario
@@ -148,15 +148,15 @@ def _run_spec(spec) -> PaperRun:
     return run_paper_mpc(scn, method, N, gamma)
 
 
-def _quiet() -> None:
-    """Worker initialiser: silence IPOPT's banner (CasADi routes it to ``sys.stdout``, and a
-    forked Jupyter kernel's ``sys.stdout`` still writes into the notebook cell)."""
-    import sys
+_WORKER_QUIET = []   # the worker's quiet_stdout context, entered once and never left
 
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(devnull, 1)
-    os.close(devnull)
-    sys.stdout = open(os.devnull, "w")
+
+def _quiet() -> None:
+    """Worker initialiser: silence IPOPT's banner for the worker's lifetime (CasADi routes it
+    to ``sys.stdout``, and a forked Jupyter kernel's ``sys.stdout`` still writes into the
+    notebook cell)."""
+    _WORKER_QUIET.append(quiet_stdout())
+    _WORKER_QUIET[-1].__enter__()
 
 
 def run_specs(specs, processes: int = 1) -> list[PaperRun]:
@@ -205,35 +205,10 @@ def rows_from_runs(runs, save_trajectories=None) -> list[dict]:
     return out
 
 
-class _silenced_stdout:
-    """Context manager: discard stdout (Python and C level) so IPOPT's one-time banner does
-    not corrupt the JSON lines of ``python -m cbfkit reproduce lian --json``."""
-
-    def __enter__(self):
-        import sys
-
-        sys.stdout.flush()
-        self._py = sys.stdout
-        self._fd = os.dup(1)
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, 1)
-        os.close(devnull)
-        sys.stdout = open(os.devnull, "w")
-        return self
-
-    def __exit__(self, *exc):
-        import sys
-
-        sys.stdout.close()
-        sys.stdout = self._py
-        os.dup2(self._fd, 1)
-        os.close(self._fd)
-        return False
-
-
 def rows(save_trajectories=None) -> list[dict]:
-    """All 16 rows of Tables I-IV (about 2-4 minutes on one core)."""
-    with _silenced_stdout():
+    """All 16 rows of Tables I-IV (about 2-4 minutes on one core); stdout is silenced so
+    IPOPT's one-time banner does not corrupt the JSON lines of ``python -m cbfkit reproduce lian --json``."""
+    with quiet_stdout():
         runs = run_rows()
     return rows_from_runs(runs, save_trajectories)
 

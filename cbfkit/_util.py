@@ -1,0 +1,40 @@
+"""Small helpers shared by the library and the reproduction layer."""
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+import sys
+from contextlib import contextmanager
+
+
+def _c_flush() -> None:
+    try:
+        import ctypes
+        ctypes.CDLL(None).fflush(None)   # C stdio buffers go to the redirected descriptor
+    except (OSError, AttributeError):   # pragma: no cover - non-POSIX
+        pass
+
+
+@contextmanager
+def quiet_stdout():
+    """Silence writes to stdout, both C-level (file descriptor 1) and Python-level.
+
+    Solver libraries print banners (IPOPT through CasADi, qpOASES) either from C to file
+    descriptor 1 (in a script) or to ``sys.stdout`` (CasADi's stream in Jupyter); both are
+    discarded inside the ``with`` block and restored after it. Used around solver creation so
+    that notebook outputs and the JSON lines of ``python -m cbfkit reproduce`` stay clean.
+    """
+    sys.stdout.flush()
+    _c_flush()
+    saved = os.dup(1)
+    try:
+        with open(os.devnull, "w") as devnull, contextlib.redirect_stdout(io.StringIO()):
+            os.dup2(devnull.fileno(), 1)         # C-level writes (scripts) ...
+            try:                                 # ... and CasADi's Python-level stream (Jupyter)
+                yield
+            finally:
+                _c_flush()
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)

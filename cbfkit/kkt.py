@@ -46,6 +46,7 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import CbfkitError, InfeasibleError, as_array, check_positive, check_positive_fields
+from .sim import rk4_step
 
 OPTIMAL = "optimal"
 INFEASIBLE = "infeasible"
@@ -294,27 +295,6 @@ def region_case(a, c, b, d, p) -> np.ndarray:
     c3 = ~c1 & ~c2 & (dd > 0) & (c < 0) & (a * dd <= c * bd)
     c4 = ~c1 & ~c2 & (dd > 0) & (a * dd > c * bd) & (a * bd > c * (ip + bb))
     return np.select([c1, c2, c3, c4], [1, 2, 3, 4], 0)
-
-
-def paper_regions(a, c, b, d, p) -> dict:
-    """Paper A's case regions *as printed*, for the errata (boolean arrays, shape ``(...)``).
-
-    ``eq32`` (CLF active, CBF inactive): ``a >= 0`` and ``(b.d) a < c (1/p + ||b||)``
-    (norm not squared); ``eq33`` / ``eq50`` (both active): ``(b.d) c/a <= ||d||^2`` and
-    ``b.d >= c/a (||b||^2 + 1/p)`` resp. ``c/a (||d||^2 + 1/p)``; ``eq44`` (CBF active, CLF
-    inactive): ``c <= 0`` and ``(b.d) c > a ||d||^2``. Compare with :func:`region_case`.
-    """
-    a, c, p = (np.asarray(v, dtype=float) for v in (a, c, p))
-    b, d = np.asarray(b, dtype=float), np.asarray(d, dtype=float)
-    bb, dd, bd = (b * b).sum(-1), (d * d).sum(-1), (b * d).sum(-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r = c / a
-        return dict(
-            eq32=(a >= 0) & (bd * a < c * (1 / p + np.sqrt(bb))),
-            eq33=(bd * r <= dd) & (bd >= r * (bb + 1 / p)),
-            eq44=(c <= 0) & (bd * c > a * dd),
-            eq50=(bd * r <= dd) & (bd >= r * (dd + 1 / p)),
-        )
 
 
 # --------------------------------------------------------------------------- verification
@@ -710,10 +690,6 @@ class PlanarExample:
         C = np.empty((steps + 1, x.shape[0]), int)
         X[0], C[0] = x, self.qp(x).case
         for k in range(steps):
-            k1 = self.velocity(x)
-            k2 = self.velocity(x + 0.5 * dt * k1)
-            k3 = self.velocity(x + 0.5 * dt * k2)
-            k4 = self.velocity(x + dt * k3)
-            x = x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            x = rk4_step(self.velocity, x, dt)
             X[k + 1], C[k + 1] = x, self.qp(x).case
         return X, C

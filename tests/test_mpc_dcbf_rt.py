@@ -5,9 +5,9 @@ import pytest
 
 pytest.importorskip("daqp")
 
-from cbfkit.experiments import lian_corrected as lc  # noqa: E402
+from cbfkit.papers.lian2024 import corrected as lc  # noqa: E402
 from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc, trajectory_difference  # noqa: E402
-from cbfkit.scenarios.lian import CASE2  # noqa: E402
+from cbfkit.papers.lian2024.scenario import CASE2  # noqa: E402
 
 ROWS = [(t, scn, p["N"], p["gamma"], "stop" if m == "dcbf_mpc_stop" else "none", "squared")
         for t, scn, m, p in lc.specs() if m.startswith("dcbf")]
@@ -62,7 +62,7 @@ def test_rt_certified_infeasible_rows_agree_with_ipopt():
     """Chapter 3's case I rows at gamma 0.7 / 0.9 end infeasible at step 14; the real-time path
     proves that itself (reachable-box certificate, no IPOPT), and the reference's IPOPT,
     started from the real-time path's own state, agrees that step is infeasible."""
-    from cbfkit.scenarios.lian import CASE1
+    from cbfkit.papers.lian2024.scenario import CASE1
 
     for g in (0.7, 0.9):
         ref = run_dcbf_mpc(CASE1, 10, g)
@@ -101,7 +101,7 @@ def test_rt_certificate_fires_on_an_obviously_infeasible_state():
     """1 m from the static disk's surface, heading at it at 8 m/s with |u| <= 2 m/s^2: every
     input sequence enters the disk; both the certificate and IPOPT say so."""
     from cbfkit import mpc_dcbf as M
-    from cbfkit.scenarios.lian import CASE1
+    from cbfkit.papers.lian2024.scenario import CASE1
 
     rt = M._rt_solver(10, 1, "squared", "none", M._scn_key(CASE1))
     c, r = np.array([5.0, 5.0]), M.obstacle_radii(CASE1)
@@ -156,7 +156,7 @@ def test_rt_benchmark_rows_solve_every_step_without_ipopt(case, N, gamma, termin
     gamma 0.5: there IPOPT, with its retries, reports the infeasibility)."""
     import re
 
-    from cbfkit.scenarios.lian import CASE1
+    from cbfkit.papers.lian2024.scenario import CASE1
 
     rt = run_dcbf_mpc({1: CASE1, 2: CASE2}[case], N, gamma, terminal=terminal, solver="rt")
     m = re.search(r"(\d+) step\(s\) re-solved by IPOPT", rt.message)

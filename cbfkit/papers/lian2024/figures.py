@@ -5,7 +5,7 @@ from typing import Sequence
 
 import numpy as np
 
-from . import setup_plane
+from ...plotting import setup_plane
 
 
 def draw_case(ax, scn, moving_centers=None, *, moving_every: int = 0):
@@ -42,20 +42,6 @@ def plot_trajectories(ax, scn, runs: Sequence, labels: Sequence[str], *, title: 
     ax.set_xlim(-1, 11.5)
     ax.set_ylim(-1, 11.5)
     ax.legend(fontsize=9, loc="upper left")
-    return ax
-
-
-def plot_clearance(ax, t_list, clear_list, labels, *, title: str, tol: float = 1e-3):
-    """Clearance (m) over time for several runs, with the touching band ``|c| <= tol``."""
-    for t, c, lab in zip(t_list, clear_list, labels):
-        ax.plot(t, c, lw=1.2, label=lab)
-    ax.axhline(0.0, color="k", lw=0.8)
-    ax.axhspan(-tol, tol, color="tab:orange", alpha=0.3, label=f"touching band ±{tol:g} m")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("clearance [m]")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=9)
     return ax
 
 

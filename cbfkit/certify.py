@@ -72,7 +72,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 __all__ = ["CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
-           "table_text", "segment_min_h", "dcbf_mpc_scene"]
+           "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene"]
 
 CONTROLLERS = ("single-integrator", "unicycle", "multi-robot", "dcbf-mpc")
 TOL = 1e-6          # a barrier below -TOL is a violation
@@ -435,21 +435,61 @@ def run_campaign(controller: str, n: int, seed: int = 0, *, scheduler=None, n_jo
     return Campaign(controller, tuple(o for p in parts for o in p), beta)
 
 
+def _worst_h(v: float | None) -> str:
+    """The smallest barrier value: a number when it is a violation, else the bound ``>= -TOL``."""
+    if v is None:
+        return "-"
+    return f"{v:.2e}" if v < -TOL else f"≥ {-TOL:.2e}"
+
+
+def campaign_table(results: list[dict], *, caption: str | None = None,
+                   name: str | None = None):
+    """The counts of :meth:`Campaign.as_dict` results as a :class:`cbfkit.tables.Table`.
+
+    One row per controller: scenarios, violations (all, and outside the documented
+    limitations), raised errors, NaNs, solver failures, the worst barrier value (``.2e``; a
+    run without violation shows the bound ``≥ -1.00e-06``) and the zero-failure bound on
+    P(failure) with its confidence parameter beta (``-`` where a failure voids it).
+
+    Parameters
+    ----------
+    results : the ``as_dict()`` of each campaign
+    caption, name : as for :func:`cbfkit.tables.table`
+    """
+    from .tables import Column, table
+
+    rows = [{"controller": r["controller"], "n": r["scenarios"], "viol": r["violations"],
+             "out": r["violations_outside_limits"], "raised": r["raised"], "nan": r["nan"],
+             "fail": r["solver_failures"], "worst": r["worst_h"],
+             "eps": r["bound"]["epsilon"], "beta": r["bound"]["beta"]} for r in results]
+    cols = [Column("controller", align="left"), Column("n", "scenarios", "d"),
+            Column("viol", "violations", "d"), Column("out", "outside limits", "d"),
+            Column("raised", "raised", "d"), Column("nan", "NaN", "d"),
+            Column("fail", "solver failures", "d"),
+            Column("worst", "worst h", _worst_h, align="right"),
+            Column("eps", "P(failure) ≤", ".3g"), Column("beta", "β", ".0e")]
+    return table(rows, cols, caption=caption, name=name)
+
+
+def failing_seeds_table(results: list[dict], *, caption: str | None = None,
+                        name: str | None = None):
+    """The first failing seed of every kind that occurred, one row each (controller, kind,
+    seed, message), as a :class:`cbfkit.tables.Table`; re-run one with
+    :func:`scenario_outcome`."""
+    from .tables import Column, table
+
+    rows = [{"controller": r["controller"], "kind": k.replace("_", " "), "seed": v["seed"],
+             "message": v["message"]}
+            for r in results for k, v in r["failing_seeds"].items()]
+    cols = [Column("controller", align="left"), Column("kind", align="left"),
+            Column("seed", fmt="d"), Column("message", align="left")]
+    return table(rows, cols, caption=caption, name=name)
+
+
 def table_text(results: list[dict]) -> str:
-    """Plain-text table of :meth:`Campaign.as_dict` results, one line per controller."""
-    head = ("controller", "scenarios", "violations", "outside limits", "raised", "nan", "solver failures",
-            "worst h", "P(failure) bound")
-    lines = []
-    for r in results:
-        eps = r["bound"]["epsilon"]
-        lines.append((r["controller"], str(r["scenarios"]), str(r["violations"]), str(r["violations_outside_limits"]),
-                      str(r["raised"]), str(r["nan"]), str(r["solver_failures"]),
-                      "-" if r["worst_h"] is None else (f"{r['worst_h']:.3g}" if r["worst_h"] < -TOL
-                                                        else f">= {-TOL:g}"),
-                      "-" if eps is None else f"{eps:.3g} (beta {r['bound']['beta']:g})"))
-    w = [max(len(h), *(len(l[i]) for l in lines)) for i, h in enumerate(head)]
-    out = ["  ".join(h.ljust(w[i]) for i, h in enumerate(head))]
-    out += ["  ".join(x.ljust(w[i]) for i, x in enumerate(l)) for l in lines]
+    """Plain-text table of :meth:`Campaign.as_dict` results, one line per controller
+    (:func:`campaign_table` as text), then the first failing seed of each kind."""
+    out = [campaign_table(results).text()]
     seeds = [f"  {r['controller']}, {k.replace('_', ' ')}: seed {v['seed']}: {v['message'][:110]}"
              for r in results for k, v in r["failing_seeds"].items()]
     return "\n".join(out + (["first failing seed of each kind:"] + seeds if seeds else [])) + "\n"

@@ -41,6 +41,26 @@ def test_bound_and_keys():
     assert bad.as_dict()["failing_seeds"]["raised"] == {"seed": 99, "message": "boom"}
 
 
+def test_campaign_table_is_a_captioned_table_with_one_format_per_column():
+    ok = {"controller": "a", "scenarios": 100, "violations": 0, "violations_outside_limits": 0,
+          "raised": 0, "nan": 0, "solver_failures": 0, "worst_h": 0.25, "failing_seeds": {},
+          "bound": {"beta": 1e-3, "epsilon": math.log(1e3) / 100}}
+    bad = {**ok, "controller": "b", "violations": 7, "worst_h": -0.177,
+           "failing_seeds": {"violation": {"seed": 11, "message": "alpha*dt = 1.27"}}}
+    void = {**ok, "controller": "c", "raised": 1, "worst_h": -0.00504,
+            "bound": {"beta": 1e-3, "epsilon": None}}
+    t = certify.campaign_table([ok, bad, void], caption="Campaign", name="tab-x")
+    cells = t.cells()
+    assert [r[7] for r in cells] == ["≥ -1.00e-06", "-1.77e-01", "-5.04e-03"]   # worst h: .2e
+    assert [r[8] for r in cells] == ["0.0691", "0.0691", "-"] and cells[0][9] == "1e-03"
+    assert ":name: tab-x" in t.markdown() and "| worst h |" in t.markdown()
+    seeds = certify.failing_seeds_table([ok, bad, void]).cells()
+    assert seeds == [["b", "violation", "11", "alpha*dt = 1.27"]]
+    txt = certify.table_text([ok, bad])
+    assert txt.splitlines()[0].split()[:2] == ["controller", "scenarios"]
+    assert "  b, violation: seed 11: alpha*dt = 1.27" in txt
+
+
 def test_dask_localcluster_counts_equal_single_process():
     distributed = pytest.importorskip("distributed")
     seeds = {"single-integrator": (0, 8), "unicycle": (18, 4)}   # seed 18: a sampled-data dip

@@ -265,8 +265,8 @@ claims:
   where: 'Table 1 and section 4'
   claim: 'CBF-QP beats RRT in settling time, rise time and error for position, velocity and control gain.'
   verdict: refuted
-  reason: 'On our stated scenes, with the same robot, bounds and cruise speed, the CBF-QP settles later than the tracked RRT path, a % change of -6.19 on S1 and -35.6 on S2 where the paper prints +11 %.'
-  numbers: ["-6.19", "-35.6", "11"]
+  reason: 'On our stated scenes, with the same robot, bounds and cruise speed, the CBF-QP settles later than the tracked RRT path, a % change of -6.2 on S1 and -35.6 on S2 where the paper prints +11 %.'
+  numbers: ["-6.2", "-35.6", "11"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
 - id: A32
   paper: A
@@ -281,16 +281,16 @@ claims:
   where: 'Tables 1-2 (steady-state error columns); Conclusions'
   claim: 'CBF-QP improves the steady-state error by 75-99 % over RRT and 94-99 % over AMPC.'
   verdict: not testable as stated
-  reason: 'The paper defines no error metric or horizon; with ours every method converges (every final error below 1e-3 except the CBF-QP''s own 0.00264 m on S2), so the percentages have no counterpart.'
-  numbers: ["1e-3", "0.00264"]
+  reason: 'The paper defines no error metric or horizon; with ours every method converges (every final error below 1e-3 except the CBF-QP''s own 2.64e-03 m on S2), so the percentages have no counterpart.'
+  numbers: ["1e-3", "2.64e-03"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
 - id: A34
   paper: A
   where: 'Tables 1-2, control gain (J) row; section 4 (reduced energy consumption)'
   claim: 'CBF-QP needs 50-94 % less control gain and less energy than RRT and AMPC.'
   verdict: not testable as stated
-  reason: 'A "control gain (J)" has no definition; with our control-energy reading the CBF-QP''s energy settles later, -6.67 % against RRT on S1 and -38.5 % against AMPC on S2.'
-  numbers: ["-6.67", "-38.5"]
+  reason: 'A "control gain (J)" has no definition; with our control-energy reading the CBF-QP''s energy settles later, -6.7 % against RRT on S1 and -38.5 % against AMPC on S2.'
+  numbers: ["-6.7", "-38.5"]
   evidence: {chapter: notebooks/09_baselines, check: check-ch09-ranking}
 - id: A35
   paper: A

@@ -22,7 +22,7 @@ import numpy as np
 
 from .errors import CbfkitError
 
-__all__ = ["Column", "Table", "table", "text", "cell", "mark", "fields_table", "MARK_OK", "MARK_BAD"]
+__all__ = ["Column", "Table", "table", "text", "cell", "mark", "pm", "fields_table", "MARK_OK", "MARK_BAD"]
 
 MARK_OK, MARK_BAD, MARK_NONE = "✓", "✗", "–"
 
@@ -56,6 +56,21 @@ def cell(v: Any, fmt: str | Callable[[Any], str] | None = None) -> str:
     if isinstance(v, (float, np.floating)):
         return f"{float(v):.6g}"
     return str(v)
+
+
+def pm(v: float | None, std: float | None = None, fmt: str = ".2f") -> str:
+    """``mean ± std`` with one format for both (``std`` omitted when ``None`` or 0, as for a
+    single run); ``undef.`` for a missing or non-finite mean.
+
+    >>> pm(14.55, 0.388), pm(15.45), pm(15.45, 0.0), pm(float("nan"))
+    ('14.55 ± 0.39', '15.45', '15.45', 'undef.')
+    """
+    if v is None or not math.isfinite(float(v)):
+        return "undef."
+    s = format(float(v), fmt)
+    if std is not None and math.isfinite(float(std)) and std > 0:
+        s += " ± " + format(float(std), fmt)
+    return s
 
 
 @dataclass(frozen=True)

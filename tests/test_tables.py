@@ -59,3 +59,38 @@ def test_fields_table_puts_dataclass_fields_side_by_side():
         fields_table({"a": CASE1, "b": {}}, caption="x")
     with pytest.raises(CbfkitError, match="at least one object"):
         fields_table({}, caption="x")
+
+
+def test_pm_one_format_for_mean_and_std_and_no_std_for_one_run():
+    from cbfkit.tables import pm
+
+    assert pm(14.55, 0.388) == "14.55 ± 0.39" and pm(2.82, 2.0) == "2.82 ± 2.00"
+    assert pm(15.45) == pm(15.45, 0.0) == "15.45" and pm(float("nan")) == pm(None) == "undef."
+
+
+def test_paper_a_tables_one_format_per_column_and_no_std_over_one_run():
+    """Chapter 9's Tables 1-2 (issue 11): '% ours' mixed -6.19 / -8.2 / -3.06e+03, and the
+    AMPC caption read 'std over 1 runs'."""
+    import re
+
+    from cbfkit.experiments import amertet as exp
+
+    rows = []
+    for method, runs, std in (("CBF-QP", 1, 0.0), ("RRT", 10, 0.388), ("AMPC", 1, 0.0)):
+        for sig in exp.SIGNALS:
+            rows.append({"scene": "S1", "method": method, "signal": sig, "runs": runs,
+                         "settling_s": 15.45 if method == "CBF-QP" else 0.55,
+                         "settling_s_std": std, "rise_s": 12.4, "rise_s_std": std,
+                         "error": 0.00264 if method == "CBF-QP" else 1e-9, "error_std": 0.0})
+    for base in ("RRT", "AMPC"):
+        t = exp.paper_table(rows, "S1", base)
+        heads = [c.title for c in t.columns]
+        cols = {h: [r[j] for r in t.cells()] for j, h in enumerate(heads)}
+        nums = [x for x in cols["% ours"] if x not in ("~0", "n/a")]
+        assert nums and all(re.fullmatch(r"-?\d+\.\d", x) for x in nums), nums
+        for h in ("CBF-QP ours", f"{base} ours"):
+            assert all(re.fullmatch(r"(-?\d+\.\d{3}( ± \d+\.\d{3})?|< 0\.001)", x) for x in cols[h]), cols[h]
+        assert "over 1 " not in t.caption
+    assert "n = 1, no std" in exp.paper_table(rows, "S1", "AMPC").caption
+    assert "14.550 ± 0.388" not in exp.paper_table(rows, "S1", "RRT").text()  # RRT mean is 0.55
+    assert "0.550 ± 0.388" in exp.paper_table(rows, "S1", "RRT").text()

@@ -35,6 +35,7 @@ from ..planning import FollowerParams, PathFollower, path_length, point_input_ro
 from ..qp import cbf_rows
 from ..scenarios.amertet import PAPER_A_TABLE_1, PAPER_A_TABLE_2, S1, S2, WmrScene
 from ..sim import ControlStep, SimResult, simulate
+from ..tables import pm
 from .. import wmr
 
 METHODS = ("CBF-QP", "RRT", "AMPC", "CBF-RRT")
@@ -354,25 +355,16 @@ def rows(save_trajectories=None, scenes=(S1, S2), cfg: BaselineConfig = CONFIG) 
 _UNITS = {"position": "Position (m)", "velocity": "Velocity (m/s)", "control": "Control gain (J)"}
 
 
-def _fmt(v, std=None, digits=3):
-    if v is None or (isinstance(v, float) and not np.isfinite(v)):
-        return "undef."
-    s = f"{v:.{digits}g}"
-    if std is not None and std > 0:
-        s += f"±{std:.2g}"
-    return s
-
-
 ERROR_FLOOR = 1e-3   # errors below this (m, m/s, m^2/s^2) count as zero: no % change of them
 
 
 def _fmt_metric(key: str, v, std=None) -> str:
-    """A table cell: an ``error`` below :data:`ERROR_FLOOR` (mean + std for RRT) is printed as
-    the bound ``<1e-3``: its digits are set by the solver tolerances and round-off, not by the
-    controller, and change from one CPU to another."""
+    """A table cell, ``.3f`` (with ``± std`` for RRT): an ``error`` below :data:`ERROR_FLOOR`
+    (mean + std for RRT) is printed as the bound ``< 0.001``: its digits are set by the solver
+    tolerances and round-off, not by the controller, and change from one CPU to another."""
     if key == "error" and v is not None and np.isfinite(v) and v + (std or 0.0) < ERROR_FLOOR:
-        return "<1e-3"
-    return _fmt(v, std)
+        return f"< {ERROR_FLOOR:.3f}"
+    return pm(v, std, ".3f")
 
 
 _METRIC_NAMES = {"settling_s": "Ts [s]", "rise_s": "Tr [s]", "error": "error"}
@@ -384,9 +376,11 @@ def paper_table(rows: list[dict], scene: str, baseline: str):
     baseline (ours, the paper's printed value, the value recomputed from the paper's own cells,
     and whether printed and recomputed agree).
 
-    An ``error`` below :data:`ERROR_FLOOR` is printed as the bound ``<1e-3`` (its digits are
-    round-off); our % change of an error cell is ``~0`` when both of our errors are below the
-    floor and ``n/a`` when only the baseline's is. RRT cells are mean ± std over the seeds.
+    One format per column: our cells ``.3f`` (an ``error`` below :data:`ERROR_FLOOR` is the
+    bound ``< 0.001``: its digits are round-off), our % change ``.1f``, the recomputed % ``.2f``,
+    the paper's cells as printed. Our % change of an error cell is ``~0`` when both of our
+    errors are below the floor and ``n/a`` when only the baseline's is. RRT cells are mean ±
+    std over the seeds; a baseline with one run (AMPC, deterministic) has no std.
     Returns a :class:`cbfkit.tables.Table` (a captioned table in the book, text elsewhere).
     """
     from ..tables import Column, table
@@ -405,7 +399,7 @@ def paper_table(rows: list[dict], scene: str, baseline: str):
             elif key == "error" and abs(b[key]) < ERROR_FLOOR:
                 mine = "n/a"         # baseline converged, CBF-QP not: % of a round-off number
             else:
-                mine = _fmt(ours, digits=3)
+                mine = pm(ours, None, ".1f")
             out.append({"signal": _UNITS[sig] if i == 0 else "", "metric": _METRIC_NAMES[key],
                         "cbf": _fmt_metric(key, c[key], c[key + "_std"]), "cbf_paper": f"{pc[i]:g}",
                         "base": _fmt_metric(key, b[key], b[key + "_std"]), "base_paper": f"{pb[i]:g}",
@@ -413,6 +407,8 @@ def paper_table(rows: list[dict], scene: str, baseline: str):
                         "ok": round(rec) == printed})
     runs = by[(scene, baseline, "position")]["runs"]
     table_no = 1 if baseline == "RRT" else 2
+    spread = (f"{baseline} ours: mean ± std over {runs} seeds" if runs > 1 else
+              f"{baseline} ours: one deterministic run, n = 1, no std")
     cols = [Column("signal", "signal"), Column("metric", "metric"),
             Column("cbf", "CBF-QP ours", align="right"), Column("cbf_paper", "CBF-QP paper", align="right"),
             Column("base", f"{baseline} ours", align="right"),
@@ -421,7 +417,7 @@ def paper_table(rows: list[dict], scene: str, baseline: str):
             Column("pct_rec", "% recomputed", align="right"), Column("ok", "✓")]
     return table(out, cols, name=f"tab-ch09-{scene.lower()}-{baseline.lower()}",
                  caption=f"Paper A Table {table_no}, scene {scene}: CBF-QP vs {baseline}, ours beside the "
-                         f"paper's (± = std over {runs} runs; % = change of CBF-QP over {baseline}; "
+                         f"paper's ({spread}; % = change of CBF-QP over {baseline}; "
                          f"✓ = the paper's printed % equals its recomputed value)")
 
 
@@ -440,10 +436,10 @@ def summary_table(rows: list[dict], scene: str, *, timing: bool = False, caption
     by = {(r["scene"], r["method"]): r for r in rows if r["signal"] == "position"}
     out = [{"method": m, "runs": r["runs"], "success": r["success"], "clearance": r["clearance"],
             "clearance_mean": r["clearance_mean"],
-            "path": _fmt(r["path_length"], r["path_length_std"], 4),
+            "path": pm(r["path_length"], r["path_length_std"], ".2f"),
             "ms": r["compute_ms_per_step"], "plan": r["plan_ms"]}
            for m in METHODS if (r := by.get((scene, m))) is not None]
-    cols = [Column("method", "method"), Column("runs", "runs"), Column("success", "success", ".0%"),
+    cols = [Column("method", "method"), Column("runs", "runs", "d"), Column("success", "success", ".0%"),
             Column("clearance", "min clear. [m]", ".4f"), Column("clearance_mean", "mean clear. [m]", ".4f"),
             Column("path", "path [m]", align="right")]
     if timing:

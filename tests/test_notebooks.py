@@ -70,3 +70,25 @@ def test_toc_and_notebooks_agree():
     listed = {f for f in toc if f.startswith("notebooks/")}
     for nb in NOTEBOOKS:
         assert f"notebooks/{nb.stem}" in listed, f"{nb.name} is not in _toc.yml"
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+def test_no_test_plumbing_in_the_readers_view(path):
+    """Issue 11: a cell shown with its code has no assert and no timing code, and no shown
+    output confirms that checks passed ("all assertions hold"); asserts run in removed-input
+    cells."""
+    nb = json.loads(path.read_text())
+    hidden_code = {"remove-input", "remove-cell", "hide-input", "hide-cell"}
+    for i, c in enumerate(nb["cells"]):
+        if c["cell_type"] != "code":
+            continue
+        tags = set(c.get("metadata", {}).get("tags", []))
+        src = "".join(c["source"])
+        if not tags & hidden_code:
+            assert not re.search(r"^\s*assert\b", src, re.M), f"{path.name} cell {i}: assert in view"
+            assert "perf_counter" not in src, f"{path.name} cell {i}: timing code in view"
+        if tags & {"remove-cell", "remove-output"}:
+            continue
+        for o in c.get("outputs", []):
+            text = "".join(o.get("text", "")) + "".join(o.get("data", {}).get("text/plain", ""))
+            assert "assertions hold" not in text.lower(), f"{path.name} cell {i}: check print in view"

@@ -449,7 +449,8 @@ def campaign_table(results: list[dict], *, caption: str | None = None,
     One row per controller: scenarios, violations (all, and outside the documented
     limitations), raised errors, NaNs, solver failures, the worst barrier value (``.2e``; a
     run without violation shows the bound ``≥ -1.00e-06``) and the zero-failure bound on
-    P(failure) with its confidence parameter beta (``-`` where a failure voids it).
+    P(failure) (``-`` where a failure voids it); its confidence parameter beta gets a column
+    only when the campaigns differ in it (otherwise the caller's caption states it).
 
     Parameters
     ----------
@@ -467,7 +468,9 @@ def campaign_table(results: list[dict], *, caption: str | None = None,
             Column("raised", "raised", "d"), Column("nan", "NaN", "d"),
             Column("fail", "solver failures", "d"),
             Column("worst", "worst h", _worst_h, align="right"),
-            Column("eps", "P(failure) ≤", ".3g"), Column("beta", "β", ".0e")]
+            Column("eps", "P(failure) ≤", ".3g")]
+    if len({r["beta"] for r in rows}) > 1:      # one confidence for all: the caption states it
+        cols.append(Column("beta", "β", ".0e"))
     return table(rows, cols, caption=caption, name=name)
 
 

@@ -52,7 +52,9 @@ def test_campaign_table_is_a_captioned_table_with_one_format_per_column():
     t = certify.campaign_table([ok, bad, void], caption="Campaign", name="tab-x")
     cells = t.cells()
     assert [r[7] for r in cells] == ["≥ -1.00e-06", "-1.77e-01", "-5.04e-03"]   # worst h: .2e
-    assert [r[8] for r in cells] == ["0.0691", "0.0691", "-"] and cells[0][9] == "1e-03"
+    assert [r[8] for r in cells] == ["0.0691", "0.0691", "-"] and len(cells[0]) == 9  # one beta
+    other = {**ok, "controller": "d", "bound": {"beta": 1e-2, "epsilon": math.log(1e2) / 100}}
+    assert [r[9] for r in certify.campaign_table([ok, other]).cells()] == ["1e-03", "1e-02"]
     assert ":name: tab-x" in t.markdown() and "| worst h |" in t.markdown()
     seeds = certify.failing_seeds_table([ok, bad, void]).cells()
     assert seeds == [["b", "violation", "11", "alpha*dt = 1.27"]]

@@ -73,7 +73,7 @@ def test_paper_a_tables_one_format_per_column_and_no_std_over_one_run():
     AMPC caption read 'std over 1 runs'."""
     import re
 
-    from cbfkit.experiments import amertet as exp
+    from cbfkit.papers.amertet2025 import experiments as exp
 
     rows = []
     for method, runs, std in (("CBF-QP", 1, 0.0), ("RRT", 10, 0.388), ("AMPC", 1, 0.0)):

@@ -271,6 +271,86 @@ def _closed_form_floats(u_ref: list, A: list, b: list):
     return None
 
 
+_INF = math.inf
+
+
+def _ok_row(s: float, bi: float, a0: float, a1: float, w0: float, w1: float) -> bool:
+    """One row of :func:`_rows_ok` for ``m = 2`` (slack ``s = a . u - b`` < 0, ``w`` as there)."""
+    return s == s and s != -_INF and -s <= EXACT_RTOL * (abs(bi) + (abs(a0) * w0 + abs(a1) * w1))
+
+
+def _closed_form_m2(u0: float, u1: float, A: list, b: list) -> FilterResult | None:
+    """:func:`_closed_form_floats` for ``m = 2`` and ``k = 1`` or ``2`` rows, unrolled: the same
+    candidates in the same order, the same arithmetic (so the same bits) and the same
+    acceptance test, packed as :func:`_pack_closed` does. Returns ``None`` when the unrolled
+    first stage decides nothing: some ``b_i - a_i . u_ref`` is not finite (so some input is NaN
+    or inf, or the products overflow), or no candidate passes (an infeasible QP, a zero row,
+    extreme scales); the caller then takes the validated path (:func:`_closed_form_floats`,
+    which also decides infeasibility, or the named error)."""
+    au0, au1 = abs(u0), abs(u1)
+    if len(A) == 1:
+        (a0, a1), = A
+        b0 = b[0]
+        v = b0 - (a0 * u0 + a1 * u1)
+        if not -_INF < v < _INF:
+            return None
+        if v <= 0.0 or v <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)):
+            return _pack_m2(u0, u1, -1, None, 1)
+        n2 = a0 * a0 + a1 * a1
+        if not 1e-300 < n2 < _INF:
+            return None
+        lam = v / n2
+        x0, x1 = u0 + lam * a0, u1 + lam * a1
+        if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+            return None
+        s = (a0 * x0 + a1 * x1) - b0
+        w0, w1 = abs(x0), abs(x1)
+        if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
+            return _pack_m2(x0, x1, 0, [lam], 1)
+        return None
+    (a0, a1), (c0, c1) = A
+    b0, b1 = b
+    v0 = b0 - (a0 * u0 + a1 * u1)
+    v1 = b1 - (c0 * u0 + c1 * u1)
+    if not (-_INF < v0 < _INF and -_INF < v1 < _INF):
+        return None
+    if ((v0 <= 0.0 or v0 <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)))
+            and (v1 <= 0.0 or v1 <= EXACT_RTOL * (abs(b1) + (abs(c0) * au0 + abs(c1) * au1)))):
+        return _pack_m2(u0, u1, -1, None, 2)
+    n0, n1 = a0 * a0 + a1 * a1, c0 * c0 + c1 * c1
+    for i in (0, 1):
+        v, n2, p0, p1 = (v0, n0, a0, a1) if i == 0 else (v1, n1, c0, c1)
+        if v <= 0 or not 1e-300 < n2 < _INF:
+            continue
+        lam = v / n2
+        x0, x1 = u0 + lam * p0, u1 + lam * p1
+        if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
+            return _pack_m2(x0, x1, i, [lam, 0.0] if i == 0 else [0.0, lam], 2)
+    g01 = a0 * c0 + a1 * c1
+    det = n0 * n1 - g01 * g01
+    if -_INF < det < _INF and det > 1e-14 * n0 * n1:
+        l0 = (n1 * v0 - g01 * v1) / det
+        l1 = (n0 * v1 - g01 * v0) / det
+        if l0 >= 0 and l1 >= 0:
+            x0, x1 = u0 + l0 * a0 + l1 * c0, u1 + l0 * a1 + l1 * c1
+            if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
+                return _pack_m2(x0, x1, 2, [l0, l1], 2)
+    return None
+
+
+def _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1) -> bool:
+    """:func:`_rows_ok` (:data:`EXACT_RTOL`) of the candidate ``x`` on two rows, ``m = 2``."""
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return False
+    s0 = (a0 * x0 + a1 * x1) - b0
+    s1 = (c0 * x0 + c1 * x1) - b1
+    if s0 >= 0.0 and s1 >= 0.0:
+        return True
+    w0, w1 = abs(x0), abs(x1)
+    w0, w1 = w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1
+    return (s0 >= 0.0 or _ok_row(s0, b0, a0, a1, w0, w1)) and (s1 >= 0.0 or _ok_row(s1, b1, c0, c1, w0, w1))
+
+
 _ACTIVE = {key: np.array(v, bool) for key, v in {
     (1, -1): (False,), (1, 0): (True,), (2, -1): (False, False), (2, 0): (True, False),
     (2, 1): (False, True), (2, 2): (True, True), (0, -1): ()}.items()}   # templates, copied per result
@@ -287,6 +367,25 @@ def _pack_closed(sol, k: int) -> FilterResult:
     else:
         r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=_ACTIVE[k, sol[1]].copy(),
                           multipliers=np.array(sol[2]), method="closed_form", retries=0)
+    return r
+
+
+_ZEROS = {k: np.zeros(k) for k in range(3)}
+#: ``_ACTIVE_BY_CODE[k][code]``: the templates of ``_ACTIVE`` indexed by the active code (-1 last)
+_ACTIVE_BY_CODE = {1: [_ACTIVE[1, 0], _ACTIVE[1, -1]],
+                   2: [_ACTIVE[2, 0], _ACTIVE[2, 1], _ACTIVE[2, 2], _ACTIVE[2, -1]]}
+_array = np.array
+
+
+def _pack_m2(x0: float, x1: float, code: int, mult: list | None, k: int) -> FilterResult:
+    """:func:`_pack_closed` for ``m = 2`` (``mult`` None: all zero; ``method`` and ``retries``
+    are the class defaults ``"closed_form"`` and 0)."""
+    r = _new_result(FilterResult)
+    d = r.__dict__
+    d["u"] = _array([x0, x1])
+    d["status"] = OPTIMAL
+    d["active"] = _ACTIVE_BY_CODE[k][code].copy()
+    d["multipliers"] = _ZEROS[k].copy() if mult is None else _array(mult)
     return r
 
 
@@ -585,6 +684,8 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
 
 _METHODS = ("auto", "closed_form", "daqp", "cvxpy")
 _F64 = np.dtype(np.float64)
+_ND = np.ndarray
+_SHAPE2, _SHAPE12, _SHAPE2_2 = (2,), (1, 2), (2, 2)
 
 
 def _floats(v, ndim: int):
@@ -648,6 +749,16 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
+    if (u_min is None and u_max is None and type(u_ref) is _ND and type(A) is _ND and type(b) is _ND
+            and (method == "auto" or method == "closed_form") and u_ref.dtype is _F64 and A.dtype is _F64
+            and b.dtype is _F64 and u_ref.shape == _SHAPE2):
+        # m = 2 and one or two rows: the unrolled closed form on the floats
+        sh = A.shape
+        if (sh == _SHAPE12 or sh == _SHAPE2_2) and b.shape == sh[:1]:
+            u0, u1 = u_ref.tolist()
+            r = _closed_form_m2(u0, u1, A.tolist(), b.tolist())     # finiteness checked there
+            if r is not None:
+                return r
     fast = _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
     if fast is not None:
         return fast

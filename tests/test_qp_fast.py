@@ -6,6 +6,8 @@ Every "optimal" result must satisfy every row to a tolerance relative to that ro
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -312,3 +314,44 @@ def test_float_row_check_matches_satisfies_rows():
             assert got == ref
             n_true += ref; n_false += not ref
     assert n_true > 500 and n_false > 500
+
+
+@pytest.mark.parametrize("k", [1, 2])
+@pytest.mark.parametrize("family", ["generic", "degenerate", "scales"])
+def test_unrolled_m2_closed_form_is_the_generic_float_path(k, family):
+    """qp._closed_form_m2 (the per-call path for m = 2) returns the same bits as the generic float
+    enumeration qp._closed_form_floats, or declines (None) only where the generic path needs its
+    unit-row stage or reports infeasibility; infeasible instances reach "infeasible" via cbf_qp."""
+    n_declined = n_inactive = n_active = 0
+    for u_ref, A, b in instances(1500, k, 2, 77 + k + len(family), family):
+        ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
+        ref = qp._closed_form_floats(ul, Al, bl)
+        got = qp._closed_form_m2(ul[0], ul[1], Al, bl)
+        if got is None:
+            n_declined += 1
+            r = cbf_qp(u_ref, A, b)
+            assert r.status == ("infeasible" if ref is None else "optimal")
+            continue
+        assert ref is not None
+        assert got.u.tolist() == list(ref[0]) and got.multipliers.tolist() == list(ref[2])
+        assert got.active.tolist() == qp._pack_closed(ref, k).active.tolist()
+        assert got.method == "closed_form" and got.retries == 0 and got.ok
+        assert got == replace(got)            # the class defaults read as fields
+        n_inactive += ref[1] == -1; n_active += ref[1] != -1
+    assert n_inactive > 100 and n_active > 100
+    if family == "degenerate" and k == 2:
+        assert n_declined > 10
+
+
+def test_unrolled_path_rejects_non_finite_input():
+    u, A, b = np.array([0.5, 0.0]), np.array([[1.0, 0.0], [0.0, 1.0]]), np.array([1.0, -1.0])
+    for arr, name in ((u, "u_ref"), (A, "A"), (b, "b")):
+        for bad in (np.nan, np.inf, -np.inf):
+            for i in range(arr.size):
+                args = {"u_ref": u.copy(), "A": A.copy(), "b": b.copy()}
+                args[name].flat[i] = bad
+                with pytest.raises(CbfkitError, match=name):
+                    cbf_qp(args["u_ref"], args["A"], args["b"])
+                if name == "u_ref" or i < 2 - (name == "b"):        # an entry of the first row
+                    with pytest.raises(CbfkitError, match=name):
+                        cbf_qp(args["u_ref"], args["A"][:1], args["b"][:1])

@@ -27,6 +27,10 @@ class ControlAffine:
     batched : bool
         True if ``f`` and ``g`` also accept a batch ``(N, n) -> (N, n), (N, n, m)``
         (used by :meth:`cbfkit.qp.SafetyFilter.batch`).
+    linear : ``(F (n, n), G (n, m))`` or None
+        Set when ``f(x) = F x`` and ``g(x) = G`` (a linear time-invariant system): a safety
+        filter then evaluates its rows on Python floats without calling ``f`` and ``g``
+        (checked against ``f``, ``g`` when the filter is built). None: unknown.
 
     Examples
     --------
@@ -46,6 +50,7 @@ class ControlAffine:
     f: Callable[[np.ndarray], np.ndarray]
     g: Callable[[np.ndarray], np.ndarray]
     batched: bool = False
+    linear: tuple[np.ndarray, np.ndarray] | None = None
 
     def __call__(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Vector field ``f(x) + g(x) u``, shape ``(n,)``."""
@@ -68,7 +73,7 @@ def single_integrator(n: int = 2) -> ControlAffine:
     def g(x):
         return eye.copy() if np.ndim(x) == 1 else np.broadcast_to(eye, np.shape(x)[:-1] + (n, n))   # read-only view
 
-    return ControlAffine(f"single_integrator_{n}d", n, n, f, g, batched=True)
+    return ControlAffine(f"single_integrator_{n}d", n, n, f, g, batched=True, linear=(np.zeros((n, n)), np.eye(n)))
 
 
 def double_integrator_matrices() -> tuple[np.ndarray, np.ndarray]:
@@ -86,7 +91,7 @@ def double_integrator_matrices() -> tuple[np.ndarray, np.ndarray]:
 def double_integrator() -> ControlAffine:
     """The 2-D double integrator as a :class:`ControlAffine` system."""
     A, B = double_integrator_matrices()
-    return ControlAffine("double_integrator_2d", 4, 2, lambda x: A @ x, lambda x: B.copy())
+    return ControlAffine("double_integrator_2d", 4, 2, lambda x: A @ x, lambda x: B.copy(), linear=(A.copy(), B.copy()))
 
 
 def double_integrator_discrete(dt: float) -> tuple[np.ndarray, np.ndarray]:

@@ -930,6 +930,7 @@ class SafetyFilter:
     method: str = "auto"
     disturbance_bound: float = 0.0
     _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         from .barriers import QuadraticBarrier
@@ -939,6 +940,30 @@ class SafetyFilter:
             # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
             quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
             object.__setattr__(self, "_quad", quad)
+            object.__setattr__(self, "_plan", self._float_plan())
+
+    def _float_plan(self):
+        """What the per-call float path needs, checked once here: the state and input shapes,
+        the bounds as floats (or None), the first two rows of ``F`` (None if zero) and ``G`` of a
+        linear system (``system.linear``, verified against ``f`` and ``g`` at a probe state), or
+        None to call ``f`` and ``g``. None (no float path) when a bound is not finite."""
+        n, m = self.system.n, self.system.m
+        lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
+        if lo is False or hi is False:
+            return None
+        lin = getattr(self.system, "linear", None)
+        if lin is not None:
+            F, G = (np.asarray(M, dtype=float) for M in lin)
+            if F.shape != (n, n) or G.shape != (n, m) or not (np.all(np.isfinite(F)) and np.all(np.isfinite(G))):
+                raise CbfkitError(f"system.linear must be finite (F, G) of shapes ({n}, {n}), ({n}, {m}), "
+                                  f"got shapes {F.shape}, {G.shape}")
+            probe = np.linspace(0.5, 1.5, n)
+            if not (np.allclose(self.system.f(probe), F @ probe, rtol=1e-12, atol=1e-12)
+                    and np.allclose(self.system.g(probe), G, rtol=1e-12, atol=1e-12)):
+                raise CbfkitError("system.linear = (F, G) does not match f(x) = F x, g(x) = G at a probe state")
+            lin = (None if not F[:2].any() else F[:2].tolist(), G[:2].tolist())
+        closed = lo is None and hi is None and m == 2 and len(self._quad) <= 2 and self.method in ("auto", "closed_form")
+        return (n,), (m,), lo, hi, lin, closed
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(A, b, h)`` of the CBF rows at state ``x``."""
@@ -956,11 +981,19 @@ class SafetyFilter:
 
     def _float_rows(self, x: np.ndarray, xl: list):
         """:meth:`rows` on Python floats (quadratic barriers, default position, linear alpha)."""
-        f, g = self.system.f(x).tolist(), self.system.g(x).tolist()
-        f0, f1, g0, g1 = f[0], f[1], g[0], g[1]
+        lin = self._plan[4]
+        if lin is None:
+            f, g = self.system.f(x).tolist(), self.system.g(x).tolist()
+            f0, f1, g0, g1 = f[0], f[1], g[0], g[1]
+        else:
+            F, (g0, g1) = lin
+            f0, f1 = (0.0, 0.0) if F is None else (sum(map(mul, r, xl)) for r in F)
         px, py = xl[0], xl[1]
         gain, dbar = self.alpha.gain, self.disturbance_bound
         A, b, h = [], [], []
+        two = len(g0) == 2
+        if two:
+            g00, g01, g10, g11 = g0[0], g0[1], g1[0], g1[1]
         for cx, cy, e00, e01, e10, e11, r2 in self._quad:
             dx, dy = px - cx, py - cy
             ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy      # E (p - c)
@@ -969,26 +1002,31 @@ class SafetyFilter:
             bi = -(gx * f0 + gy * f1 + gain * hi)                  # -(L_f h + alpha(h))
             if dbar:
                 bi += math.hypot(gx, gy) * dbar
-            A.append([gx * u + gy * v for u, v in zip(g0, g1)])    # L_g h
+            # L_g h
+            A.append([gx * g00 + gy * g10, gx * g01 + gy * g11] if two else [gx * u + gy * v for u, v in zip(g0, g1)])
             b.append(bi)
             h.append(hi)
         return A, b, h
 
     def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
-        if (self._quad is not None and type(x) is np.ndarray and type(u_ref) is np.ndarray
-                and x.dtype == np.float64 and u_ref.dtype == np.float64
-                and x.shape == (self.system.n,) and u_ref.shape == (self.system.m,)):
+        plan = self._plan
+        if (plan is not None and type(x) is _ND and type(u_ref) is _ND and x.dtype is _F64
+                and u_ref.dtype is _F64 and x.shape == plan[0] and u_ref.shape == plan[1]):
             xl, ul = x.tolist(), u_ref.tolist()
-            if math.isfinite(sum(xl) + sum(ul)):
+            t = sum(xl) + sum(ul)
+            if t - t == 0.0:                   # finite (an overflowing sum: the checks below)
                 A, b, h = self._float_rows(x, xl)
-                m = len(ul)
-                lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
-                if math.isfinite(sum(b) + sum([sum(a) for a in A])) and lo is not False and hi is not False:
+                if plan[5]:                    # m = 2, <= 2 rows, no bounds: unrolled closed form
+                    r = _closed_form_m2(ul[0], ul[1], A, b)
+                    if r is not None:
+                        return r, _array(h)
+                m, lo, hi = len(ul), plan[2], plan[3]
+                if math.isfinite(sum(b) + sum([sum(a) for a in A])):
                     if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
-                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), np.array(h)
+                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), _array(h)
                     if self.method in ("auto", "daqp") and (lo is None or hi is None
                                                             or all(x <= y for x, y in zip(lo, hi))):
-                        return _general(ul, A, b, lo, hi, m, self.method, None, None), np.array(h)
+                        return _general(ul, A, b, lo, hi, m, self.method, None, None), _array(h)
                 return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)
         x = self.system.check_state(x)
@@ -1053,20 +1091,12 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
         position, position_jacobian = _planar_position, _PlanarSelector(system.n)
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
+    m = system.m
+    u_min, u_max = _as_bound("u_min", u_min, m), _as_bound("u_max", u_max, m)     # once, here
+    if u_min is not None and u_max is not None and np.any(u_min > u_max):
+        raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,
-                        _as_bound_lazy("u_min", u_min, system.m), _as_bound_lazy("u_max", u_max, system.m),
-                        method, disturbance_bound)
-def _as_bound_lazy(name: str, value, m: int):
-    """Shape-check a bound at construction; NaN is reported at the first call (by :func:`cbf_qp`)."""
-    if value is None:
-        return None
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise CbfkitError(f"{name} must be a numeric array, got {value!r}") from None
-    if a.shape not in ((), (1,), (m,)):
-        raise CbfkitError(f"{name} must be a scalar or have shape ({m},), got shape {a.shape}")
-    return np.broadcast_to(a, (m,))
+                        u_min, u_max, method, disturbance_bound)
 
 
 from .kkt import clf_cbf_qp  # noqa: E402,F401  (paper A eqs. 34-50)

@@ -13,7 +13,7 @@ import pytest
 
 from cbfkit import qp
 from cbfkit.barriers import disk, ellipse
-from cbfkit.dynamics import single_integrator, unicycle
+from cbfkit.dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from cbfkit.errors import CbfkitError
 from cbfkit.qp import (EXACT_RTOL, FilterResult, cbf_qp, cbf_qp_batch, make_safety_filter,
                        satisfies_rows)
@@ -249,7 +249,7 @@ def _generic(filt, x, u_ref):
 @pytest.mark.parametrize("system,nb,dbar,bounds", [
     (single_integrator(2), 1, 0.0, False), (single_integrator(2), 2, 0.3, False),
     (single_integrator(2), 3, 0.0, False), (single_integrator(2), 2, 0.0, True),
-    (unicycle(), 2, 0.0, False)])
+    (unicycle(), 2, 0.0, False), (double_integrator(), 2, 0.0, False), (double_integrator(), 1, 0.2, True)])
 def test_safety_filter_paths_agree(system, nb, dbar, bounds):
     lim = dict(u_min=-1.5, u_max=1.5) if bounds else {}
     filt = make_safety_filter(system, BARS[:nb], 1.3, disturbance_bound=dbar, **lim)
@@ -277,6 +277,30 @@ def test_safety_filter_fast_path_validates():
         filt(np.array([2.0, 0.0]), np.array([np.inf, 0.0]))
     with pytest.raises(CbfkitError, match="U_ref"):
         filt.batch(np.zeros((3, 2)) + 2, np.zeros((2, 2)))
+
+
+def test_filter_is_validated_once_when_built():
+    si = single_integrator(2)
+    with pytest.raises(CbfkitError, match="u_min"):
+        make_safety_filter(si, BARS[:1], 1.0, u_min=np.array([np.nan, 0.0]))
+    with pytest.raises(CbfkitError, match="u_max"):
+        make_safety_filter(si, BARS[:1], 1.0, u_max=np.inf)
+    with pytest.raises(CbfkitError, match="u_min must be <= u_max"):
+        make_safety_filter(si, BARS[:1], 1.0, u_min=1.0, u_max=-1.0)
+    # a system that declares a wrong linear form is caught at build, not used silently
+    wrong = ControlAffine("wrong", 2, 2, si.f, si.g, linear=(np.eye(2), np.eye(2)))
+    with pytest.raises(CbfkitError, match="linear"):
+        make_safety_filter(wrong, BARS[:1], 1.0)
+    bad_shape = ControlAffine("bad", 2, 2, si.f, si.g, linear=(np.zeros((2, 2)), np.eye(3)))
+    with pytest.raises(CbfkitError, match="linear"):
+        make_safety_filter(bad_shape, BARS[:1], 1.0)
+    # the linear plan skips f and g per call: the same answer as a system without it
+    plain = ControlAffine("plain", 2, 2, si.f, si.g)
+    x, u = np.array([1.2, 0.4]), np.array([-2.0, 0.3])
+    r1, h1 = make_safety_filter(si, BARS[:2], 1.0)(x, u)
+    r2, h2 = make_safety_filter(plain, BARS[:2], 1.0)(x, u)
+    assert r1.u.tolist() == r2.u.tolist() and r1.multipliers.tolist() == r2.multipliers.tolist()
+    assert h1.tolist() == h2.tolist() and r1.method == r2.method == "closed_form"
 
 
 def test_custom_position_and_alpha_take_the_generic_path():
@@ -336,7 +360,8 @@ def test_unrolled_m2_closed_form_is_the_generic_float_path(k, family):
         assert got.u.tolist() == list(ref[0]) and got.multipliers.tolist() == list(ref[2])
         assert got.active.tolist() == qp._pack_closed(ref, k).active.tolist()
         assert got.method == "closed_form" and got.retries == 0 and got.ok
-        assert got == replace(got)            # the class defaults read as fields
+        rep = replace(got, status="optimal")   # the class defaults read as fields
+        assert (rep.method, rep.retries) == ("closed_form", 0) and rep.u is got.u
         n_inactive += ref[1] == -1; n_active += ref[1] != -1
     assert n_inactive > 100 and n_active > 100
     if family == "degenerate" and k == 2:

@@ -499,6 +499,85 @@ def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
     return done, U, act, mult
 
 
+def _accept_m2(x0, x1, au0, au1, rows) -> np.ndarray:
+    """:func:`_accept_c` for ``m = 2``: rows ``(a0, a1, b, |a0|, |a1|, |b|)`` of ``(n,)`` arrays."""
+    ok = np.isfinite(x0) & np.isfinite(x1)
+    w0, w1 = np.maximum(np.abs(x0), au0), np.maximum(np.abs(x1), au1)
+    for a0, a1, bi, ab0, ab1, abi in rows:
+        slack = (a0 * x0 + a1 * x1) - bi
+        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))))
+    return ok
+
+
+def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
+    """:func:`_closed_form_batch` for ``m = 2`` in component form: ``u0, u1 (n,)`` the nominal
+    inputs, ``rows`` ``k <= 2`` tuples ``(a0, a1, b)`` of ``(n,)`` arrays (finite). The same
+    candidates in the same order with the same arithmetic and acceptance test as
+    :func:`_closed_form_batch` (and the per-call path); the first stage runs on the instances
+    ``u_ref`` does not solve, and the instances it leaves open (zero rows, extreme scales,
+    infeasible) go to :func:`_closed_form_batch`. Returns ``(ok, U, active, mult)``."""
+    n, k = u0.shape[0], len(rows)
+    U = np.empty((n, 2))
+    act = np.zeros((n, k), bool)
+    mult = np.zeros((n, k))
+    U[:, 0], U[:, 1] = u0, u1
+    ok = np.ones(n, bool)
+    with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
+        au0, au1 = np.abs(u0), np.abs(u1)
+        V, done = [], None
+        for a0, a1, bi in rows:          # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
+            v = bi - (a0 * u0 + a1 * u1)
+            feas = (v <= 0) | (v <= EXACT_RTOL * (np.abs(bi) + (np.abs(a0) * au0 + np.abs(a1) * au1)))
+            V.append(v)
+            done = feas if done is None else done & feas
+        idx = np.flatnonzero(~done)
+        if idx.size == 0:
+            return ok, U, act, mult
+        s0, s1, as0, as1 = u0[idx], u1[idx], au0[idx], au1[idx]
+        R = []
+        for (a0, a1, bi), v in zip(rows, V):
+            r0, r1, rb = a0[idx], a1[idx], bi[idx]
+            R.append((r0, r1, rb, np.abs(r0), np.abs(r1), np.abs(rb), v[idx], r0 * r0 + r1 * r1))
+        chk = [r[:6] for r in R]
+        open_ = np.ones(idx.size, bool)
+        cands = []
+        for i, (r0, r1, _, _, _, _, v, n2) in enumerate(R):           # row i alone
+            valid = (v > 0) & (n2 > 1e-300) & (n2 < np.inf)
+            lam = np.where(valid, v / np.where(valid, n2, 1.0), 0.0)
+            cands.append((valid, i, lambda lam=lam, r0=r0, r1=r1: (s0 + lam * r0, s1 + lam * r1),
+                          [lam if j == i else None for j in range(k)]))
+        if k == 2:                                                        # both rows
+            (a0, a1, _, _, _, _, v0, n0), (c0, c1, _, _, _, _, v1, n1) = R
+            g01 = a0 * c0 + a1 * c1
+            det = n0 * n1 - g01 * g01
+            valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
+            d = np.where(valid, det, 1.0)
+            l0 = (n1 * v0 - g01 * v1) / d
+            l1 = (n0 * v1 - g01 * v0) / d
+            valid &= (l0 >= 0) & (l1 >= 0)
+            cands.append((valid, 2, lambda: (s0 + l0 * a0 + l1 * c0, s1 + l0 * a1 + l1 * c1), [l0, l1]))
+        for valid, code, point, mu in cands:
+            take = open_ & valid
+            if not take.any():
+                continue
+            x0, x1 = point()
+            take &= _accept_m2(x0, x1, as0, as1, chk)
+            j = idx[take]
+            U[j, 0], U[j, 1] = x0[take], x1[take]
+            act[j] = _ACT_ROWS[k][code]
+            for c, lam in enumerate(mu):
+                if lam is not None:
+                    mult[j, c] = lam[take]
+            open_ &= ~take
+        rest = idx[open_]
+        if rest.size:                  # the unit-row stage and infeasibility: the general batch
+            A = np.stack([np.stack([r[0][rest], r[1][rest]], axis=1) for r in rows], axis=1)
+            B = np.stack([r[2][rest] for r in rows], axis=1)
+            okr, Ur, actr, multr = _closed_form_batch(np.stack([u0[rest], u1[rest]], axis=1), A, B)
+            ok[rest], U[rest], act[rest], mult[rest] = okr, Ur, actr, multr
+    return ok, U, act, mult
+
+
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
                   "CLARABEL": {}}
 
@@ -852,12 +931,24 @@ def cbf_qp_batch(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto") -
     return _batch(U, A, b, u_min, u_max, method)
 
 
+def _closed_batch_result(ok, U, act, mult) -> FilterBatch:
+    """The :class:`FilterBatch` of a batched closed form."""
+    n = ok.shape[0]
+    status = np.full(n, OPTIMAL, dtype=f"<U{len(INFEASIBLE)}")
+    if not ok.all():
+        status[~ok] = INFEASIBLE
+    return FilterBatch(U, status, act, mult, np.full(n, "closed_form"), np.zeros(n, int))
+
+
 def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
     n, k, m = A.shape
     if method in ("auto", "closed_form") and u_min is None and u_max is None and k <= 2:
-        ok, Uo, act, mult = _closed_form_batch(U, A, b)
-        return FilterBatch(Uo, np.where(ok, OPTIMAL, INFEASIBLE), act, mult,
-                           np.full(n, "closed_form"), np.zeros(n, int))
+        if m == 2 and k:
+            ok, Uo, act, mult = _closed_form_batch_m2(
+                U[:, 0].copy(), U[:, 1].copy(), [(A[:, i, 0].copy(), A[:, i, 1].copy(), b[:, i].copy()) for i in range(k)])
+        else:
+            ok, Uo, act, mult = _closed_form_batch(U, A, b)
+        return _closed_batch_result(ok, Uo, act, mult)
     res = [cbf_qp(U[i], A[i], b[i], u_min, u_max, method=method) for i in range(n)]
     Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)
     return FilterBatch(Uo, np.array([r.status for r in res]), np.array([r.active for r in res]).reshape(n, k),
@@ -1061,11 +1152,58 @@ class SafetyFilter:
     def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
         """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
         ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``)."""
+        plan = self._plan
+        if plan is not None and plan[5] and plan[4] is not None:
+            # linear system, m = 2, <= 2 rows, no bounds: rows and QP in component form
+            X = as_array("X", X, (None, self.system.n))
+            U = as_array("U_ref", U_ref, (X.shape[0], 2))
+            rows, h = self._component_rows(X)
+            if not all(np.all(np.isfinite(a0)) and np.all(np.isfinite(a1)) and np.all(np.isfinite(bi))
+                       for a0, a1, bi in rows):
+                raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
+            return _closed_batch_result(*_closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(), rows)), h
         A, b, h = self.batch_rows(X)
         U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
             raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
         return _batch(U, A, b, self.u_min, self.u_max, self.method), h
+
+    def _component_rows(self, X: np.ndarray):
+        """:meth:`batch_rows` of a linear system with ``m = 2`` as component arrays: a list of
+        ``(a0, a1, b)`` per barrier (``(N,)`` each) and ``h (N, k)``. The same formulas, with
+        the products by the constant coefficients that are exactly 0 or 1 left out (the same
+        values up to the sign of a zero)."""
+        F, (g0, g1) = self._plan[4]
+        cols = [np.ascontiguousarray(X[:, j]) for j in range(X.shape[1])]
+        px, py = cols[0], cols[1]
+        f0, f1 = (None, None) if F is None else (_lin_comb(r, cols) for r in F)
+        gain, dbar = self.alpha.gain, self.disturbance_bound
+        rows, h = [], np.empty((X.shape[0], len(self._quad)))
+        for i, (cx, cy, e00, e01, e10, e11, r2) in enumerate(self._quad):
+            dx, dy = px - cx, py - cy
+            ex, ey = _lin_comb((e00, e01), (dx, dy)), _lin_comb((e10, e11), (dx, dy))   # E (p - c)
+            hi = dx * ex + dy * ey - r2
+            h[:, i] = hi
+            gx, gy = 2.0 * ex, 2.0 * ey                                                  # dh/dp
+            t = hi if gain == 1.0 else gain * hi
+            bi = -(t if F is None else gx * f0 + gy * f1 + t)                           # -(L_f h + alpha(h))
+            if dbar:
+                bi = bi + np.hypot(gx, gy) * dbar
+            rows.append((_lin_comb((g0[0], g1[0]), (gx, gy)), _lin_comb((g0[1], g1[1]), (gx, gy)), bi))   # L_g h
+        return rows, h
+
+
+def _lin_comb(coef, arrays) -> np.ndarray:
+    """``sum_j coef_j arrays_j`` left to right over ``(N,)`` arrays, the terms with a coefficient
+    exactly 0 left out and those with exactly 1 not multiplied: the same value as the full sum
+    (up to the sign of a zero) for finite arrays. A result may be one of ``arrays`` (not a copy)."""
+    out = None
+    for c, a in zip(coef, arrays):
+        if c == 0.0:
+            continue
+        t = a if c == 1.0 else c * a
+        out = t if out is None else out + t
+    return np.zeros_like(arrays[0]) if out is None else out
 
 
 def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,

@@ -380,3 +380,18 @@ def test_unrolled_path_rejects_non_finite_input():
                 if name == "u_ref" or i < 2 - (name == "b"):        # an entry of the first row
                     with pytest.raises(CbfkitError, match=name):
                         cbf_qp(args["u_ref"], args["A"][:1], args["b"][:1])
+
+
+@pytest.mark.parametrize("k", [1, 2])
+@pytest.mark.parametrize("family", ["generic", "degenerate", "scales"])
+def test_batched_m2_is_the_general_batch(k, family):
+    """The component-form batch for m = 2 (qp._closed_form_batch_m2, with its hand-off of the
+    open instances) gives the bits of the general batched closed form, statuses included."""
+    data = instances(1500, k, 2, 300 + k + len(family), family)
+    U = np.array([d[0] for d in data]); A = np.array([d[1] for d in data]); B = np.array([d[2] for d in data])
+    ref = qp._closed_form_batch(U, A, B)
+    got = qp._closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(),
+                                   [(A[:, i, 0].copy(), A[:, i, 1].copy(), B[:, i].copy()) for i in range(k)])
+    for r, g in zip(ref, got):
+        np.testing.assert_array_equal(g, r)
+    assert ref[0].any() and (family != "degenerate" or k == 1 or not ref[0].all())

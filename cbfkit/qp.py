@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from operator import mul
+from operator import le, mul
 from typing import Callable, Sequence
 
 import numpy as np
@@ -676,45 +676,81 @@ _DAQP_INF = 1e30          # DAQP's "no bound"
 _DAQP_OPTS = {"primal_tol": 1e-12}
 
 
-def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None):
+def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None, A_arr=None):
     """One DAQP solve on the normalised problem (unit rows, ``u = s w`` as in
-    :func:`_cvxpy_attempt` with ``scaled=True``), on validated Python-float data. Returns
-    ``(u, multipliers)`` (lists, original units), or ``None`` if DAQP is not installed, fails,
-    reports infeasibility, or its point does not pass the row check (:func:`_rows_ok`,
-    :data:`DAQP_RTOL`)."""
+    :func:`_cvxpy_attempt` with ``scaled=True``), on validated Python-float data (``A_arr``:
+    optionally ``A`` as a float64 ``(k, m)`` array, saving its conversion). Returns
+    ``(u, multipliers, active)`` (lists, original units; ``active`` as :func:`_active_rows`), or
+    ``None`` if DAQP is not installed, fails, reports infeasibility, or its point does not pass
+    the row check (:func:`_rows_ok`, :data:`DAQP_RTOL`)."""
     daqp = _daqp_module()
     if daqp is None:
         return None
     m, k = len(u_ref), len(A)
     s = max(map(abs, u_ref))
-    nrm, An, bn = [], [], []
-    for a, bi in zip(A, b):
-        n = _row_norm(a) or 1.0
-        nrm.append(n)
-        An.append([x / n for x in a])
-        bn.append(bi / n)
+    nrm = [math.hypot(*a) or 1.0 for a in A]
+    bn = [bi / n for bi, n in zip(b, nrm)]
+    if m == 2:                                # the unit rows on floats (no array division)
+        An = _array([[a0 / n, a1 / n] for (a0, a1), n in zip(A, nrm)]) if k else np.zeros((0, 2))
+    else:
+        An = (_array(A) if A_arr is None else A_arr) / _array(nrm)[:, None] if k else np.zeros((0, m))
     if s == 0.0:
         mags = [abs(v) for lim in (lo, hi) if lim is not None for v in lim] or [abs(v) for v in bn]
         s = max(mags, default=0.0) or 1.0
-    upper, lower = [_DAQP_INF] * k, [v / s for v in bn]
+    lower = [v / s for v in bn]
     if lo is not None or hi is not None:     # simple bounds come first in DAQP's bounds
-        upper = ([_DAQP_INF] * m if hi is None else [v / s for v in hi]) + upper
+        upper = _array(([_DAQP_INF] * m if hi is None else [v / s for v in hi]) + [_DAQP_INF] * k)
         lower = ([-_DAQP_INF] * m if lo is None else [v / s for v in lo]) + lower
+    else:
+        upper = _DAQP_UPPER.get(k)
+        if upper is None:
+            upper = _DAQP_UPPER.setdefault(k, np.full(k, _DAQP_INF))
     try:
-        w, _, flag, info = daqp.solve(_EYE[m] if m < len(_EYE) else np.eye(m),
-                                      np.array([-v / s for v in u_ref]),
-                                      np.array(An).reshape(k, m), np.array(upper), np.array(lower),
-                                      **_DAQP_OPTS)
+        w, _, flag, info = daqp.solve(_EYE[m] if m < len(_EYE) else np.eye(m), _array([-v / s for v in u_ref]),
+                                      An, upper, _array(lower), **_DAQP_OPTS)
     except Exception:       # noqa: BLE001  (a crash of the back end is a failed attempt)
         return None
     if flag != 1:
         return None
     u = [v * s for v in w.tolist()]
-    if not _rows_ok(u, A, b, u_ref, DAQP_RTOL, lo, hi):
+    active = _rows_ok_active(u, A, b, u_ref, DAQP_RTOL, lo, hi)
+    if active is None:
         return None
     lam = info["lam"].tolist()[-k:] if k else []
     # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
-    return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)]
+    return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)], active
+
+
+def _rows_ok_active(u: list, A: list, b: list, uref: list, rtol: float, lo: list | None,
+                    hi: list | None) -> list | None:
+    """:func:`_rows_ok` and :func:`_active_rows` in one pass over the rows: the active flags if
+    ``u`` passes the row check, else None."""
+    t = sum(u)
+    if t - t != 0.0 and not all(-math.inf < x < math.inf for x in u):   # some entry inf or NaN
+        return None
+    w, active = None, []
+    for a, bi in zip(A, b):
+        slack = sum(map(mul, a, u)) - bi
+        active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
+        if slack >= 0.0:
+            continue
+        if slack != slack or slack == -math.inf:
+            return None
+        if w is None:
+            w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
+        if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
+            return None
+    for lim, sign in ((lo, 1.0), (hi, -1.0)):
+        if lim is None:
+            continue
+        for x, y, r in zip(u, lim, uref):
+            slack = sign * (x - y)
+            if slack < 0.0 and not -slack <= rtol * (abs(y) + max(abs(x), abs(r))):
+                return None
+    return active
+
+
+_DAQP_UPPER: dict = {}     # k -> (k,) array of DAQP's "no bound" (DAQP does not write its inputs)
 
 
 _DAQP = []
@@ -739,20 +775,26 @@ def _active_rows(u: list, A: list, b: list) -> list:
     return [abs(sum(map(mul, a, u)) - bi) <= 1e-6 * (1 + abs(bi)) for a, bi in zip(A, b)]
 
 
-def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver, solver_opts) -> FilterResult:
+def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver, solver_opts,
+             A_arr=None) -> FilterResult:
     """Bounds or more than two rows (validated data as float lists): DAQP (``method``
     ``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
     retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
     confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
     counts as one retry."""
-    solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
+    if solver is not None or solver_opts is not None:
+        solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
     tried = 0
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
-        sol = _daqp_attempt(u_ref, A, b, lo, hi)
+        sol = _daqp_attempt(u_ref, A, b, lo, hi, A_arr)
         if sol is not None:
             r = _new_result(FilterResult)
-            r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=np.array(_active_rows(sol[0], A, b), bool),
-                              multipliers=np.array(sol[1]), method="daqp", retries=0)
+            d = r.__dict__
+            d["u"] = _array(sol[0])
+            d["status"] = OPTIMAL
+            d["active"] = _array(sol[2], bool)
+            d["multipliers"] = _array(sol[1])
+            d["method"] = "daqp"
             return r
         tried = 1
     arr = lambda v: None if v is None else np.array(v, dtype=float)   # noqa: E731
@@ -782,7 +824,7 @@ def _bound_floats(v, m: int):
     bound, or ``False`` when it needs the full validation."""
     if v is None:
         return None
-    if type(v) in (float, int) or isinstance(v, np.floating):
+    if type(v) is float or type(v) is int or isinstance(v, np.floating):
         f = float(v)
         return [f] * m if -math.inf < f < math.inf else False
     out = _floats(v, 1)
@@ -808,9 +850,9 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
     if method not in ("auto", "daqp"):
         return None
     lo, hi = _bound_floats(u_min, m), _bound_floats(u_max, m)
-    if lo is False or hi is False or (lo is not None and hi is not None and any(x > y for x, y in zip(lo, hi))):
+    if lo is False or hi is False or (lo is not None and hi is not None and not all(map(le, lo, hi))):
         return None
-    return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts)
+    return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts, A)
 
 
 def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",

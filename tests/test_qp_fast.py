@@ -336,6 +336,11 @@ def test_float_row_check_matches_satisfies_rows():
             got = qp._rows_ok(u.tolist(), A.tolist(), b.tolist(), u_ref.tolist(), rtol,
                               None if lo is None else lo.tolist(), None if hi is None else hi.tolist())
             assert got == ref
+            fused = qp._rows_ok_active(u.tolist(), A.tolist(), b.tolist(), u_ref.tolist(), rtol,
+                                       None if lo is None else lo.tolist(), None if hi is None else hi.tolist())
+            assert (fused is not None) == ref       # the DAQP path's one-pass check and active flags
+            if ref:
+                assert fused == qp._active_rows(u.tolist(), A.tolist(), b.tolist())
             n_true += ref; n_false += not ref
     assert n_true > 500 and n_false > 500
 

@@ -374,11 +374,20 @@ class CentralizedCbfQp:
                                2 * d[:, 0] * sp_, 2 * d[:, 1] * sp_, -2 * d[:, 0] * sp_, -2 * d[:, 1] * sp_,
                                c, s, -s, c])
         aw = rob.lookahead * rob.omega_max        # omega bound as a bound on n . u_p
-        lo = np.concatenate([-self.alpha * h_obs * so, -self.alpha_pair * h_pair * sp_,
-                             np.ravel(np.column_stack([np.full(N, rob.v_min), np.full(N, -aw)]))])
-        hi = np.concatenate([np.full(len(h_obs) + len(d), np.inf),
-                             np.ravel(np.column_stack([np.full(N, rob.v_max), np.full(N, aw)]))])
+        lo_in, hi_in = self._input_bounds(aw)
+        lo = np.concatenate([-self.alpha * h_obs * so, -self.alpha_pair * h_pair * sp_, lo_in])
+        hi = np.concatenate([np.full(len(h_obs) + len(d), np.inf), hi_in])
         return vals, lo, hi, p
+
+    def _input_bounds(self, aw: float):
+        """The input rows' bounds ``(2N,)`` each, ``(v_min, -aw)`` / ``(v_max, aw)`` per agent (cached)."""
+        key = (self.robot.v_min, self.robot.v_max, aw)
+        if getattr(self, "_in_bounds_key", None) != key:
+            N = self.n
+            self._in_bounds = (np.ravel(np.column_stack([np.full(N, self.robot.v_min), np.full(N, -aw)])),
+                               np.ravel(np.column_stack([np.full(N, self.robot.v_max), np.full(N, aw)])))
+            self._in_bounds_key = key
+        return self._in_bounds
 
     def barrier_values(self, states: np.ndarray) -> np.ndarray:
         """Values of *all* barriers at ``states`` ``(N, 3)``: ``N*M`` obstacle rows
@@ -454,12 +463,26 @@ class CentralizedCbfQp:
         """Does ``x`` satisfy every kept row ``lo <= A x <= hi``, each to the tolerance ``tol``
         relative to that row (:func:`cbfkit.qp.satisfies_rows`, ``tol`` also the absolute floor)?"""
         A = self._A_acc
-        A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
+        d = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
+        A.data = d
         b = np.concatenate([lo, -hi[self._n_cbf:]])
         if not np.all(np.isfinite(x)):
             return False
-        neg = np.flatnonzero(A @ x < b)      # only these rows can have a non-zero violation
-        return satisfies_rows(x, A[neg], b[neg], u_ref=up_ref.ravel(), rtol=tol, atol=tol)
+        r = A @ x
+        neg = np.flatnonzero(r < b)          # only these rows can have a non-zero violation
+        if not len(neg):
+            return True
+        # satisfies_rows on the rows neg, by products with |A| and A∘A over all rows (no row
+        # slicing of the sparse matrix): violation / (|b| + |A| w + tol ||a_i||) <= tol
+        w = np.maximum(np.abs(x), np.abs(up_ref.ravel()))
+        A.data = np.abs(d)
+        aw = (A @ w)[neg]
+        A.data = d * d
+        nrm = np.sqrt((A @ np.ones(len(x)))[neg])
+        A.data = d
+        viol = b[neg] - r[neg]
+        scale = np.abs(b[neg]) + aw + tol * nrm
+        return bool(np.all((scale > 0) & (viol / np.where(scale > 0, scale, 1.0) <= tol)))
 
     def row_violations(self, states: np.ndarray, u_p: np.ndarray) -> np.ndarray:
         """Relative violation (:func:`cbfkit.qp.row_violation`) of every kept row (all rows
@@ -615,9 +638,6 @@ class CentralizedCbfQp:
         and all) and satisfies every row, hence is optimal for the full QP. Returns
         ``(x or None, status)``."""
         import daqp
-        from scipy.sparse.csgraph import connected_components
-        import scipy.sparse as sp
-
         N = self.n
         nc = self._n_cbf
         r1, r2 = self._row_agent
@@ -636,6 +656,7 @@ class CentralizedCbfQp:
         dirty = np.ones(N, bool)             # agents whose part must be (re)solved
         ub = np.where(np.isfinite(hi), hi, 1e30); lb = np.where(np.isfinite(lo), lo, -1e30)
         sense0 = np.zeros(self.m_rows, np.intc)   # DAQP cold (sense 0)
+        q0 = -2.0 * u0
         for rnd in range(max_rounds):
             self.last_rounds = rnd + 1
             rows = np.flatnonzero(C)
@@ -644,8 +665,7 @@ class CentralizedCbfQp:
             coupled = np.zeros(N, bool)
             coupled[r1[cbf]] = True
             coupled[r2[cbf]] = True
-            ncomp, lab = connected_components(
-                sp.csr_matrix((np.ones(len(pr)), (r1[pr], r2[pr])), shape=(N, N)), directed=False)
+            ncomp, lab = _components(N, r1[pr], r2[pr])
             # agents with input rows only: clip in the frame (e_i, n_i)
             clip = np.zeros(N, bool); clip[r1[rows]] = True; clip &= ~coupled
             ci = np.flatnonzero(clip)
@@ -664,27 +684,28 @@ class CentralizedCbfQp:
                 rows_c = rows[coupled[r1[rows]] & dirty_comp[lab[r1[rows]]]]
                 rows_c = rows_c[np.argsort(lab[r1[rows_c]], kind="stable")]
                 la, lr = lab[ag], lab[r1[rows_c]]
-                sa = np.flatnonzero(np.r_[True, la[1:] != la[:-1]])
-                ea = np.r_[sa[1:], len(ag)]
+                sa = np.flatnonzero(np.concatenate([[True], la[1:] != la[:-1]]))
+                ea = np.append(sa[1:], len(ag))
                 sr = np.searchsorted(lr, la[sa]); er = np.searchsorted(lr, la[sa], side="right")
                 ci_of = np.full(N, -1); ci_of[la[sa]] = np.arange(len(sa))       # component -> block
                 loc_a = np.empty(N, np.int64); loc_a[ag] = np.arange(len(ag)) - sa[ci_of[la]]
                 loc_r = np.full(self.m_rows, -1); loc_r[rows_c] = np.arange(len(rows_c)) - sr[ci_of[lr]]
                 ncol = 2 * (ea - sa)
-                off = np.r_[0, np.cumsum((er - sr) * ncol)]
+                off = np.concatenate([[0], np.cumsum((er - sr) * ncol)])
                 ent = np.flatnonzero(loc_r[self._rows] >= 0)
                 er_, ec_ = self._rows[ent], self._cols[ent]
                 blk = ci_of[lab[r1[er_]]]
                 flat = np.zeros(int(off[-1]))
                 flat[off[blk] + loc_r[er_] * ncol[blk] + 2 * loc_a[ec_ // 2] + ec_ % 2] = vals[ent]
-                for k in range(len(sa)):
-                    R = ag[sa[k]:ea[k]]
-                    cols = np.ravel(np.column_stack([2 * R, 2 * R + 1]))
-                    rc = rows_c[sr[k]:er[k]]
-                    nk = len(cols)
-                    xc, _, flag, info = daqp.solve(self._eye2(nk), -2.0 * u0[cols],
-                                                   flat[off[k]:off[k + 1]].reshape(len(rc), nk),
-                                                   ub[rc], lb[rc], sense0[:len(rc)])
+                cols_all = np.empty(2 * len(ag), np.int64)          # the columns of agents ag, in order
+                cols_all[0::2], cols_all[1::2] = 2 * ag, 2 * ag + 1
+                for c0, c1, s0, s1, o0, o1 in zip((2 * sa).tolist(), (2 * ea).tolist(), sr.tolist(),
+                                                  er.tolist(), off[:-1].tolist(), off[1:].tolist()):
+                    cols = cols_all[c0:c1]
+                    rc = rows_c[s0:s1]
+                    nk = c1 - c0
+                    xc, _, flag, info = daqp.solve(self._eye2(nk), q0[cols], flat[o0:o1].reshape(s1 - s0, nk),
+                                                   ub[rc], lb[rc], sense0[:s1 - s0])
                     if flag not in (1, 2):
                         return None, (INFEASIBLE if flag == -1 else f"{SOLVER_ERROR}: daqp exit flag {flag}")
                     x[cols] = xc
@@ -699,8 +720,8 @@ class CentralizedCbfQp:
                 # clipped agents: their input rows at a bound are active
                 at_lo, at_hi = np.abs(r[nc:] - lo[nc:]) <= 1e-12, np.abs(r[nc:] - hi[nc:]) <= 1e-12
                 ib = np.flatnonzero(clip[r1[nc:]] & (at_lo | at_hi)) + nc
-                sides = np.r_[np.where(lam_all[act] < 0, 1.0, -1.0), np.where(at_lo[ib - nc], 1.0, -1.0)]
-                self._active = self._active_keys(np.r_[act, ib], sides)
+                sides = np.concatenate([np.where(lam_all[act] < 0, 1.0, -1.0), np.where(at_lo[ib - nc], 1.0, -1.0)])
+                self._active = self._active_keys(np.concatenate([act, ib]), sides)
                 return x, OPTIMAL
             C |= new
             dirty[:] = False
@@ -708,6 +729,37 @@ class CentralizedCbfQp:
             dirty[r1[nr]] = True
             dirty[r2[nr]] = True
         return None, f"{SOLVER_ERROR}: daqp: no convergence in {max_rounds} rounds"
+
+
+def _components(N: int, e1: np.ndarray, e2: np.ndarray) -> tuple[int, np.ndarray]:
+    """Connected components of the graph on ``N`` nodes with edges ``(e1[i], e2[i])``:
+    ``(n_labels, lab (N,))`` with ``lab[i] == lab[j]`` iff ``i`` and ``j`` are connected and every
+    label ``< n_labels``. Few edges (the usual case): a union-find on Python ints (labels are
+    root nodes, ``n_labels = N``); many: scipy's ``connected_components``."""
+    if len(e1) > 400:
+        import scipy.sparse as sp
+        from scipy.sparse.csgraph import connected_components
+
+        return connected_components(sp.csr_matrix((np.ones(len(e1)), (e1, e2)), shape=(N, N)), directed=False)
+    parent: dict = {}
+
+    def find(v: int) -> int:
+        root = v
+        while root in parent:
+            root = parent[root]
+        while v != root:                       # path compression
+            parent[v], v = root, parent[v]
+        return root
+
+    for a, b in zip(e1.tolist(), e2.tolist()):
+        ra, rb = find(a), find(b)
+        if ra != rb:
+            parent[ra] = rb
+    lab = np.arange(N)
+    if parent:
+        keys = list(parent)
+        lab[keys] = [find(v) for v in keys]
+    return N, lab
 
 
 def _has_daqp() -> bool:

@@ -400,3 +400,48 @@ def test_batched_m2_is_the_general_batch(k, family):
     for r, g in zip(ref, got):
         np.testing.assert_array_equal(g, r)
     assert ref[0].any() and (family != "degenerate" or k == 1 or not ref[0].all())
+
+
+# ---------------------------------------------------------------- multi_agent solver internals
+def test_multi_agent_components_match_scipy():
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    from cbfkit.multi_agent import _components
+    rng = np.random.default_rng(3)
+    for N, E in ((1, 0), (5, 3), (50, 40), (200, 150), (300, 500), (100, 0)):
+        e1, e2 = rng.integers(0, N, E), rng.integers(0, N, E)
+        nl, lab = _components(N, e1, e2)
+        _, ref = connected_components(sp.csr_matrix((np.ones(E), (e1, e2)), shape=(N, N)), directed=False)
+        assert lab.shape == (N,) and lab.max(initial=0) < nl
+        same, same_ref = lab[:, None] == lab[None, :], ref[:, None] == ref[None, :]
+        np.testing.assert_array_equal(same, same_ref)
+
+
+def test_multi_agent_acceptance_is_satisfies_rows():
+    """CentralizedCbfQp._accept (matrix-vector products over all rows) decides as
+    satisfies_rows on the violated rows, the test it replaced, at points near the boundary."""
+    from cbfkit.dynamics import lookahead_point
+    from cbfkit.multi_agent import CentralizedCbfQp, _nominal, obstacle_barriers
+    from cbfkit.scenarios.amertet import benchmark_scene
+    sc = benchmark_scene(30)
+    qpm = CentralizedCbfQp(30, obstacle_barriers(sc), sc.robot, sc.alpha, sc.alpha_pair, sc.pair_distance)
+    S = np.asarray(sc.starts, float).reshape(30, 3)
+    up = _nominal(sc, lookahead_point(S, sc.robot.lookahead))
+    st = qpm.solve(S, up, solver="auto")
+    assert st.status == "optimal"
+    vals, lo, hi, _ = qpm._kept_rows(S)
+    rng = np.random.default_rng(0)
+    seen = set()
+    for scale in (0.0, 1e-13, 1e-11, 1e-9, 1e-7, 1e-3):
+        for _ in range(20):
+            x = st.u_p.ravel() + scale * rng.normal(size=60)
+            A = qpm._A_acc
+            A.data = np.concatenate([vals, -vals[qpm._inp_entries]])[qpm._perm_acc]
+            b = np.concatenate([lo, -hi[qpm._n_cbf:]])
+            neg = np.flatnonzero(A @ x < b)
+            for tol in (1e-9, 1e-6):
+                ref = satisfies_rows(x, A[neg], b[neg], u_ref=up.ravel(), rtol=tol, atol=tol)
+                assert qpm._accept(x, vals, lo, hi, up, tol) == ref
+                seen.add(ref)
+    assert seen == {True, False}

@@ -721,6 +721,72 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)], active
 
 
+def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None) -> FilterResult | None:
+    """:func:`_daqp_attempt` and its result for ``m = 2``, unrolled: the same DAQP data (the
+    same bits), the same row check and active flags (:func:`_rows_ok_active`). Returns the
+    ``"daqp"`` :class:`FilterResult`, or ``None`` (``u_ref = 0``, DAQP missing, failing or
+    rejected): the caller then takes :func:`_general`, which repeats the attempt and goes on
+    to cvxpy."""
+    daqp = _daqp_module()
+    au0, au1 = abs(u0), abs(u1)
+    s = au0 if au0 >= au1 else au1
+    if daqp is None or s == 0.0:
+        return None
+    k = len(A)
+    if lo is None and hi is None:
+        lower = []
+        upper = _DAQP_UPPER.get(k)
+        if upper is None:
+            upper = _DAQP_UPPER.setdefault(k, np.full(k, _DAQP_INF))
+    else:                                   # simple bounds come first in DAQP's bounds
+        lower = [-_DAQP_INF, -_DAQP_INF] if lo is None else [lo[0] / s, lo[1] / s]
+        upper = _array(([_DAQP_INF, _DAQP_INF] if hi is None else [hi[0] / s, hi[1] / s]) + [_DAQP_INF] * k)
+    nrm, An = [], []
+    for (a0, a1), bi in zip(A, b):
+        n = math.hypot(a0, a1) or 1.0
+        nrm.append(n)
+        An.append([a0 / n, a1 / n])
+        lower.append(bi / n / s)
+    try:
+        w, _, flag, info = daqp.solve(_EYE[2], _array([-u0 / s, -u1 / s]), _array(An) if k else np.zeros((0, 2)),
+                                      upper, _array(lower), **_DAQP_OPTS)
+    except Exception:       # noqa: BLE001  (a crash of the back end: the general path decides)
+        return None
+    if flag != 1:
+        return None
+    w0, w1 = w.tolist()
+    x0, x1 = w0 * s, w1 * s
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return None
+    rt = DAQP_RTOL
+    ax0, ax1 = abs(x0), abs(x1)
+    v0, v1 = (ax0 if ax0 >= au0 else au0), (ax1 if ax1 >= au1 else au1)
+    active = []
+    for (a0, a1), bi in zip(A, b):          # _rows_ok_active, m = 2
+        slack = (a0 * x0 + a1 * x1) - bi
+        active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
+        if slack < 0.0 and not -slack <= rt * (abs(bi) + (abs(a0) * v0 + abs(a1) * v1)):
+            return None
+    if lo is not None:
+        for x, y, r in ((x0, lo[0], au0), (x1, lo[1], au1)):
+            if x - y < 0.0 and not y - x <= rt * (abs(y) + max(abs(x), r)):
+                return None
+    if hi is not None:
+        for x, y, r in ((x0, hi[0], au0), (x1, hi[1], au1)):
+            if -(x - y) < 0.0 and not x - y <= rt * (abs(y) + max(abs(x), r)):
+                return None
+    lam = info["lam"].tolist()[-k:] if k else []
+    res = _new_result(FilterResult)
+    d = res.__dict__
+    d["u"] = _array([x0, x1])
+    d["status"] = OPTIMAL
+    d["active"] = _array(active, bool)
+    # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
+    d["multipliers"] = _array([max(-l, 0.0) * s / n for l, n in zip(lam, nrm)])
+    d["method"] = "daqp"
+    return res
+
+
 def _rows_ok_active(u: list, A: list, b: list, uref: list, rtol: float, lo: list | None,
                     hi: list | None) -> list | None:
     """:func:`_rows_ok` and :func:`_active_rows` in one pass over the rows: the active flags if
@@ -852,6 +918,10 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
     lo, hi = _bound_floats(u_min, m), _bound_floats(u_max, m)
     if lo is False or hi is False or (lo is not None and hi is not None and not all(map(le, lo, hi))):
         return None
+    if m == 2 and solver is None and solver_opts is None:
+        r = _daqp_m2(ul[0], ul[1], Al, bl, lo, hi)
+        if r is not None:
+            return r
     return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts, A)
 
 
@@ -1159,7 +1229,8 @@ class SafetyFilter:
                         return _pack_closed(_closed_form_floats(ul, A, b), len(A)), _array(h)
                     if self.method in ("auto", "daqp") and (lo is None or hi is None
                                                             or all(x <= y for x, y in zip(lo, hi))):
-                        return _general(ul, A, b, lo, hi, m, self.method, None, None), _array(h)
+                        r = _daqp_m2(ul[0], ul[1], A, b, lo, hi) if m == 2 else None
+                        return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
                 return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)
         x = self.system.check_state(x)

@@ -445,3 +445,30 @@ def test_multi_agent_acceptance_is_satisfies_rows():
                 assert qpm._accept(x, vals, lo, hi, up, tol) == ref
                 seen.add(ref)
     assert seen == {True, False}
+
+
+def test_unrolled_daqp_m2_is_the_general_daqp_path():
+    """qp._daqp_m2 (bounds or > 2 rows, m = 2, per call) gives the bits of the general DAQP
+    path (same DAQP data, same row check, same active flags and multipliers) or declines."""
+    rng = np.random.default_rng(11)
+    n_same = 0
+    for _ in range(400):
+        k = int(rng.integers(0, 7))
+        u_ref = rng.normal(size=2) * 2
+        A = rng.normal(size=(k, 2)) * 10.0 ** rng.uniform(-4, 4, size=(k, 1))
+        b = (rng.normal(size=k) - 0.5) * np.abs(A).sum(axis=1)
+        c = rng.integers(4)
+        lo = -rng.uniform(0.5, 3, size=2) if c in (0, 1) else None
+        hi = rng.uniform(0.5, 3, size=2) if c in (0, 2) else None
+        ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
+        lol, hil = (None if v is None else v.tolist() for v in (lo, hi))
+        got = qp._daqp_m2(ul[0], ul[1], Al, bl, lol, hil)
+        ref = qp._general(ul, Al, bl, lol, hil, 2, "auto", None, None)
+        if got is None:
+            continue
+        n_same += 1
+        assert ref.method == "daqp" and got.method == "daqp" and got.ok and got.retries == 0
+        for f in ("u", "active", "multipliers"):
+            assert getattr(got, f).tolist() == getattr(ref, f).tolist(), f
+        assert satisfies_rows(got.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
+    assert n_same > 250

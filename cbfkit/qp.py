@@ -9,6 +9,12 @@ conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver) w
 the fallback. Every result carries a ``status``; an infeasible QP is reported as
 ``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
 :meth:`SafetyFilter.batch` solve many instances at once (vectorised closed form).
+
+Speed (issue 12; ``scripts/bench_qp.py``): a :class:`SafetyFilter` checks its bounds and its
+system's linear form once when it is built; per call, float64 inputs of two controls
+(``m = 2``) take an unrolled float closed form or an unrolled DAQP call, computing exactly
+what the general float paths compute (the tests compare the bits) and handing every other
+case (non-finite input, infeasible, extreme scales) to the validated general path.
 """
 from __future__ import annotations
 
@@ -318,14 +324,16 @@ def _closed_form_m2(u0: float, u1: float, A: list, b: list) -> FilterResult | No
             and (v1 <= 0.0 or v1 <= EXACT_RTOL * (abs(b1) + (abs(c0) * au0 + abs(c1) * au1)))):
         return _pack_m2(u0, u1, -1, None, 2)
     n0, n1 = a0 * a0 + a1 * a1, c0 * c0 + c1 * c1
-    for i in (0, 1):
-        v, n2, p0, p1 = (v0, n0, a0, a1) if i == 0 else (v1, n1, c0, c1)
-        if v <= 0 or not 1e-300 < n2 < _INF:
-            continue
-        lam = v / n2
-        x0, x1 = u0 + lam * p0, u1 + lam * p1
+    if v0 > 0 and 1e-300 < n0 < _INF:           # row 0 alone
+        lam = v0 / n0
+        x0, x1 = u0 + lam * a0, u1 + lam * a1
         if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-            return _pack_m2(x0, x1, i, [lam, 0.0] if i == 0 else [0.0, lam], 2)
+            return _pack_m2(x0, x1, 0, [lam, 0.0], 2)
+    if v1 > 0 and 1e-300 < n1 < _INF:           # row 1 alone
+        lam = v1 / n1
+        x0, x1 = u0 + lam * c0, u1 + lam * c1
+        if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
+            return _pack_m2(x0, x1, 1, [0.0, lam], 2)
     g01 = a0 * c0 + a1 * c1
     det = n0 * n1 - g01 * g01
     if -_INF < det < _INF and det > 1e-14 * n0 * n1:

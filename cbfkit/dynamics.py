@@ -5,7 +5,7 @@ Shapes: a state ``x`` is ``(n,)``, an input ``u`` is ``(m,)``; ``f(x)`` is ``(n,
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -50,7 +50,7 @@ class ControlAffine:
     f: Callable[[np.ndarray], np.ndarray]
     g: Callable[[np.ndarray], np.ndarray]
     batched: bool = False
-    linear: tuple[np.ndarray, np.ndarray] | None = None
+    linear: tuple[np.ndarray, np.ndarray] | None = field(default=None, compare=False)   # hashable system
 
     def __call__(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         """Vector field ``f(x) + g(x) u``, shape ``(n,)``."""

@@ -296,6 +296,7 @@ def test_filter_is_validated_once_when_built():
         make_safety_filter(bad_shape, BARS[:1], 1.0)
     # the linear plan skips f and g per call: the same answer as a system without it
     plain = ControlAffine("plain", 2, 2, si.f, si.g)
+    assert hash(si) is not None and si == ControlAffine(si.name, 2, 2, si.f, si.g, batched=True)
     x, u = np.array([1.2, 0.4]), np.array([-2.0, 0.3])
     r1, h1 = make_safety_filter(si, BARS[:2], 1.0)(x, u)
     r2, h2 = make_safety_filter(plain, BARS[:2], 1.0)(x, u)

@@ -729,18 +729,42 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)], active
 
 
-def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None) -> FilterResult | None:
-    """:func:`_daqp_attempt` and its result for ``m = 2``, unrolled: the same DAQP data (the
-    same bits), the same row check and active flags (:func:`_rows_ok_active`). Returns the
-    ``"daqp"`` :class:`FilterResult`, or ``None`` (``u_ref = 0``, DAQP missing, failing or
-    rejected): the caller then takes :func:`_general`, which repeats the attempt and goes on
-    to cvxpy."""
-    daqp = _daqp_module()
+def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None,
+             shortcut: bool = True) -> FilterResult | None:
+    """:func:`_general` for ``m = 2``, unrolled: with ``shortcut``, ``u_ref`` itself when it
+    satisfies every row and bound (:func:`_rows_ok` at :data:`EXACT_RTOL`, as the closed form
+    accepts it: then it is the minimiser, ``method = "closed_form"``; rescaled as the DAQP path
+    returns it, ``(u / s) s``, which are that path's bits); else the attempt of
+    :func:`_daqp_attempt` with the same DAQP data (the same bits), the same row check and active
+    flags (:func:`_rows_ok_active`). Returns the :class:`FilterResult`, or ``None`` (``u_ref =
+    0``, DAQP missing, failing or rejected): the caller then takes :func:`_general`, which
+    repeats the attempt and goes on to cvxpy."""
     au0, au1 = abs(u0), abs(u1)
     s = au0 if au0 >= au1 else au1
+    k = len(A)
+    if shortcut:
+        rt = EXACT_RTOL
+        for (a0, a1), bi in zip(A, b):
+            slack = (a0 * u0 + a1 * u1) - bi
+            if not (slack >= 0.0 or (slack != -_INF and -slack <= rt * (abs(bi) + (abs(a0) * au0 + abs(a1) * au1)))):
+                break                       # (NaN, from an overflow, also ends here)
+        else:
+            if ((lo is None or all(x - y >= 0.0 or y - x <= rt * (abs(y) + abs(x))
+                                   for x, y in ((u0, lo[0]), (u1, lo[1]))))
+                    and (hi is None or all(y - x >= 0.0 or x - y <= rt * (abs(y) + abs(x))
+                                           for x, y in ((u0, hi[0]), (u1, hi[1]))))):
+                x0, x1 = (u0 / s * s, u1 / s * s) if s else (u0, u1)     # u_ref as the DAQP path returns it
+                res = _new_result(FilterResult)
+                d = res.__dict__
+                d["u"] = _array([x0, x1])
+                d["status"] = OPTIMAL
+                d["active"] = _array([abs((a0 * x0 + a1 * x1) - bi) <= 1e-6 * (1 + abs(bi))
+                                      for (a0, a1), bi in zip(A, b)], bool)
+                d["multipliers"] = np.zeros(k)
+                return res
+    daqp = _daqp_module()
     if daqp is None or s == 0.0:
         return None
-    k = len(A)
     if lo is None and hi is None:
         lower = []
         upper = _DAQP_UPPER.get(k)
@@ -851,14 +875,22 @@ def _active_rows(u: list, A: list, b: list) -> list:
 
 def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver, solver_opts,
              A_arr=None) -> FilterResult:
-    """Bounds or more than two rows (validated data as float lists): DAQP (``method``
-    ``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
+    """Bounds or more than two rows (validated data as float lists): ``u_ref`` itself if it
+    satisfies every row and bound (``method`` ``"auto"`` without a cvxpy solver request; the
+    test of the closed form, :data:`EXACT_RTOL`; reported as ``"closed_form"``, with the bits the
+    DAQP path returns for it, ``(u_ref / s) s``), else DAQP
+    (``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
     retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
     confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
     counts as one retry."""
     if solver is not None or solver_opts is not None:
         solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
     tried = 0
+    if method == "auto" and solver is None and not solver_opts:
+        if _rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi):   # u_ref satisfies every row and bound
+            s = max(map(abs, u_ref))
+            u = [v / s * s for v in u_ref] if s else list(u_ref)   # as the DAQP path returns it
+            return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
         sol = _daqp_attempt(u_ref, A, b, lo, hi, A_arr)
         if sol is not None:
@@ -927,7 +959,7 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
     if lo is False or hi is False or (lo is not None and hi is not None and not all(map(le, lo, hi))):
         return None
     if m == 2 and solver is None and solver_opts is None:
-        r = _daqp_m2(ul[0], ul[1], Al, bl, lo, hi)
+        r = _daqp_m2(ul[0], ul[1], Al, bl, lo, hi, method == "auto")
         if r is not None:
             return r
     return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts, A)
@@ -1237,7 +1269,7 @@ class SafetyFilter:
                         return _pack_closed(_closed_form_floats(ul, A, b), len(A)), _array(h)
                     if self.method in ("auto", "daqp") and (lo is None or hi is None
                                                             or all(x <= y for x, y in zip(lo, hi))):
-                        r = _daqp_m2(ul[0], ul[1], A, b, lo, hi) if m == 2 else None
+                        r = _daqp_m2(ul[0], ul[1], A, b, lo, hi, self.method == "auto") if m == 2 else None
                         return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
                 return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)

@@ -449,10 +449,11 @@ def test_multi_agent_acceptance_is_satisfies_rows():
 
 
 def test_unrolled_daqp_m2_is_the_general_daqp_path():
-    """qp._daqp_m2 (bounds or > 2 rows, m = 2, per call) gives the bits of the general DAQP
-    path (same DAQP data, same row check, same active flags and multipliers) or declines."""
+    """qp._daqp_m2 (bounds or > 2 rows, m = 2, per call) gives the bits of the general path
+    (u_ref when feasible; else the same DAQP data, row check, active flags and multipliers) or
+    declines; for a feasible u_ref these are the bits DAQP itself returns."""
     rng = np.random.default_rng(11)
-    n_same = 0
+    n_same = n_short = 0
     for _ in range(400):
         k = int(rng.integers(0, 7))
         u_ref = rng.normal(size=2) * 2
@@ -463,13 +464,47 @@ def test_unrolled_daqp_m2_is_the_general_daqp_path():
         hi = rng.uniform(0.5, 3, size=2) if c in (0, 2) else None
         ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
         lol, hil = (None if v is None else v.tolist() for v in (lo, hi))
-        got = qp._daqp_m2(ul[0], ul[1], Al, bl, lol, hil)
-        ref = qp._general(ul, Al, bl, lol, hil, 2, "auto", None, None)
-        if got is None:
-            continue
-        n_same += 1
-        assert ref.method == "daqp" and got.method == "daqp" and got.ok and got.retries == 0
-        for f in ("u", "active", "multipliers"):
-            assert getattr(got, f).tolist() == getattr(ref, f).tolist(), f
-        assert satisfies_rows(got.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
-    assert n_same > 250
+        for shortcut, method in ((True, "auto"), (False, "daqp")):
+            got = qp._daqp_m2(ul[0], ul[1], Al, bl, lol, hil, shortcut)
+            ref = qp._general(ul, Al, bl, lol, hil, 2, method, None, None)
+            if got is None:
+                continue
+            n_same += 1
+            assert got.method == ref.method and got.ok and got.retries == 0
+            for f in ("u", "active", "multipliers"):
+                assert getattr(got, f).tolist() == getattr(ref, f).tolist(), f
+            assert satisfies_rows(got.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
+            if got.method == "closed_form":      # u_ref feasible: what DAQP returns, to round-off
+                n_short += 1
+                d = qp._general(ul, Al, bl, lol, hil, 2, "daqp", None, None)
+                assert d.method == "daqp" and not d.multipliers.any()
+                assert got.u.tolist() == d.u.tolist() and got.active.tolist() == d.active.tolist()
+            else:
+                assert got.method == "daqp"
+    assert n_same > 500 and n_short > 50
+
+
+def test_feasible_u_ref_skips_daqp_with_its_bits():
+    """With bounds or > 2 rows, a u_ref that satisfies everything is returned without DAQP
+    (method "closed_form"), with the bits of the DAQP path, for every m; near the boundary too."""
+    rng = np.random.default_rng(21)
+    n_short = 0
+    for _ in range(600):
+        m, k = int(rng.integers(1, 4)), int(rng.integers(0, 6))
+        u = rng.normal(size=m) * 10.0 ** rng.uniform(-3, 3)
+        A = rng.normal(size=(k, m)) * 10.0 ** rng.uniform(-4, 4, size=(k, 1))
+        b = A @ u - np.abs(rng.normal(size=k)) * 10.0 ** rng.uniform(-15, 0, size=k) * np.abs(A @ u)
+        lo, hi = u - np.abs(rng.normal(size=m)), u + np.abs(rng.normal(size=m)) * rng.choice([0.0, 1.0])
+        if k <= 2:
+            lo = lo if rng.random() < 0.5 else None
+            hi = hi if lo is None or rng.random() < 0.5 else None
+            if lo is None and hi is None:
+                hi = u + 1.0
+        r = cbf_qp(u, A, b, lo, hi)
+        d = cbf_qp(u, A, b, lo, hi, method="daqp")
+        assert r.ok and d.ok and d.method == "daqp"
+        assert r.u.tolist() == d.u.tolist() and r.active.tolist() == d.active.tolist()
+        np.testing.assert_array_equal(r.multipliers, 0.0)
+        np.testing.assert_allclose(d.multipliers, 0.0, atol=1e-12)
+        n_short += r.method == "closed_form"
+    assert n_short > 500

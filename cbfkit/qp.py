@@ -749,10 +749,10 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
             if not (slack >= 0.0 or (slack != -_INF and -slack <= rt * (abs(bi) + (abs(a0) * au0 + abs(a1) * au1)))):
                 break                       # (NaN, from an overflow, also ends here)
         else:
-            if ((lo is None or all(x - y >= 0.0 or y - x <= rt * (abs(y) + abs(x))
-                                   for x, y in ((u0, lo[0]), (u1, lo[1]))))
-                    and (hi is None or all(y - x >= 0.0 or x - y <= rt * (abs(y) + abs(x))
-                                           for x, y in ((u0, hi[0]), (u1, hi[1]))))):
+            if ((lo is None or ((u0 >= lo[0] or lo[0] - u0 <= rt * (abs(lo[0]) + au0))
+                                and (u1 >= lo[1] or lo[1] - u1 <= rt * (abs(lo[1]) + au1))))
+                    and (hi is None or ((u0 <= hi[0] or u0 - hi[0] <= rt * (abs(hi[0]) + au0))
+                                        and (u1 <= hi[1] or u1 - hi[1] <= rt * (abs(hi[1]) + au1))))):
                 x0, x1 = (u0 / s * s, u1 / s * s) if s else (u0, u1)     # u_ref as the DAQP path returns it
                 res = _new_result(FilterResult)
                 d = res.__dict__
@@ -799,14 +799,12 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
         active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
         if slack < 0.0 and not -slack <= rt * (abs(bi) + (abs(a0) * v0 + abs(a1) * v1)):
             return None
-    if lo is not None:
-        for x, y, r in ((x0, lo[0], au0), (x1, lo[1], au1)):
-            if x - y < 0.0 and not y - x <= rt * (abs(y) + max(abs(x), r)):
-                return None
-    if hi is not None:
-        for x, y, r in ((x0, hi[0], au0), (x1, hi[1], au1)):
-            if -(x - y) < 0.0 and not x - y <= rt * (abs(y) + max(abs(x), r)):
-                return None
+    if lo is not None and ((x0 < lo[0] and not lo[0] - x0 <= rt * (abs(lo[0]) + (ax0 if ax0 >= au0 else au0)))
+                           or (x1 < lo[1] and not lo[1] - x1 <= rt * (abs(lo[1]) + (ax1 if ax1 >= au1 else au1)))):
+        return None
+    if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + (ax0 if ax0 >= au0 else au0)))
+                           or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + (ax1 if ax1 >= au1 else au1)))):
+        return None
     lam = info["lam"].tolist()[-k:] if k else []
     res = _new_result(FilterResult)
     d = res.__dict__

@@ -9,12 +9,18 @@ conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver) w
 the fallback. Every result carries a ``status``; an infeasible QP is reported as
 ``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
 :meth:`SafetyFilter.batch` solve many instances at once (vectorised closed form).
+
+Speed (issue 12; ``scripts/bench_qp.py``): a :class:`SafetyFilter` checks its bounds and its
+system's linear form once when it is built; per call, float64 inputs of two controls
+(``m = 2``) take an unrolled float closed form or an unrolled DAQP call, computing exactly
+what the general float paths compute (the tests compare the bits) and handing every other
+case (non-finite input, infeasible, extreme scales) to the validated general path.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
-from operator import mul
+from operator import le, mul
 from typing import Callable, Sequence
 
 import numpy as np
@@ -271,6 +277,88 @@ def _closed_form_floats(u_ref: list, A: list, b: list):
     return None
 
 
+_INF = math.inf
+
+
+def _ok_row(s: float, bi: float, a0: float, a1: float, w0: float, w1: float) -> bool:
+    """One row of :func:`_rows_ok` for ``m = 2`` (slack ``s = a . u - b`` < 0, ``w`` as there)."""
+    return s == s and s != -_INF and -s <= EXACT_RTOL * (abs(bi) + (abs(a0) * w0 + abs(a1) * w1))
+
+
+def _closed_form_m2(u0: float, u1: float, A: list, b: list) -> FilterResult | None:
+    """:func:`_closed_form_floats` for ``m = 2`` and ``k = 1`` or ``2`` rows, unrolled: the same
+    candidates in the same order, the same arithmetic (so the same bits) and the same
+    acceptance test, packed as :func:`_pack_closed` does. Returns ``None`` when the unrolled
+    first stage decides nothing: some ``b_i - a_i . u_ref`` is not finite (so some input is NaN
+    or inf, or the products overflow), or no candidate passes (an infeasible QP, a zero row,
+    extreme scales); the caller then takes the validated path (:func:`_closed_form_floats`,
+    which also decides infeasibility, or the named error)."""
+    au0, au1 = abs(u0), abs(u1)
+    if len(A) == 1:
+        (a0, a1), = A
+        b0 = b[0]
+        v = b0 - (a0 * u0 + a1 * u1)
+        if not -_INF < v < _INF:
+            return None
+        if v <= 0.0 or v <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)):
+            return _pack_m2(u0, u1, -1, None, 1)
+        n2 = a0 * a0 + a1 * a1
+        if not 1e-300 < n2 < _INF:
+            return None
+        lam = v / n2
+        x0, x1 = u0 + lam * a0, u1 + lam * a1
+        if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+            return None
+        s = (a0 * x0 + a1 * x1) - b0
+        w0, w1 = abs(x0), abs(x1)
+        if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
+            return _pack_m2(x0, x1, 0, [lam], 1)
+        return None
+    (a0, a1), (c0, c1) = A
+    b0, b1 = b
+    v0 = b0 - (a0 * u0 + a1 * u1)
+    v1 = b1 - (c0 * u0 + c1 * u1)
+    if not (-_INF < v0 < _INF and -_INF < v1 < _INF):
+        return None
+    if ((v0 <= 0.0 or v0 <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)))
+            and (v1 <= 0.0 or v1 <= EXACT_RTOL * (abs(b1) + (abs(c0) * au0 + abs(c1) * au1)))):
+        return _pack_m2(u0, u1, -1, None, 2)
+    n0, n1 = a0 * a0 + a1 * a1, c0 * c0 + c1 * c1
+    if v0 > 0 and 1e-300 < n0 < _INF:           # row 0 alone
+        lam = v0 / n0
+        x0, x1 = u0 + lam * a0, u1 + lam * a1
+        if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
+            return _pack_m2(x0, x1, 0, [lam, 0.0], 2)
+    if v1 > 0 and 1e-300 < n1 < _INF:           # row 1 alone
+        lam = v1 / n1
+        x0, x1 = u0 + lam * c0, u1 + lam * c1
+        if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
+            return _pack_m2(x0, x1, 1, [0.0, lam], 2)
+    g01 = a0 * c0 + a1 * c1
+    det = n0 * n1 - g01 * g01
+    if -_INF < det < _INF and det > 1e-14 * n0 * n1:
+        l0 = (n1 * v0 - g01 * v1) / det
+        l1 = (n0 * v1 - g01 * v0) / det
+        if l0 >= 0 and l1 >= 0:
+            x0, x1 = u0 + l0 * a0 + l1 * c0, u1 + l0 * a1 + l1 * c1
+            if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
+                return _pack_m2(x0, x1, 2, [l0, l1], 2)
+    return None
+
+
+def _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1) -> bool:
+    """:func:`_rows_ok` (:data:`EXACT_RTOL`) of the candidate ``x`` on two rows, ``m = 2``."""
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return False
+    s0 = (a0 * x0 + a1 * x1) - b0
+    s1 = (c0 * x0 + c1 * x1) - b1
+    if s0 >= 0.0 and s1 >= 0.0:
+        return True
+    w0, w1 = abs(x0), abs(x1)
+    w0, w1 = w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1
+    return (s0 >= 0.0 or _ok_row(s0, b0, a0, a1, w0, w1)) and (s1 >= 0.0 or _ok_row(s1, b1, c0, c1, w0, w1))
+
+
 _ACTIVE = {key: np.array(v, bool) for key, v in {
     (1, -1): (False,), (1, 0): (True,), (2, -1): (False, False), (2, 0): (True, False),
     (2, 1): (False, True), (2, 2): (True, True), (0, -1): ()}.items()}   # templates, copied per result
@@ -287,6 +375,25 @@ def _pack_closed(sol, k: int) -> FilterResult:
     else:
         r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=_ACTIVE[k, sol[1]].copy(),
                           multipliers=np.array(sol[2]), method="closed_form", retries=0)
+    return r
+
+
+_ZEROS = {k: np.zeros(k) for k in range(3)}
+#: ``_ACTIVE_BY_CODE[k][code]``: the templates of ``_ACTIVE`` indexed by the active code (-1 last)
+_ACTIVE_BY_CODE = {1: [_ACTIVE[1, 0], _ACTIVE[1, -1]],
+                   2: [_ACTIVE[2, 0], _ACTIVE[2, 1], _ACTIVE[2, 2], _ACTIVE[2, -1]]}
+_array = np.array
+
+
+def _pack_m2(x0: float, x1: float, code: int, mult: list | None, k: int) -> FilterResult:
+    """:func:`_pack_closed` for ``m = 2`` (``mult`` None: all zero; ``method`` and ``retries``
+    are the class defaults ``"closed_form"`` and 0)."""
+    r = _new_result(FilterResult)
+    d = r.__dict__
+    d["u"] = _array([x0, x1])
+    d["status"] = OPTIMAL
+    d["active"] = _ACTIVE_BY_CODE[k][code].copy()
+    d["multipliers"] = _ZEROS[k].copy() if mult is None else _array(mult)
     return r
 
 
@@ -400,6 +507,85 @@ def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
     return done, U, act, mult
 
 
+def _accept_m2(x0, x1, au0, au1, rows) -> np.ndarray:
+    """:func:`_accept_c` for ``m = 2``: rows ``(a0, a1, b, |a0|, |a1|, |b|)`` of ``(n,)`` arrays."""
+    ok = np.isfinite(x0) & np.isfinite(x1)
+    w0, w1 = np.maximum(np.abs(x0), au0), np.maximum(np.abs(x1), au1)
+    for a0, a1, bi, ab0, ab1, abi in rows:
+        slack = (a0 * x0 + a1 * x1) - bi
+        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))))
+    return ok
+
+
+def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
+    """:func:`_closed_form_batch` for ``m = 2`` in component form: ``u0, u1 (n,)`` the nominal
+    inputs, ``rows`` ``k <= 2`` tuples ``(a0, a1, b)`` of ``(n,)`` arrays (finite). The same
+    candidates in the same order with the same arithmetic and acceptance test as
+    :func:`_closed_form_batch` (and the per-call path); the first stage runs on the instances
+    ``u_ref`` does not solve, and the instances it leaves open (zero rows, extreme scales,
+    infeasible) go to :func:`_closed_form_batch`. Returns ``(ok, U, active, mult)``."""
+    n, k = u0.shape[0], len(rows)
+    U = np.empty((n, 2))
+    act = np.zeros((n, k), bool)
+    mult = np.zeros((n, k))
+    U[:, 0], U[:, 1] = u0, u1
+    ok = np.ones(n, bool)
+    with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
+        au0, au1 = np.abs(u0), np.abs(u1)
+        V, done = [], None
+        for a0, a1, bi in rows:          # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
+            v = bi - (a0 * u0 + a1 * u1)
+            feas = (v <= 0) | (v <= EXACT_RTOL * (np.abs(bi) + (np.abs(a0) * au0 + np.abs(a1) * au1)))
+            V.append(v)
+            done = feas if done is None else done & feas
+        idx = np.flatnonzero(~done)
+        if idx.size == 0:
+            return ok, U, act, mult
+        s0, s1, as0, as1 = u0[idx], u1[idx], au0[idx], au1[idx]
+        R = []
+        for (a0, a1, bi), v in zip(rows, V):
+            r0, r1, rb = a0[idx], a1[idx], bi[idx]
+            R.append((r0, r1, rb, np.abs(r0), np.abs(r1), np.abs(rb), v[idx], r0 * r0 + r1 * r1))
+        chk = [r[:6] for r in R]
+        open_ = np.ones(idx.size, bool)
+        cands = []
+        for i, (r0, r1, _, _, _, _, v, n2) in enumerate(R):           # row i alone
+            valid = (v > 0) & (n2 > 1e-300) & (n2 < np.inf)
+            lam = np.where(valid, v / np.where(valid, n2, 1.0), 0.0)
+            cands.append((valid, i, lambda lam=lam, r0=r0, r1=r1: (s0 + lam * r0, s1 + lam * r1),
+                          [lam if j == i else None for j in range(k)]))
+        if k == 2:                                                        # both rows
+            (a0, a1, _, _, _, _, v0, n0), (c0, c1, _, _, _, _, v1, n1) = R
+            g01 = a0 * c0 + a1 * c1
+            det = n0 * n1 - g01 * g01
+            valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
+            d = np.where(valid, det, 1.0)
+            l0 = (n1 * v0 - g01 * v1) / d
+            l1 = (n0 * v1 - g01 * v0) / d
+            valid &= (l0 >= 0) & (l1 >= 0)
+            cands.append((valid, 2, lambda: (s0 + l0 * a0 + l1 * c0, s1 + l0 * a1 + l1 * c1), [l0, l1]))
+        for valid, code, point, mu in cands:
+            take = open_ & valid
+            if not take.any():
+                continue
+            x0, x1 = point()
+            take &= _accept_m2(x0, x1, as0, as1, chk)
+            j = idx[take]
+            U[j, 0], U[j, 1] = x0[take], x1[take]
+            act[j] = _ACT_ROWS[k][code]
+            for c, lam in enumerate(mu):
+                if lam is not None:
+                    mult[j, c] = lam[take]
+            open_ &= ~take
+        rest = idx[open_]
+        if rest.size:                  # the unit-row stage and infeasibility: the general batch
+            A = np.stack([np.stack([r[0][rest], r[1][rest]], axis=1) for r in rows], axis=1)
+            B = np.stack([r[2][rest] for r in rows], axis=1)
+            okr, Ur, actr, multr = _closed_form_batch(np.stack([u0[rest], u1[rest]], axis=1), A, B)
+            ok[rest], U[rest], act[rest], mult[rest] = okr, Ur, actr, multr
+    return ok, U, act, mult
+
+
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
                   "CLARABEL": {}}
 
@@ -498,45 +684,169 @@ _DAQP_INF = 1e30          # DAQP's "no bound"
 _DAQP_OPTS = {"primal_tol": 1e-12}
 
 
-def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None):
+def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None, A_arr=None):
     """One DAQP solve on the normalised problem (unit rows, ``u = s w`` as in
-    :func:`_cvxpy_attempt` with ``scaled=True``), on validated Python-float data. Returns
-    ``(u, multipliers)`` (lists, original units), or ``None`` if DAQP is not installed, fails,
-    reports infeasibility, or its point does not pass the row check (:func:`_rows_ok`,
-    :data:`DAQP_RTOL`)."""
+    :func:`_cvxpy_attempt` with ``scaled=True``), on validated Python-float data (``A_arr``:
+    optionally ``A`` as a float64 ``(k, m)`` array, saving its conversion). Returns
+    ``(u, multipliers, active)`` (lists, original units; ``active`` as :func:`_active_rows`), or
+    ``None`` if DAQP is not installed, fails, reports infeasibility, or its point does not pass
+    the row check (:func:`_rows_ok`, :data:`DAQP_RTOL`)."""
     daqp = _daqp_module()
     if daqp is None:
         return None
     m, k = len(u_ref), len(A)
     s = max(map(abs, u_ref))
-    nrm, An, bn = [], [], []
-    for a, bi in zip(A, b):
-        n = _row_norm(a) or 1.0
-        nrm.append(n)
-        An.append([x / n for x in a])
-        bn.append(bi / n)
+    nrm = [math.hypot(*a) or 1.0 for a in A]
+    bn = [bi / n for bi, n in zip(b, nrm)]
+    if m == 2:                                # the unit rows on floats (no array division)
+        An = _array([[a0 / n, a1 / n] for (a0, a1), n in zip(A, nrm)]) if k else np.zeros((0, 2))
+    else:
+        An = (_array(A) if A_arr is None else A_arr) / _array(nrm)[:, None] if k else np.zeros((0, m))
     if s == 0.0:
         mags = [abs(v) for lim in (lo, hi) if lim is not None for v in lim] or [abs(v) for v in bn]
         s = max(mags, default=0.0) or 1.0
-    upper, lower = [_DAQP_INF] * k, [v / s for v in bn]
+    lower = [v / s for v in bn]
     if lo is not None or hi is not None:     # simple bounds come first in DAQP's bounds
-        upper = ([_DAQP_INF] * m if hi is None else [v / s for v in hi]) + upper
+        upper = _array(([_DAQP_INF] * m if hi is None else [v / s for v in hi]) + [_DAQP_INF] * k)
         lower = ([-_DAQP_INF] * m if lo is None else [v / s for v in lo]) + lower
+    else:
+        upper = _DAQP_UPPER.get(k)
+        if upper is None:
+            upper = _DAQP_UPPER.setdefault(k, np.full(k, _DAQP_INF))
     try:
-        w, _, flag, info = daqp.solve(_EYE[m] if m < len(_EYE) else np.eye(m),
-                                      np.array([-v / s for v in u_ref]),
-                                      np.array(An).reshape(k, m), np.array(upper), np.array(lower),
-                                      **_DAQP_OPTS)
+        w, _, flag, info = daqp.solve(_EYE[m] if m < len(_EYE) else np.eye(m), _array([-v / s for v in u_ref]),
+                                      An, upper, _array(lower), **_DAQP_OPTS)
     except Exception:       # noqa: BLE001  (a crash of the back end is a failed attempt)
         return None
     if flag != 1:
         return None
     u = [v * s for v in w.tolist()]
-    if not _rows_ok(u, A, b, u_ref, DAQP_RTOL, lo, hi):
+    active = _rows_ok_active(u, A, b, u_ref, DAQP_RTOL, lo, hi)
+    if active is None:
         return None
     lam = info["lam"].tolist()[-k:] if k else []
     # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
-    return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)]
+    return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)], active
+
+
+def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None,
+             shortcut: bool = True) -> FilterResult | None:
+    """:func:`_general` for ``m = 2``, unrolled: with ``shortcut``, ``u_ref`` itself when it
+    satisfies every row and bound (:func:`_rows_ok` at :data:`EXACT_RTOL`, as the closed form
+    accepts it: then it is the minimiser, ``method = "closed_form"``; rescaled as the DAQP path
+    returns it, ``(u / s) s``, which are that path's bits); else the attempt of
+    :func:`_daqp_attempt` with the same DAQP data (the same bits), the same row check and active
+    flags (:func:`_rows_ok_active`). Returns the :class:`FilterResult`, or ``None`` (``u_ref =
+    0``, DAQP missing, failing or rejected): the caller then takes :func:`_general`, which
+    repeats the attempt and goes on to cvxpy."""
+    au0, au1 = abs(u0), abs(u1)
+    s = au0 if au0 >= au1 else au1
+    k = len(A)
+    if shortcut:
+        rt = EXACT_RTOL
+        for (a0, a1), bi in zip(A, b):
+            slack = (a0 * u0 + a1 * u1) - bi
+            if not (slack >= 0.0 or (slack != -_INF and -slack <= rt * (abs(bi) + (abs(a0) * au0 + abs(a1) * au1)))):
+                break                       # (NaN, from an overflow, also ends here)
+        else:
+            if ((lo is None or ((u0 >= lo[0] or lo[0] - u0 <= rt * (abs(lo[0]) + au0))
+                                and (u1 >= lo[1] or lo[1] - u1 <= rt * (abs(lo[1]) + au1))))
+                    and (hi is None or ((u0 <= hi[0] or u0 - hi[0] <= rt * (abs(hi[0]) + au0))
+                                        and (u1 <= hi[1] or u1 - hi[1] <= rt * (abs(hi[1]) + au1))))):
+                x0, x1 = (u0 / s * s, u1 / s * s) if s else (u0, u1)     # u_ref as the DAQP path returns it
+                res = _new_result(FilterResult)
+                d = res.__dict__
+                d["u"] = _array([x0, x1])
+                d["status"] = OPTIMAL
+                d["active"] = _array([abs((a0 * x0 + a1 * x1) - bi) <= 1e-6 * (1 + abs(bi))
+                                      for (a0, a1), bi in zip(A, b)], bool)
+                d["multipliers"] = np.zeros(k)
+                return res
+    daqp = _daqp_module()
+    if daqp is None or s == 0.0:
+        return None
+    if lo is None and hi is None:
+        lower = []
+        upper = _DAQP_UPPER.get(k)
+        if upper is None:
+            upper = _DAQP_UPPER.setdefault(k, np.full(k, _DAQP_INF))
+    else:                                   # simple bounds come first in DAQP's bounds
+        lower = [-_DAQP_INF, -_DAQP_INF] if lo is None else [lo[0] / s, lo[1] / s]
+        upper = _array(([_DAQP_INF, _DAQP_INF] if hi is None else [hi[0] / s, hi[1] / s]) + [_DAQP_INF] * k)
+    nrm, An = [], []
+    for (a0, a1), bi in zip(A, b):
+        n = math.hypot(a0, a1) or 1.0
+        nrm.append(n)
+        An.append([a0 / n, a1 / n])
+        lower.append(bi / n / s)
+    try:
+        w, _, flag, info = daqp.solve(_EYE[2], _array([-u0 / s, -u1 / s]), _array(An) if k else np.zeros((0, 2)),
+                                      upper, _array(lower), **_DAQP_OPTS)
+    except Exception:       # noqa: BLE001  (a crash of the back end: the general path decides)
+        return None
+    if flag != 1:
+        return None
+    w0, w1 = w.tolist()
+    x0, x1 = w0 * s, w1 * s
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return None
+    rt = DAQP_RTOL
+    ax0, ax1 = abs(x0), abs(x1)
+    v0, v1 = (ax0 if ax0 >= au0 else au0), (ax1 if ax1 >= au1 else au1)
+    active = []
+    for (a0, a1), bi in zip(A, b):          # _rows_ok_active, m = 2
+        slack = (a0 * x0 + a1 * x1) - bi
+        active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
+        if slack < 0.0 and not -slack <= rt * (abs(bi) + (abs(a0) * v0 + abs(a1) * v1)):
+            return None
+    if lo is not None and ((x0 < lo[0] and not lo[0] - x0 <= rt * (abs(lo[0]) + (ax0 if ax0 >= au0 else au0)))
+                           or (x1 < lo[1] and not lo[1] - x1 <= rt * (abs(lo[1]) + (ax1 if ax1 >= au1 else au1)))):
+        return None
+    if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + (ax0 if ax0 >= au0 else au0)))
+                           or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + (ax1 if ax1 >= au1 else au1)))):
+        return None
+    lam = info["lam"].tolist()[-k:] if k else []
+    res = _new_result(FilterResult)
+    d = res.__dict__
+    d["u"] = _array([x0, x1])
+    d["status"] = OPTIMAL
+    d["active"] = _array(active, bool)
+    # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
+    d["multipliers"] = _array([max(-l, 0.0) * s / n for l, n in zip(lam, nrm)])
+    d["method"] = "daqp"
+    return res
+
+
+def _rows_ok_active(u: list, A: list, b: list, uref: list, rtol: float, lo: list | None,
+                    hi: list | None) -> list | None:
+    """:func:`_rows_ok` and :func:`_active_rows` in one pass over the rows: the active flags if
+    ``u`` passes the row check, else None."""
+    t = sum(u)
+    if t - t != 0.0 and not all(-math.inf < x < math.inf for x in u):   # some entry inf or NaN
+        return None
+    w, active = None, []
+    for a, bi in zip(A, b):
+        slack = sum(map(mul, a, u)) - bi
+        active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
+        if slack >= 0.0:
+            continue
+        if slack != slack or slack == -math.inf:
+            return None
+        if w is None:
+            w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
+        if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
+            return None
+    for lim, sign in ((lo, 1.0), (hi, -1.0)):
+        if lim is None:
+            continue
+        for x, y, r in zip(u, lim, uref):
+            slack = sign * (x - y)
+            if slack < 0.0 and not -slack <= rtol * (abs(y) + max(abs(x), abs(r))):
+                return None
+    return active
+
+
+_DAQP_UPPER: dict = {}     # k -> (k,) array of DAQP's "no bound" (DAQP does not write its inputs)
 
 
 _DAQP = []
@@ -561,20 +871,34 @@ def _active_rows(u: list, A: list, b: list) -> list:
     return [abs(sum(map(mul, a, u)) - bi) <= 1e-6 * (1 + abs(bi)) for a, bi in zip(A, b)]
 
 
-def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver, solver_opts) -> FilterResult:
-    """Bounds or more than two rows (validated data as float lists): DAQP (``method``
-    ``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
+def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver, solver_opts,
+             A_arr=None) -> FilterResult:
+    """Bounds or more than two rows (validated data as float lists): ``u_ref`` itself if it
+    satisfies every row and bound (``method`` ``"auto"`` without a cvxpy solver request; the
+    test of the closed form, :data:`EXACT_RTOL`; reported as ``"closed_form"``, with the bits the
+    DAQP path returns for it, ``(u_ref / s) s``), else DAQP
+    (``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
     retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
     confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
     counts as one retry."""
-    solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
+    if solver is not None or solver_opts is not None:
+        solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
     tried = 0
+    if method == "auto" and solver is None and not solver_opts:
+        if _rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi):   # u_ref satisfies every row and bound
+            s = max(map(abs, u_ref))
+            u = [v / s * s for v in u_ref] if s else list(u_ref)   # as the DAQP path returns it
+            return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
-        sol = _daqp_attempt(u_ref, A, b, lo, hi)
+        sol = _daqp_attempt(u_ref, A, b, lo, hi, A_arr)
         if sol is not None:
             r = _new_result(FilterResult)
-            r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=np.array(_active_rows(sol[0], A, b), bool),
-                              multipliers=np.array(sol[1]), method="daqp", retries=0)
+            d = r.__dict__
+            d["u"] = _array(sol[0])
+            d["status"] = OPTIMAL
+            d["active"] = _array(sol[2], bool)
+            d["multipliers"] = _array(sol[1])
+            d["method"] = "daqp"
             return r
         tried = 1
     arr = lambda v: None if v is None else np.array(v, dtype=float)   # noqa: E731
@@ -585,6 +909,8 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
 
 _METHODS = ("auto", "closed_form", "daqp", "cvxpy")
 _F64 = np.dtype(np.float64)
+_ND = np.ndarray
+_SHAPE2, _SHAPE12, _SHAPE2_2 = (2,), (1, 2), (2, 2)
 
 
 def _floats(v, ndim: int):
@@ -602,7 +928,7 @@ def _bound_floats(v, m: int):
     bound, or ``False`` when it needs the full validation."""
     if v is None:
         return None
-    if type(v) in (float, int) or isinstance(v, np.floating):
+    if type(v) is float or type(v) is int or isinstance(v, np.floating):
         f = float(v)
         return [f] * m if -math.inf < f < math.inf else False
     out = _floats(v, 1)
@@ -628,9 +954,13 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
     if method not in ("auto", "daqp"):
         return None
     lo, hi = _bound_floats(u_min, m), _bound_floats(u_max, m)
-    if lo is False or hi is False or (lo is not None and hi is not None and any(x > y for x, y in zip(lo, hi))):
+    if lo is False or hi is False or (lo is not None and hi is not None and not all(map(le, lo, hi))):
         return None
-    return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts)
+    if m == 2 and solver is None and solver_opts is None:
+        r = _daqp_m2(ul[0], ul[1], Al, bl, lo, hi, method == "auto")
+        if r is not None:
+            return r
+    return _general(ul, Al, bl, lo, hi, m, method, solver, solver_opts, A)
 
 
 def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
@@ -648,6 +978,16 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
+    if (u_min is None and u_max is None and type(u_ref) is _ND and type(A) is _ND and type(b) is _ND
+            and (method == "auto" or method == "closed_form") and u_ref.dtype is _F64 and A.dtype is _F64
+            and b.dtype is _F64 and u_ref.shape == _SHAPE2):
+        # m = 2 and one or two rows: the unrolled closed form on the floats
+        sh = A.shape
+        if (sh == _SHAPE12 or sh == _SHAPE2_2) and b.shape == sh[:1]:
+            u0, u1 = u_ref.tolist()
+            r = _closed_form_m2(u0, u1, A.tolist(), b.tolist())     # finiteness checked there
+            if r is not None:
+                return r
     fast = _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
     if fast is not None:
         return fast
@@ -741,12 +1081,24 @@ def cbf_qp_batch(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto") -
     return _batch(U, A, b, u_min, u_max, method)
 
 
+def _closed_batch_result(ok, U, act, mult) -> FilterBatch:
+    """The :class:`FilterBatch` of a batched closed form."""
+    n = ok.shape[0]
+    status = np.full(n, OPTIMAL, dtype=f"<U{len(INFEASIBLE)}")
+    if not ok.all():
+        status[~ok] = INFEASIBLE
+    return FilterBatch(U, status, act, mult, np.full(n, "closed_form"), np.zeros(n, int))
+
+
 def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
     n, k, m = A.shape
     if method in ("auto", "closed_form") and u_min is None and u_max is None and k <= 2:
-        ok, Uo, act, mult = _closed_form_batch(U, A, b)
-        return FilterBatch(Uo, np.where(ok, OPTIMAL, INFEASIBLE), act, mult,
-                           np.full(n, "closed_form"), np.zeros(n, int))
+        if m == 2 and k:
+            ok, Uo, act, mult = _closed_form_batch_m2(
+                U[:, 0].copy(), U[:, 1].copy(), [(A[:, i, 0].copy(), A[:, i, 1].copy(), b[:, i].copy()) for i in range(k)])
+        else:
+            ok, Uo, act, mult = _closed_form_batch(U, A, b)
+        return _closed_batch_result(ok, Uo, act, mult)
     res = [cbf_qp(U[i], A[i], b[i], u_min, u_max, method=method) for i in range(n)]
     Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)
     return FilterBatch(Uo, np.array([r.status for r in res]), np.array([r.active for r in res]).reshape(n, k),
@@ -819,6 +1171,7 @@ class SafetyFilter:
     method: str = "auto"
     disturbance_bound: float = 0.0
     _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         from .barriers import QuadraticBarrier
@@ -828,6 +1181,30 @@ class SafetyFilter:
             # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
             quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
             object.__setattr__(self, "_quad", quad)
+            object.__setattr__(self, "_plan", self._float_plan())
+
+    def _float_plan(self):
+        """What the per-call float path needs, checked once here: the state and input shapes,
+        the bounds as floats (or None), the first two rows of ``F`` (None if zero) and ``G`` of a
+        linear system (``system.linear``, verified against ``f`` and ``g`` at a probe state), or
+        None to call ``f`` and ``g``. None (no float path) when a bound is not finite."""
+        n, m = self.system.n, self.system.m
+        lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
+        if lo is False or hi is False:
+            return None
+        lin = getattr(self.system, "linear", None)
+        if lin is not None:
+            F, G = (np.asarray(M, dtype=float) for M in lin)
+            if F.shape != (n, n) or G.shape != (n, m) or not (np.all(np.isfinite(F)) and np.all(np.isfinite(G))):
+                raise CbfkitError(f"system.linear must be finite (F, G) of shapes ({n}, {n}), ({n}, {m}), "
+                                  f"got shapes {F.shape}, {G.shape}")
+            probe = np.linspace(0.5, 1.5, n)
+            if not (np.allclose(self.system.f(probe), F @ probe, rtol=1e-12, atol=1e-12)
+                    and np.allclose(self.system.g(probe), G, rtol=1e-12, atol=1e-12)):
+                raise CbfkitError("system.linear = (F, G) does not match f(x) = F x, g(x) = G at a probe state")
+            lin = (None if not F[:2].any() else F[:2].tolist(), G[:2].tolist())
+        closed = lo is None and hi is None and m == 2 and len(self._quad) <= 2 and self.method in ("auto", "closed_form")
+        return (n,), (m,), lo, hi, lin, closed
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(A, b, h)`` of the CBF rows at state ``x``."""
@@ -845,11 +1222,19 @@ class SafetyFilter:
 
     def _float_rows(self, x: np.ndarray, xl: list):
         """:meth:`rows` on Python floats (quadratic barriers, default position, linear alpha)."""
-        f, g = self.system.f(x).tolist(), self.system.g(x).tolist()
-        f0, f1, g0, g1 = f[0], f[1], g[0], g[1]
+        lin = self._plan[4]
+        if lin is None:
+            f, g = self.system.f(x).tolist(), self.system.g(x).tolist()
+            f0, f1, g0, g1 = f[0], f[1], g[0], g[1]
+        else:
+            F, (g0, g1) = lin
+            f0, f1 = (0.0, 0.0) if F is None else (sum(map(mul, r, xl)) for r in F)
         px, py = xl[0], xl[1]
         gain, dbar = self.alpha.gain, self.disturbance_bound
         A, b, h = [], [], []
+        two = len(g0) == 2
+        if two:
+            g00, g01, g10, g11 = g0[0], g0[1], g1[0], g1[1]
         for cx, cy, e00, e01, e10, e11, r2 in self._quad:
             dx, dy = px - cx, py - cy
             ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy      # E (p - c)
@@ -858,26 +1243,32 @@ class SafetyFilter:
             bi = -(gx * f0 + gy * f1 + gain * hi)                  # -(L_f h + alpha(h))
             if dbar:
                 bi += math.hypot(gx, gy) * dbar
-            A.append([gx * u + gy * v for u, v in zip(g0, g1)])    # L_g h
+            # L_g h
+            A.append([gx * g00 + gy * g10, gx * g01 + gy * g11] if two else [gx * u + gy * v for u, v in zip(g0, g1)])
             b.append(bi)
             h.append(hi)
         return A, b, h
 
     def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
-        if (self._quad is not None and type(x) is np.ndarray and type(u_ref) is np.ndarray
-                and x.dtype == np.float64 and u_ref.dtype == np.float64
-                and x.shape == (self.system.n,) and u_ref.shape == (self.system.m,)):
+        plan = self._plan
+        if (plan is not None and type(x) is _ND and type(u_ref) is _ND and x.dtype is _F64
+                and u_ref.dtype is _F64 and x.shape == plan[0] and u_ref.shape == plan[1]):
             xl, ul = x.tolist(), u_ref.tolist()
-            if math.isfinite(sum(xl) + sum(ul)):
+            t = sum(xl) + sum(ul)
+            if t - t == 0.0:                   # finite (an overflowing sum: the checks below)
                 A, b, h = self._float_rows(x, xl)
-                m = len(ul)
-                lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
-                if math.isfinite(sum(b) + sum([sum(a) for a in A])) and lo is not False and hi is not False:
+                if plan[5]:                    # m = 2, <= 2 rows, no bounds: unrolled closed form
+                    r = _closed_form_m2(ul[0], ul[1], A, b)
+                    if r is not None:
+                        return r, _array(h)
+                m, lo, hi = len(ul), plan[2], plan[3]
+                if math.isfinite(sum(b) + sum([sum(a) for a in A])):
                     if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
-                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), np.array(h)
+                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), _array(h)
                     if self.method in ("auto", "daqp") and (lo is None or hi is None
                                                             or all(x <= y for x, y in zip(lo, hi))):
-                        return _general(ul, A, b, lo, hi, m, self.method, None, None), np.array(h)
+                        r = _daqp_m2(ul[0], ul[1], A, b, lo, hi, self.method == "auto") if m == 2 else None
+                        return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
                 return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)
         x = self.system.check_state(x)
@@ -912,11 +1303,58 @@ class SafetyFilter:
     def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
         """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
         ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``)."""
+        plan = self._plan
+        if plan is not None and plan[5] and plan[4] is not None:
+            # linear system, m = 2, <= 2 rows, no bounds: rows and QP in component form
+            X = as_array("X", X, (None, self.system.n))
+            U = as_array("U_ref", U_ref, (X.shape[0], 2))
+            rows, h = self._component_rows(X)
+            if not all(np.all(np.isfinite(a0)) and np.all(np.isfinite(a1)) and np.all(np.isfinite(bi))
+                       for a0, a1, bi in rows):
+                raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
+            return _closed_batch_result(*_closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(), rows)), h
         A, b, h = self.batch_rows(X)
         U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
             raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
         return _batch(U, A, b, self.u_min, self.u_max, self.method), h
+
+    def _component_rows(self, X: np.ndarray):
+        """:meth:`batch_rows` of a linear system with ``m = 2`` as component arrays: a list of
+        ``(a0, a1, b)`` per barrier (``(N,)`` each) and ``h (N, k)``. The same formulas, with
+        the products by the constant coefficients that are exactly 0 or 1 left out (the same
+        values up to the sign of a zero)."""
+        F, (g0, g1) = self._plan[4]
+        cols = [np.ascontiguousarray(X[:, j]) for j in range(X.shape[1])]
+        px, py = cols[0], cols[1]
+        f0, f1 = (None, None) if F is None else (_lin_comb(r, cols) for r in F)
+        gain, dbar = self.alpha.gain, self.disturbance_bound
+        rows, h = [], np.empty((X.shape[0], len(self._quad)))
+        for i, (cx, cy, e00, e01, e10, e11, r2) in enumerate(self._quad):
+            dx, dy = px - cx, py - cy
+            ex, ey = _lin_comb((e00, e01), (dx, dy)), _lin_comb((e10, e11), (dx, dy))   # E (p - c)
+            hi = dx * ex + dy * ey - r2
+            h[:, i] = hi
+            gx, gy = 2.0 * ex, 2.0 * ey                                                  # dh/dp
+            t = hi if gain == 1.0 else gain * hi
+            bi = -(t if F is None else gx * f0 + gy * f1 + t)                           # -(L_f h + alpha(h))
+            if dbar:
+                bi = bi + np.hypot(gx, gy) * dbar
+            rows.append((_lin_comb((g0[0], g1[0]), (gx, gy)), _lin_comb((g0[1], g1[1]), (gx, gy)), bi))   # L_g h
+        return rows, h
+
+
+def _lin_comb(coef, arrays) -> np.ndarray:
+    """``sum_j coef_j arrays_j`` left to right over ``(N,)`` arrays, the terms with a coefficient
+    exactly 0 left out and those with exactly 1 not multiplied: the same value as the full sum
+    (up to the sign of a zero) for finite arrays. A result may be one of ``arrays`` (not a copy)."""
+    out = None
+    for c, a in zip(coef, arrays):
+        if c == 0.0:
+            continue
+        t = a if c == 1.0 else c * a
+        out = t if out is None else out + t
+    return np.zeros_like(arrays[0]) if out is None else out
 
 
 def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
@@ -942,20 +1380,12 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
         position, position_jacobian = _planar_position, _PlanarSelector(system.n)
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
+    m = system.m
+    u_min, u_max = _as_bound("u_min", u_min, m), _as_bound("u_max", u_max, m)     # once, here
+    if u_min is not None and u_max is not None and np.any(u_min > u_max):
+        raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,
-                        _as_bound_lazy("u_min", u_min, system.m), _as_bound_lazy("u_max", u_max, system.m),
-                        method, disturbance_bound)
-def _as_bound_lazy(name: str, value, m: int):
-    """Shape-check a bound at construction; NaN is reported at the first call (by :func:`cbf_qp`)."""
-    if value is None:
-        return None
-    try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise CbfkitError(f"{name} must be a numeric array, got {value!r}") from None
-    if a.shape not in ((), (1,), (m,)):
-        raise CbfkitError(f"{name} must be a scalar or have shape ({m},), got shape {a.shape}")
-    return np.broadcast_to(a, (m,))
+                        u_min, u_max, method, disturbance_bound)
 
 
 from .kkt import clf_cbf_qp  # noqa: E402,F401  (paper A eqs. 34-50)

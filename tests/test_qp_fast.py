@@ -6,12 +6,14 @@ Every "optimal" result must satisfy every row to a tolerance relative to that ro
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from cbfkit import qp
 from cbfkit.barriers import disk, ellipse
-from cbfkit.dynamics import single_integrator, unicycle
+from cbfkit.dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from cbfkit.errors import CbfkitError
 from cbfkit.qp import (EXACT_RTOL, FilterResult, cbf_qp, cbf_qp_batch, make_safety_filter,
                        satisfies_rows)
@@ -247,7 +249,7 @@ def _generic(filt, x, u_ref):
 @pytest.mark.parametrize("system,nb,dbar,bounds", [
     (single_integrator(2), 1, 0.0, False), (single_integrator(2), 2, 0.3, False),
     (single_integrator(2), 3, 0.0, False), (single_integrator(2), 2, 0.0, True),
-    (unicycle(), 2, 0.0, False)])
+    (unicycle(), 2, 0.0, False), (double_integrator(), 2, 0.0, False), (double_integrator(), 1, 0.2, True)])
 def test_safety_filter_paths_agree(system, nb, dbar, bounds):
     lim = dict(u_min=-1.5, u_max=1.5) if bounds else {}
     filt = make_safety_filter(system, BARS[:nb], 1.3, disturbance_bound=dbar, **lim)
@@ -275,6 +277,31 @@ def test_safety_filter_fast_path_validates():
         filt(np.array([2.0, 0.0]), np.array([np.inf, 0.0]))
     with pytest.raises(CbfkitError, match="U_ref"):
         filt.batch(np.zeros((3, 2)) + 2, np.zeros((2, 2)))
+
+
+def test_filter_is_validated_once_when_built():
+    si = single_integrator(2)
+    with pytest.raises(CbfkitError, match="u_min"):
+        make_safety_filter(si, BARS[:1], 1.0, u_min=np.array([np.nan, 0.0]))
+    with pytest.raises(CbfkitError, match="u_max"):
+        make_safety_filter(si, BARS[:1], 1.0, u_max=np.inf)
+    with pytest.raises(CbfkitError, match="u_min must be <= u_max"):
+        make_safety_filter(si, BARS[:1], 1.0, u_min=1.0, u_max=-1.0)
+    # a system that declares a wrong linear form is caught at build, not used silently
+    wrong = ControlAffine("wrong", 2, 2, si.f, si.g, linear=(np.eye(2), np.eye(2)))
+    with pytest.raises(CbfkitError, match="linear"):
+        make_safety_filter(wrong, BARS[:1], 1.0)
+    bad_shape = ControlAffine("bad", 2, 2, si.f, si.g, linear=(np.zeros((2, 2)), np.eye(3)))
+    with pytest.raises(CbfkitError, match="linear"):
+        make_safety_filter(bad_shape, BARS[:1], 1.0)
+    # the linear plan skips f and g per call: the same answer as a system without it
+    plain = ControlAffine("plain", 2, 2, si.f, si.g)
+    assert hash(si) is not None and si == ControlAffine(si.name, 2, 2, si.f, si.g, batched=True)
+    x, u = np.array([1.2, 0.4]), np.array([-2.0, 0.3])
+    r1, h1 = make_safety_filter(si, BARS[:2], 1.0)(x, u)
+    r2, h2 = make_safety_filter(plain, BARS[:2], 1.0)(x, u)
+    assert r1.u.tolist() == r2.u.tolist() and r1.multipliers.tolist() == r2.multipliers.tolist()
+    assert h1.tolist() == h2.tolist() and r1.method == r2.method == "closed_form"
 
 
 def test_custom_position_and_alpha_take_the_generic_path():
@@ -310,5 +337,174 @@ def test_float_row_check_matches_satisfies_rows():
             got = qp._rows_ok(u.tolist(), A.tolist(), b.tolist(), u_ref.tolist(), rtol,
                               None if lo is None else lo.tolist(), None if hi is None else hi.tolist())
             assert got == ref
+            fused = qp._rows_ok_active(u.tolist(), A.tolist(), b.tolist(), u_ref.tolist(), rtol,
+                                       None if lo is None else lo.tolist(), None if hi is None else hi.tolist())
+            assert (fused is not None) == ref       # the DAQP path's one-pass check and active flags
+            if ref:
+                assert fused == qp._active_rows(u.tolist(), A.tolist(), b.tolist())
             n_true += ref; n_false += not ref
     assert n_true > 500 and n_false > 500
+
+
+@pytest.mark.parametrize("k", [1, 2])
+@pytest.mark.parametrize("family", ["generic", "degenerate", "scales"])
+def test_unrolled_m2_closed_form_is_the_generic_float_path(k, family):
+    """qp._closed_form_m2 (the per-call path for m = 2) returns the same bits as the generic float
+    enumeration qp._closed_form_floats, or declines (None) only where the generic path needs its
+    unit-row stage or reports infeasibility; infeasible instances reach "infeasible" via cbf_qp."""
+    n_declined = n_inactive = n_active = 0
+    for u_ref, A, b in instances(1500, k, 2, 77 + k + len(family), family):
+        ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
+        ref = qp._closed_form_floats(ul, Al, bl)
+        got = qp._closed_form_m2(ul[0], ul[1], Al, bl)
+        if got is None:
+            n_declined += 1
+            r = cbf_qp(u_ref, A, b)
+            assert r.status == ("infeasible" if ref is None else "optimal")
+            continue
+        assert ref is not None
+        assert got.u.tolist() == list(ref[0]) and got.multipliers.tolist() == list(ref[2])
+        assert got.active.tolist() == qp._pack_closed(ref, k).active.tolist()
+        assert got.method == "closed_form" and got.retries == 0 and got.ok
+        rep = replace(got, status="optimal")   # the class defaults read as fields
+        assert (rep.method, rep.retries) == ("closed_form", 0) and rep.u is got.u
+        n_inactive += ref[1] == -1; n_active += ref[1] != -1
+    assert n_inactive > 100 and n_active > 100
+    if family == "degenerate" and k == 2:
+        assert n_declined > 10
+
+
+def test_unrolled_path_rejects_non_finite_input():
+    u, A, b = np.array([0.5, 0.0]), np.array([[1.0, 0.0], [0.0, 1.0]]), np.array([1.0, -1.0])
+    for arr, name in ((u, "u_ref"), (A, "A"), (b, "b")):
+        for bad in (np.nan, np.inf, -np.inf):
+            for i in range(arr.size):
+                args = {"u_ref": u.copy(), "A": A.copy(), "b": b.copy()}
+                args[name].flat[i] = bad
+                with pytest.raises(CbfkitError, match=name):
+                    cbf_qp(args["u_ref"], args["A"], args["b"])
+                if name == "u_ref" or i < 2 - (name == "b"):        # an entry of the first row
+                    with pytest.raises(CbfkitError, match=name):
+                        cbf_qp(args["u_ref"], args["A"][:1], args["b"][:1])
+
+
+@pytest.mark.parametrize("k", [1, 2])
+@pytest.mark.parametrize("family", ["generic", "degenerate", "scales"])
+def test_batched_m2_is_the_general_batch(k, family):
+    """The component-form batch for m = 2 (qp._closed_form_batch_m2, with its hand-off of the
+    open instances) gives the bits of the general batched closed form, statuses included."""
+    data = instances(1500, k, 2, 300 + k + len(family), family)
+    U = np.array([d[0] for d in data]); A = np.array([d[1] for d in data]); B = np.array([d[2] for d in data])
+    ref = qp._closed_form_batch(U, A, B)
+    got = qp._closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(),
+                                   [(A[:, i, 0].copy(), A[:, i, 1].copy(), B[:, i].copy()) for i in range(k)])
+    for r, g in zip(ref, got):
+        np.testing.assert_array_equal(g, r)
+    assert ref[0].any() and (family != "degenerate" or k == 1 or not ref[0].all())
+
+
+# ---------------------------------------------------------------- multi_agent solver internals
+def test_multi_agent_components_match_scipy():
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    from cbfkit.multi_agent import _components
+    rng = np.random.default_rng(3)
+    for N, E in ((1, 0), (5, 3), (50, 40), (200, 150), (300, 500), (100, 0)):
+        e1, e2 = rng.integers(0, N, E), rng.integers(0, N, E)
+        nl, lab = _components(N, e1, e2)
+        _, ref = connected_components(sp.csr_matrix((np.ones(E), (e1, e2)), shape=(N, N)), directed=False)
+        assert lab.shape == (N,) and lab.max(initial=0) < nl
+        same, same_ref = lab[:, None] == lab[None, :], ref[:, None] == ref[None, :]
+        np.testing.assert_array_equal(same, same_ref)
+
+
+def test_multi_agent_acceptance_is_satisfies_rows():
+    """CentralizedCbfQp._accept (matrix-vector products over all rows) decides as
+    satisfies_rows on the violated rows, the test it replaced, at points near the boundary."""
+    from cbfkit.dynamics import lookahead_point
+    from cbfkit.multi_agent import CentralizedCbfQp, _nominal, obstacle_barriers
+    from cbfkit.scenarios.amertet import benchmark_scene
+    sc = benchmark_scene(30)
+    qpm = CentralizedCbfQp(30, obstacle_barriers(sc), sc.robot, sc.alpha, sc.alpha_pair, sc.pair_distance)
+    S = np.asarray(sc.starts, float).reshape(30, 3)
+    up = _nominal(sc, lookahead_point(S, sc.robot.lookahead))
+    st = qpm.solve(S, up, solver="auto")
+    assert st.status == "optimal"
+    vals, lo, hi, _ = qpm._kept_rows(S)
+    rng = np.random.default_rng(0)
+    seen = set()
+    for scale in (0.0, 1e-13, 1e-11, 1e-9, 1e-7, 1e-3):
+        for _ in range(20):
+            x = st.u_p.ravel() + scale * rng.normal(size=60)
+            A = qpm._A_acc
+            A.data = np.concatenate([vals, -vals[qpm._inp_entries]])[qpm._perm_acc]
+            b = np.concatenate([lo, -hi[qpm._n_cbf:]])
+            neg = np.flatnonzero(A @ x < b)
+            for tol in (1e-9, 1e-6):
+                ref = satisfies_rows(x, A[neg], b[neg], u_ref=up.ravel(), rtol=tol, atol=tol)
+                assert qpm._accept(x, vals, lo, hi, up, tol) == ref
+                seen.add(ref)
+    assert seen == {True, False}
+
+
+def test_unrolled_daqp_m2_is_the_general_daqp_path():
+    """qp._daqp_m2 (bounds or > 2 rows, m = 2, per call) gives the bits of the general path
+    (u_ref when feasible; else the same DAQP data, row check, active flags and multipliers) or
+    declines; for a feasible u_ref these are the bits DAQP itself returns."""
+    rng = np.random.default_rng(11)
+    n_same = n_short = 0
+    for _ in range(400):
+        k = int(rng.integers(0, 7))
+        u_ref = rng.normal(size=2) * 2
+        A = rng.normal(size=(k, 2)) * 10.0 ** rng.uniform(-4, 4, size=(k, 1))
+        b = (rng.normal(size=k) - 0.5) * np.abs(A).sum(axis=1)
+        c = rng.integers(4)
+        lo = -rng.uniform(0.5, 3, size=2) if c in (0, 1) else None
+        hi = rng.uniform(0.5, 3, size=2) if c in (0, 2) else None
+        ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
+        lol, hil = (None if v is None else v.tolist() for v in (lo, hi))
+        for shortcut, method in ((True, "auto"), (False, "daqp")):
+            got = qp._daqp_m2(ul[0], ul[1], Al, bl, lol, hil, shortcut)
+            ref = qp._general(ul, Al, bl, lol, hil, 2, method, None, None)
+            if got is None:
+                continue
+            n_same += 1
+            assert got.method == ref.method and got.ok and got.retries == 0
+            for f in ("u", "active", "multipliers"):
+                assert getattr(got, f).tolist() == getattr(ref, f).tolist(), f
+            assert satisfies_rows(got.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
+            if got.method == "closed_form":      # u_ref feasible: what DAQP returns, to round-off
+                n_short += 1
+                d = qp._general(ul, Al, bl, lol, hil, 2, "daqp", None, None)
+                assert d.method == "daqp" and not d.multipliers.any()
+                assert got.u.tolist() == d.u.tolist() and got.active.tolist() == d.active.tolist()
+            else:
+                assert got.method == "daqp"
+    assert n_same > 500 and n_short > 50
+
+
+def test_feasible_u_ref_skips_daqp_with_its_bits():
+    """With bounds or > 2 rows, a u_ref that satisfies everything is returned without DAQP
+    (method "closed_form"), with the bits of the DAQP path, for every m; near the boundary too."""
+    rng = np.random.default_rng(21)
+    n_short = 0
+    for _ in range(600):
+        m, k = int(rng.integers(1, 4)), int(rng.integers(0, 6))
+        u = rng.normal(size=m) * 10.0 ** rng.uniform(-3, 3)
+        A = rng.normal(size=(k, m)) * 10.0 ** rng.uniform(-4, 4, size=(k, 1))
+        b = A @ u - np.abs(rng.normal(size=k)) * 10.0 ** rng.uniform(-15, 0, size=k) * np.abs(A @ u)
+        lo, hi = u - np.abs(rng.normal(size=m)), u + np.abs(rng.normal(size=m)) * rng.choice([0.0, 1.0])
+        if k <= 2:
+            lo = lo if rng.random() < 0.5 else None
+            hi = hi if lo is None or rng.random() < 0.5 else None
+            if lo is None and hi is None:
+                hi = u + 1.0
+        r = cbf_qp(u, A, b, lo, hi)
+        d = cbf_qp(u, A, b, lo, hi, method="daqp")
+        assert r.ok and d.ok and d.method == "daqp"
+        assert r.u.tolist() == d.u.tolist() and r.active.tolist() == d.active.tolist()
+        np.testing.assert_array_equal(r.multipliers, 0.0)
+        np.testing.assert_allclose(d.multipliers, 0.0, atol=1e-12)
+        n_short += r.method == "closed_form"
+    assert n_short > 500

@@ -140,6 +140,53 @@ def test_video_lasts_long_enough_and_carries_poster_and_alt():
         plotting.video(anim, alt=" ")
 
 
+#: Smallest text (CSS px) a figure may show at the 1400 px window's column (issue 11: readable
+#: legends); 9 pt text at 2x is 12.5 px, so a figure wider than about 10.5 in breaks it.
+MIN_FONT_PX = 9.0
+
+
+def test_page_font_px_is_the_smallest_text_as_the_page_shows_it():
+    import matplotlib.pyplot as plt
+
+    plotting.book_style()
+    narrow, _ = plotting.figure_png(_figure(4.0))     # 2x, not narrowed: 9 pt = 12.5 CSS px
+    assert plotting.page_font_px(narrow) == pytest.approx(9 / 72 * 100, rel=0.01)
+    for cols, ok in ((4, False), (2, True)):          # chapter 3's old 2x4 (17 in) and a 2x2
+        fig, axs = plt.subplots(2, cols, figsize=(4.25 * cols, 7.5))
+        for ax in axs.flat:
+            ax.plot([0, 1], label="N = 5")
+            ax.legend()
+        fig.tight_layout()
+        png, _ = plotting.figure_png(fig)
+        px = plotting.page_font_px(png)
+        width_in = Image.open(io.BytesIO(png)).width / Image.open(io.BytesIO(png)).info["dpi"][0]
+        assert px == pytest.approx(9 / 72 * plotting.READING_COLUMN_PX / width_in, rel=0.02)
+        assert (px >= MIN_FONT_PX) is ok, (cols, px)
+    fig, ax = plt.subplots(figsize=(4, 3))
+    ax.text(0.5, 0.5, "small", fontsize=6)            # an annotation below the legend size counts
+    assert plotting.page_font_px(plotting.figure_png(fig)[0]) == pytest.approx(6 / 72 * 100, rel=0.01)
+    assert plotting.page_font_px(plotting.quantize_png(Image.new("RGB", (10, 10)))) is None
+
+
+#: Chapters whose figures were re-laid out for MIN_FONT_PX (issue 11): every PNG must record its
+#: smallest font. The other chapters' PNGs are checked once they are re-executed (the record is
+#: written by figure_png since this test was added).
+FONT_CHECKED = {"02_lian_reproduction", "03_lian_corrected", "06_equilibria"}
+
+
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
+def test_every_figure_text_is_readable_at_the_column_width(path):
+    for i, _, out in _outputs(path):
+        data = out.get("data", {})
+        if "image/png" not in data or "<video" in _html(out):
+            continue
+        px = plotting.page_font_px(base64.b64decode("".join(data["image/png"])))
+        if px is None:
+            assert path.stem not in FONT_CHECKED, f"cell {i}: the PNG does not record its font size"
+            continue
+        assert px >= MIN_FONT_PX, f"cell {i}: smallest text {px:.1f} px on the page"
+
+
 # --- the committed notebooks --------------------------------------------------------------------
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_chapter_media_within_budget(path):

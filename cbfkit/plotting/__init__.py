@@ -103,18 +103,58 @@ def figure_png(fig, *, dpi: float = BOOK_DPI, max_px: int = 2 * COLUMN_PX, color
         dpi *= max_px / img.width
         img = render(dpi)
     if img.width > max_px:
+        dpi *= max_px / img.width
         img = img.resize((max_px, round(img.height * max_px / img.width)), Image.LANCZOS)
-    png = quantize_png(img, colors=colors)
+    png = quantize_png(img, colors=colors, dpi=dpi, font_pt=smallest_font_pt(fig))
     return png, {"width": img.width // 2}
 
 
-def quantize_png(img, *, colors: int = 256) -> bytes:
+#: Width (CSS px) of the book theme's text column at a 1400 px wide window, where a figure wider
+#: than the column is scaled down to it (issue 11: its smallest text must stay readable there).
+READING_COLUMN_PX = 756
+
+#: PNG text key under which :func:`figure_png` records the figure's smallest font size (pt).
+FONT_KEY = "cbfkit:smallest-font-pt"
+
+
+def smallest_font_pt(fig) -> float | None:
+    """Size (pt) of the smallest visible, non-empty text of ``fig`` (ticks, legends, labels,
+    titles, annotations), or ``None`` if it has no text."""
+    from matplotlib.text import Text
+
+    sizes = [t.get_fontsize() for t in fig.findobj(Text)
+             if t.get_visible() and t.get_text().strip()]
+    return min(sizes) if sizes else None
+
+
+def page_font_px(png: bytes, *, column_px: int = READING_COLUMN_PX) -> float | None:
+    """Height (CSS px) of the smallest text of a :func:`figure_png` PNG as the page shows it:
+    at half its pixel width (2x), narrowed to ``column_px`` if wider.
+
+    ``font pt / 72 * dpi`` image pixels, times the display scale ``shown / png width``.
+    ``None`` if the PNG does not record its font size and resolution."""
+    import io
+
+    from PIL import Image
+
+    img = Image.open(io.BytesIO(png))
+    pt, dpi = img.info.get(FONT_KEY), img.info.get("dpi")
+    if pt is None or dpi is None:
+        return None
+    shown = min(img.width / 2, column_px)
+    return float(pt) / 72 * float(dpi[0]) * shown / img.width
+
+
+def quantize_png(img, *, colors: int = 256, dpi: float | None = None,
+                 font_pt: float | None = None) -> bytes:
     """``img`` (a PIL image, or PNG bytes) as an opaque PNG, quantised to ``colors`` colours.
 
     Transparent parts become white (the page's background). Median-cut quantisation without
     dithering: a figure's flat fills and lines keep their exact colours, antialiased edges
     snap to the nearest of 256 shades, and the file is 2-3 times smaller than the RGBA one.
-    ``colors=0`` writes the full-colour RGB PNG."""
+    ``colors=0`` writes the full-colour RGB PNG. ``dpi`` (pixels per inch of the figure) and
+    ``font_pt`` (its smallest text, pt) are recorded in the PNG (pHYs chunk, text chunk
+    :data:`FONT_KEY`) for :func:`page_font_px`."""
     import io
 
     from PIL import Image
@@ -127,8 +167,14 @@ def quantize_png(img, *, colors: int = 256) -> bytes:
     img = img.convert("RGB")
     if colors:
         img = img.quantize(colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
+    from PIL.PngImagePlugin import PngInfo
+
+    info = PngInfo()
+    if font_pt is not None:
+        info.add_text(FONT_KEY, f"{font_pt:g}")
     out = io.BytesIO()
-    img.save(out, format="PNG", optimize=True)
+    extra = {"dpi": (round(dpi, 2), round(dpi, 2))} if dpi else {}
+    img.save(out, format="PNG", optimize=True, pnginfo=info, **extra)
     return out.getvalue()
 
 

@@ -168,17 +168,9 @@ def test_page_font_px_is_the_smallest_text_as_the_page_shows_it():
     assert plotting.page_font_px(plotting.quantize_png(Image.new("RGB", (10, 10)))) is None
 
 
-#: Chapters whose figures were re-laid out for MIN_FONT_PX (issue 11): every PNG must record its
-#: smallest font and show it at MIN_FONT_PX or more. The other chapters still have figures 11-15 in
-#: wide (about 6-8.6 px): expected to fail once re-executed (the record is written by figure_png
-#: since this test was added), until they are re-laid out and added here.
-FONT_CHECKED = {"02_lian_reproduction", "03_lian_corrected", "06_equilibria"}
-
-
-@pytest.mark.parametrize("path", [
-    p if p.stem in FONT_CHECKED else
-    pytest.param(p, marks=pytest.mark.xfail(reason="figures not yet re-laid out", strict=False))
-    for p in NOTEBOOKS], ids=lambda p: p.stem)
+#: Every chapter's figures are laid out for MIN_FONT_PX (issue 11): every PNG records its smallest
+#: font (written by figure_png) and shows it at MIN_FONT_PX or more at the column width.
+@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.stem)
 def test_every_figure_text_is_readable_at_the_column_width(path):
     for i, _, out in _outputs(path):
         data = out.get("data", {})

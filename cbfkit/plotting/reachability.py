@@ -52,7 +52,7 @@ def plot_theta_slices(vf, thetas: Sequence[float], *, center, radius: float, loo
 
     X, Y = vf.spec.coordinate_vectors[:2]
     PX, PY = np.meshgrid(X, Y, indexing="ij")
-    fig, axes = plt.subplots(1, len(thetas), figsize=(3.6 * len(thetas), 3.8))
+    fig, axes = plt.subplots(1, len(thetas), figsize=(min(10.0, 3.3 * len(thetas)), 3.6))
     axes = np.atleast_1d(axes)
     c = np.asarray(center, float)
     for ax, th in zip(axes, thetas):
@@ -90,7 +90,7 @@ def plot_filter_runs(runs: Mapping[str, object], values_along: Mapping[str, np.n
     import matplotlib.pyplot as plt
     from matplotlib.patches import Circle
 
-    fig, axes = plt.subplots(1, 3, figsize=(15, 5), gridspec_kw=dict(width_ratios=[1.4, 1, 1]))
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.9), gridspec_kw=dict(width_ratios=[1.4, 1, 1]))
     ax = axes[0]
     ax.add_patch(Circle(np.asarray(center, float), radius, color="0.4", alpha=0.4, label="obstacle"))
     for name, r in runs.items():

@@ -424,7 +424,7 @@ def test_multi_agent_acceptance_is_satisfies_rows():
     satisfies_rows on the violated rows, the test it replaced, at points near the boundary."""
     from cbfkit.dynamics import lookahead_point
     from cbfkit.multi_agent import CentralizedCbfQp, _nominal, obstacle_barriers
-    from cbfkit.scenarios.amertet import benchmark_scene
+    from cbfkit.papers.amertet2025.scenes import benchmark_scene
     sc = benchmark_scene(30)
     qpm = CentralizedCbfQp(30, obstacle_barriers(sc), sc.robot, sc.alpha, sc.alpha_pair, sc.pair_distance)
     S = np.asarray(sc.starts, float).reshape(30, 3)

@@ -199,6 +199,12 @@ def _rows_ok(u: list, A: list, b: list, uref: list, rtol: float = EXACT_RTOL,
             w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
         if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
             return False
+    return lo is None and hi is None or _bounds_ok(u, uref, rtol, lo, hi)
+
+
+def _bounds_ok(u: list, uref: list, rtol: float, lo: list | None, hi: list | None) -> bool:
+    """``lo <= u <= hi`` componentwise to ``rtol`` relative to ``max(|lim|, |u|, |u_ref|)``
+    (a bound of None is absent); the bound half of :func:`_rows_ok` and :func:`_rows_ok_active`."""
     for lim, sign in ((lo, 1.0), (hi, -1.0)):
         if lim is None:
             continue
@@ -836,13 +842,8 @@ def _rows_ok_active(u: list, A: list, b: list, uref: list, rtol: float, lo: list
             w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
         if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
             return None
-    for lim, sign in ((lo, 1.0), (hi, -1.0)):
-        if lim is None:
-            continue
-        for x, y, r in zip(u, lim, uref):
-            slack = sign * (x - y)
-            if slack < 0.0 and not -slack <= rtol * (abs(y) + max(abs(x), abs(r))):
-                return None
+    if (lo is not None or hi is not None) and not _bounds_ok(u, uref, rtol, lo, hi):
+        return None
     return active
 
 

@@ -40,7 +40,8 @@ mecanum = cbfkit.ControlAffine("mecanum", n=3, m=3, f=lambda x: np.zeros(3), g=_
 # --- 2. the barrier: any object with value(p) and grad(p) on the planar position p ------
 @dataclass(frozen=True)
 class Crate:
-    """Square-ish obstacle ``h(p) = ((px - cx)/a)^4 + ((py - cy)/b)^4 - 1`` (a, b in m)."""
+    """Square-ish obstacle ``h(p) = ((px - cx)/a)^4 + ((py - cy)/b)^4 - 1``
+    (a, b in m)."""
 
     center: tuple[float, float]
     a: float
@@ -62,11 +63,13 @@ def obstacles():
     Growing the crate's half-sides from 0.5 to 0.5 + r is conservative: the crate contains the
     disk of radius 0.5 about its centre, the argument of ``QuadraticBarrier.inflate``."""
     half = 0.5 + ROBOT_RADIUS
-    return [Crate((2.0, 0.0), half, half), cbfkit.disk((3.3, 0.9), 0.25).inflate(ROBOT_RADIUS)]
+    post = cbfkit.disk((3.3, 0.9), 0.25)
+    return [Crate((2.0, 0.0), half, half), post.inflate(ROBOT_RADIUS)]
 
 
 def nominal(t, x):
-    """Go to GOAL at gain 1/s (world-frame velocity turned into the body frame), turn to face +y."""
+    """Go to GOAL at gain 1/s (world-frame velocity turned into the body frame),
+    turn to face +y."""
     c, s = np.cos(x[2]), np.sin(x[2])
     v_world = 1.0 * (GOAL - x[:2])
     return np.array([c * v_world[0] + s * v_world[1], -s * v_world[0] + c * v_world[1],
@@ -75,7 +78,8 @@ def nominal(t, x):
 
 def run(t_final: float = 12.0, dt: float = 0.02) -> cbfkit.SimResult:
     """The filtered closed loop from ``(0, 0, 0)``, inputs bounded by 1 (m/s, rad/s)."""
-    filt = cbfkit.make_safety_filter(mecanum, obstacles(), alpha=2.0, u_min=-1.0, u_max=1.0)
+    filt = cbfkit.make_safety_filter(mecanum, obstacles(), alpha=2.0,
+                                     u_min=-1.0, u_max=1.0)
     return cbfkit.simulate(mecanum, cbfkit.filtered_controller(filt, nominal),
                            np.array([0.0, 0.0, 0.0]), t_final, dt)
 
@@ -87,7 +91,8 @@ def clearance(res: cbfkit.SimResult, samples: int = 3600) -> list[float]:
     crate, post = Crate((2.0, 0.0), 0.5, 0.5), cbfkit.disk((3.3, 0.9), 0.25)
     phi = np.linspace(0.0, 2 * np.pi, samples, endpoint=False)
     ray = np.c_[np.cos(phi), np.sin(phi)]
-    rim = crate.center + ray / ((ray / (crate.a, crate.b)) ** 4).sum(axis=1, keepdims=True) ** 0.25
+    scale = ((ray / (crate.a, crate.b)) ** 4).sum(axis=1, keepdims=True) ** 0.25
+    rim = crate.center + ray / scale
     d_crate = np.linalg.norm(res.x[:, None, :2] - rim[None], axis=-1).min()
     d_post = (np.linalg.norm(res.x[:, :2] - post.c, axis=1) - post.rho).min()
     return [float(d_crate) - ROBOT_RADIUS, float(d_post) - ROBOT_RADIUS]

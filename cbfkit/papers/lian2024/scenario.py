@@ -5,12 +5,13 @@ state ``(x, y, vx, vy)``, inputs bounded in [-2, 2] m/s^2, robot radius 0.5 m.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 from ...errors import CbfkitError
-from ...scenes import Disk, MovingDisk, validate_disk_scene
+from ...scenes import Disk, DiskScene, MovingDisk, validate_disk_scene
 
 ROBOT_RADIUS = 0.5  # m
+_DEFAULT = {f.name: f.default for f in fields(DiskScene)}
 
 
 @dataclass(frozen=True)
@@ -29,15 +30,16 @@ class LianScenario:
     case: int
     static: Disk
     moving: MovingDisk | None
-    dt: float = 0.1
-    start: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)
-    goal: tuple[float, float, float, float] = (10.0, 10.0, 0.0, 0.0)
-    Q: tuple[float, float, float, float] = (10.0, 10.0, 2.0, 2.0)   # diag
-    R: tuple[float, float] = (1.0, 1.0)                              # diag
-    H: float = 100.0                                                 # terminal weight * I
-    u_max: float = 2.0                                               # |u_i| <= u_max, m/s^2
+    # paper B's values, the defaults of the library's DiskScene (one copy of the numbers)
+    dt: float = _DEFAULT["dt"]
+    start: tuple[float, float, float, float] = _DEFAULT["start"]
+    goal: tuple[float, float, float, float] = _DEFAULT["goal"]
+    Q: tuple[float, float, float, float] = _DEFAULT["Q"]
+    R: tuple[float, float] = _DEFAULT["R"]
+    H: float = _DEFAULT["H"]
+    u_max: float = _DEFAULT["u_max"]
     robot_radius: float = ROBOT_RADIUS
-    goal_tol: float = 0.1                                            # ||x - x_g||_2 stop test
+    goal_tol: float = _DEFAULT["goal_tol"]
 
     def __post_init__(self):
         if self.case not in (1, 2) or isinstance(self.case, bool):

@@ -27,10 +27,7 @@ import numpy as np
 
 from .errors import CbfkitError, as_array, check_positive
 
-OPTIMAL = "optimal"
-INFEASIBLE = "infeasible"
-SOLVER_ERROR = "solver_error"
-INACCURATE = "optimal_inaccurate"
+from .status import INACCURATE, INFEASIBLE, OPTIMAL, SOLVER_ERROR  # noqa: F401  (the one vocabulary)
 
 
 @dataclass(frozen=True)

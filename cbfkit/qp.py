@@ -594,7 +594,8 @@ _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True
 
 
 def _cvxpy_attempt(u_ref, A, b, u_min, u_max, solver: str, solver_opts: dict, scaled: bool):
-    """One cvxpy solve; returns ``(status, u, multipliers)`` in the original units.
+    """One cvxpy solve (:func:`cvxpy_solve`); returns ``(status, u, multipliers, message)`` in
+    the original units.
 
     ``scaled``: rows divided by their norms and ``u = s w`` with ``s`` the size of ``u``
     (``max |u_ref|``; else of the bounds, else of the rows' offsets): the same minimiser, and
@@ -622,14 +623,14 @@ def _cvxpy_attempt(u_ref, A, b, u_min, u_max, solver: str, solver_opts: dict, sc
     if u_max is not None:
         cons.append(w <= u_max / s)
     prob = cp.Problem(cp.Minimize(cp.sum_squares(w - u_ref / s)), cons)
-    prob.solve(solver=solver, **solver_opts)
-    if prob.status in ("infeasible", "infeasible_inaccurate"):
-        return INFEASIBLE, None, None
-    if prob.status not in ("optimal", "optimal_inaccurate") or w.value is None:
-        return SOLVER_ERROR, None, None
+    status, message = cvxpy_solve(prob, solver, **solver_opts)
+    if status == INFEASIBLE:
+        return INFEASIBLE, None, None, message
+    if status == SOLVER_ERROR or w.value is None:
+        return SOLVER_ERROR, None, None, message
     # cvxpy's dual of "A u >= b" for sum_squares (= ||.||^2, not 1/2||.||^2) is 2*lam of 1/2||.||^2 form
     mult = np.asarray(cons[0].dual_value, dtype=float) * s / (2.0 * n) if k else np.zeros(0)
-    return (OPTIMAL if prob.status == "optimal" else INACCURATE), np.asarray(w.value, float) * s, mult
+    return status, np.asarray(w.value, float) * s, mult, message
 
 
 def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | None = None) -> FilterResult:
@@ -646,8 +647,6 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
     ``"infeasible"`` if some attempt certified infeasibility, else ``"optimal_inaccurate"``
     (with its point) if some attempt was inaccurate, else ``"solver_error"``.
     """
-    import cvxpy as cp
-
     k = A.shape[0]
     primary = (solver or "CLARABEL").upper()
     other = "CLARABEL" if primary == "OSQP" else "OSQP"
@@ -656,12 +655,13 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
     seen, inaccurate = [], None
     for n_try, (slv, opts, scaled) in enumerate(attempts):
         try:
-            status, uv, mult = _cvxpy_attempt(u_ref, A, b, u_min, u_max, slv, opts, scaled)
-        except (TypeError, cp.error.SolverError) as e:
-            if n_try == 0 and solver_opts and (isinstance(e, TypeError) or "setting" in str(e).lower()):
-                raise CbfkitError(f"solver_opts {solver_opts!r} are not accepted by solver {primary!r}: "
-                                  f"{e}") from None
-            status, uv, mult = SOLVER_ERROR, None, None
+            status, uv, mult, msg = _cvxpy_attempt(u_ref, A, b, u_min, u_max, slv, opts, scaled)
+        except TypeError as e:
+            status, uv, mult, msg = SOLVER_ERROR, None, None, f"TypeError: {e}"
+        if (status == SOLVER_ERROR and n_try == 0 and solver_opts
+                and (msg.startswith("TypeError") or "setting" in msg.lower())):
+            raise CbfkitError(f"solver_opts {solver_opts!r} are not accepted by solver {primary!r}: "
+                              f"{msg.removeprefix('TypeError: ')}") from None
         seen.append(status)
         if uv is not None and satisfies_rows(uv, A, b, u_min, u_max, u_ref=u_ref,
                                              rtol=SOLVER_RTOL, atol=SOLVER_ATOL):
@@ -694,9 +694,6 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     ``(u, multipliers, active)`` (lists, original units; ``active`` as :func:`_active_rows`), or
     ``None`` if DAQP is not installed, fails, reports infeasibility, or its point does not pass
     the row check (:func:`_rows_ok`, :data:`DAQP_RTOL`)."""
-    daqp = _daqp_module()
-    if daqp is None:
-        return None
     m, k = len(u_ref), len(A)
     s = max(map(abs, u_ref))
     nrm = [math.hypot(*a) or 1.0 for a in A]
@@ -716,18 +713,15 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
         upper = _DAQP_UPPER.get(k)
         if upper is None:
             upper = _DAQP_UPPER.setdefault(k, np.full(k, _DAQP_INF))
-    try:
-        w, _, flag, info = daqp.solve(_EYE[m] if m < len(_EYE) else np.eye(m), _array([-v / s for v in u_ref]),
-                                      An, upper, _array(lower), **_DAQP_OPTS)
-    except Exception:       # noqa: BLE001  (a crash of the back end is a failed attempt)
-        return None
-    if flag != 1:
+    st, w, lam, _ = daqp_solve(_EYE[m] if m < len(_EYE) else np.eye(m), _array([-v / s for v in u_ref]),
+                               An, upper, _array(lower), check=False, opts=_DAQP_OPTS)
+    if st is not OPTIMAL:
         return None
     u = [v * s for v in w.tolist()]
     active = _rows_ok_active(u, A, b, u_ref, DAQP_RTOL, lo, hi)
     if active is None:
         return None
-    lam = info["lam"].tolist()[-k:] if k else []
+    lam = lam.tolist()[-k:] if k else []
     # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
     return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)], active
 
@@ -765,8 +759,7 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
                                       for (a0, a1), bi in zip(A, b)], bool)
                 d["multipliers"] = np.zeros(k)
                 return res
-    daqp = _daqp_module()
-    if daqp is None or s == 0.0:
+    if s == 0.0:
         return None
     if lo is None and hi is None:
         lower = []
@@ -782,12 +775,9 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
         nrm.append(n)
         An.append([a0 / n, a1 / n])
         lower.append(bi / n / s)
-    try:
-        w, _, flag, info = daqp.solve(_EYE[2], _array([-u0 / s, -u1 / s]), _array(An) if k else np.zeros((0, 2)),
-                                      upper, _array(lower), **_DAQP_OPTS)
-    except Exception:       # noqa: BLE001  (a crash of the back end: the general path decides)
-        return None
-    if flag != 1:
+    st, w, lam, _ = daqp_solve(_EYE[2], _array([-u0 / s, -u1 / s]), _array(An) if k else np.zeros((0, 2)),
+                               upper, _array(lower), check=False, opts=_DAQP_OPTS)
+    if st is not OPTIMAL:           # (DAQP missing, crashed or failed: the general path decides)
         return None
     w0, w1 = w.tolist()
     x0, x1 = w0 * s, w1 * s
@@ -808,7 +798,7 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + (ax0 if ax0 >= au0 else au0)))
                            or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + (ax1 if ax1 >= au1 else au1)))):
         return None
-    lam = info["lam"].tolist()[-k:] if k else []
+    lam = lam.tolist()[-k:] if k else []
     res = _new_result(FilterResult)
     d = res.__dict__
     d["u"] = _array([x0, x1])
@@ -862,6 +852,106 @@ def _daqp_module():
 
 
 _EYE = [np.eye(i) for i in range(9)]
+
+
+# --------------------------------------------------------------------------- the back ends
+# The one place the package calls DAQP and cvxpy. Every other module reaches them through
+# daqp_solve and cvxpy_solve (tests/test_qp_paths.py scans the sources), so the acceptance
+# rule (satisfies_rows) and the status vocabulary (cbfkit.status) are the same everywhere.
+
+def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref=None,
+               rtol: float = DAQP_RTOL, opts: dict | None = None):
+    """One DAQP solve of ``min 1/2 x^T H x + f^T x`` s.t. ``blower <= (x_1..x_ms, A x) <= bupper``.
+
+    DAQP's own layout: the first ``ms = len(bupper) - A.shape[0]`` entries of the bounds are
+    simple bounds on ``x_1..x_ms``, the rest belong to the rows of ``A``; ``|bound| >= 1e30``
+    is no bound; ``sense`` (``(len(bupper),)`` ``np.intc``) marks equalities or a warm start
+    (DAQP's flags; None: all inequalities, cold).
+
+    Parameters
+    ----------
+    H : ``(n, n)`` positive definite, f : ``(n,)``, A : ``(k, n)``;
+    bupper, blower : ``(ms + k,)``; sense : optional ``(ms + k,)`` intc
+    check : accept the point only if it satisfies every row and bound to ``rtol`` relative
+        to that row (:func:`satisfies_rows`, with ``u_ref`` entering the row scale, as for
+        the CBF-QP ``u_ref = -f`` when ``H = I``). ``False`` for callers that check their
+        final point themselves (a subproblem of a decomposition or of an SQP iteration).
+    opts : DAQP settings (e.g. ``{"primal_tol": 1e-12}``)
+
+    Returns
+    -------
+    ``(status, x, lam, message)``: ``status`` from :mod:`cbfkit.status` (``"optimal"``;
+    ``"infeasible"`` for DAQP's exit flag -1; else ``"solver_error"``), ``x`` ``(n,)`` and
+    DAQP's multipliers ``lam`` ``(ms + k,)`` (``H x + f + [I; A]^T lam = 0``, ``lam < 0`` at a
+    lower bound) when optimal, else None; ``message`` the back end's own verdict ("" when
+    optimal).
+    """
+    daqp = _daqp_module()
+    if daqp is None:
+        return SOLVER_ERROR, None, None, "daqp is not installed"
+    try:
+        if sense is None:
+            x, _, flag, info = daqp.solve(H, f, A, bupper, blower, **(opts or {}))
+        else:
+            x, _, flag, info = daqp.solve(H, f, A, bupper, blower, sense, **(opts or {}))
+    except Exception as e:       # noqa: BLE001  (a crash of the back end is a failed solve)
+        return SOLVER_ERROR, None, None, f"daqp raised {type(e).__name__}: {e}"
+    if flag != 1 and flag != 2:          # 1 optimal, 2 optimal with soft rows relaxed
+        return (INFEASIBLE if flag == -1 else SOLVER_ERROR), None, None, f"daqp exit flag {flag}"
+    if check and not _daqp_point_ok(x, A, bupper, blower, u_ref, rtol):
+        return SOLVER_ERROR, None, None, "daqp point violates a row beyond tolerance"
+    return OPTIMAL, x, info["lam"], ""
+
+
+def _daqp_point_ok(x, A, bupper, blower, u_ref, rtol: float) -> bool:
+    """:func:`satisfies_rows` on DAQP's layout (two-sided rows and simple bounds; a bound of
+    magnitude >= 1e30 is absent), after the exact test (every slack >= 0: then it is True)."""
+    if not np.all(np.isfinite(x)):
+        return False
+    k, n = A.shape[0], x.shape[0]
+    ms = len(bupper) - k
+    r = A @ x
+    lo_r, hi_r = blower[ms:], bupper[ms:]
+    if (np.all(r >= lo_r) and np.all(r <= hi_r)
+            and (not ms or (np.all(x[:ms] >= blower[:ms]) and np.all(x[:ms] <= bupper[:ms])))):
+        return True
+    has_lo, has_hi = lo_r > -_DAQP_INF, hi_r < _DAQP_INF
+    if np.all(has_lo) and not np.any(has_hi):
+        rows, rhs = A, lo_r
+    else:
+        rows = np.concatenate([A[has_lo], -A[has_hi]])
+        rhs = np.concatenate([lo_r[has_lo], -hi_r[has_hi]])
+    u_min = u_max = None
+    if ms:
+        u_min = np.full(n, -np.inf); u_max = np.full(n, np.inf)
+        u_min[:ms] = np.where(blower[:ms] > -_DAQP_INF, blower[:ms], -np.inf)
+        u_max[:ms] = np.where(bupper[:ms] < _DAQP_INF, bupper[:ms], np.inf)
+    return satisfies_rows(x, rows, rhs, u_min, u_max, u_ref=u_ref, rtol=rtol)
+
+
+#: cvxpy's statuses in the vocabulary of :mod:`cbfkit.status` (anything else: solver_error)
+_CVXPY_STATUS = {"optimal": OPTIMAL, "optimal_inaccurate": INACCURATE,
+                 "infeasible": INFEASIBLE, "infeasible_inaccurate": INFEASIBLE}
+
+
+def cvxpy_solve(prob, solver: str | None = None, **opts) -> tuple[str, str]:
+    """Solve the cvxpy problem ``prob`` with ``solver`` and its options: ``(status, message)``.
+
+    ``status`` is cvxpy's verdict in the vocabulary of :mod:`cbfkit.status` (``"optimal"``,
+    ``"optimal_inaccurate"``, ``"infeasible"`` for cvxpy's infeasible or
+    infeasible-inaccurate, else ``"solver_error"``, also when the solver raised
+    ``cvxpy.error.SolverError``); ``message`` carries cvxpy's own status or the error text.
+    The caller checks the point (:func:`satisfies_rows`) before it reports ``"optimal"``.
+    A ``TypeError`` (options the solver does not accept) propagates.
+    """
+    import cvxpy as cp
+
+    try:
+        prob.solve(solver=solver, **opts)
+    except cp.error.SolverError as e:
+        return SOLVER_ERROR, f"cvxpy {solver}: {e}"
+    st = prob.status
+    return _CVXPY_STATUS.get(st, SOLVER_ERROR), f"cvxpy {solver}: {st}"
 
 
 def _active_rows(u: list, A: list, b: list) -> list:

@@ -347,7 +347,7 @@ class _Condensed:
 
     def solve(self, w0, x0, C, rs, gamma):
         """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
-        import daqp
+        from .qp import OPTIMAL, daqp_solve
 
         N, nu, n_obs = self.N, 2 * self.N, self.n_obs
         m = n_obs * N
@@ -394,11 +394,13 @@ class _Condensed:
                         HL = H0 - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
                     # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
                     Hq, second_order = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
-                    Un, _, flag, info = daqp.solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, self.sense)
+                    st, Un, lam_qp, msg = daqp_solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, self.sense,
+                                                     check=False)
                 else:                                            # the cost's Hessian: positive definite
-                    Un, _, flag, info = daqp.solve(H0, dH0 @ U + g0, A, ub, lb, self.sense)
-                if flag < 1:
-                    return None, self._failed(it, f"daqp exitflag {flag}", X0, x0, C, rs, gamma)
+                    st, Un, lam_qp, msg = daqp_solve(H0, dH0 @ U + g0, A, ub, lb, self.sense, check=False)
+                if st != OPTIMAL:
+                    return None, self._failed(it, msg, X0, x0, C, rs, gamma)
+                info = {"lam": lam_qp}
                 lam = np.maximum(-info["lam"][nu:nu + m], 0.0)
                 step = float(abs(Un - U).max())
                 U = Un

@@ -47,7 +47,7 @@ import numpy as np
 from .barriers import QuadraticBarrier, ellipse
 from .dynamics import ControlAffine, lookahead_point
 from .errors import CbfkitError, as_array, check_int, check_positive
-from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, satisfies_rows
+from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, daqp_solve, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, SimResult, simulate
 
@@ -66,7 +66,9 @@ class QpStep:
     ``N*M`` agent-major, then pairs), ``status``, ``solve_s`` wall time of the back end
     (from the exact ``u_ref`` test to the acceptance test, rows and pruning excluded),
     ``retries`` solver attempts after the first (see :meth:`CentralizedCbfQp.solve`),
-    ``solver`` the back end that produced ``u_p`` (``"u_ref"`` when ``u_ref`` was feasible)."""
+    ``solver`` the back end that produced ``u_p`` (``"u_ref"`` when ``u_ref`` was feasible),
+    ``message`` the back ends' own verdicts of the failed attempts ("daqp exit flag -1",
+    "osqp maximum iterations reached", ...; ``status`` is always one of :mod:`cbfkit.status`)."""
 
     u_p: np.ndarray | None
     vw: np.ndarray | None
@@ -75,6 +77,7 @@ class QpStep:
     solve_s: float
     retries: int = 0
     solver: str = ""
+    message: str = ""
 
 
 class StackedUnicycleG:
@@ -531,12 +534,15 @@ class CentralizedCbfQp:
         if np.all(r0 >= lo) and np.all(r0 <= hi):     # u_ref satisfies every row: it is the solution
             self._active = None
             return self._step(states, u0, h_fn, OPTIMAL, time.perf_counter() - t0, 0, "u_ref")
-        statuses, attempt = [], 0
+        statuses, notes, attempt = [], [], 0
         if solver in ("daqp", "split"):
-            x, st = self._daqp_dense(vals, lo, hi, u0) if solver == "daqp" else self._split(A, lo, hi, u0, vals)
+            x, st, msg = (self._daqp_dense(vals, lo, hi, u0) if solver == "daqp"
+                          else self._split(A, lo, hi, u0, vals))
             if x is not None and self._accept(x, vals, lo, hi, up_ref, 1e-9):
                 return self._step(states, x, h_fn, OPTIMAL, time.perf_counter() - t0, 0, solver)
-            statuses.append(st)
+            if x is not None:
+                st, msg = SOLVER_ERROR, "daqp point violates a row beyond tolerance"
+            statuses.append(st); notes.append(f"{solver}: {msg}")
             attempt = 1
         if self._osqp is None:
             self._osqp = self._osqp_solver(q, Ax, lo, hi, self._x_prev)
@@ -554,10 +560,10 @@ class CentralizedCbfQp:
                 return self._step(states, res.x, h_fn, OPTIMAL, time.perf_counter() - t0, attempt + k, "osqp")
             if st in (S.OSQP_PRIMAL_INFEASIBLE, S.OSQP_PRIMAL_INFEASIBLE_INACCURATE):
                 statuses.append(INFEASIBLE)
-            elif st == S.OSQP_SOLVED:
-                statuses.append(f"{SOLVER_ERROR}: osqp solution violates a row beyond tolerance")
             else:
-                statuses.append(f"{SOLVER_ERROR}: osqp {res.info.status}")
+                statuses.append(SOLVER_ERROR)
+            notes.append("osqp solution violates a row beyond tolerance" if st == S.OSQP_SOLVED
+                         else f"osqp {res.info.status}")
             if k == 0:   # cold start: a fresh solver, no warm start
                 self._osqp = self._osqp_solver(q, Ax, lo, hi, None)
                 res = self._osqp.solve(raise_error=False)
@@ -570,7 +576,8 @@ class CentralizedCbfQp:
             self._osqp = None          # rebuilt, warm-started from this point, at the next step
             return self._step(states, r.u, h_fn, OPTIMAL, dt, retries, "cvxpy CLARABEL")
         status = INFEASIBLE if INFEASIBLE in statuses + [r.status] else statuses[0]
-        return QpStep(None, None, h_fn(), status, dt, retries, "")
+        notes.append(f"cvxpy CLARABEL: {r.status}")
+        return QpStep(None, None, h_fn(), status, dt, retries, "", "; ".join(notes))
 
     # ------------------------------------------------------------- DAQP back ends
     def _active_keys(self, W: np.ndarray, side: np.ndarray):
@@ -608,20 +615,19 @@ class CentralizedCbfQp:
         return H
 
     def _daqp_dense(self, vals, lo, hi, u0):
-        """The whole QP, dense, by DAQP (cold: its warm start took more iterations here)."""
-        import daqp
-
+        """The whole QP, dense, by DAQP (cold: its warm start took more iterations here).
+        Returns ``(x or None, status, message)``; the caller checks the point (:meth:`_accept`)."""
         Ad = np.zeros((self.m_rows, 2 * self.n))
         Ad[self._rows, self._cols] = vals
-        x, _, flag, info = daqp.solve(self._eye2(2 * self.n), -2.0 * u0, Ad,
-                                      np.where(np.isfinite(hi), hi, 1e30), np.where(np.isfinite(lo), lo, -1e30),
-                                      np.zeros(self.m_rows, np.intc))
-        if flag not in (1, 2):
-            return None, (INFEASIBLE if flag == -1 else f"{SOLVER_ERROR}: daqp exit flag {flag}")
-        lam = np.asarray(info["lam"], float)
+        st, x, lam, msg = daqp_solve(self._eye2(2 * self.n), -2.0 * u0, Ad,
+                                     np.where(np.isfinite(hi), hi, 1e30), np.where(np.isfinite(lo), lo, -1e30),
+                                     np.zeros(self.m_rows, np.intc), check=False)
+        if st != OPTIMAL:
+            return None, st, msg
+        lam = np.asarray(lam, float)
         act = np.flatnonzero(lam != 0)
         self._active = self._active_keys(act, np.where(lam[act] < 0, 1.0, -1.0))
-        return np.asarray(x, float), OPTIMAL
+        return np.asarray(x, float), OPTIMAL, ""
 
     def _split(self, A, lo, hi, u0, vals, max_rounds: int = 50):
         """Exact solution by constraint generation and decomposition, each part by DAQP.
@@ -636,8 +642,8 @@ class CentralizedCbfQp:
         violates join ``C`` and the parts they touch are solved again. ``C`` only grows, so
         this ends; the last point is optimal for a relaxation of the QP (rows between ``C``
         and all) and satisfies every row, hence is optimal for the full QP. Returns
-        ``(x or None, status)``."""
-        import daqp
+        ``(x or None, status, message)``; each part's point is checked once, in the whole
+        (here, then by :meth:`_accept`)."""
         N = self.n
         nc = self._n_cbf
         r1, r2 = self._row_agent
@@ -704,31 +710,31 @@ class CentralizedCbfQp:
                     cols = cols_all[c0:c1]
                     rc = rows_c[s0:s1]
                     nk = c1 - c0
-                    xc, _, flag, info = daqp.solve(self._eye2(nk), q0[cols], flat[o0:o1].reshape(s1 - s0, nk),
-                                                   ub[rc], lb[rc], sense0[:s1 - s0])
-                    if flag not in (1, 2):
-                        return None, (INFEASIBLE if flag == -1 else f"{SOLVER_ERROR}: daqp exit flag {flag}")
+                    st, xc, lam_c, msg = daqp_solve(self._eye2(nk), q0[cols], flat[o0:o1].reshape(s1 - s0, nk),
+                                                    ub[rc], lb[rc], sense0[:s1 - s0], check=False)
+                    if st != OPTIMAL:
+                        return None, st, msg
                     x[cols] = xc
-                    lam_all[rc] = info["lam"]
+                    lam_all[rc] = lam_c
             r = A @ x
             tol = 1e-12 * (1.0 + np.abs(r))
             new = ((r < lo - tol) | (r > hi + tol)) & ~C
             if not new.any():
                 if not np.all(np.isfinite(x)):
-                    return None, f"{SOLVER_ERROR}: daqp: non-finite point"
+                    return None, SOLVER_ERROR, "daqp: non-finite point"
                 act = np.flatnonzero(lam_all != 0)
                 # clipped agents: their input rows at a bound are active
                 at_lo, at_hi = np.abs(r[nc:] - lo[nc:]) <= 1e-12, np.abs(r[nc:] - hi[nc:]) <= 1e-12
                 ib = np.flatnonzero(clip[r1[nc:]] & (at_lo | at_hi)) + nc
                 sides = np.concatenate([np.where(lam_all[act] < 0, 1.0, -1.0), np.where(at_lo[ib - nc], 1.0, -1.0)])
                 self._active = self._active_keys(np.concatenate([act, ib]), sides)
-                return x, OPTIMAL
+                return x, OPTIMAL, ""
             C |= new
             dirty[:] = False
             nr = np.flatnonzero(new)
             dirty[r1[nr]] = True
             dirty[r2[nr]] = True
-        return None, f"{SOLVER_ERROR}: daqp: no convergence in {max_rounds} rounds"
+        return None, SOLVER_ERROR, f"daqp: no convergence in {max_rounds} rounds"
 
 
 def _components(N: int, e1: np.ndarray, e2: np.ndarray) -> tuple[int, np.ndarray]:

@@ -178,16 +178,15 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
 
     The same rows (obstacle rows, then :func:`input_bound_rows`), built in place from stacked
     barrier data; DAQP solves the QP (it returns ``u_p_ref`` itself when that satisfies every
-    row) and its point is accepted only by :func:`cbfkit.qp.satisfies_rows` (one row check per
-    step; it is skipped when every row holds with nonnegative slack, where it is True);
+    row; :func:`cbfkit.qp.daqp_solve`) and its point is accepted only by
+    :func:`cbfkit.qp.satisfies_rows` at :data:`cbfkit.qp.EXACT_RTOL` (skipped when every row
+    holds with nonnegative slack, where it is True);
     otherwise :func:`cbfkit.planning.qp2d` (exact enumeration, each candidate checked row by
     row relative to that row). If no candidate passes, the step goes to the OSQP filter of
     ``solver="osqp"`` with its retries (warm OSQP, cold OSQP, cvxpy), which decides the status.
     """
-    import daqp
-
     from .planning import qp2d
-    from .qp import satisfies_rows
+    from .qp import EXACT_RTOL, OPTIMAL, daqp_solve
 
     rob = scene.robot
     a = check_positive("a (look-ahead distance)", rob.lookahead)
@@ -218,16 +217,15 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
         np.multiply(Ed, 2.0, out=A[:M]); np.multiply(h, -alpha, out=b[:M])   # grad h . u_p >= -alpha h
         ci, si = -s / a, c / a                                # T(theta)^-1 rows (eq. 16, corrected)
         A[M:] = ((c, s), (-c, -s), (ci, si), (-ci, -si))      # input_bound_rows(theta, rob)
-        up, _, flag, _ = daqp.solve(H, -up_ref, A, upper, b)
-        ok = flag == 1 and (bool(np.all(A @ up >= b)) or satisfies_rows(up, A, b, u_ref=up_ref))
-        if not ok:
+        st, up, _, _ = daqp_solve(H, -up_ref, A, upper, b, u_ref=up_ref, rtol=EXACT_RTOL)
+        if st != OPTIMAL:
             up = qp2d(up_ref, A, b)
         if up is None:
             if not fallback:
                 fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers))
             return fallback[0](t, x)
         return ControlStep(np.array([c * up[0] + s * up[1], ci * up[0] + si * up[1]]),
-                           np.array([c * ux + s * uy, ci * ux + si * uy]), h, "optimal")
+                           np.array([c * ux + s * uy, ci * ux + si * uy]), h, OPTIMAL)
     return ctrl
 
 

@@ -44,6 +44,7 @@ import numpy as np
 
 from .errors import CbfkitError, as_array, check_int, check_positive
 from .sim import ControlStep
+from .status import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 
 
 @dataclass(frozen=True)
@@ -183,7 +184,9 @@ class AdaptiveMPC:
 
     Stateful (previous input, previous prediction, warm start): build one per closed loop.
     After a run, ``self.solve_ms`` holds the wall time of every call (ms) and
-    ``self.max_slack`` the largest obstacle slack of every solve (m).
+    ``self.max_slack`` the largest obstacle slack of every solve (m), ``self.messages`` the
+    back end's own verdict of every failed solve (``"clarabel MaxIterations"``, ``"cvxpy OSQP:
+    solver_error"``; the step's status is one of :mod:`cbfkit.status`).
     """
 
     def __init__(self, goal, barriers: Sequence, params: AMPCParams = AMPCParams()):
@@ -194,6 +197,7 @@ class AdaptiveMPC:
         self._pred: np.ndarray | None = None   # (N, 2) predicted positions p_1..p_N
         self.solve_ms: list[float] = []
         self.max_slack: list[float] = []
+        self.messages: list[str] = []
         if P.backend == "cvxpy":
             self._build_cvxpy()
 
@@ -261,7 +265,9 @@ class AdaptiveMPC:
         else:
             status, u0, e_xy, slack = self._solve_cvxpy(Ad, Bd, C, grel, normals, rhs)
         h = self._h(x[:2])
-        if status != "optimal":
+        if status != OPTIMAL:
+            status, msg = status
+            self.messages.append(msg)
             self.solve_ms.append(1e3 * (time.perf_counter() - t0))
             return ControlStep(None, np.zeros(2), h, status)
         v_min = -P.v_max if P.v_min is None else P.v_min
@@ -270,7 +276,7 @@ class AdaptiveMPC:
         self._pred = x[:2] + e_xy
         self.max_slack.append(slack)
         self.solve_ms.append(1e3 * (time.perf_counter() - t0))
-        return ControlStep(u0, u0.copy(), h, "optimal")
+        return ControlStep(u0, u0.copy(), h, OPTIMAL)
 
     def _solve_direct(self, Ad, Bd, C, grel, normals, rhs):
         import clarabel
@@ -281,16 +287,17 @@ class AdaptiveMPC:
         settings = clarabel.DefaultSettings()
         settings.verbose = False
         sol = clarabel.DefaultSolver(Pm, q, A, b, cones, settings).solve()
-        if str(sol.status) not in ("Solved", "AlmostSolved"):
-            return f"clarabel_{sol.status}", None, None, None
+        st = str(sol.status)
+        if st not in ("Solved", "AlmostSolved"):
+            return (INFEASIBLE if "PrimalInfeasible" in st else SOLVER_ERROR, f"clarabel {st}"), None, None, None
         z = np.asarray(sol.x)
         e = z[:3 * N].reshape(N, 3)
         u0 = z[3 * N:3 * N + 2]
         slack = float(z[5 * N:].max()) if J else 0.0
-        return "optimal", u0, e[:, :2], max(slack, 0.0)
+        return OPTIMAL, u0, e[:, :2], max(slack, 0.0)
 
     def _solve_cvxpy(self, Ad, Bd, C, grel, normals, rhs):
-        import cvxpy as cp
+        from .qp import cvxpy_solve
 
         P = self.params
         self.Ad.value, self.Bd.value, self.C.value, self.grel.value = Ad, Bd, C, grel
@@ -298,13 +305,10 @@ class AdaptiveMPC:
         for j in range(len(self.barriers)):
             self.nx[j].value, self.ny[j].value = normals[j, :, 0], normals[j, :, 1]
             self.rhs[j].value = rhs[j]
-        try:
-            self.prob.solve(solver=P.solver, **({"warm_start": True} if P.solver == "OSQP" else {}))
-            status = self.prob.status
-        except cp.error.SolverError:
-            status = "solver_error"
-        if status not in ("optimal", "optimal_inaccurate") or self.u.value is None:
-            return str(status), None, None, None
+        status, msg = cvxpy_solve(self.prob, P.solver, **({"warm_start": True} if P.solver == "OSQP" else {}))
+        # (an inaccurate solve is used as before: the obstacle rows are soft, through the slacks)
+        if status in (INFEASIBLE, SOLVER_ERROR) or self.u.value is None:
+            return ((INFEASIBLE if status == INFEASIBLE else SOLVER_ERROR), msg), None, None, None
         slack = float(self.slack.value.max()) if self.slack is not None else 0.0
-        return ("optimal", np.asarray(self.u.value[:, 0], float),
+        return (OPTIMAL, np.asarray(self.u.value[:, 0], float),
                 np.asarray(self.e.value[:2, 1:], float).T, slack)

@@ -47,9 +47,7 @@ import numpy as np
 
 from .errors import CbfkitError, InfeasibleError, as_array, check_positive, check_positive_fields
 from .sim import rk4_step
-
-OPTIMAL = "optimal"
-INFEASIBLE = "infeasible"
+from .status import INFEASIBLE, OPTIMAL  # the one vocabulary
 
 CASE_NAMES = {0: "infeasible", 1: "none active", 2: "CLF active", 3: "CBF active", 4: "both active"}
 
@@ -427,7 +425,8 @@ CLARABEL_TIGHT = dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, tol_
 class CvxpyReference:
     """A parametrised cvxpy problem (DPP) for the CLF-CBF QP with ``m`` inputs, solved repeatedly.
 
-    ``solve(a, b, c, d, p)`` returns ``(u, delta, lambda1, lambda2, status)``; the
+    ``solve(a, b, c, d, p)`` returns ``(u, delta, lambda1, lambda2, status)`` (``status`` from
+    :mod:`cbfkit.status`, through :func:`cbfkit.qp.cvxpy_solve`); the
     objective is ``1/2||u||^2 + 1/2 p delta^2`` so the duals are the paper's multipliers.
     """
 
@@ -445,15 +444,12 @@ class CvxpyReference:
         self.prob = cp.Problem(cp.Minimize(obj), self.cons)
 
     def solve(self, a, b, c, d, p):
-        cp = self.cp
+        from .qp import cvxpy_solve
+
         self.a.value, self.c.value = float(a), float(c)
         self.b.value, self.d.value = np.asarray(b, float), np.asarray(d, float)
         self.sp.value = float(np.sqrt(p))
-        try:
-            self.prob.solve(solver=self.solver, **self.opts)
-        except cp.error.SolverError:
-            return None, np.nan, np.nan, np.nan, "solver_error"
-        st = self.prob.status
+        st, _ = cvxpy_solve(self.prob, self.solver, **self.opts)
         if self.u.value is None:
             return None, np.nan, np.nan, np.nan, st
         return (np.array(self.u.value, float), float(self.dl.value),
@@ -467,7 +463,7 @@ def solve_reference(data: QPData, solver: str = "CLARABEL", **opts) -> dict:
     rescaling: rescaling the rows by their norms was tried and made CLARABEL less accurate on
     the badly scaled family). ``opts`` are solver options (default :data:`CLARABEL_TIGHT`).
     Returns arrays u ``(N, m)``, delta, lambda1, lambda2 ``(N,)`` (NaN where the solver
-    returned no point) and status ``(N,)`` (cvxpy's status strings).
+    returned no point) and status ``(N,)`` (:mod:`cbfkit.status`'s per-solve statuses).
     """
     n, m = data.LgV.shape
     ref = CvxpyReference(m, solver, **opts)

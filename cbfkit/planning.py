@@ -8,8 +8,6 @@
 * :func:`ompl_rrt` -- the same problem solved by OMPL's ``geometric.RRT`` (Sucan et al. 2012)
   for a cross-check of path quality. OMPL is optional (extra ``cbfkit-book[ompl]``; wheels for
   Linux and macOS >= 15 only): :func:`ompl_available` tells whether it can be imported.
-* :func:`qp2d` -- exact solution of a two-variable QP ``min ||u - u_ref||^2, A u >= b`` by
-  enumerating active sets (used for the input projection and for the CBF-QP rows).
 * :class:`PathFollower` -- a look-ahead-point tracker: the point ``p = (X + a cos, Y + a sin)``
   is driven towards a carrot that slides along the path ``carrot`` m ahead of the closest
   point, ``u_p = k (carrot - p)`` saturated, projected onto the input bounds
@@ -28,7 +26,7 @@ from typing import Sequence
 import numpy as np
 
 from .errors import CbfkitError, as_array, check_int, check_interval, check_positive
-from .qp import EXACT_RTOL, row_violation
+from .qp import cbf_qp
 
 
 # --------------------------------------------------------------------------- geometry
@@ -289,40 +287,6 @@ def compare_with_ompl(start, goal, barriers: Sequence, bounds, *, seeds=range(10
 
 
 # --------------------------------------------------------------------------- path following
-def qp2d(u_ref, A, b, tol: float = EXACT_RTOL) -> np.ndarray | None:
-    """Exact solution of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``u in R^2`` (``None`` if infeasible).
-
-    In the plane the minimiser of a strictly convex QP has at most two active rows
-    (generically), so enumerating the empty set, every single row (projection on its line)
-    and every pair (intersection of the two lines) and keeping the feasible candidate of
-    least cost is exact. ``k`` rows cost ``O(k^2)`` candidates; for the handful of rows of
-    a unicycle (4 bounds + obstacles) this is microseconds, against milliseconds for cvxpy.
-    A candidate is feasible if it satisfies every row to the relative tolerance ``tol`` of
-    :func:`cbfkit.qp.row_violation` (each row measured against its own scale).
-    """
-    u_ref = np.asarray(u_ref, dtype=float)
-    A = np.atleast_2d(np.asarray(A, dtype=float)); b = np.atleast_1d(np.asarray(b, dtype=float))
-    k = len(b)
-    cands = [u_ref]
-    n2 = np.einsum("ij,ij->i", A, A)
-    for i in range(k):
-        if n2[i] > 1e-300:
-            cands.append(u_ref + (b[i] - A[i] @ u_ref) / n2[i] * A[i])
-    for i in range(k):
-        for j in range(i + 1, k):
-            M = A[[i, j]]
-            det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
-            if abs(det) > 1e-12 * np.sqrt(n2[i] * n2[j]):
-                cands.append(np.linalg.solve(M, b[[i, j]]))
-    C = np.array(cands)
-    feas = np.all(row_violation(C, A, b, u_ref=u_ref) <= tol, axis=1) if k else np.ones(len(C), bool)
-    if not feas.any():
-        return None
-    cost = np.einsum("ij,ij->i", C - u_ref, C - u_ref)
-    cost[~feas] = np.inf
-    return C[int(np.argmin(cost))].copy()
-
-
 def point_input_rows(theta: float, robot) -> tuple[np.ndarray, np.ndarray]:
     """Rows ``A u_p >= b`` of the bounds ``v_min <= v <= v_max``, ``|omega| <= omega_max`` on the
     look-ahead-point velocity ``u_p`` (``(v, omega) = T(theta)^{-1} u_p``); see
@@ -358,7 +322,7 @@ class PathFollower:
       closest point (the goal at the end);
     * calling the follower returns ``(v, omega) = T(theta)^{-1} u_p*`` with ``u_p*`` the
       admissible point velocity closest to ``u_p`` (the input bounds of ``robot`` written on
-      ``u_p``, solved exactly by :func:`qp2d`): the same bounds and the same projection as
+      ``u_p``, solved exactly by :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"``): the same bounds and the same projection as
       the CBF-QP, without obstacle rows.
 
     The closest point is the projection of ``p`` on the path segments near the last progress
@@ -410,7 +374,7 @@ class PathFollower:
         x = np.asarray(x, dtype=float)
         up = self.point_velocity(t, x)
         A, b = point_input_rows(float(x[2]), self.robot)
-        up_star = qp2d(up, A, b)          # (v, omega) = 0 is admissible: never None
+        up_star = cbf_qp(up, A, b, method="enumerate").u   # (v, omega) = 0 is admissible: never None
         c, s_ = np.cos(x[2]), np.sin(x[2])
         a = self.robot.lookahead
         return np.array([c * up_star[0] + s_ * up_star[1], (-s_ * up_star[0] + c * up_star[1]) / a])

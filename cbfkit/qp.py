@@ -41,7 +41,7 @@ class FilterResult:
     status : ``"optimal" | "optimal_inaccurate" | "infeasible" | "solver_error"``
     active : ``(k,)`` bool  which CBF rows hold with equality
     multipliers : ``(k,)``  KKT multipliers of the CBF rows (>= 0)
-    method : ``"closed_form" | "daqp" | "cvxpy"``
+    method : ``"closed_form" | "daqp" | "cvxpy" | "enumerate"``
     retries : number of solver attempts after the first (0 when the first was accepted; a
         rejected DAQP attempt counts as one; see :func:`_general` and :func:`_cvxpy`)
     """
@@ -995,7 +995,92 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
     return replace(res, retries=res.retries + tried) if tried else res
 
 
-_METHODS = ("auto", "closed_form", "daqp", "cvxpy")
+def _enumerate(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray, u_min, u_max) -> FilterResult:
+    """``method="enumerate"``: the exact active-set enumeration for one or two controls
+    (:func:`_enumerate_scalar` for ``m = 1``, at most one row, bounds allowed;
+    :func:`_enumerate_planar` for ``m = 2``, any number of rows, no bounds)."""
+    m, k = u_ref.size, A.shape[0]
+    if m == 1 and k <= 1:
+        lo = -math.inf if u_min is None else float(u_min[0])
+        hi = math.inf if u_max is None else float(u_max[0])
+        a, bb = (float(A[0, 0]), float(b[0])) if k else (0.0, -math.inf)
+        u = _enumerate_scalar(float(u_ref[0]), a, bb, lo, hi)
+        if u is None:
+            return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate")
+        act = abs(a * u - bb) <= 1e-6 * (1 + abs(bb)) if k else False
+        lam = max((u - float(u_ref[0])) / a, 0.0) if k and act and a != 0.0 else 0.0
+        return FilterResult(np.array([u]), OPTIMAL, np.array([act] * k, bool), np.full(k, lam), "enumerate")
+    if m == 2 and u_min is None and u_max is None:
+        return _enumerate_planar(u_ref, A, b)
+    raise CbfkitError("method='enumerate' handles m = 1 with at most one CBF row (bounds allowed) or "
+                      f"m = 2 without input bounds; got m = {m}, {k} rows, bounds={u_min is not None or u_max is not None}")
+
+
+def _enumerate_scalar(u_ref: float, a: float, b: float, lo: float, hi: float) -> float | None:
+    """``min (u - u_ref)^2  s.t.  a u >= b,  lo <= u <= hi`` for scalar ``u`` in closed form;
+    ``None`` if infeasible.
+
+    A row with ``|a| <= 1e-14`` is a zero row ``0 >= b`` (satisfied when
+    ``b <= 1e-12 (1 + |b|)``); otherwise the answer is accepted only if it satisfies the row
+    and both bounds to a tolerance relative to each (:func:`satisfies_rows`)."""
+    tol = 1e-12 * (1.0 + abs(b))
+    if abs(a) <= 1e-14:
+        if b <= tol:
+            return float(np.clip(u_ref, lo, hi))
+        return None
+    bound = b / a
+    low, high = (max(lo, bound), hi) if a > 0 else (lo, min(hi, bound))
+    if low > high + 1e-12 * (1 + abs(low)):
+        return None
+    high = max(high, low)   # round-off: an (almost) single feasible point
+    u = float(np.clip(u_ref, low, high))
+    if not satisfies_rows(np.array([u]), np.array([[a]]), np.array([b]), lo, hi, u_ref=np.array([u_ref])):
+        return None
+    return u
+
+
+def _enumerate_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray,
+                      tol: float = EXACT_RTOL) -> FilterResult:
+    """Exact solution of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``u in R^2``.
+
+    In the plane the minimiser of a strictly convex QP has at most two active rows
+    (generically), so enumerating the empty set, every single row (projection on its line)
+    and every pair (intersection of the two lines) and keeping the feasible candidate of
+    least cost is exact. ``k`` rows cost ``O(k^2)`` candidates; for the handful of rows of
+    a unicycle (4 bounds + obstacles) this is microseconds, against milliseconds for cvxpy.
+    A candidate is feasible if it satisfies every row to the relative tolerance ``tol`` of
+    :func:`row_violation` (each row measured against its own scale). The multipliers are
+    those of the chosen candidate's active rows (``u - u_ref = A_act^T lam``).
+    """
+    k = len(b)
+    cands, sets = [u_ref], [()]
+    n2 = np.einsum("ij,ij->i", A, A)
+    for i in range(k):
+        if n2[i] > 1e-300:
+            cands.append(u_ref + (b[i] - A[i] @ u_ref) / n2[i] * A[i]); sets.append((i,))
+    for i in range(k):
+        for j in range(i + 1, k):
+            M = A[[i, j]]
+            det = M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]
+            if abs(det) > 1e-12 * np.sqrt(n2[i] * n2[j]):
+                cands.append(np.linalg.solve(M, b[[i, j]])); sets.append((i, j))
+    C = np.array(cands)
+    feas = np.all(row_violation(C, A, b, u_ref=u_ref) <= tol, axis=1) if k else np.ones(len(C), bool)
+    if not feas.any():
+        return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate")
+    cost = np.einsum("ij,ij->i", C - u_ref, C - u_ref)
+    cost[~feas] = np.inf
+    best = int(np.argmin(cost))
+    u = C[best].copy()
+    act, lam = np.zeros(k, bool), np.zeros(k)
+    rows = list(sets[best])
+    if rows:
+        act[rows] = True
+        lam[rows] = np.maximum(np.linalg.lstsq(A[rows].T, u - u_ref, rcond=None)[0], 0.0)
+    return FilterResult(u, OPTIMAL, act, lam, "enumerate")
+
+
+_METHODS = ("auto", "closed_form", "daqp", "cvxpy", "enumerate")
 _F64 = np.dtype(np.float64)
 _ND = np.ndarray
 _SHAPE2, _SHAPE12, _SHAPE2_2 = (2,), (1, 2), (2, 2)
@@ -1062,7 +1147,9 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     u_min, u_max : ``(m,)`` or scalar, optional  input bounds
     method : ``"auto"`` (closed form when ``k <= 2`` and no bounds; else DAQP, falling back to
         cvxpy; cvxpy directly when ``solver`` or ``solver_opts`` is given), ``"closed_form"``,
-        ``"daqp"`` (DAQP, falling back to cvxpy), ``"cvxpy"``
+        ``"daqp"`` (DAQP, falling back to cvxpy), ``"cvxpy"``, ``"enumerate"`` (the exact
+        active-set enumeration for ``m = 1`` with at most one row and any bounds, or ``m = 2``
+        with any number of rows and no bounds; ``method = "enumerate"`` in the result)
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
@@ -1088,7 +1175,9 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     has_bounds = u_min is not None or u_max is not None
     if method not in _METHODS:
-        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp' or 'cvxpy', got {method!r}")
+        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp', 'cvxpy' or 'enumerate', got {method!r}")
+    if method == "enumerate":
+        return _enumerate(u_ref, A, b, u_min, u_max)
     if method == "closed_form" and (has_bounds or A.shape[0] > 2):
         raise CbfkitError("method='closed_form' handles at most 2 CBF rows and no input bounds; "
                           f"got {A.shape[0]} rows and bounds={has_bounds}")

@@ -510,32 +510,6 @@ def dubins_headon_escape_distance(r: float, turn_radius: float) -> float:
 
 
 # --------------------------------------------------------------------------- safety filters on V
-def scalar_box_qp(u_ref: float, a: float, b: float, lo: float, hi: float) -> tuple[float | None, str]:
-    """``min (u - u_ref)^2  s.t.  a u >= b,  lo <= u <= hi`` for scalar ``u`` in closed form.
-
-    Returns ``(u, "optimal")`` or ``(None, "infeasible")``. A row with ``|a| <= 1e-14`` is
-    a zero row ``0 >= b`` (satisfied when ``b <= 1e-12 (1 + |b|)``); otherwise the answer is
-    ``"optimal"`` only if it satisfies the row and both bounds to a tolerance relative to
-    each (:func:`cbfkit.qp.satisfies_rows`).
-    """
-    from .qp import satisfies_rows
-
-    tol = 1e-12 * (1.0 + abs(b))
-    if abs(a) <= 1e-14:
-        if b <= tol:
-            return float(np.clip(u_ref, lo, hi)), "optimal"
-        return None, "infeasible"
-    bound = b / a
-    low, high = (max(lo, bound), hi) if a > 0 else (lo, min(hi, bound))
-    if low > high + 1e-12 * (1 + abs(low)):
-        return None, "infeasible"
-    high = max(high, low)   # round-off: an (almost) single feasible point
-    u = float(np.clip(u_ref, low, high))
-    if not satisfies_rows(np.array([u]), np.array([[a]]), np.array([b]), lo, hi, u_ref=np.array([u_ref])):
-        return None, "infeasible"
-    return u, "optimal"
-
-
 def least_restrictive_controller(vf: ValueFunction, model: Model, nominal: Callable, threshold: float = 0.05):
     """Least-restrictive switch: ``u = pi*(x)`` (eq. 24) when ``V(x) <= threshold``, else ``u_ref``.
 
@@ -569,8 +543,9 @@ def value_cbf_controller(vf: ValueFunction, model: Model, nominal: Callable, alp
         Lg = p @ model.system.g(x)
         b = -(Lf + alpha * V)
         if model.system.m == 1:
-            u, status = scalar_box_qp(float(u_ref[0]), float(Lg[0]), b, float(model.u_lo[0]), float(model.u_hi[0]))
-            u = None if u is None else np.array([u])
+            res = cbf_qp(u_ref[:1], Lg[None, :1], np.array([b]), model.u_lo[:1], model.u_hi[:1],
+                         method="enumerate")
+            u, status = res.u, res.status
         else:
             res = cbf_qp(u_ref, Lg[None, :], np.array([b]), model.u_lo, model.u_hi)
             u, status = res.u, res.status
@@ -608,9 +583,9 @@ def handmade_cbf_controller(model: Model, center, radius: float, nominal: Callab
         Lf = float(grad @ model.system.f(x))
         Lg = grad @ model.system.g(x)
         if model.system.m == 1:
-            u, status = scalar_box_qp(float(u_ref[0]), float(Lg[0]), -(Lf + alpha * h),
-                                      float(model.u_lo[0]), float(model.u_hi[0]))
-            u = None if u is None else np.array([u])
+            res = cbf_qp(u_ref[:1], Lg[None, :1], np.array([-(Lf + alpha * h)]), model.u_lo[:1],
+                         model.u_hi[:1], method="enumerate")
+            u, status = res.u, res.status
         else:
             res = cbf_qp(u_ref, Lg[None, :], np.array([-(Lf + alpha * h)]), model.u_lo, model.u_hi)
             u, status = res.u, res.status

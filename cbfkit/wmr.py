@@ -181,11 +181,10 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
     row; :func:`cbfkit.qp.daqp_solve`) and its point is accepted only by
     :func:`cbfkit.qp.satisfies_rows` at :data:`cbfkit.qp.EXACT_RTOL` (skipped when every row
     holds with nonnegative slack, where it is True);
-    otherwise :func:`cbfkit.planning.qp2d` (exact enumeration, each candidate checked row by
-    row relative to that row). If no candidate passes, the step goes to the OSQP filter of
+    otherwise :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"`` (exact enumeration, each
+    candidate checked row by row relative to that row). If no candidate passes, the step goes to the OSQP filter of
     ``solver="osqp"`` with its retries (warm OSQP, cold OSQP, cvxpy), which decides the status.
     """
-    from .planning import qp2d
     from .qp import EXACT_RTOL, OPTIMAL, daqp_solve
 
     rob = scene.robot
@@ -219,7 +218,7 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
         A[M:] = ((c, s), (-c, -s), (ci, si), (-ci, -si))      # input_bound_rows(theta, rob)
         st, up, _, _ = daqp_solve(H, -up_ref, A, upper, b, u_ref=up_ref, rtol=EXACT_RTOL)
         if st != OPTIMAL:
-            up = qp2d(up_ref, A, b)
+            up = cbf_qp(up_ref, A, b, method="enumerate").u
         if up is None:
             if not fallback:
                 fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers))

@@ -7,7 +7,7 @@ import pytest
 from cbfkit import CbfkitError
 from cbfkit.barriers import disk, ellipse
 from cbfkit.planning import (FollowerParams, PathFollower, compare_with_ompl, ompl_available, ompl_rrt,
-                             path_clearance, path_length, points_free, qp2d, resample, rrt, shortcut)
+                             path_clearance, path_length, points_free, resample, rrt, shortcut)
 from cbfkit.qp import cbf_qp
 
 BARS = [disk((1.0, 1.5), 1.0).inflate(0.3), disk((-1.5, 2.0), 0.8).inflate(0.3),
@@ -98,7 +98,12 @@ def test_ompl_rrt_paths_are_valid_deterministic_and_agree_with_ours_in_quality()
     assert abs(np.mean(ours) / np.mean(theirs) - 1.0) < 0.15
 
 
-def test_qp2d_matches_cvxpy_on_a_random_batch():
+def qp2d(u_ref, A, b):
+    """The planar enumeration back end of the one CBF-QP entry point."""
+    return cbf_qp(np.asarray(u_ref, float), A, b, method="enumerate").u
+
+
+def test_enumerate_matches_cvxpy_on_a_random_batch():
     rng = np.random.default_rng(0)
     for _ in range(60):
         k = int(rng.integers(1, 7))
@@ -110,11 +115,22 @@ def test_qp2d_matches_cvxpy_on_a_random_batch():
         ref = cbf_qp(u_ref, A, b, method="cvxpy")
         assert ref.ok and ours is not None
         np.testing.assert_allclose(ours, ref.u, atol=1e-6)
+        got = cbf_qp(u_ref, A, b, method="enumerate")
+        assert got.method == "enumerate" and got.ok
+        np.testing.assert_allclose(got.multipliers, ref.multipliers, atol=1e-5)
 
 
-def test_qp2d_detects_infeasibility():
+def test_enumerate_detects_infeasibility():
     A = np.array([[1.0, 0.0], [-1.0, 0.0]])
-    assert qp2d(np.zeros(2), A, np.array([1.0, 0.0])) is None      # u >= 1 and u <= 0
+    r = cbf_qp(np.zeros(2), A, np.array([1.0, 0.0]), method="enumerate")   # u >= 1 and u <= 0
+    assert r.u is None and r.status == "infeasible"
+
+
+def test_enumerate_rejects_what_it_cannot_solve():
+    with pytest.raises(CbfkitError, match="enumerate"):
+        cbf_qp(np.zeros(3), np.ones((1, 3)), np.zeros(1), method="enumerate")
+    with pytest.raises(CbfkitError, match="enumerate"):
+        cbf_qp(np.zeros(2), np.ones((1, 2)), np.zeros(1), -1.0, 1.0, method="enumerate")
 
 
 def test_follower_tracks_a_path_within_the_bounds():

@@ -71,26 +71,27 @@ def instances() -> dict:
 
 
 def _qp2d_random():
-    from cbfkit.planning import qp2d
+    from cbfkit.qp import cbf_qp       # the planar enumeration (was planning.qp2d)
 
     rng = np.random.default_rng(0)
     out = []
     for _ in range(400):
         k = int(rng.integers(1, 8))
-        u = qp2d(rng.normal(size=2), rng.normal(size=(k, 2)), rng.normal(size=k))
+        u = cbf_qp(rng.normal(size=2), rng.normal(size=(k, 2)), rng.normal(size=k), method="enumerate").u
         out.append(np.full(2, np.nan) if u is None else u)
     return digest(np.nan_to_num(np.array(out), nan=7.0))
 
 
 def _scalar_random():
-    from cbfkit.reachability import scalar_box_qp
+    from cbfkit.qp import cbf_qp       # the scalar box QP (was reachability.scalar_box_qp)
 
     rng = np.random.default_rng(1)
     out = []
     for _ in range(2000):
         a = float(rng.choice([0.0, 1e-15, 1.0])) * rng.normal()
-        u, st = scalar_box_qp(float(rng.normal()), a, float(rng.normal()), -1.0, float(rng.uniform(-0.5, 1.0)))
-        out.append([7.0 if u is None else u, float(st == "optimal")])
+        u_ref, b, hi = float(rng.normal()), float(rng.normal()), float(rng.uniform(-0.5, 1.0))
+        r = cbf_qp(np.array([u_ref]), np.array([[a]]), np.array([b]), -1.0, hi, method="enumerate")
+        out.append([7.0 if r.u is None else float(r.u[0]), float(r.status == "optimal")])
     return digest(np.array(out))
 
 

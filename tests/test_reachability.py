@@ -6,6 +6,7 @@ pytest.importorskip("hj_reachability")
 
 from cbfkit import reachability as R  # noqa: E402
 from cbfkit.errors import CbfkitError  # noqa: E402
+from cbfkit.qp import cbf_qp  # noqa: E402
 from cbfkit.sim import simulate  # noqa: E402
 
 R.configure_jax(True)
@@ -156,13 +157,15 @@ def test_bad_solver_inputs_raise():
 
 
 def test_scalar_box_qp_against_brute_force():
+    """The scalar box QP: ``cbf_qp(..., method="enumerate")`` with one control."""
     rng = np.random.default_rng(1)
     grid = np.linspace(-1, 1, 20001)
     for _ in range(300):
         u_ref, a, b = rng.normal(size=3) * np.array([1.0, 1.0, 0.7])
         if rng.random() < 0.1:
             a = 0.0
-        u, status = R.scalar_box_qp(u_ref, a, b, -1.0, 1.0)
+        r = cbf_qp(np.array([u_ref]), np.array([[a]]), np.array([b]), -1.0, 1.0, method="enumerate")
+        u, status = (None if r.u is None else float(r.u[0])), r.status
         feas = grid[a * grid >= b]
         if feas.size == 0:
             assert status == "infeasible" or abs(a) * 1e-4 > 0  # brute grid may miss a tiny interval

@@ -18,9 +18,7 @@ from cbfkit.barriers import QuadraticBarrier, disk, ellipse
 from cbfkit.dynamics import single_integrator
 from cbfkit.kkt import clf_cbf_qp
 from cbfkit.multi_agent import CentralizedCbfQp
-from cbfkit.planning import qp2d
 from cbfkit.qp import cbf_qp, make_safety_filter, row_violation, satisfies_rows
-from cbfkit.reachability import scalar_box_qp
 from cbfkit.papers.amertet2025.scenes import S1
 from cbfkit.scenes import RobotParams, WmrScene
 from cbfkit.papers.chapters.basics_scenario import BasicsScenario
@@ -92,18 +90,23 @@ def test_row_violation_is_invariant_to_row_scaling():
 
 
 def test_planar_enumeration_uses_relative_rows():
-    """``planning.qp2d``: the old absolute tolerance 1e-10 (1 + max|b|) accepted u_ref."""
+    """The planar enumeration (was ``planning.qp2d``): the old absolute tolerance
+    1e-10 (1 + max|b|) accepted u_ref."""
     A = np.array([[-2.2, 0.0], [2e6, 0.0]]); b = np.array([-0.21, -1e12])
-    u = qp2d([1.0, 0.0], A, b)
+    u = cbf_qp(np.array([1.0, 0.0]), A, b, method="enumerate").u
     assert u is not None and satisfies_rows(u, A, b)
     np.testing.assert_allclose(u, [0.21 / 2.2, 0.0], rtol=1e-12)
 
 
 def test_scalar_box_qp_bounds_relative():
-    """``reachability.scalar_box_qp``: u = 5e-13 broke the bound u <= 1e-13 by 400 %."""
-    assert scalar_box_qp(0.0, 1.0, 5e-13, -1e-13, 1e-13) == (None, "infeasible")
-    assert scalar_box_qp(0.5, 1.0, 0.2, -1.0, 1.0) == (0.5, "optimal")
-    assert scalar_box_qp(0.0, -2.0, 1.0, -1.0, 1.0) == (-0.5, "optimal")
+    """The scalar box QP (was ``reachability.scalar_box_qp``): u = 5e-13 broke the bound
+    u <= 1e-13 by 400 %."""
+    def box(u_ref, a, b, lo, hi):
+        r = cbf_qp(np.array([u_ref]), np.array([[a]]), np.array([b]), lo, hi, method="enumerate")
+        return (None if r.u is None else float(r.u[0])), r.status
+    assert box(0.0, 1.0, 5e-13, -1e-13, 1e-13) == (None, "infeasible")
+    assert box(0.5, 1.0, 0.2, -1.0, 1.0) == (0.5, "optimal")
+    assert box(0.0, -2.0, 1.0, -1.0, 1.0) == (-0.5, "optimal")
 
 
 def test_osqp_answer_is_checked_against_every_row(monkeypatch):

@@ -193,7 +193,7 @@ def test_planar_default_chain_daqp_then_enumeration_then_osqp(monkeypatch):
     its status; all three agree with OSQP on its own."""
     import daqp
 
-    from cbfkit import planning
+    from cbfkit import qp
 
     sc = replace(S2, t_final=8.0)
     ref = wmr.run(sc, solver="osqp")
@@ -205,7 +205,8 @@ def test_planar_default_chain_daqp_then_enumeration_then_osqp(monkeypatch):
     enum = wmr.run(sc)
     np.testing.assert_allclose(enum.x, default.x, atol=1e-12)
     calls = []
-    monkeypatch.setattr(planning, "qp2d", lambda *a, **k: calls.append(1))   # returns None
+    monkeypatch.setattr(qp, "_enumerate_planar",                              # "infeasible"
+                        lambda *a, **k: calls.append(1) or qp.FilterResult(None, "infeasible"))
     fall = wmr.run(sc)
     assert len(calls) == len(fall.u) and fall.completed
     np.testing.assert_array_equal(fall.x, ref.x)                                # all OSQP

@@ -7,7 +7,8 @@ omega_max``) from the same start to the same goal of the look-ahead point, on th
 every ``scene.dt`` s with zero-order hold and integrated by RK4 (:func:`cbfkit.sim.simulate`):
 
 * ``CBF-QP``  -- the controller of :func:`cbfkit.wmr.cbf_controller` (go-to-goal nominal on
-  the point, CBF rows, input bounds inside the QP), solved by :func:`cbfkit.planning.qp2d`;
+  the point, CBF rows, input bounds inside the QP), solved by :func:`cbfkit.qp.cbf_qp` with
+  ``method="enumerate"`` (the exact planar enumeration);
 * ``RRT``     -- our seeded RRT (:func:`cbfkit.planning.rrt`, then :func:`~cbfkit.planning.shortcut`)
   for the look-ahead point against the same inflated discs, tracked by
   :class:`cbfkit.planning.PathFollower` (same gain and saturation as the CBF-QP nominal,
@@ -15,7 +16,7 @@ every ``scene.dt`` s with zero-order hold and integrated by RK4 (:func:`cbfkit.s
 * ``AMPC``    -- :class:`cbfkit.ampc.AdaptiveMPC` regulating the same point, obstacle
   half-planes on the axle midpoint against discs inflated by ``r + margin``;
 * ``CBF-RRT`` -- the RRT path follower as the nominal of the CBF-QP (same rows as ``CBF-QP``,
-  solved exactly in the plane by :func:`cbfkit.planning.qp2d`): the hybrid paper A recommends.
+  solved exactly in the plane by ``cbf_qp(..., method="enumerate")``): the hybrid paper A recommends.
 
 RRT and CBF-RRT are run for several seeds; a row carries the mean and the standard deviation.
 Metrics: :func:`cbfkit.metrics.step_response_metrics` (definitions there and in chapter 9).
@@ -31,8 +32,8 @@ from ...ampc import AdaptiveMPC, AMPCParams
 from ...barriers import disk
 from ...dynamics import lookahead_inverse, lookahead_point, unicycle
 from ...metrics import percent_change, step_response_metrics
-from ...planning import FollowerParams, PathFollower, path_length, point_input_rows, qp2d, rrt, shortcut
-from ...qp import cbf_rows
+from ...planning import FollowerParams, PathFollower, path_length, point_input_rows, rrt, shortcut
+from ...qp import cbf_qp, cbf_rows
 from ...scenes import WmrScene
 from .scenes import S1, S2
 from .tables import PAPER_A_TABLE_1, PAPER_A_TABLE_2
@@ -127,7 +128,7 @@ def point_controller(scene: WmrScene, nominal, *, filtered: bool = True):
     ``filtered=True``: the CBF-QP of :func:`cbfkit.wmr.cbf_controller` -- the same obstacle
     rows ``grad h_j(p) . u_p >= -alpha h_j(p)`` and the same input-bound rows
     (:func:`cbfkit.wmr.input_bound_rows`) -- solved exactly in the plane by
-    :func:`cbfkit.planning.qp2d` instead of cvxpy (same minimiser, checked in the tests, and
+    :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"`` instead of cvxpy (same minimiser, checked in the tests, and
     far faster). ``filtered=False``: only the input-bound rows (the projection of the
     nominal onto the admissible point velocities). ``u = (v, omega) = T^{-1} u_p``.
     """
@@ -145,10 +146,10 @@ def point_controller(scene: WmrScene, nominal, *, filtered: bool = True):
         else:
             A, b = A_u, b_u
         Ti = lookahead_inverse(float(x[2]), rob.lookahead)
-        up = qp2d(up_ref, A, b)
-        if up is None:
-            return ControlStep(None, Ti @ up_ref, h, "infeasible")
-        return ControlStep(Ti @ up, Ti @ up_ref, h, "optimal")
+        res = cbf_qp(up_ref, A, b, method="enumerate")
+        if res.u is None:
+            return ControlStep(None, Ti @ up_ref, h, res.status)
+        return ControlStep(Ti @ res.u, Ti @ up_ref, h, res.status)
     return ctrl
 
 

@@ -770,11 +770,9 @@ def _components(N: int, e1: np.ndarray, e2: np.ndarray) -> tuple[int, np.ndarray
 
 def _has_daqp() -> bool:
     """Is DAQP (the optional extra ``fast``) installed?"""
-    try:
-        import daqp  # noqa: F401
-    except ImportError:
-        return False
-    return True
+    from .qp import _daqp_module
+
+    return _daqp_module() is not None
 
 
 def _all_in(keys: np.ndarray, sorted_keys: np.ndarray) -> bool:

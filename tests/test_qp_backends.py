@@ -1,0 +1,106 @@
+"""One QP entry point and one status vocabulary (issue 10).
+
+Only :mod:`cbfkit.qp` talks to DAQP and to cvxpy's ``Problem.solve`` (through
+:func:`cbfkit.qp.daqp_solve` and :func:`cbfkit.qp.cvxpy_solve`), so every QP path shares one
+acceptance rule (:func:`cbfkit.qp.satisfies_rows`) and one status vocabulary
+(:mod:`cbfkit.status`); back-end codes go into a message, never into a status.
+"""
+from __future__ import annotations
+
+import ast
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import cbfkit
+from cbfkit import qp
+from cbfkit.status import INFEASIBLE, OPTIMAL, SOLVE_STATUSES, SOLVER_ERROR
+
+LIB = Path(cbfkit.__file__).parent
+SOURCES = sorted(p for p in LIB.rglob("*.py") if p.name != "qp.py" or p.parent != LIB)
+
+
+def _calls(tree):
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr == "solve":
+            yield node
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(LIB)))
+def test_no_module_but_qp_calls_daqp_or_cvxpy_solve(path):
+    tree = ast.parse(path.read_text())
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = [a.name for a in node.names] + ([node.module] if isinstance(node, ast.ImportFrom) else [])
+            assert "daqp" not in names, f"{path.name}:{node.lineno} imports daqp (use qp.daqp_solve)"
+    for call in _calls(tree):
+        owner = call.func.value
+        assert not (isinstance(owner, ast.Name) and owner.id == "daqp"), \
+            f"{path.name}:{call.lineno} calls daqp.solve (use qp.daqp_solve)"
+        # a cvxpy problem: cp.Problem(...).solve, or a name/attribute holding one (prob, self.prob)
+        name = (owner.id if isinstance(owner, ast.Name) else owner.attr if isinstance(owner, ast.Attribute)
+                else owner.func.attr if isinstance(owner, ast.Call) and isinstance(owner.func, ast.Attribute)
+                else "")
+        assert "prob" not in name.lower(), \
+            f"{path.name}:{call.lineno} calls a cvxpy Problem.solve (use qp.cvxpy_solve)"
+
+
+@pytest.mark.parametrize("path", SOURCES, ids=lambda p: str(p.relative_to(LIB)))
+def test_no_backend_code_in_a_status(path):
+    """No status built from a back end's code ("clarabel_<status>", "solver_error: osqp ...")."""
+    src = path.read_text()
+    assert not re.search(r"""["']clarabel_|\{SOLVER_ERROR\}:|["']solver_error: """, src), path.name
+
+
+def test_daqp_solve_statuses_and_acceptance():
+    H, f = np.eye(2), -np.array([1.0, 1.0])
+    A = np.array([[-1.0, 0.0]]); inf = np.array([1e30])
+    st, x, lam, msg = qp.daqp_solve(H, f, A, inf, np.array([-0.5]))       # u_0 <= 0.5
+    assert st == OPTIMAL and msg == "" and np.allclose(x, [0.5, 1.0]) and lam[0] < 0
+    A2 = np.array([[1.0, 0.0], [-1.0, 0.0]])
+    st, x, lam, msg = qp.daqp_solve(H, f, A2, np.full(2, 1e30), np.array([1.0, 0.0]))   # u0 >= 1, u0 <= 0
+    assert st == INFEASIBLE and x is None and "exit flag -1" in msg
+    # simple bounds first (DAQP's layout): 0 <= u_0 <= 0.25
+    st, x, _, _ = qp.daqp_solve(H, f, np.zeros((0, 2)), np.array([0.25]), np.array([0.0]))
+    assert st == OPTIMAL and np.allclose(x, [0.25, 1.0])
+
+
+def test_daqp_solve_rejects_a_point_that_violates_a_row(monkeypatch):
+    """The acceptance rule: a point beyond satisfies_rows' tolerance is a solver_error."""
+    daqp = pytest.importorskip("daqp")
+    monkeypatch.setattr(daqp, "solve", lambda *a, **k: (np.array([0.4, 1.0]), 0.0, 1, {"lam": np.zeros(1)}))
+    st, x, _, msg = qp.daqp_solve(np.eye(2), -np.ones(2), np.array([[1.0, 0.0]]), np.array([1e30]),
+                                  np.array([0.5]), u_ref=np.ones(2))
+    assert st == SOLVER_ERROR and x is None and "violates" in msg
+    st, x, _, _ = qp.daqp_solve(np.eye(2), -np.ones(2), np.array([[1.0, 0.0]]), np.array([1e30]),
+                                np.array([0.5]), check=False)
+    assert st == OPTIMAL                       # the caller checks its final point itself
+
+
+def test_cvxpy_solve_maps_cvxpy_statuses():
+    cp = pytest.importorskip("cvxpy")
+    u = cp.Variable(1)
+    st, msg = qp.cvxpy_solve(cp.Problem(cp.Minimize(cp.sum_squares(u)), [u >= 1, u <= 0]), "CLARABEL")
+    assert st == INFEASIBLE and "infeasible" in msg
+    st, msg = qp.cvxpy_solve(cp.Problem(cp.Minimize(cp.sum_squares(u - 2)), [u <= 1]), "CLARABEL")
+    assert st == OPTIMAL and abs(u.value[0] - 1) < 1e-6
+
+
+def test_multi_robot_failure_status_is_vocabulary():
+    """A failed centralized QP reports a vocabulary status; OSQP's and DAQP's own verdicts are
+    in QpStep.message (was f"solver_error: osqp {status}" in the status)."""
+    from cbfkit import multi_agent as ma
+    from cbfkit.papers.amertet2025.scenes import benchmark_scene
+
+    scn = benchmark_scene(4)
+    q = ma.CentralizedCbfQp(scn.n, ma.obstacle_barriers(scn), scn.robot, scn.alpha, scn.alpha_pair,
+                            scn.pair_distance, eps=1e-3)
+    S = np.array(scn.starts, float)
+    S[1, :2] = S[0, :2] + 1e-3                 # two robots on top of each other: pair rows broken
+    for solver in ("daqp", "osqp", "split"):
+        st = q.solve(S, np.full((scn.n, 2), 5.0), solver=solver)
+        assert st.status in SOLVE_STATUSES
+        if st.status != OPTIMAL:
+            assert st.u_p is None and st.message

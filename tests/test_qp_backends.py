@@ -88,19 +88,36 @@ def test_cvxpy_solve_maps_cvxpy_statuses():
     assert st == OPTIMAL and abs(u.value[0] - 1) < 1e-6
 
 
-def test_multi_robot_failure_status_is_vocabulary():
-    """A failed centralized QP reports a vocabulary status; OSQP's and DAQP's own verdicts are
-    in QpStep.message (was f"solver_error: osqp {status}" in the status)."""
+def _four_robots():
     from cbfkit import multi_agent as ma
     from cbfkit.papers.amertet2025.scenes import benchmark_scene
 
     scn = benchmark_scene(4)
     q = ma.CentralizedCbfQp(scn.n, ma.obstacle_barriers(scn), scn.robot, scn.alpha, scn.alpha_pair,
-                            scn.pair_distance, eps=1e-3)
-    S = np.array(scn.starts, float)
-    S[1, :2] = S[0, :2] + 1e-3                 # two robots on top of each other: pair rows broken
-    for solver in ("daqp", "osqp", "split"):
-        st = q.solve(S, np.full((scn.n, 2), 5.0), solver=solver)
-        assert st.status in SOLVE_STATUSES
-        if st.status != OPTIMAL:
-            assert st.u_p is None and st.message
+                            scn.pair_distance)
+    return ma, q, np.array(scn.starts, float), np.full((scn.n, 2), 5.0)   # u_ref breaks the bounds
+
+
+@pytest.mark.parametrize("solver", ["daqp", "split", "osqp"])
+def test_multi_robot_failure_status_is_vocabulary(solver, monkeypatch):
+    """Every attempt refused: the step's status is "solver_error" (was "optimal" for a DAQP point
+    that _accept refused, and f"solver_error: osqp ..." strings), the verdicts are in the message."""
+    ma, q, S, up_ref = _four_robots()
+    assert q.solve(S, up_ref, solver=solver).status == OPTIMAL
+    monkeypatch.setattr(ma.CentralizedCbfQp, "_accept", lambda self, *a: False)
+    monkeypatch.setattr(ma, "cbf_qp", lambda *a, **k: qp.FilterResult(None, SOLVER_ERROR))
+    st = q.solve(S, up_ref, solver=solver)
+    assert st.status == SOLVER_ERROR and st.u_p is None
+    assert "osqp solution violates a row" in st.message and "cvxpy CLARABEL: solver_error" in st.message
+    if solver != "osqp":
+        assert st.message.startswith(f"{solver}: daqp point violates a row")
+
+
+def test_multi_robot_daqp_verdict_in_message(monkeypatch):
+    """DAQP's exit flag goes to the message; a certified infeasibility stays "infeasible"."""
+    ma, q, S, up_ref = _four_robots()
+    monkeypatch.setattr(ma, "daqp_solve", lambda *a, **k: (INFEASIBLE, None, None, "daqp exit flag -1"))
+    monkeypatch.setattr(ma.CentralizedCbfQp, "_accept", lambda self, *a: False)
+    monkeypatch.setattr(ma, "cbf_qp", lambda *a, **k: qp.FilterResult(None, SOLVER_ERROR))
+    st = q.solve(S, up_ref, solver="daqp")
+    assert st.status == INFEASIBLE and st.message.startswith("daqp: daqp exit flag -1")

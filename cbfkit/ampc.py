@@ -261,12 +261,11 @@ class AdaptiveMPC:
                 normals[j, k] = n
                 rhs[j, k] = r - n @ x[:2]              # n . (x0 + e) >= r
         if P.backend == "direct":
-            status, u0, e_xy, slack = self._solve_direct(Ad, Bd, C, grel, normals, rhs)
+            status, msg, u0, e_xy, slack = self._solve_direct(Ad, Bd, C, grel, normals, rhs)
         else:
-            status, u0, e_xy, slack = self._solve_cvxpy(Ad, Bd, C, grel, normals, rhs)
+            status, msg, u0, e_xy, slack = self._solve_cvxpy(Ad, Bd, C, grel, normals, rhs)
         h = self._h(x[:2])
         if status != OPTIMAL:
-            status, msg = status
             self.messages.append(msg)
             self.solve_ms.append(1e3 * (time.perf_counter() - t0))
             return ControlStep(None, np.zeros(2), h, status)
@@ -279,6 +278,9 @@ class AdaptiveMPC:
         return ControlStep(u0, u0.copy(), h, OPTIMAL)
 
     def _solve_direct(self, Ad, Bd, C, grel, normals, rhs):
+        """Clarabel on :func:`assemble_qp`'s matrices: ``(status, message, u0, e_xy, slack)``
+        (``status`` from :mod:`cbfkit.status`, Clarabel's own in ``message``; Nones on failure).
+        :meth:`_solve_cvxpy` returns the same through :func:`cbfkit.qp.cvxpy_solve`."""
         import clarabel
 
         P = self.params
@@ -289,12 +291,12 @@ class AdaptiveMPC:
         sol = clarabel.DefaultSolver(Pm, q, A, b, cones, settings).solve()
         st = str(sol.status)
         if st not in ("Solved", "AlmostSolved"):
-            return (INFEASIBLE if "PrimalInfeasible" in st else SOLVER_ERROR, f"clarabel {st}"), None, None, None
+            return INFEASIBLE if "PrimalInfeasible" in st else SOLVER_ERROR, f"clarabel {st}", None, None, None
         z = np.asarray(sol.x)
         e = z[:3 * N].reshape(N, 3)
         u0 = z[3 * N:3 * N + 2]
         slack = float(z[5 * N:].max()) if J else 0.0
-        return OPTIMAL, u0, e[:, :2], max(slack, 0.0)
+        return OPTIMAL, "", u0, e[:, :2], max(slack, 0.0)
 
     def _solve_cvxpy(self, Ad, Bd, C, grel, normals, rhs):
         from .qp import cvxpy_solve
@@ -308,7 +310,7 @@ class AdaptiveMPC:
         status, msg = cvxpy_solve(self.prob, P.solver, **({"warm_start": True} if P.solver == "OSQP" else {}))
         # (an inaccurate solve is used as before: the obstacle rows are soft, through the slacks)
         if status in (INFEASIBLE, SOLVER_ERROR) or self.u.value is None:
-            return ((INFEASIBLE if status == INFEASIBLE else SOLVER_ERROR), msg), None, None, None
+            return status if status == INFEASIBLE else SOLVER_ERROR, msg, None, None, None
         slack = float(self.slack.value.max()) if self.slack is not None else 0.0
-        return (OPTIMAL, np.asarray(self.u.value[:, 0], float),
+        return (OPTIMAL, msg, np.asarray(self.u.value[:, 0], float),
                 np.asarray(self.e.value[:2, 1:], float).T, slack)

@@ -121,3 +121,24 @@ def test_multi_robot_daqp_verdict_in_message(monkeypatch):
     monkeypatch.setattr(ma, "cbf_qp", lambda *a, **k: qp.FilterResult(None, SOLVER_ERROR))
     st = q.solve(S, up_ref, solver="daqp")
     assert st.status == INFEASIBLE and st.message.startswith("daqp: daqp exit flag -1")
+
+
+@pytest.mark.parametrize("code, status", [("MaxIterations", SOLVER_ERROR), ("PrimalInfeasible", INFEASIBLE)])
+def test_ampc_failure_status_is_vocabulary(code, status, monkeypatch):
+    """Clarabel's own code goes to AdaptiveMPC.messages (was the status "clarabel_<code>")."""
+    clarabel = pytest.importorskip("clarabel")
+    from cbfkit.ampc import AdaptiveMPC, AMPCParams
+    from cbfkit.barriers import disk
+
+    class Failed:
+        def __init__(self, *a):
+            pass
+
+        def solve(self):
+            return type("Sol", (), {"status": code, "x": None})()
+
+    mpc = AdaptiveMPC([3.0, 0.0], [disk([1.5, 0.0], 0.3)], AMPCParams())
+    assert mpc(0.0, np.zeros(3)).status == OPTIMAL
+    monkeypatch.setattr(clarabel, "DefaultSolver", Failed)
+    step = mpc(0.1, np.zeros(3))
+    assert step.status == status and step.u is None and mpc.messages == [f"clarabel {code}"]

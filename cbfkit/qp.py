@@ -9,6 +9,13 @@ conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver) w
 the fallback. Every result carries a ``status``; an infeasible QP is reported as
 ``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
 :meth:`SafetyFilter.batch` solve many instances at once (vectorised closed form).
+``method="enumerate"`` is the exact active-set enumeration for one control with bounds or two
+controls with any number of rows (the planar QP of the unicycle chapters).
+
+Back ends: :func:`daqp_solve` (a general-Hessian DAQP solve) and :func:`cvxpy_solve` (one
+cvxpy ``Problem.solve``) are the package's only calls into DAQP and cvxpy; both report a
+status of :mod:`cbfkit.status` with the back end's own verdict in a separate message, and a
+point is reported ``"optimal"`` only if it passes :func:`satisfies_rows`.
 
 Speed (issue 12; ``scripts/bench_qp.py``): a :class:`SafetyFilter` checks its bounds and its
 system's linear form once when it is built; per call, float64 inputs of two controls
@@ -886,14 +893,16 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
     lower bound) when optimal, else None; ``message`` the back end's own verdict ("" when
     optimal).
     """
-    daqp = _daqp_module()
+    daqp = _DAQP[0] if _DAQP else _daqp_module()
     if daqp is None:
         return SOLVER_ERROR, None, None, "daqp is not installed"
     try:
         if sense is None:
-            x, _, flag, info = daqp.solve(H, f, A, bupper, blower, **(opts or {}))
+            x, _, flag, info = (daqp.solve(H, f, A, bupper, blower) if opts is None
+                                else daqp.solve(H, f, A, bupper, blower, **opts))
         else:
-            x, _, flag, info = daqp.solve(H, f, A, bupper, blower, sense, **(opts or {}))
+            x, _, flag, info = (daqp.solve(H, f, A, bupper, blower, sense) if opts is None
+                                else daqp.solve(H, f, A, bupper, blower, sense, **opts))
     except Exception as e:       # noqa: BLE001  (a crash of the back end is a failed solve)
         return SOLVER_ERROR, None, None, f"daqp raised {type(e).__name__}: {e}"
     if flag != 1 and flag != 2:          # 1 optimal, 2 optimal with soft rows relaxed

@@ -28,6 +28,7 @@ import numpy as np
 from .dynamics import ControlAffine
 from .errors import CbfkitError, as_array, check_int, check_positive
 from .sim import ControlStep
+from .status import OPTIMAL
 
 ACCURACIES = ("low", "medium", "high", "very_high")
 MIN_POINTS = 5   # the ENO2 / WENO stencils need at least 5 nodes per dimension
@@ -521,7 +522,7 @@ def least_restrictive_controller(vf: ValueFunction, model: Model, nominal: Calla
         u_ref = np.clip(np.asarray(nominal(t, x), float), model.u_lo, model.u_hi)
         V = float(vf.value(x))
         u = model.optimal_safe_control(x, vf.gradient(x)) if V <= threshold else u_ref
-        return ControlStep(u, u_ref, np.array([V]), "optimal")
+        return ControlStep(u, u_ref, np.array([V]), OPTIMAL)
     return ctrl
 
 

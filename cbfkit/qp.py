@@ -915,15 +915,13 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
 def _daqp_point_ok(x, A, bupper, blower, u_ref, rtol: float) -> bool:
     """:func:`satisfies_rows` on DAQP's layout (two-sided rows and simple bounds; a bound of
     magnitude >= 1e30 is absent), after the exact test (every slack >= 0: then it is True)."""
-    if not np.all(np.isfinite(x)):
-        return False
     k, n = A.shape[0], x.shape[0]
     ms = len(bupper) - k
     r = A @ x
-    lo_r, hi_r = blower[ms:], bupper[ms:]
-    if (np.all(r >= lo_r) and np.all(r <= hi_r)
-            and (not ms or (np.all(x[:ms] >= blower[:ms]) and np.all(x[:ms] <= bupper[:ms])))):
-        return True
+    lo_r, hi_r = (blower[ms:], bupper[ms:]) if ms else (blower, bupper)
+    if ((r >= lo_r).all() and (r <= hi_r).all() and math.isfinite(x @ x)
+            and (not ms or ((x[:ms] >= blower[:ms]).all() and (x[:ms] <= bupper[:ms]).all()))):
+        return True                  # (x @ x finite: every entry finite; else the full test decides)
     has_lo, has_hi = lo_r > -_DAQP_INF, hi_r < _DAQP_INF
     if np.all(has_lo) and not np.any(has_hi):
         rows, rhs = A, lo_r

@@ -706,7 +706,7 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     nrm = [math.hypot(*a) or 1.0 for a in A]
     bn = [bi / n for bi, n in zip(b, nrm)]
     if m == 2:                                # the unit rows on floats (no array division)
-        An = _array([[a0 / n, a1 / n] for (a0, a1), n in zip(A, nrm)]) if k else np.zeros((0, 2))
+        An = _array([v for (a0, a1), n in zip(A, nrm) for v in (a0 / n, a1 / n)]).reshape(k, 2)
     else:
         An = (_array(A) if A_arr is None else A_arr) / _array(nrm)[:, None] if k else np.zeros((0, m))
     if s == 0.0:
@@ -776,13 +776,13 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     else:                                   # simple bounds come first in DAQP's bounds
         lower = [-_DAQP_INF, -_DAQP_INF] if lo is None else [lo[0] / s, lo[1] / s]
         upper = _array(([_DAQP_INF, _DAQP_INF] if hi is None else [hi[0] / s, hi[1] / s]) + [_DAQP_INF] * k)
-    nrm, An = [], []
+    nrm, An = [], []                        # the unit rows, flat (a flat list converts faster)
     for (a0, a1), bi in zip(A, b):
         n = math.hypot(a0, a1) or 1.0
         nrm.append(n)
-        An.append([a0 / n, a1 / n])
+        An.append(a0 / n); An.append(a1 / n)
         lower.append(bi / n / s)
-    st, w, lam, _ = daqp_solve(_EYE[2], _array([-u0 / s, -u1 / s]), _array(An) if k else np.zeros((0, 2)),
+    st, w, lam, _ = daqp_solve(_EYE[2], _array([-u0 / s, -u1 / s]), _array(An).reshape(k, 2),
                                upper, _array(lower), check=False, opts=_DAQP_OPTS)
     if st is not OPTIMAL:           # (DAQP missing, crashed or failed: the general path decides)
         return None

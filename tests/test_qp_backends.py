@@ -142,3 +142,24 @@ def test_ampc_failure_status_is_vocabulary(code, status, monkeypatch):
     monkeypatch.setattr(clarabel, "DefaultSolver", Failed)
     step = mpc(0.1, np.zeros(3))
     assert step.status == status and step.u is None and mpc.messages == [f"clarabel {code}"]
+
+
+def test_multi_robot_acceptance_is_satisfies_rows():
+    """CentralizedCbfQp._accept (sparse products) is qp.satisfies_rows (rtol = atol = tol) on
+    the kept rows: one acceptance rule for the DAQP, split and OSQP back ends."""
+    ma, q, S, up_ref = _four_robots()
+    st = q.solve(S, up_ref, solver="daqp")
+    vals, lo, hi, _ = q._kept_rows(S)
+    A = q._A_acc.copy()
+    A.data = np.concatenate([vals, -vals[q._inp_entries]])[q._perm_acc]
+    b = np.concatenate([lo, -hi[q._n_cbf:]])
+    rng = np.random.default_rng(3)
+    seen = set()
+    for scale in (0.0, 1e-12, 1e-10, 1e-8, 1e-6, 1e-3, 1e-1):
+        for _ in range(20):
+            x = st.u_p.ravel() + scale * rng.normal(size=st.u_p.size)
+            for tol in (1e-9, 1e-4):
+                got = q._accept(x, vals, lo, hi, up_ref, tol)
+                assert got == qp.satisfies_rows(x, A, b, u_ref=up_ref.ravel(), rtol=tol, atol=tol)
+                seen.add(got)
+    assert seen == {True, False}

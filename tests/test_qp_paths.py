@@ -4,7 +4,9 @@ SHA-256 of the trajectories (states, inputs, nominal inputs, per-step statuses) 
 back ends produce on the chapters' instances (ch. 3 HOCBF, ch. 7 ``wmr``, ch. 8 multi-robot,
 ch. 9 baselines with the planar enumeration and AMPC, ch. 10 robustness) and on random QPs,
 compared with ``tests/data/qp_path_hashes.json``, written by ``python tests/test_qp_paths.py
---write`` on main 8b68147, before the QP paths were unified.
+--write`` on main 8b68147, before the QP paths were unified. Floating-point bits depend on
+the platform and the back ends' versions: on another than the one recorded in the file
+(``"platform"``) the comparison is skipped (re-pin there from a checkout of 8b68147).
 """
 from __future__ import annotations
 
@@ -118,12 +120,28 @@ def _hocbf():
             if isinstance(v, np.ndarray) and v.dtype.kind == "f"]
 
 
+def fingerprint() -> str:
+    """The platform and back-end versions the bits depend on (hashes are pinned on one)."""
+    import platform
+    from importlib.metadata import version
+
+    pkgs = ("numpy", "scipy", "daqp", "cvxpy", "clarabel", "osqp")
+    return "; ".join([sys.platform, platform.machine(), platform.python_version()]
+                     + [f"{p} {version(p)}" for p in pkgs])
+
+
+FINGERPRINT = "platform"
+
+
 @pytest.fixture(scope="module")
 def pinned() -> dict:
-    return json.loads(OUT.read_text())
+    data = json.loads(OUT.read_text())
+    if data[FINGERPRINT] != fingerprint():
+        pytest.skip(f"hashes pinned on {data[FINGERPRINT]!r}, not {fingerprint()!r}")
+    return data
 
 
-@pytest.mark.parametrize("name", sorted(json.loads(OUT.read_text())))
+@pytest.mark.parametrize("name", sorted(k for k in json.loads(OUT.read_text()) if k != FINGERPRINT))
 def test_bit_identical_to_main(name, pinned):
     assert instances()[name]() == pinned[name]
 
@@ -131,6 +149,7 @@ def test_bit_identical_to_main(name, pinned):
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     got = {name: fn() for name, fn in instances().items()}
+    got[FINGERPRINT] = fingerprint()
     if "--write" in argv:
         OUT.write_text(json.dumps(got, indent=1, sort_keys=True) + "\n")
         print(f"wrote {OUT}")

@@ -1080,10 +1080,17 @@ def _enumerate_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray,
     best = int(np.argmin(cost))
     u = C[best].copy()
     act, lam = np.zeros(k, bool), np.zeros(k)
-    rows = list(sets[best])
-    if rows:
-        act[rows] = True
-        lam[rows] = np.maximum(np.linalg.lstsq(A[rows].T, u - u_ref, rcond=None)[0], 0.0)
+    rows = sets[best]
+    if len(rows) == 1:                      # u = u_ref + lam_i a_i
+        i = rows[0]
+        act[i], lam[i] = True, max(float((b[i] - A[i] @ u_ref) / n2[i]), 0.0)
+    elif rows:                              # A_act^T lam = u - u_ref (2 x 2, Cramer)
+        i, j = rows
+        (p0, p1), (q0, q1) = A[i].tolist(), A[j].tolist()
+        d0, d1 = (u - u_ref).tolist()
+        det = p0 * q1 - q0 * p1
+        act[[i, j]] = True
+        lam[i], lam[j] = max((d0 * q1 - q0 * d1) / det, 0.0), max((p0 * d1 - d0 * p1) / det, 0.0)
     return FilterResult(u, OPTIMAL, act, lam, "enumerate")
 
 

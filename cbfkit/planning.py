@@ -322,8 +322,8 @@ class PathFollower:
       closest point (the goal at the end);
     * calling the follower returns ``(v, omega) = T(theta)^{-1} u_p*`` with ``u_p*`` the
       admissible point velocity closest to ``u_p`` (the input bounds of ``robot`` written on
-      ``u_p``, solved exactly by :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"``): the same bounds and the same projection as
-      the CBF-QP, without obstacle rows.
+      ``u_p``, solved exactly by :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"``): the
+      same bounds and the same projection as the CBF-QP, without obstacle rows.
 
     The closest point is the projection of ``p`` on the path segments near the last progress
     (from 0.05 m behind it to ``2 carrot`` m ahead), and the progress never decreases, so

@@ -1019,8 +1019,9 @@ def _enumerate(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray, u_min, u_max) ->
         return FilterResult(np.array([u]), OPTIMAL, np.array([act] * k, bool), np.full(k, lam), "enumerate")
     if m == 2 and u_min is None and u_max is None:
         return _enumerate_planar(u_ref, A, b)
+    bounds = u_min is not None or u_max is not None
     raise CbfkitError("method='enumerate' handles m = 1 with at most one CBF row (bounds allowed) or "
-                      f"m = 2 without input bounds; got m = {m}, {k} rows, bounds={u_min is not None or u_max is not None}")
+                      f"m = 2 without input bounds; got m = {m}, {k} rows and bounds={bounds}")
 
 
 def _enumerate_scalar(u_ref: float, a: float, b: float, lo: float, hi: float) -> float | None:
@@ -1189,7 +1190,8 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     has_bounds = u_min is not None or u_max is not None
     if method not in _METHODS:
-        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp', 'cvxpy' or 'enumerate', got {method!r}")
+        raise CbfkitError("method must be 'auto', 'closed_form', 'daqp', 'cvxpy' or 'enumerate', "
+                          f"got {method!r}")
     if method == "enumerate":
         return _enumerate(u_ref, A, b, u_min, u_max)
     if method == "closed_form" and (has_bounds or A.shape[0] > 2):

@@ -180,9 +180,9 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
     barrier data; DAQP solves the QP (it returns ``u_p_ref`` itself when that satisfies every
     row; :func:`cbfkit.qp.daqp_solve`) and its point is accepted only by
     :func:`cbfkit.qp.satisfies_rows` at :data:`cbfkit.qp.EXACT_RTOL` (skipped when every row
-    holds with nonnegative slack, where it is True);
-    otherwise :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"`` (exact enumeration, each
-    candidate checked row by row relative to that row). If no candidate passes, the step goes to the OSQP filter of
+    holds with nonnegative slack, where it is True); otherwise :func:`cbfkit.qp.cbf_qp` with
+    ``method="enumerate"`` (exact enumeration, each candidate checked row by row relative to
+    that row). If no candidate passes, the step goes to the OSQP filter of
     ``solver="osqp"`` with its retries (warm OSQP, cold OSQP, cvxpy), which decides the status.
     """
     from .qp import EXACT_RTOL, OPTIMAL, daqp_solve

@@ -128,9 +128,9 @@ def point_controller(scene: WmrScene, nominal, *, filtered: bool = True):
     ``filtered=True``: the CBF-QP of :func:`cbfkit.wmr.cbf_controller` -- the same obstacle
     rows ``grad h_j(p) . u_p >= -alpha h_j(p)`` and the same input-bound rows
     (:func:`cbfkit.wmr.input_bound_rows`) -- solved exactly in the plane by
-    :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"`` instead of cvxpy (same minimiser, checked in the tests, and
-    far faster). ``filtered=False``: only the input-bound rows (the projection of the
-    nominal onto the admissible point velocities). ``u = (v, omega) = T^{-1} u_p``.
+    :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"`` instead of cvxpy (same minimiser,
+    checked in the tests, and far faster). ``filtered=False``: only the input-bound rows (the
+    projection of the nominal onto the admissible point velocities). ``u = (v, omega) = T^{-1} u_p``.
     """
     bars = wmr.obstacle_barriers(scene)
     rob = scene.robot

@@ -751,7 +751,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
                    np.array(cpu))
 
 
-# ----------------------------------------------------------------------------- benchmark
+# ----------------------------------------------------------------------------- comparing runs
 def _verdict_of(scn: DiskScene, x: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> tuple[float, str]:
     from .metrics import disk_clearance, verdict
 

@@ -52,7 +52,7 @@ from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, SimResult, simulate
 
 __all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",
-           "deployment_violations", "ellipse_clearance", "run", "summary", "time_solvers",
+           "deployment_violations", "ellipse_clearance", "run", "summary",
            "DIRECT_SOLVERS", "DAQP_MAX_N"]
 
 DIRECT_SOLVERS = ("auto", "daqp", "split", "osqp")
@@ -931,53 +931,3 @@ def summary(scene: MultiRobotScene, res: SimResult) -> dict:
         "goals_reached": int(np.sum(gd <= scene.goal_tol)),
         "max_final_goal_distance_m": float(gd.max()),
     }
-
-
-def time_solvers(scene: MultiRobotScene, steps: int = 20, cvxpy_steps: int = 3,
-                 cvxpy_solver: str = "CLARABEL", solver: str = "auto") -> dict:
-    """Closed loop with the direct back end ``solver`` for ``steps`` periods; at the first
-    ``cvxpy_steps`` states cvxpy solves the same QP too (its answer is not applied). Returns
-    the CPU ms (``time.process_time``) of each whole ``qp.solve`` (pruning, rows, back end,
-    barrier values): the first step apart (it builds the pattern), the median of the others,
-    and the median cvxpy call; the QP size (rows kept, rows before pruning, pattern
-    rebuilds), the back ends used, the safety of the closed loop (minimum clearances,
-    violations) and the largest difference between the two solutions (m/s)."""
-    steps = check_int("steps", steps, 2)
-    cvxpy_steps = check_int("cvxpy_steps", cvxpy_steps, 0)
-    qp = CentralizedCbfQp(scene.n, obstacle_barriers(scene), scene.robot, scene.alpha,
-                          scene.alpha_pair, scene.pair_distance)
-    a = scene.robot.lookahead
-    t_dir, t_cvx, diff, used = [], [], [0.0], {}
-    if cvxpy_steps:   # untimed warm-up: cvxpy's first call pays for imports and caches
-        S0 = np.asarray(scene.starts, float)
-        CentralizedCbfQp(scene.n, qp.barriers, scene.robot, scene.alpha, scene.alpha_pair,
-                         scene.pair_distance).solve(S0, _nominal(scene, lookahead_point(S0, a)),
-                                                    solver=cvxpy_solver)
-
-    def ctrl(t: float, x: np.ndarray) -> ControlStep:
-        S = x.reshape(scene.n, 3)
-        up_ref = _nominal(scene, lookahead_point(S, a))
-        c0 = time.process_time()
-        st = qp.solve(S, up_ref, solver=solver)
-        t_dir.append(time.process_time() - c0)
-        used[st.solver] = used.get(st.solver, 0) + 1
-        if st.status == OPTIMAL and len(t_cvx) < cvxpy_steps:
-            c0 = time.process_time()
-            sc = qp.solve(S, up_ref, solver=cvxpy_solver)
-            t_cvx.append(time.process_time() - c0)
-            if sc.status != OPTIMAL:
-                raise CbfkitError(f"cvxpy ({cvxpy_solver}) failed at t = {t:.3f} s: {sc.status}")
-            diff[0] = max(diff[0], float(np.abs(sc.u_p - st.u_p).max()))
-        return ControlStep(None if st.vw is None else st.vw.ravel(), up_ref.ravel(), st.h, st.status)
-
-    res = simulate(unicycles(scene.n), ctrl, np.asarray(scene.starts, float).ravel(),
-                   steps * scene.dt, scene.dt)
-    s = summary(scene, res)
-    return {"n": scene.n, "rows": qp.m_rows, "rows_unpruned": scene.n * len(scene.obstacles)
-            + scene.n * (scene.n - 1) // 2 + 2 * scene.n, "pattern_rebuilds": qp.rebuilds,
-            "back_ends": used,
-            "min_pair_clearance_m": s["min_pair_clearance_m"],
-            "min_obstacle_clearance_m": s["min_obstacle_clearance_m"], "violations": s["violations"],
-            "first_ms": 1e3 * t_dir[0], "direct_ms": 1e3 * float(np.median(t_dir[1:])),
-            "cvxpy_ms": 1e3 * float(np.median(t_cvx)) if t_cvx else float("nan"),
-            "max_solution_diff": diff[0]}

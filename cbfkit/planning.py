@@ -262,32 +262,6 @@ def ompl_rrt(start, goal, barriers: Sequence, bounds, *, seed: int = 0, step: fl
     return OmplResult(P, True, status.asString(), float(p.length()))
 
 
-def compare_with_ompl(start, goal, barriers: Sequence, bounds, *, seeds=range(10),
-                      step: float = 0.5, goal_bias: float = 0.05,
-                      resolution: float = 0.02) -> list[dict]:
-    """Ours vs OMPL's RRT on one query, one row per (planner, seed): success, length, clearance.
-
-    Both raw (un-shortcut) paths; clearance from the inflated obstacles
-    (:func:`path_clearance`). Our length agrees with OMPL's own ``PathGeometric.length()``
-    for its path (checked in the tests).
-    """
-    out = []
-    for s in seeds:
-        r = rrt(start, goal, barriers, bounds, seed=s, step=step, goal_bias=goal_bias,
-                resolution=resolution)
-        out.append({"planner": "cbfkit.rrt", "seed": int(s), "success": r.success,
-                    "path_length": r.length,
-                    "min_clearance": path_clearance(r.path, barriers) if r.success else float("nan"),
-                    "vertices": int(len(r.path))})
-        o = ompl_rrt(start, goal, barriers, bounds, seed=s, step=step, goal_bias=goal_bias,
-                     resolution=resolution)
-        out.append({"planner": "ompl.RRT", "seed": int(s), "success": o.success,
-                    "path_length": path_length(o.path) if o.success else float("nan"),
-                    "min_clearance": path_clearance(o.path, barriers) if o.success else float("nan"),
-                    "vertices": int(len(o.path))})
-    return out
-
-
 # --------------------------------------------------------------------------- path following
 def qp2d(u_ref, A, b, tol: float = EXACT_RTOL) -> np.ndarray | None:
     """Exact solution of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``u in R^2`` (``None`` if infeasible).

@@ -120,3 +120,24 @@ def test_one_subpackage_per_paper():
 def test_paper_modules_import(name):
     __import__(name)
     assert name in sys.modules
+
+
+#: chapter material and benchmarks that moved out of the library into cbfkit.papers (issue 10)
+MOVED = {"time_solvers": "cbfkit.papers.chapters.benchmarks",
+         "compare_with_ompl": "cbfkit.papers.chapters.benchmarks",
+         "speed_rows": "cbfkit.papers.lian2024.speed"}
+
+
+def test_benchmarks_live_in_the_reproduction_layer():
+    """No library module defines (or re-exports) a benchmark; each is where MOVED says."""
+    import importlib
+
+    found = {}
+    for mod in library_modules():
+        if mod in SKIP:
+            continue
+        m = importlib.import_module(mod) if mod != "cbfkit" else cbfkit
+        found.update({f"{mod}.{name}": mod for name in MOVED if hasattr(m, name)})
+    assert found == {}, f"benchmarks in the library: {sorted(found)}"
+    for name, home in MOVED.items():
+        assert hasattr(importlib.import_module(home), name), (name, home)

@@ -8,6 +8,7 @@ from cbfkit import multi_agent as ma
 from cbfkit.dynamics import lookahead_point, unicycle
 from cbfkit.errors import CbfkitError
 from cbfkit.papers.amertet2025.scenes import FIELD8, benchmark_scene
+from cbfkit.papers.chapters.benchmarks import time_solvers
 from cbfkit.scenes import EllipseObstacle
 
 
@@ -146,7 +147,7 @@ def test_ellipse_clearance_exact_cases():
 
 
 def test_time_solvers_runs_and_agrees():
-    out = ma.time_solvers(benchmark_scene(10), steps=4, cvxpy_steps=2)
+    out = time_solvers(benchmark_scene(10), steps=4, cvxpy_steps=2)
     assert out["max_solution_diff"] < 1e-3
     assert np.isfinite(out["direct_ms"]) and np.isfinite(out["cvxpy_ms"])
 

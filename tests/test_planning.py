@@ -6,8 +6,9 @@ import pytest
 
 from cbfkit import CbfkitError
 from cbfkit.barriers import disk, ellipse
-from cbfkit.planning import (FollowerParams, PathFollower, compare_with_ompl, ompl_available, ompl_rrt,
-                             path_clearance, path_length, points_free, qp2d, resample, rrt, shortcut)
+from cbfkit.papers.chapters.benchmarks import compare_with_ompl
+from cbfkit.planning import (FollowerParams, PathFollower, ompl_available, ompl_rrt, path_clearance,
+                             path_length, points_free, qp2d, resample, rrt, shortcut)
 from cbfkit.qp import cbf_qp
 
 BARS = [disk((1.0, 1.5), 1.0).inflate(0.3), disk((-1.5, 2.0), 0.8).inflate(0.3),

@@ -12,6 +12,6 @@ It may import the library (every other ``cbfkit`` module); no library module imp
                   ``FIELD8``, Tables 1-2 and their arithmetic, the printed KKT regions (errata), the
                   baselines experiment and the figures
 ``chapters``      chapter-only scenes and experiments (chapter 1 basics, chapter 5 KKT verification,
-                  chapter 10 robustness)
+                  chapter 10 robustness) and the chapters' comparisons (chapters 8, 9)
 ``registry``      the experiments ``python -m cbfkit reproduce NAME`` runs; ``output`` their files
 """

@@ -247,7 +247,7 @@ def test_printed_regions_of_the_paper():
 
 
 def test_planar_example_equilibrium_and_validation():
-    from cbfkit.kkt import PlanarExample
+    from cbfkit.papers.chapters.kkt import PlanarExample
     ex = PlanarExample(wind=(-1.0, 0.0), alpha=0.5)
     X, C = ex.paths(np.array([[-3.5, 1.0], [-3.5, -2.0]]), t_final=10.0, dt=0.02)
     assert X.shape == (501, 2, 2) and C.shape == (501, 2)

@@ -125,11 +125,13 @@ def test_paper_modules_import(name):
 #: chapter material and benchmarks that moved out of the library into cbfkit.papers (issue 10)
 MOVED = {"time_solvers": "cbfkit.papers.chapters.benchmarks",
          "compare_with_ompl": "cbfkit.papers.chapters.benchmarks",
-         "speed_rows": "cbfkit.papers.lian2024.speed"}
+         "speed_rows": "cbfkit.papers.lian2024.speed",
+         "PlanarExample": "cbfkit.papers.chapters.kkt"}
 
 
-def test_benchmarks_live_in_the_reproduction_layer():
-    """No library module defines (or re-exports) a benchmark; each is where MOVED says."""
+def test_chapter_material_lives_in_the_reproduction_layer():
+    """No library module defines (or re-exports) a benchmark or a chapter's example; each is
+    where MOVED says."""
     import importlib
 
     found = {}
@@ -138,6 +140,6 @@ def test_benchmarks_live_in_the_reproduction_layer():
             continue
         m = importlib.import_module(mod) if mod != "cbfkit" else cbfkit
         found.update({f"{mod}.{name}": mod for name in MOVED if hasattr(m, name)})
-    assert found == {}, f"benchmarks in the library: {sorted(found)}"
+    assert found == {}, f"chapter material in the library: {sorted(found)}"
     for name, home in MOVED.items():
         assert hasattr(importlib.import_module(home), name), (name, home)

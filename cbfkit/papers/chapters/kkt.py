@@ -1,4 +1,5 @@
-"""Paper A eqs. 34-50: the closed-form CLF-CBF QP checked against cvxpy (CLARABEL).
+"""Chapter 5: the closed-form CLF-CBF QP (paper A eqs. 34-50) checked against cvxpy (CLARABEL),
+and the chapter's planar example (:class:`PlanarExample`).
 
 ``rows()`` builds deterministic random instances (6 families x m = 1, 2, 3), solves them
 in closed form (one batched call per group) and with a parametrised cvxpy problem, and
@@ -15,12 +16,14 @@ from __future__ import annotations
 import sys
 import time
 import warnings
+from dataclasses import dataclass
 
 import numpy as np
 
-from ...errors import CbfkitError
+from ...errors import CbfkitError, as_array, check_positive, check_positive_fields
 from ...kkt import (FAMILIES, REF_TOL, CLFCBFSolution, certificate, clf_cbf_qp, compare,
                    kkt_residual, random_instances, solve_reference)
+from ...sim import rk4_step
 
 #: instances per (family, m) group: 6 families x 3 m x 560 = 10,080 instances
 N_PER_GROUP = 560
@@ -153,3 +156,59 @@ def rows(save_trajectories: str | None = None, n_per_group: int = N_PER_GROUP) -
           f"cvxpy / closed form time: {t['ratio_cvxpy_over_batched']:.0f}x batched, "
           f"{t['ratio_cvxpy_over_single']:.0f}x per call", file=sys.stderr, flush=True)
     return out
+
+
+# --------------------------------------------------------------------------- planar example
+@dataclass(frozen=True)
+class PlanarExample:
+    """Single integrator ``x' = w + u`` in the plane with one disk obstacle (chapter 5 example).
+
+    ``V(x) = ||x - goal||^2`` (m^2), ``gamma(V) = gamma V``; ``h(x) = ||x - center||^2 - radius^2``
+    (m^2), ``alpha(h) = alpha h``; ``w`` is a constant drift (m/s, "wind"; 0 = driftless).
+    """
+
+    goal: tuple[float, float] = (3.0, 0.0)
+    center: tuple[float, float] = (0.0, 0.0)
+    radius: float = 1.0
+    gamma: float = 1.0
+    alpha: float = 1.0
+    p: float = 10.0
+    wind: tuple[float, float] = (0.0, 0.0)
+
+    def __post_init__(self):
+        check_positive_fields(self, "radius", "gamma", "alpha", "p")
+        for name in ("goal", "center", "wind"):
+            as_array(name, getattr(self, name), (2,))
+
+    def qp(self, x) -> CLFCBFSolution:
+        """CLF-CBF QP at positions ``x`` of shape ``(..., 2)`` (m)."""
+        x = np.asarray(x, dtype=float)
+        w = np.asarray(self.wind, dtype=float)
+        e = x - np.asarray(self.goal)
+        q = x - np.asarray(self.center)
+        V = np.einsum("...i,...i->...", e, e)
+        h = np.einsum("...i,...i->...", q, q) - self.radius**2
+        return clf_cbf_qp(2 * e @ w, 2 * e, self.gamma * V, 2 * q @ w, 2 * q, self.alpha * h, self.p)
+
+    def velocity(self, x) -> np.ndarray:
+        """Closed-loop velocity ``w + u(x)`` (m/s), shape ``(..., 2)``; 0 where the QP is infeasible."""
+        sol = self.qp(x)
+        return np.where(sol.feasible[..., None], np.asarray(self.wind) + sol.u, 0.0)
+
+    def paths(self, starts, t_final: float = 8.0, dt: float = 0.02) -> tuple[np.ndarray, np.ndarray]:
+        """Closed-loop paths from ``starts`` ``(K, 2)`` by classical RK4 (QP solved at each stage).
+
+        Returns ``(X, case)`` with ``X`` of shape ``(T+1, K, 2)`` (m) and the active case at each
+        sample ``(T+1, K)``; all K paths are integrated together (one batched QP per stage).
+        """
+        check_positive("t_final", t_final)
+        check_positive("dt", dt)
+        x = np.array(as_array("starts", starts, (None, 2)))
+        steps = int(round(t_final / dt))
+        X = np.empty((steps + 1,) + x.shape)
+        C = np.empty((steps + 1, x.shape[0]), int)
+        X[0], C[0] = x, self.qp(x).case
+        for k in range(steps):
+            x = rk4_step(self.velocity, x, dt)
+            X[k + 1], C[k + 1] = x, self.qp(x).case
+        return X, C

@@ -55,11 +55,11 @@ Every other concept has its own module (import it by name, e.g. ``from cbfkit im
 ``scenes``        robots, obstacles and tasks as frozen dataclasses (look-ahead unicycle, disc scenes)
 ``plotting``      figures and animations
 ``certify``       randomized safety campaign (``python -m cbfkit certify``), joblib or Dask
-``claims``        the claims ledger of both papers (``claims.yaml``): verdicts, evidence, book page
 
 The reproduction layer, :mod:`cbfkit.papers`, builds the papers' and chapters' instances from
 these (one subpackage per paper, named after its bib key: ``lian2024``, ``amertet2025``; and
-``chapters``) and holds the experiments ``python -m cbfkit reproduce NAME`` runs. It imports
+``chapters``), holds the experiments ``python -m cbfkit reproduce NAME`` runs and the claims
+ledger of both papers (:mod:`cbfkit.papers.claims`, ``python -m cbfkit claims``). It imports
 the library; no library module imports it (``tests/test_layers.py``).
 """
 from .barriers import QuadraticBarrier, disk, ellipse

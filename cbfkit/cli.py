@@ -11,7 +11,7 @@ before anything is computed, and files are written only after the computation, a
 (:mod:`cbfkit.papers.output`).
 
 The experiments are those of the reproduction layer's registry, :mod:`cbfkit.papers.registry`,
-imported when a command needs it (so ``import cbfkit.cli`` loads no paper module).
+and the ``claims`` command is :mod:`cbfkit.papers.claims`'s, both imported when a command needs it (so ``import cbfkit.cli`` loads no paper module).
 
 The computation runs in a forked child process that ignores SIGINT; the parent waits for it.
 CasADi's IPOPT interface catches SIGINT inside a solve (and then carries on), so an interrupt
@@ -28,15 +28,10 @@ import os
 import signal
 import sys
 
-from . import __version__, claims, tables
+from . import __version__, tables
 from .errors import CbfkitError
 
 EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
-
-
-def print_table(rows: list[dict], out=sys.stdout) -> None:
-    """Plain-text table of row dicts (columns: the union of keys, in first-seen order)."""
-    print(tables.text(rows), file=out)
 
 
 def _json_default(o):
@@ -145,7 +140,7 @@ def _rows_text(rows: list[dict], as_json: bool) -> str:
         for r in rows:
             buf.write(json.dumps(r, default=_json_default) + "\n")
     else:
-        print_table(rows, out=buf)
+        print(tables.text(rows), file=buf)
     return buf.getvalue()
 
 
@@ -173,6 +168,7 @@ def _scheduler(s: str) -> str:
 
 def _parser() -> argparse.ArgumentParser:
     from .certify import CONTROLLERS
+    from .papers import claims
     from .papers.registry import REGISTRY, TRAJECTORIES
 
     parser = argparse.ArgumentParser(
@@ -207,6 +203,7 @@ def _main(args) -> int:
     from .papers.registry import REGISTRY, TRAJECTORIES
 
     if args.command == "claims":
+        from .papers import claims
         return claims.run(args)
     if args.command == "list":
         _emit("".join(f"{k:16s} {desc}\n" for k, (_, desc) in sorted(REGISTRY.items())))

@@ -7,7 +7,8 @@ per column).  It shows itself two ways:
   text can cite it with ``{numref}`` (``_repr_markdown_``; the book renders markdown outputs
   as MyST, ``nb_render_markdown_format: myst`` in ``_config.yml``);
 - as plain text of fixed width (``repr``), which is what nbval compares and what the claims
-  ledger searches for its numbers (:func:`text`, also used by ``cbfkit.cli``).
+  ledger searches for its numbers (:func:`text`: the one plain-text table formatter, used by
+  ``cbfkit.cli``, the scripts and the claims listing).
 
 Match columns hold booleans; they are drawn as ✓ / ✗ (``None`` as a dash).
 """

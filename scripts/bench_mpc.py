@@ -27,7 +27,7 @@ import time
 import numpy as np
 
 from _benchlib import record, write
-from cbfkit.cli import print_table
+from cbfkit.tables import text as table_text
 from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc
 from cbfkit.papers.lian2024.speed import speed_rows
 from cbfkit.papers.lian2024.scenario import CASE1, CASE2
@@ -78,7 +78,7 @@ def rt_rows(quick: bool) -> list[dict]:
                           float(np.median(fc)), "ms", TARGET_MS))
         out.append(record(f"dcbf mpc real-time step, {label} (median wall)", float(np.median(rt.solve_ms)),
                           float(np.median(ref.solve_ms)), "ms", TARGET_MS))
-    print_table(table)
+    print(table_text(table))
     return out
 
 
@@ -99,7 +99,7 @@ def main() -> None:
     cases = [{1: CASE1, 2: CASE2}[c] for c in a.cases]
     rows = speed_rows(cases, tuple(a.horizons), a.gamma, slow=not a.no_slow, sqp=not a.no_sqp,
                       max_steps=a.max_steps)
-    print_table(rows)
+    print(table_text(rows))
     for mode in ("dcbf_fast", "dcbf_fast_sqp"):
         fast = [r for r in rows if r["mode"] == mode]
         if fast:

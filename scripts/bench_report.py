@@ -39,17 +39,15 @@ def _num(v) -> str:
 
 
 def table(rows: list[dict], markdown: bool = False) -> str:
-    """The rows as a text table (or a Markdown table)."""
-    head = ("topic", "figure", "ours", "baseline", "unit", "ours/baseline", "target", "met")
-    body = [(r["topic"], r["name"], _num(r["ours"]), _num(r["baseline"]), r["unit"], _num(r["ratio"]),
-             _num(r["target"]), {True: "yes", False: "no", None: "-"}[r["met"]]) for r in rows]
-    if markdown:
-        lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        return "\n".join(lines + ["| " + " | ".join(r) + " |" for r in body])
-    w = [max(len(str(x)) for x in col) for col in zip(head, *body)]
-    fmt = lambda r: "  ".join(str(x).ljust(n) if i < 2 or i == 4 else str(x).rjust(n)  # noqa: E731
-                              for i, (x, n) in enumerate(zip(r, w)))
-    return "\n".join([fmt(head), fmt(["-" * n for n in w])] + [fmt(r) for r in body])
+    """The rows as a text table (or a Markdown table): :mod:`cbfkit.tables`, one row per figure."""
+    from cbfkit.tables import Column, table as make_table
+
+    cols = [Column("topic"), Column("name", "figure"), Column("ours", fmt=_num, align="right"),
+            Column("baseline", fmt=_num, align="right"), Column("unit", align="left"),
+            Column("ratio", "ours/baseline", _num, "right"), Column("target", fmt=_num, align="right"),
+            Column("met", fmt=lambda v: "yes" if v else "no", align="center")]
+    t = make_table(rows, cols)
+    return t.markdown() if markdown else t.text()
 
 
 def main(argv=None) -> int:

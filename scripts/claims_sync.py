@@ -1,4 +1,4 @@
-"""Bring the book in line with the claims ledger (cbfkit/claims.yaml).
+"""Bring the book in line with the claims ledger (cbfkit/papers/claims.yaml).
 
 Rewrites ``book/claims.md`` from the ledger and, in every chapter notebook, the line
 ``**Claims ledger** (...): [A07: refuted]; ...`` at the end of the "Reproduced / differs, and
@@ -16,7 +16,7 @@ import json
 import sys
 from pathlib import Path
 
-from cbfkit import claims as C
+from cbfkit.papers import claims as C
 
 ROOT = Path(__file__).resolve().parents[1]
 PREFIX = "**Claims ledger**"

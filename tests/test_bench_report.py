@@ -23,7 +23,7 @@ def test_merge_and_table(tmp_path):
     assert [r["topic"] for r in rows] == ["hj", "qp", "qp"]
     assert set(rows[0]) == {"topic", "name", "ours", "baseline", "unit", "ratio", "target", "met"}
     text = bench_report.table(rows)
-    assert "x per call vs y" in text and "no" in text.splitlines()[2]
+    assert "x per call vs y" in text and text.splitlines()[1].split()[-1] == "no"   # hj: met False
     assert bench_report.table(rows, markdown=True).startswith("| topic |")
 
 

@@ -1,4 +1,4 @@
-"""The claims ledger (cbfkit/claims.yaml): validity, evidence, chapter boxes, book page, CLI."""
+"""The claims ledger (cbfkit/papers/claims.yaml): validity, evidence, chapter boxes, book page, CLI."""
 from __future__ import annotations
 
 import copy
@@ -11,12 +11,12 @@ from pathlib import Path
 import pytest
 import yaml
 
-from cbfkit import claims as C
+from cbfkit.papers import claims as C
 from cbfkit.cli import main
 from cbfkit.errors import CbfkitError
 
 ROOT = Path(__file__).resolve().parents[1]
-RAW = yaml.safe_load((ROOT / "cbfkit" / "claims.yaml").read_text(encoding="utf-8"))["claims"]
+RAW = yaml.safe_load((ROOT / "cbfkit" / "papers" / "claims.yaml").read_text(encoding="utf-8"))["claims"]
 
 
 @pytest.fixture(scope="module")
@@ -152,8 +152,8 @@ def test_page_is_in_the_toc_and_linked_from_the_status_table():
 def test_ledger_ships_as_package_data():
     import tomllib
     pkg = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["package-data"]
-    assert "claims.yaml" in pkg["cbfkit"]
-    assert C.load(ROOT / "cbfkit" / "claims.yaml") == C.load()
+    assert "claims.yaml" in pkg["cbfkit.papers"]
+    assert C.load(ROOT / "cbfkit" / "papers" / "claims.yaml") == C.load()
 
 
 def test_cli_lists_claims_as_text_and_json(ledger, capsys):

@@ -143,3 +143,12 @@ def test_chapter_material_lives_in_the_reproduction_layer():
     assert found == {}, f"chapter material in the library: {sorted(found)}"
     for name, home in MOVED.items():
         assert hasattr(importlib.import_module(home), name), (name, home)
+
+
+def test_claims_ledger_is_in_the_reproduction_layer():
+    """The claims ledger judges the papers: it is ``cbfkit.papers.claims`` (with its YAML), and
+    the command line imports it only inside a function (the first test sees the run time)."""
+    root = Path(cbfkit.__file__).parent
+    assert "cbfkit.claims" not in library_modules() and "cbfkit.papers.claims" in paper_modules()
+    assert (root / "papers" / "claims.yaml").is_file() and not (root / "claims.yaml").exists()
+    assert "cbfkit.papers.claims" in _imported_names(root / "cli.py", "cbfkit.cli")

@@ -1,5 +1,5 @@
 # The claims ledger: every claim of the two reproduced papers, its verdict, and the check
-# that decides it. Read and validated by cbfkit.claims; rendered into book/claims.md by
+# that decides it. Read and validated by cbfkit.papers.claims; rendered into book/claims.md by
 # `python -m cbfkit claims --markdown`; checked against the notebooks by tests/test_claims.py.
 #
 # Fields of an entry

@@ -1,6 +1,6 @@
 """The claims ledger: every claim of the two papers, its verdict and the check that decides it.
 
-The data live in ``cbfkit/claims.yaml`` (shipped with the package). This module loads and
+The data live in ``cbfkit/papers/claims.yaml`` (shipped with the package). This module loads and
 validates them, resolves their evidence against a source checkout (notebooks and tests),
 renders the book page ``book/claims.md`` and provides the ``claims`` command of the CLI::
 
@@ -23,7 +23,8 @@ from dataclasses import asdict, dataclass
 from importlib import resources
 from pathlib import Path
 
-from .errors import CbfkitError
+from ..errors import CbfkitError
+from ..tables import Column, text as text_table
 
 VERDICTS = ("supported", "supported with corrections", "refuted", "not testable as stated")
 PAPERS = ("A", "B")
@@ -134,7 +135,7 @@ def load(path: str | Path | None = None) -> list[Claim]:
     import yaml
 
     text = (Path(path).read_text(encoding="utf-8") if path is not None
-            else resources.files("cbfkit").joinpath("claims.yaml").read_text(encoding="utf-8"))
+            else resources.files("cbfkit.papers").joinpath("claims.yaml").read_text(encoding="utf-8"))
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
@@ -273,7 +274,7 @@ def to_markdown(claims: list[Claim]) -> str:
     """The book page ``book/claims.md``: a table per paper, each row linked to its check."""
     lines = [
         "# What the papers claim, and what we found", "",
-        "<!-- Generated from cbfkit/claims.yaml by `python -m cbfkit claims --markdown`;"
+        "<!-- Generated from cbfkit/papers/claims.yaml by `python -m cbfkit claims --markdown`;"
         " do not edit by hand (tests/test_claims.py compares). -->", "",
         "This page lists every claim of the two papers (abstracts, methods, results, discussions"
         " and conclusions) with our verdict and the check that decides it. The verdicts are"
@@ -297,17 +298,15 @@ def to_markdown(claims: list[Claim]) -> str:
 
 
 def format_table(claims: list[Claim]) -> str:
-    """Plain-text listing: id, verdict, where, claim (one line per entry)."""
-    w = max([len(c.verdict) for c in claims] + [7])
-    rows = [f"{'id':3s}  {'verdict':{w}s}  where: claim"]
-    rows += [f"{c.id:3s}  {c.verdict:{w}s}  {c.where}: {c.claim}" for c in claims]
-    return "\n".join(rows)
+    """Plain-text listing: id, verdict, where, claim (one line per entry; :func:`cbfkit.tables.text`)."""
+    rows = [{"id": c.id, "verdict": c.verdict, "claim": f"{c.where}: {c.claim}"} for c in claims]
+    return text_table(rows, [Column("id"), Column("verdict"), Column("claim", "where: claim")])
 
 
 def add_parser(subparsers) -> None:
     """Register the ``claims`` command on an argparse sub-parser collection."""
     p = subparsers.add_parser("claims", help="list the papers' claims, verdicts and evidence",
-                              description="The claims ledger (cbfkit/claims.yaml).")
+                              description="The claims ledger (cbfkit/papers/claims.yaml).")
     p.add_argument("--paper", choices=PAPERS, help="only the claims of paper A or B")
     p.add_argument("--verdict", choices=VERDICTS, help="only the claims with this verdict")
     fmt = p.add_mutually_exclusive_group()

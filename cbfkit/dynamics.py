@@ -5,12 +5,16 @@ Shapes: a state ``x`` is ``(n,)``, an input ``u`` is ``(m,)``; ``f(x)`` is ``(n,
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from .errors import as_array, check_int, check_positive
+
+if TYPE_CHECKING:
+    from .scenes import RobotParams
 
 
 @dataclass(frozen=True)
@@ -157,17 +161,99 @@ def lookahead_jacobian(theta: float, a: float) -> np.ndarray:
 
 
 def lookahead_inverse(theta: float, a: float) -> np.ndarray:
-    """``T(theta)^{-1} = [[cos, sin], [-sin/a, cos/a]]`` (the matrix of paper A eq. 16)."""
+    """``T(theta)^{-1} = [[cos, sin], [-sin/a, cos/a]]`` (the matrix of paper A eq. 16).
+
+    To apply it use :func:`unicycle_input_from_point_velocity` (the same entries, without a
+    matrix product); its rows are the input-bound rows of :func:`input_bound_rows`.
+    """
     a = check_positive("a (look-ahead distance)", a)
     c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, s], [-s / a, c / a]])
 
 
-def unicycle_input_from_point_velocity(state: np.ndarray, u_p: np.ndarray, a: float) -> np.ndarray:
-    """Map a desired look-ahead-point velocity ``u_p (2,)`` to ``(v, omega)`` (eq. 16, corrected).
+def unicycle_input_from_point_velocity(state, u_p, a: float) -> np.ndarray:
+    """Map a desired look-ahead-point velocity ``u_p`` to ``(v, omega)`` (eq. 16, corrected).
 
     Paper A eq. 16 writes ``k(x^1 - X - a cos + x'^1)``, placing the reference velocity
     inside the gain. The exact inversion of eq. 18 is ``(v, omega) = T(theta)^{-1} u_p``
     with any point law ``u_p``, e.g. ``u_p = p_d' + k (p_d - p)``.
+
+    This is THE conversion of the package (every controller that steers a unicycle through
+    its look-ahead point calls it). It is evaluated entry by entry with the entries of
+    :func:`lookahead_inverse`,
+
+        v = cos(theta) u_x + sin(theta) u_y,   omega = (-sin(theta)/a) u_x + (cos(theta)/a) u_y,
+
+    the rows of :func:`input_bound_rows`, so the applied ``(v, omega)`` is the value of the
+    bound rows at ``u_p``; and without a matrix product, whose BLAS kernel may fuse a
+    multiply-add and so change the last bit from one machine to another. One state is
+    evaluated on Python floats (``math``; the controllers call this every period), a batch
+    with numpy: the same operations, and the same bits (``tests/test_core.py`` compares).
+
+    Parameters
+    ----------
+    state : ``(..., 3)`` unicycle states ``(X, Y, theta)`` (only ``theta``, rad, is used)
+    u_p : ``(..., 2)`` look-ahead-point velocities (m/s)
+    a : look-ahead distance (m, > 0)
+
+    Returns
+    -------
+    ``(..., 2)``: ``(v, omega)`` in m/s and rad/s
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> unicycle_input_from_point_velocity(np.array([0.0, 0.0, np.pi / 2]), [0.0, 1.0], 0.5).round(12).tolist()
+    [1.0, 0.0]
     """
-    return lookahead_inverse(float(state[2]), a) @ np.asarray(u_p, dtype=float)
+    a = check_positive("a (look-ahead distance)", a)
+    if np.ndim(state) == 1 and np.ndim(u_p) == 1:
+        c, s = math.cos(float(state[2])), math.sin(float(state[2]))
+        ux, uy = float(u_p[0]), float(u_p[1])
+        return np.array([c * ux + s * uy, (-s / a) * ux + (c / a) * uy])
+    th = np.asarray(state, dtype=float)[..., 2]
+    u = np.asarray(u_p, dtype=float)
+    c, s = np.cos(th), np.sin(th)
+    return np.stack([c * u[..., 0] + s * u[..., 1], (-s / a) * u[..., 0] + (c / a) * u[..., 1]], axis=-1)
+
+
+def point_velocity_from_unicycle_input(state, vw, a: float) -> np.ndarray:
+    """The forward map of eq. 18, ``u_p = T(theta) (v, omega)``, entry by entry:
+    ``(cos v - a sin omega, sin v + a cos omega)`` (m/s).
+
+    Parameters
+    ----------
+    state : ``(..., 3)`` unicycle states (only ``theta``, rad, is used)
+    vw : ``(..., 2)`` inputs ``(v, omega)`` (m/s, rad/s)
+    a : look-ahead distance (m, > 0)
+
+    Returns
+    -------
+    ``(..., 2)`` point velocities (m/s); :func:`lookahead_jacobian` is the matrix ``T(theta)``
+    """
+    a = check_positive("a (look-ahead distance)", a)
+    th = np.asarray(state, dtype=float)[..., 2]
+    u = np.asarray(vw, dtype=float)
+    c, s = np.cos(th), np.sin(th)
+    v, w = u[..., 0], u[..., 1]
+    return np.stack([c * v - a * s * w, s * v + a * c * w], axis=-1)
+
+
+def input_bound_rows(theta: float, robot: RobotParams) -> tuple[np.ndarray, np.ndarray]:
+    """Rows ``A u_p >= b`` (``(4, 2)``, ``(4,)``) equivalent to the bounds on ``(v, omega)``.
+
+    ``(v, omega) = T(theta)^{-1} u_p``; each bound ``v_min <= v <= v_max``,
+    ``|omega| <= omega_max`` on a component of ``T^{-1} u_p`` is one linear inequality on
+    ``u_p`` (rows: ``v``, ``-v``, ``omega``, ``-omega``).
+
+    Parameters
+    ----------
+    theta : heading (rad)
+    robot : :class:`cbfkit.scenes.RobotParams` (``lookahead``, ``v_min``, ``v_max``, ``omega_max``)
+    """
+    a = check_positive("a (look-ahead distance)", robot.lookahead)
+    c, s = math.cos(float(theta)), math.sin(float(theta))
+    ci, si = -s / a, c / a                                 # the rows of lookahead_inverse
+    A = np.array([[c, s], [-c, -s], [ci, si], [-ci, -si]])
+    b = np.array([robot.v_min, -robot.v_max, -robot.omega_max, -robot.omega_max])
+    return A, b

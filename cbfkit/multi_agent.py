@@ -45,7 +45,7 @@ from itertools import combinations
 import numpy as np
 
 from .barriers import QuadraticBarrier, ellipse
-from .dynamics import ControlAffine, lookahead_point
+from .dynamics import ControlAffine, lookahead_point, unicycle_input_from_point_velocity
 from .errors import CbfkitError, as_array, check_int, check_positive
 from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
@@ -422,10 +422,7 @@ class CentralizedCbfQp:
 
     # ---------------------------------------------------------------- solve
     def _to_vw(self, states, up):
-        th = states[:, 2]
-        c, s = np.cos(th), np.sin(th)
-        a = self.robot.lookahead
-        return np.column_stack([c * up[:, 0] + s * up[:, 1], (-s * up[:, 0] + c * up[:, 1]) / a])
+        return unicycle_input_from_point_velocity(states, up, self.robot.lookahead)
 
     def solve(self, states, up_ref, *, solver: str = "osqp") -> QpStep:
         """Filter the nominal point velocities ``up_ref`` ``(N, 2)`` at ``states`` ``(N, 3)``.
@@ -890,7 +887,7 @@ def controller(scene: MultiRobotScene, *, solver: str = "auto", qp: CentralizedC
         st = qp.solve(S, up_ref, solver=solver)
         if timings is not None:
             timings.append(st.solve_s)
-        uref_vw = qp._to_vw(S, up_ref).ravel()
+        uref_vw = unicycle_input_from_point_velocity(S, up_ref, a).ravel()
         return ControlStep(None if st.vw is None else st.vw.ravel(), uref_vw, st.h, st.status)
     return ctrl, qp
 

@@ -27,6 +27,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .dynamics import input_bound_rows, unicycle_input_from_point_velocity
 from .errors import CbfkitError, as_array, check_int, check_interval, check_positive
 from .qp import EXACT_RTOL, row_violation
 
@@ -297,15 +298,6 @@ def qp2d(u_ref, A, b, tol: float = EXACT_RTOL) -> np.ndarray | None:
     return C[int(np.argmin(cost))].copy()
 
 
-def point_input_rows(theta: float, robot) -> tuple[np.ndarray, np.ndarray]:
-    """Rows ``A u_p >= b`` of the bounds ``v_min <= v <= v_max``, ``|omega| <= omega_max`` on the
-    look-ahead-point velocity ``u_p`` (``(v, omega) = T(theta)^{-1} u_p``); see
-    :func:`cbfkit.wmr.input_bound_rows`, which this calls."""
-    from .wmr import input_bound_rows
-
-    return input_bound_rows(theta, robot)
-
-
 @dataclass(frozen=True)
 class FollowerParams:
     """Look-ahead-point path tracker (positions m, gains 1/s, speeds m/s).
@@ -383,8 +375,6 @@ class PathFollower:
     def __call__(self, t: float, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         up = self.point_velocity(t, x)
-        A, b = point_input_rows(float(x[2]), self.robot)
+        A, b = input_bound_rows(float(x[2]), self.robot)
         up_star = qp2d(up, A, b)          # (v, omega) = 0 is admissible: never None
-        c, s_ = np.cos(x[2]), np.sin(x[2])
-        a = self.robot.lookahead
-        return np.array([c * up_star[0] + s_ * up_star[1], (-s_ * up_star[0] + c * up_star[1]) / a])
+        return unicycle_input_from_point_velocity(x, up_star, self.robot.lookahead)

@@ -47,14 +47,15 @@ from typing import Callable
 import numpy as np
 
 from .barriers import QuadraticBarrier, check_start_safe, disk
-from .dynamics import lookahead_inverse, lookahead_point, unicycle, unicycle_input_from_point_velocity
+from .dynamics import (input_bound_rows, lookahead_point, point_velocity_from_unicycle_input, unicycle,
+                       unicycle_input_from_point_velocity)
 from .errors import CbfkitError, as_array, check_positive
 from .metrics import disk_clearance
 from .qp import _check_solver, cbf_qp, cbf_rows
-from .scenes import RobotParams, WmrScene
+from .scenes import WmrScene
 from .sim import ControlStep, SimResult, rk4_unicycle, simulate
 
-__all__ = ["obstacle_barriers", "input_bound_rows", "go_to_goal_point", "cbf_controller",
+__all__ = ["obstacle_barriers", "go_to_goal_point", "cbf_controller",
            "nominal_controller", "run", "body_clearance", "point_goal_distance", "time_to_goal",
            "point_velocity", "summary", "sampling_penetration", "sampled_scene"]
 
@@ -94,18 +95,6 @@ def sampled_scene(scene: WmrScene) -> WmrScene:
 def obstacle_barriers(scene: WmrScene) -> list[QuadraticBarrier]:
     """Disc barriers on the look-ahead point, inflated by ``r + a + margin`` (m)."""
     return [disk((cx, cy), rad).inflate(scene.inflation) for (cx, cy, rad) in scene.obstacles]
-
-
-def input_bound_rows(theta: float, robot: RobotParams) -> tuple[np.ndarray, np.ndarray]:
-    """Rows ``A u_p >= b`` (``(4, 2)``, ``(4,)``) equivalent to the bounds on ``(v, omega)``.
-
-    ``(v, omega) = T(theta)^{-1} u_p``; each bound on a component of ``T^{-1} u_p`` is one
-    linear inequality on ``u_p``.
-    """
-    Ti = lookahead_inverse(theta, robot.lookahead)       # rows: v-row, omega-row
-    A = np.vstack([Ti[0], -Ti[0], Ti[1], -Ti[1]])
-    b = np.array([robot.v_min, -robot.v_max, -robot.omega_max, -robot.omega_max])
-    return A, b
 
 
 def go_to_goal_point(goal, k: float, v_sat: float) -> Callable[[np.ndarray], np.ndarray]:
@@ -149,7 +138,7 @@ def cbf_controller(scene: WmrScene, *, solver: str = "planar",
         def ctrl_osqp(t: float, x: np.ndarray) -> ControlStep:
             p = lookahead_point(x, rob.lookahead)
             up_ref = law(p)
-            uref_vw = lookahead_inverse(float(x[2]), rob.lookahead) @ up_ref
+            uref_vw = unicycle_input_from_point_velocity(x, up_ref, rob.lookahead)
             st = qp.solve(x[None, :], up_ref[None, :])
             return ControlStep(None if st.vw is None else st.vw[0], uref_vw, st.h, st.status)
         return ctrl_osqp
@@ -157,7 +146,7 @@ def cbf_controller(scene: WmrScene, *, solver: str = "planar",
     def ctrl(t: float, x: np.ndarray) -> ControlStep:
         p = lookahead_point(x, rob.lookahead)
         up_ref = law(p)
-        uref_vw = lookahead_inverse(float(x[2]), rob.lookahead) @ up_ref
+        uref_vw = unicycle_input_from_point_velocity(x, up_ref, rob.lookahead)
         h = np.array([b.value(p) for b in bars])
         if bars:
             A_o, b_o = cbf_rows(np.zeros(len(bars)), np.array([b.grad(p) for b in bars]), scene.alpha * h)
@@ -176,7 +165,7 @@ def cbf_controller(scene: WmrScene, *, solver: str = "planar",
 def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
     """The CBF-QP of :func:`cbf_controller` solved exactly in the plane (``solver="planar"``).
 
-    The same rows (obstacle rows, then :func:`input_bound_rows`), built in place from stacked
+    The same rows (obstacle rows, then :func:`cbfkit.dynamics.input_bound_rows`), built in place from stacked
     barrier data; DAQP solves the QP (it returns ``u_p_ref`` itself when that satisfies every
     row) and its point is accepted only by :func:`cbfkit.qp.satisfies_rows` (one row check per
     step; it is skipped when every row holds with nonnegative slack, where it is True);
@@ -216,8 +205,7 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
         Ed = np.einsum("jab,jb->ja", E, d)
         h = np.einsum("ja,ja->j", d, Ed) - rho2
         np.multiply(Ed, 2.0, out=A[:M]); np.multiply(h, -alpha, out=b[:M])   # grad h . u_p >= -alpha h
-        ci, si = -s / a, c / a                                # T(theta)^-1 rows (eq. 16, corrected)
-        A[M:] = ((c, s), (-c, -s), (ci, si), (-ci, -si))      # input_bound_rows(theta, rob)
+        A[M:] = input_bound_rows(th, rob)[0]                  # T(theta)^-1 rows (eq. 16, corrected)
         up, _, flag, _ = daqp.solve(H, -up_ref, A, upper, b)
         ok = flag == 1 and (bool(np.all(A @ up >= b)) or satisfies_rows(up, A, b, u_ref=up_ref))
         if not ok:
@@ -226,8 +214,8 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
             if not fallback:
                 fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers))
             return fallback[0](t, x)
-        return ControlStep(np.array([c * up[0] + s * up[1], ci * up[0] + si * up[1]]),
-                           np.array([c * ux + s * uy, ci * ux + si * uy]), h, "optimal")
+        return ControlStep(unicycle_input_from_point_velocity(x, up, a),
+                           unicycle_input_from_point_velocity(x, up_ref, a), h, "optimal")
     return ctrl
 
 
@@ -321,11 +309,8 @@ def time_to_goal(scene: WmrScene, res: SimResult, tol: float | None = None) -> f
 
 def point_velocity(scene: WmrScene, res: SimResult) -> np.ndarray:
     """Applied point velocity ``u_p = T(theta) (v, omega)`` (m/s), shape ``(T, 2)``."""
-    a = scene.robot.lookahead
-    th = res.x[: len(res.u), 2]          # the heading at each sample, held over the period
-    c, s = np.cos(th), np.sin(th)
-    v, w = res.u[:, 0], res.u[:, 1]
-    return np.column_stack([c * v - a * s * w, s * v + a * c * w])
+    # the heading at each sample, held over the period
+    return point_velocity_from_unicycle_input(res.x[: len(res.u)], res.u, scene.robot.lookahead)
 
 
 def summary(scene: WmrScene, res: SimResult) -> dict:

@@ -12,8 +12,11 @@ from hypothesis import strategies as st
 
 from cbfkit import CbfkitError, SolverError
 from cbfkit.barriers import QuadraticBarrier, check_start_safe, disk, ellipse, lie_derivatives
-from cbfkit.dynamics import (double_integrator_discrete, double_integrator_matrices, lookahead_inverse,
-                             lookahead_jacobian, lookahead_point, single_integrator, unicycle)
+from cbfkit.dynamics import (double_integrator_discrete, double_integrator_matrices, input_bound_rows,
+                             lookahead_inverse, lookahead_jacobian, lookahead_point,
+                             point_velocity_from_unicycle_input, single_integrator, unicycle,
+                             unicycle_input_from_point_velocity)
+from cbfkit.scenes import RobotParams
 from cbfkit.qp import cbf_qp, cbf_rows, make_safety_filter
 from cbfkit.sim import ControlStep, filtered_controller, simulate
 
@@ -63,6 +66,34 @@ def test_lookahead_jacobian_is_derivative_and_inverse():
         p_dot = (lookahead_point(x + eps * uni(x, u), a) - lookahead_point(x - eps * uni(x, u), a)) / (2 * eps)
         np.testing.assert_allclose(p_dot, lookahead_jacobian(x[2], a) @ u, atol=1e-8)
         np.testing.assert_allclose(lookahead_inverse(x[2], a) @ lookahead_jacobian(x[2], a), np.eye(2), atol=1e-12)
+
+
+def test_lookahead_conversion_is_one_form_bit_for_bit():
+    """THE conversion (v, omega) = T^-1 u_p: the entries of lookahead_inverse applied one by
+    one (no BLAS product), the rows of input_bound_rows, a batch row by row equal to single
+    calls, and the forward map its inverse; all compared with ==."""
+    rng = np.random.default_rng(3)
+    n = 400
+    X = rng.uniform(-5, 5, (n, 3)); X[:, 2] = rng.uniform(-7, 7, n)
+    U = rng.normal(size=(n, 2))
+    rob = RobotParams(lookahead=0.2)
+    a = rob.lookahead
+    batch = unicycle_input_from_point_velocity(X, U, a)
+    assert batch.shape == (n, 2)
+    for x, u, vw in zip(X, U, batch):
+        Ti = lookahead_inverse(x[2], a)
+        one = unicycle_input_from_point_velocity(x, u, a)
+        assert one.tolist() == vw.tolist()
+        assert one.tolist() == [Ti[0, 0] * u[0] + Ti[0, 1] * u[1], Ti[1, 0] * u[0] + Ti[1, 1] * u[1]]
+        A, b = input_bound_rows(x[2], rob)
+        assert A.tolist() == [Ti[0].tolist(), (-Ti[0]).tolist(), Ti[1].tolist(), (-Ti[1]).tolist()]
+        assert b.tolist() == [rob.v_min, -rob.v_max, -rob.omega_max, -rob.omega_max]
+    fwd = point_velocity_from_unicycle_input(X, batch, a)
+    np.testing.assert_allclose(fwd, U, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fwd, np.einsum("nij,nj->ni", [lookahead_jacobian(t, a) for t in X[:, 2]], batch),
+                               rtol=0, atol=1e-12)
+    with pytest.raises(CbfkitError, match="look-ahead"):
+        unicycle_input_from_point_velocity(X[0], U[0], 0.0)
 
 
 def test_lookahead_rejects_nonpositive_distance():

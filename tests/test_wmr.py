@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from cbfkit import wmr
-from cbfkit.dynamics import lookahead_inverse, lookahead_jacobian, lookahead_point
+from cbfkit.dynamics import input_bound_rows, lookahead_inverse, lookahead_jacobian, lookahead_point
 from cbfkit.errors import CbfkitError, SolverError
 from cbfkit.papers.amertet2025.scenes import S0, S1, S2
 from cbfkit.scenes import RobotParams, WmrScene
@@ -23,7 +23,7 @@ def test_input_rows_are_the_vw_bounds():
     for _ in range(500):
         th = rng.uniform(-np.pi, np.pi)
         up = rng.uniform(-1.5, 1.5, 2)
-        A, b = wmr.input_bound_rows(th, rob)
+        A, b = input_bound_rows(th, rob)
         v, w = lookahead_inverse(th, rob.lookahead) @ up
         inside = rob.v_min <= v <= rob.v_max and abs(w) <= rob.omega_max
         assert bool(np.all(A @ up >= b)) == inside
@@ -35,6 +35,39 @@ def test_point_velocity_inverts_eq18():
         th, a = rng.uniform(-np.pi, np.pi), rng.uniform(0.05, 1.0)
         vw = rng.normal(size=2)
         assert np.allclose(lookahead_inverse(th, a) @ (lookahead_jacobian(th, a) @ vw), vw)
+
+
+def test_every_lookahead_controller_uses_the_one_conversion():
+    """The unicycle controllers of wmr (OSQP), the multi-robot QP, the path
+    follower and paper A's point controller all return unicycle_input_from_point_velocity of
+    their point velocity, bit for bit (the old matrix and element-wise forms differed in the
+    last bit in about half of these states)."""
+    from cbfkit.dynamics import unicycle_input_from_point_velocity as conv
+    from cbfkit.multi_agent import CentralizedCbfQp
+    from cbfkit.papers.amertet2025.experiments import point_controller
+    from cbfkit.planning import FollowerParams, PathFollower, qp2d
+
+    rng = np.random.default_rng(5)
+    scene = replace(S1, obstacles=())
+    rob, a = scene.robot, scene.robot.lookahead
+    osqp = wmr.cbf_controller(scene, solver="osqp")
+    qp = CentralizedCbfQp(1, [], rob, scene.alpha, scene.alpha, 0.0)
+    fol = PathFollower(np.array([[-3.0, 0.0], [3.0, 0.5]]), rob, FollowerParams())
+    law = wmr.go_to_goal_point(scene.goal, scene.k_goal, scene.v_nominal)
+    for _ in range(60):
+        x = np.r_[rng.uniform(-2, 2, 2), rng.uniform(-np.pi, np.pi)]
+        up_ref = law(lookahead_point(x, a))
+        assert osqp(0.0, x).u_ref.tolist() == conv(x, up_ref, a).tolist()
+        U = rng.normal(size=(3, 2))
+        assert qp._to_vw(np.tile(x, (3, 1)), U).tolist() == conv(np.tile(x, (3, 1)), U, a).tolist()
+        up = fol.point_velocity(0.0, x)
+        fol.progress = 0.0
+        A, b = input_bound_rows(float(x[2]), rob)
+        assert fol(0.0, x).tolist() == conv(x, qp2d(up, A, b), a).tolist()
+        fol.progress = 0.0
+        st = point_controller(scene, lambda t, y: U[0], filtered=False)(0.0, x)
+        assert st.u.tolist() == conv(x, qp2d(U[0], A, b), a).tolist()
+        assert st.u_ref.tolist() == conv(x, U[0], a).tolist()
 
 
 def test_osqp_matches_cvxpy_controller():

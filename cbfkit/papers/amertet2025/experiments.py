@@ -29,9 +29,9 @@ import numpy as np
 
 from ...ampc import AdaptiveMPC, AMPCParams
 from ...barriers import disk
-from ...dynamics import lookahead_inverse, lookahead_point, unicycle
+from ...dynamics import input_bound_rows, lookahead_point, unicycle, unicycle_input_from_point_velocity
 from ...metrics import percent_change, step_response_metrics
-from ...planning import FollowerParams, PathFollower, path_length, point_input_rows, qp2d, rrt, shortcut
+from ...planning import FollowerParams, PathFollower, path_length, qp2d, rrt, shortcut
 from ...qp import cbf_rows
 from ...scenes import WmrScene
 from .scenes import S1, S2
@@ -126,7 +126,7 @@ def point_controller(scene: WmrScene, nominal, *, filtered: bool = True):
 
     ``filtered=True``: the CBF-QP of :func:`cbfkit.wmr.cbf_controller` -- the same obstacle
     rows ``grad h_j(p) . u_p >= -alpha h_j(p)`` and the same input-bound rows
-    (:func:`cbfkit.wmr.input_bound_rows`) -- solved exactly in the plane by
+    (:func:`cbfkit.dynamics.input_bound_rows`) -- solved exactly in the plane by
     :func:`cbfkit.planning.qp2d` instead of cvxpy (same minimiser, checked in the tests, and
     far faster). ``filtered=False``: only the input-bound rows (the projection of the
     nominal onto the admissible point velocities). ``u = (v, omega) = T^{-1} u_p``.
@@ -138,17 +138,17 @@ def point_controller(scene: WmrScene, nominal, *, filtered: bool = True):
         p = lookahead_point(x, rob.lookahead)
         up_ref = np.asarray(nominal(t, x), dtype=float)
         h = np.array([b.value(p) for b in bars])
-        A_u, b_u = point_input_rows(float(x[2]), rob)
+        A_u, b_u = input_bound_rows(float(x[2]), rob)
         if filtered:
             A_o, b_o = cbf_rows(np.zeros(len(bars)), np.array([b.grad(p) for b in bars]), scene.alpha * h)
             A, b = np.vstack([A_o, A_u]), np.concatenate([b_o, b_u])
         else:
             A, b = A_u, b_u
-        Ti = lookahead_inverse(float(x[2]), rob.lookahead)
+        uref_vw = unicycle_input_from_point_velocity(x, up_ref, rob.lookahead)
         up = qp2d(up_ref, A, b)
         if up is None:
-            return ControlStep(None, Ti @ up_ref, h, "infeasible")
-        return ControlStep(Ti @ up, Ti @ up_ref, h, "optimal")
+            return ControlStep(None, uref_vw, h, "infeasible")
+        return ControlStep(unicycle_input_from_point_velocity(x, up, rob.lookahead), uref_vw, h, "optimal")
     return ctrl
 
 

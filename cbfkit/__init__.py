@@ -38,7 +38,8 @@ The same filter in closed loop for 5 s (control period 0.05 s):
 Every other concept has its own module (import it by name, e.g. ``from cbfkit import mpc_dcbf``):
 
 ``errors``        input validation and the package exceptions
-``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point)
+``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point and
+                  the one (v, omega) <-> point-velocity conversion with its input-bound rows)
 ``barriers``      disk and ellipse barrier functions, Lie derivatives, inflation
 ``qp``            CBF-QP safety filter (closed form, DAQP and cvxpy), robust rows
 ``kkt``           closed-form CLF-CBF QP (paper A eqs. 34-50), exposed as ``qp.clf_cbf_qp``

@@ -14,4 +14,6 @@ It may import the library (every other ``cbfkit`` module); no library module imp
 ``chapters``      chapter-only scenes and experiments (chapter 1 basics, chapter 5 KKT verification,
                   chapter 10 robustness) and the chapters' comparisons (chapters 8, 9)
 ``registry``      the experiments ``python -m cbfkit reproduce NAME`` runs; ``output`` their files
+``claims``        the claims ledger of both papers (``claims.yaml``): verdicts, evidence, the book page,
+                  ``python -m cbfkit claims``
 """

@@ -11,7 +11,7 @@ systems                    :class:`ControlAffine`, :func:`single_integrator`,
 barriers                   :class:`QuadraticBarrier`, :func:`disk`, :func:`ellipse`
 safety filters             :func:`cbf_qp`, :func:`make_safety_filter`, :class:`SafetyFilter`,
                            :class:`FilterResult`, :func:`clf_cbf_qp`
-simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`SimResult`,
+simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`Trajectory`,
                            :class:`ControlStep`
 errors                     :class:`CbfkitError`, :class:`CbfkitWarning`,
                            :class:`InfeasibleError`, :class:`SolverError`
@@ -32,8 +32,8 @@ The same filter in closed loop for 5 s (control period 0.05 s):
 
 >>> run = cbfkit.simulate(robot, cbfkit.filtered_controller(filt, lambda t, x: np.array([1.0, 0.0])),
 ...                       np.zeros(2), 5.0, 0.05)
->>> run.completed, bool(run.min_h >= 0)
-(True, True)
+>>> run.status, run.steps, bool(run.min_h >= 0)
+('completed', 100, True)
 
 Every other concept has its own module (import it by name, e.g. ``from cbfkit import mpc_dcbf``):
 
@@ -67,7 +67,7 @@ from .dynamics import ControlAffine, double_integrator, single_integrator, unicy
 from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
 from .kkt import clf_cbf_qp
 from .qp import FilterResult, SafetyFilter, cbf_qp, make_safety_filter
-from .sim import ControlStep, SimResult, filtered_controller, simulate
+from .sim import ControlStep, Trajectory, filtered_controller, simulate
 
 __version__ = "0.1.0"
 __all__ = [
@@ -78,7 +78,7 @@ __all__ = [
     # safety filters
     "cbf_qp", "make_safety_filter", "SafetyFilter", "FilterResult", "clf_cbf_qp",
     # simulation
-    "simulate", "filtered_controller", "SimResult", "ControlStep",
+    "simulate", "filtered_controller", "Trajectory", "ControlStep",
     # errors
     "CbfkitError", "CbfkitWarning", "InfeasibleError", "SolverError",
     "__version__",

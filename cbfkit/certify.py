@@ -302,13 +302,14 @@ def dcbf_mpc_scene(seed: int):
 
 
 def _dcbf_mpc(seed: int) -> Outcome:
-    from .mpc_dcbf import INFEASIBLE, SOLVER_ERROR, run_dcbf_mpc
+    from .mpc_dcbf import run_dcbf_mpc
+    from .status import INFEASIBLE, SOLVER_ERROR
 
     scn, N, gamma = dcbf_mpc_scene(seed)
     run = run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)
     if not _finite(run.x):
         return Outcome(seed, nan=True, message="non-finite state")
-    h = float(run.h().min())
+    h = run.min_h
     viol = h < -TOL
     failed = run.status in (INFEASIBLE, SOLVER_ERROR)
     return Outcome(seed, h, violation=viol, violation_outside_limits=viol, solver_failure=failed,

@@ -27,18 +27,14 @@ moving centre is ``m(t/dt)`` (paper B's ``m(i)`` with a real argument, so at the
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from .dynamics import double_integrator, double_integrator_matrices
 from .errors import CbfkitError, check_positive
 from .qp import cbf_qp
 from .scenes import DiskScene
-from .sim import ControlStep, simulate
-
-OK = "ok"
-MAX_STEPS = "max_steps"
+from .sim import ControlStep, Trajectory, simulate
+from .status import COMPLETED, MAX_STEPS
 
 
 def lqr_gain(scn: DiskScene) -> np.ndarray:
@@ -95,41 +91,25 @@ def hocbf_row(x, c, c_dot, rsum: float, a1: float, a2: float):
     return 2.0 * d, b, h, psi1
 
 
-@dataclass(frozen=True)
-class HocbfRun:
-    """A closed-loop CBF-QP run: ``x (T+1, 4)``, ``u, u_ref (T, 2)``, ``centers (n_obs, T+1, 2)``,
-    ``radii (n_obs,)``, ``h, psi1 (n_obs, T+1)`` at the samples (last row of ``psi1``/``h``
-    recomputed at the final state), ``steps`` (control samples), ``time_s``, ``status``,
-    ``a1``, ``a2``, ``message``."""
-
-    x: np.ndarray
-    u: np.ndarray
-    u_ref: np.ndarray
-    centers: np.ndarray
-    radii: np.ndarray
-    h: np.ndarray
-    psi1: np.ndarray
-    steps: int
-    time_s: float
-    status: str
-    a1: float
-    a2: float
-    message: str = ""
-
-    def clearance(self) -> np.ndarray:
-        """``(n_obs, T+1)`` centre distance minus both radii (m), obstacle at the same time."""
-        return np.array([np.linalg.norm(self.x[:, :2] - self.centers[j], axis=1) - self.radii[j]
-                         for j in range(len(self.radii))])
-
-
 def run_hocbf_qp(scn: DiskScene, a1: float = 1.0, a2: float = 1.0, *, t_max: float = 60.0,
-                 substeps: int = 4, solver: str | None = None) -> HocbfRun:
+                 substeps: int = 4, solver: str | None = None) -> Trajectory:
     """Simulate LQR + HOCBF CBF-QP (``|u_i| <= u_max``) on a :class:`~cbfkit.scenes.DiskScene` (e.g. paper B's).
 
     The stop test is paper B's (``||x - x_g|| <= 0.1`` on the state a control step starts
     from, so one step is applied after the goal region is reached); ``time_s = steps * dt``.
     A start with ``h <= 0`` or ``psi_1 < 0`` raises :class:`CbfkitError`; an infeasible QP ends
     the run with ``status = "infeasible"`` (the trajectory up to there is kept).
+
+    Returns
+    -------
+    Trajectory
+        ``x (T+1, 4)``, ``u, u_ref (T, 2)``, ``h (T+1, n_obs)`` (m^2, recomputed at every
+        sample, the final state included); ``status`` ``"completed"`` (goal reached),
+        ``"max_steps"`` (``t_max`` used up) or the QP's ``"infeasible"`` / ``"solver_error"``.
+        ``info``: ``centers (n_obs, T+1, 2)`` obstacle centres at the samples (static first),
+        ``radii (n_obs,)`` radius sums (m), ``psi1 (T+1, n_obs)`` (m^2/s),
+        ``clearance (T+1, n_obs)`` centre distance minus both radii (m), ``time_s``
+        (``steps * dt``, s), ``a1``, ``a2`` (1/s).
     """
     a1 = check_positive("a1 (HOCBF gain)", a1)
     a2 = check_positive("a2 (HOCBF gain)", a2)
@@ -169,12 +149,16 @@ def run_hocbf_qp(scn: DiskScene, a1: float = 1.0, a2: float = 1.0, *, t_max: flo
     for k in range(T):
         for j, (c, cd, rs) in enumerate(obs[k]):
             _, _, hs[j, k], ps[j, k] = hocbf_row(res.x[k], c, cd, rs, a1, a2)
-    steps = len(res.status)
+    steps = res.steps
     if not res.completed:
-        status, msg = res.status[-1], f"CBF-QP {res.status[-1]} at t = {(steps - 1) * scn.dt:.1f} s"
+        status = res.status
+        msg = f"CBF-QP {res.step_status[-1]} at t = {(steps - 1) * scn.dt:.1f} s"
     elif T >= 2 and np.linalg.norm(res.x[-2] - goal) <= scn.goal_tol:
-        status, msg = OK, ""
+        status, msg = COMPLETED, ""
     else:
         status, msg = MAX_STEPS, f"goal not reached within t_max = {t_max} s"
-    return HocbfRun(res.x, res.u, res.u_ref, centers, radii, hs, ps, steps,
-                    round(steps * scn.dt, 10), status, a1, a2, msg)
+    clearance = np.array([np.linalg.norm(res.x[:, :2] - centers[j], axis=1) - radii[j]
+                          for j in range(len(radii))])
+    info = {"centers": centers, "radii": radii, "psi1": ps.T, "clearance": clearance.T,
+            "time_s": round(steps * scn.dt, 10), "a1": a1, "a2": a2}
+    return Trajectory(ts, res.x, res.u, res.u_ref, hs.T, status, res.step_status, msg, info)

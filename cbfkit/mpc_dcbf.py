@@ -38,7 +38,7 @@ Two code paths solve the same problem:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -47,11 +47,9 @@ from ._util import quiet_stdout
 from .dynamics import double_integrator_discrete
 from .errors import CbfkitError, check_int, check_interval
 from .scenes import DiskScene, check_disk_scene
+from .sim import Trajectory
+from .status import COMPLETED, INACCURATE, INFEASIBLE, MAX_STEPS, OPTIMAL, SOLVER_ERROR
 
-OK = "ok"
-INFEASIBLE = "infeasible"
-SOLVER_ERROR = "solver_error"
-MAX_STEPS = "max_steps"
 _SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 BARRIERS = ("squared", "distance")
 TERMINALS = ("none", "stop")
@@ -530,48 +528,13 @@ def _rt_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple) 
     return _Condensed(N, n_obs, barrier, terminal, _SCN_BY_KEY[scn_key])
 
 # ----------------------------------------------------------------------------- closed loop
-@dataclass(frozen=True)
-class DcbfRun:
-    """A closed-loop DCBF MPC run.
-
-    x : ``(T+1, 4)`` states at t = 0, dt, ...; u : ``(T, 2)`` applied inputs;
-    centers : ``(n_obs, T+1, 2)`` obstacle centres at the same samples (static first);
-    radii : ``(n_obs,)`` radius sums (m); steps : number of solves; time_s = steps * dt;
-    total_cost : sum of optimal objectives; status : "ok" | "infeasible" | "solver_error" |
-    "max_steps"; solve_ms : ``(steps,)`` wall time per closed-loop step (ms; the slow path
-    includes building its solver); build_ms : one-time build of the fast solver (0 if cached);
-    iterations : ``(steps,)`` IPOPT iterations; solve_cpu_ms : ``(steps,)`` process CPU time of
-    the same steps (ms; unlike the wall time it does not count the time other processes held
-    the CPU).
-    """
-
-    x: np.ndarray
-    u: np.ndarray
-    centers: np.ndarray
-    radii: np.ndarray
-    steps: int
-    time_s: float
-    total_cost: float
-    status: str
-    gamma: float
-    N: int
-    barrier: str
-    terminal: str
-    solve_ms: np.ndarray = field(repr=False)
-    build_ms: float = 0.0
-    iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
-    message: str = ""
-    solve_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
-
-    def h(self, barrier: str | None = None) -> np.ndarray:
-        """``(n_obs, T+1)`` barrier values along the run (default: the run's own barrier)."""
-        b = barrier or self.barrier
-        return np.array([barrier_value(self.x[:, :2], self.centers[j], self.radii[j], b)
-                         for j in range(len(self.radii))])
-
-    def clearance(self) -> np.ndarray:
-        """``(n_obs, T+1)`` centre distance minus both radii (m), obstacle at the same time."""
-        return self.h("distance")
+def _solve_status(return_status: str) -> str:
+    """The solve status (:mod:`cbfkit.status`) of an IPOPT-style ``return_status``."""
+    if return_status == "Solve_Succeeded":
+        return OPTIMAL
+    if return_status == "Solved_To_Acceptable_Level":
+        return INACCURATE
+    return INFEASIBLE if "Infeasible" in return_status else SOLVER_ERROR
 
 
 def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
@@ -590,7 +553,7 @@ def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
 
 def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: str = "squared",
                  terminal: str = "none", fast: bool = True, warm_start: bool = True, max_steps: int = 600,
-                 solver: str = "ipopt") -> DcbfRun:
+                 solver: str = "ipopt") -> Trajectory:
     """Closed-loop DCBF MPC on a disc scene (see the module docstring).
 
     Parameters
@@ -606,15 +569,32 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     max_steps : int  stop with status ``"max_steps"`` after this many solves
     solver : fast path only: ``"ipopt"`` (default) or ``"sqp"`` (CasADi ``sqpmethod`` + qpOASES,
         convexified Hessian; a step where it does not converge is re-solved by IPOPT, which then
-        decides the status; ``DcbfRun.message`` counts these fallbacks) or ``"rt"`` (the real-time
+        decides the status; the run's ``message`` counts these fallbacks) or ``"rt"`` (the real-time
         path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
         :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way, unless
         its reachable-box certificate proves the step infeasible, which then ends the run)
 
     Returns
     -------
-    DcbfRun  (a failed solve ends the run with ``status`` "infeasible"/"solver_error";
-    the trajectory up to that step is kept, nothing is invented). On the fast path a failed
+    Trajectory
+        ``x (T+1, 4)`` states at ``t = 0, dt, ...``, ``u (T, 2)`` applied inputs (``u_ref`` is
+        ``u``: the MPC has no separate nominal law), ``h (T+1, n_obs)`` the run's own
+        barrier with the obstacle at the same time; ``status`` ``"completed"`` (goal
+        reached), ``"max_steps"``, or ``"infeasible"`` / ``"solver_error"`` (a failed solve
+        ended the run: the trajectory up to that step is kept, nothing is invented);
+        ``step_status`` one solve status per closed-loop step (IPOPT's
+        ``Solved_To_Acceptable_Level`` is ``"optimal_inaccurate"``). ``info``:
+
+        * ``centers (n_obs, T+1, 2)`` obstacle centres at the samples (static first),
+          ``radii (n_obs,)`` radius sums (m), ``clearance (T+1, n_obs)`` centre distance
+          minus both radii (m);
+        * ``time_s`` = ``steps * dt`` (s), ``total_cost`` sum of the optimal objectives;
+        * ``gamma``, ``N``, ``barrier``, ``terminal``: the arguments;
+        * ``solve_ms (steps,)`` wall time per closed-loop step (ms; the slow path includes
+          building its solver), ``solve_cpu_ms (steps,)`` process CPU time of the same steps
+          (ms; it does not count the time other processes held the CPU), ``build_ms`` one-time
+          build of the fast solver (0 if cached), ``iterations (steps,)`` solver iterations.
+ On the fast path a failed
     IPOPT solve is first retried from zeros, then by the SQP method (warm, then cold): only a
     solve that every retry fails ends the run; ``message`` counts the retries that succeeded.
     With ``terminal="stop"``, a step where every solve fails applies the previous plan shifted
@@ -654,7 +634,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
             hits = _fast_solver.cache_info().hits
             sqp = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
             build_ms += 0.0 if _fast_solver.cache_info().hits > hits else sqp.build_s * 1e3
-    xs, us, times, iters, cpu = [x.copy()], [], [], [], []
+    xs, us, times, iters, cpu, solves = [x.copy()], [], [], [], [], []
     total_cost, status, message = 0.0, MAX_STEPS, ""
     w0 = np.zeros(4 * (N + 1) + 2 * N)
     for j in range(max_steps):
@@ -717,6 +697,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         cpu.append((time.process_time() - c0) * 1e3)
         iters.append(int(stats.get("iter_count", -1)))
         rs = stats.get("return_status", "")
+        solves.append(_solve_status(rs))
         if rs not in _SUCCESS:
             status = INFEASIBLE if "Infeasible" in rs else SOLVER_ERROR
             message = (f"{'the real-time path' if stats.get('certified') else 'IPOPT'} returned {rs!r} "
@@ -727,7 +708,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         if np.linalg.norm(x - goal) <= scn.goal_tol:             # paper B's stop test, on X_0
             u0 = w[4 * (N + 1):4 * (N + 1) + 2]
             us.append(u0); x = A @ x + B @ u0; xs.append(x.copy())
-            status = OK
+            status = COMPLETED
             break
         u0 = w[4 * (N + 1):4 * (N + 1) + 2]
         x = A @ x + B @ u0                                       # the plant: discrete model
@@ -746,9 +727,15 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
             f"{backups} step(s) applied the previous plan's tail held at rest (every solve failed; "
             f"that plan satisfies every constraint to a relative {BACKUP_RTOL:g})")
     centers = obstacle_centers(scn, 0, len(X))
-    return DcbfRun(X, np.array(us).reshape(-1, 2), centers, radii, len(times), round(len(times) * scn.dt, 10),
-                   total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message,
-                   np.array(cpu))
+    U = np.array(us).reshape(-1, 2)
+    h = np.array([barrier_value(X[:, :2], centers[j], radii[j], barrier) for j in range(n_obs)]).T
+    clearance = np.array([barrier_value(X[:, :2], centers[j], radii[j], "distance") for j in range(n_obs)]).T
+    info = {"centers": centers, "radii": radii, "clearance": clearance,
+            "time_s": round(len(times) * scn.dt, 10), "total_cost": total_cost, "gamma": gamma, "N": N,
+            "barrier": barrier, "terminal": terminal, "solve_ms": np.array(times),
+            "solve_cpu_ms": np.array(cpu), "build_ms": build_ms, "iterations": np.array(iters)}
+    return Trajectory(np.arange(len(X)) * scn.dt, X, U, U.copy(), h.reshape(len(X), n_obs), status,
+                      tuple(solves), message, info)
 
 
 # ----------------------------------------------------------------------------- benchmark

@@ -49,7 +49,7 @@ from .dynamics import ControlAffine, lookahead_point
 from .errors import CbfkitError, as_array, check_int, check_positive
 from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
-from .sim import ControlStep, SimResult, simulate
+from .sim import ControlStep, Trajectory, simulate
 
 __all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",
            "deployment_violations", "ellipse_clearance", "run", "summary", "time_solvers",
@@ -896,10 +896,10 @@ def controller(scene: MultiRobotScene, *, solver: str = "auto", qp: CentralizedC
 
 
 def run(scene: MultiRobotScene, *, solver: str = "auto", t_final: float | None = None,
-        straight_lines: bool = True, on_failure: str = "raise", timings: list | None = None) -> SimResult:
+        straight_lines: bool = True, on_failure: str = "raise", timings: list | None = None) -> Trajectory:
     """Check the deployment conditions, then simulate the N unicycles (RK4, ZOH).
 
-    ``SimResult.x`` is ``(T+1, 3N)``; ``h`` ``(T+1, N*M + N(N-1)/2)`` (obstacles, then pairs).
+    ``Trajectory.x`` is ``(T+1, 3N)``; ``h`` ``(T+1, N*M + N(N-1)/2)`` (obstacles, then pairs).
     """
     check_deployment(scene, straight_lines=straight_lines)
     ctrl, qp = controller(scene, solver=solver, timings=timings)
@@ -909,7 +909,7 @@ def run(scene: MultiRobotScene, *, solver: str = "auto", t_final: float | None =
                     on_failure=on_failure, barrier_values=last)
 
 
-def summary(scene: MultiRobotScene, res: SimResult) -> dict:
+def summary(scene: MultiRobotScene, res: Trajectory) -> dict:
     """Minimum body-to-body distance minus ``2r`` (m), minimum body-to-obstacle clearance
     (m, exact ellipse distance minus ``r``), number of violations, goals reached."""
     N, r = scene.n, scene.robot.body_radius

@@ -7,12 +7,14 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass
-from typing import Callable, NamedTuple
+from dataclasses import dataclass, field
+from types import MappingProxyType
+from typing import Any, Callable, Mapping, NamedTuple
 
 import numpy as np
 
 from .errors import CbfkitError, CbfkitWarning, SolverError, as_array, check_int, check_positive
+from .status import COMPLETED, INFEASIBLE, OPTIMAL, RUN_STATUSES, SOLVER_ERROR
 
 #: default cap on the number of control periods of one :func:`simulate` call
 MAX_STEPS = 1_000_000
@@ -24,22 +26,54 @@ class ControlStep(NamedTuple):
     u : ``(m,)`` applied input (``None`` if the controller failed)
     u_ref : ``(m,)`` nominal input before filtering
     h : ``(k,)`` barrier values at the sample
-    status : solver status string ("optimal" when fine)
+    status : solve status from :data:`cbfkit.status.SOLVE_STATUSES` ("optimal" when fine)
     """
 
     u: np.ndarray | None
     u_ref: np.ndarray
     h: np.ndarray
-    status: str = "optimal"
+    status: str = OPTIMAL
 
 
-@dataclass(frozen=True)
-class SimResult:
-    """A simulated closed loop.
+@dataclass(frozen=True, eq=False, repr=False)
+class Trajectory:
+    """A closed-loop run: the one run result of cbfkit.
 
-    t : ``(T+1,)`` s; x : ``(T+1, n)``; u, u_ref : ``(T, m)``; h : ``(T+1, k)``;
-    status : ``(T,)`` solver status per sample; completed : bool (False if stopped on failure).
-    Two derived flags say what a plain ``completed`` does not: :attr:`start_safe` and :attr:`stalled`.
+    :func:`simulate` returns it, and so do the library's other run functions
+    (:func:`cbfkit.mpc_dcbf.run_dcbf_mpc`, :func:`cbfkit.hocbf.run_hocbf_qp`,
+    :func:`cbfkit.wmr.run`, :func:`cbfkit.multi_agent.run`). ``T`` is the number of inputs
+    applied.
+
+    Attributes
+    ----------
+    t : ``(T+1,)``
+        Sample times (s), ``t[0] = 0``.
+    x : ``(T+1, n)``
+        States at the sample times.
+    u : ``(T, m)``
+        Input applied from ``t[i]`` to ``t[i+1]`` (zero-order hold).
+    u_ref : ``(T, m)``
+        Nominal input before filtering (an MPC, which has no separate nominal law, stores
+        ``u`` itself).
+    h : ``(T+1, k)``
+        Barrier values at the sample times (one column per barrier).
+    status : str
+        How the run ended, one of :data:`cbfkit.status.RUN_STATUSES`: ``"completed"`` (reached
+        its end condition: the horizon, or the goal of a goal-seeking run), ``"max_steps"``
+        (a goal-seeking run used its step limit), ``"infeasible"`` or ``"solver_error"`` (a
+        solve failed and ended the run; the trajectory up to it is kept).
+    step_status : tuple of str, length :attr:`steps`
+        Status of every solve, from :data:`cbfkit.status.SOLVE_STATUSES`: one per applied
+        input, plus the failed solve that ended the run, if one did.
+    message : str
+        Details: where and why a run stopped, retries, fallbacks, solver codes ("" if none).
+    info : mapping (read-only)
+        Run-specific scalars and arrays (e.g. ``total_cost``, ``solve_ms``, ``gamma``,
+        ``N``, ``centers``, ``clearance``); each entry also reads as an attribute,
+        ``run.total_cost is run.info["total_cost"]``.
+
+    Derived: :attr:`completed`, :attr:`steps`, :attr:`min_h`, :attr:`start_safe`,
+    :attr:`stalled`.
     """
 
     t: np.ndarray
@@ -47,11 +81,49 @@ class SimResult:
     u: np.ndarray
     u_ref: np.ndarray
     h: np.ndarray
-    status: tuple
-    completed: bool
+    status: str
+    step_status: tuple = ()
+    message: str = ""
+    info: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self):
+        if self.status not in RUN_STATUSES:
+            raise CbfkitError(f"status must be one of {RUN_STATUSES}, got {self.status!r}")
+        object.__setattr__(self, "step_status", tuple(self.step_status))
+        object.__setattr__(self, "info", MappingProxyType(dict(self.info)))
+
+    def __getattr__(self, name: str):
+        # only called when normal lookup fails: the info entries read as attributes
+        if not name.startswith("__") and name != "info":
+            info = self.__dict__.get("info", {})
+            if name in info:
+                return info[name]
+        raise AttributeError(f"{type(self).__name__!s} has no attribute or info entry {name!r}")
+
+    def __reduce__(self):
+        # a mappingproxy does not pickle: rebuild from a plain dict (process pools, joblib)
+        return (type(self), (self.t, self.x, self.u, self.u_ref, self.h, self.status,
+                             self.step_status, self.message, dict(self.info)))
+
+    def __repr__(self) -> str:
+        shapes = ", ".join(f"{k}={np.shape(getattr(self, k))}" for k in ("x", "u", "h"))
+        t_end = f"{float(self.t[-1]):.6g}" if len(self.t) else "nan"
+        return (f"Trajectory(status={self.status!r}, steps={self.steps}, t_end={t_end} s, {shapes}, "
+                f"min_h={self.min_h:.6g}, message={self.message!r}, info=[{', '.join(self.info)}])")
+
+    @property
+    def completed(self) -> bool:
+        """True if the run reached its end condition (``status == "completed"``)."""
+        return self.status == COMPLETED
+
+    @property
+    def steps(self) -> int:
+        """Number of solves (control samples evaluated), the failed one included."""
+        return len(self.step_status)
 
     @property
     def min_h(self) -> float:
+        """Smallest barrier value over the run (``nan`` without barriers)."""
         return float(np.min(self.h)) if self.h.size else float("nan")
 
     @property
@@ -76,7 +148,7 @@ class SimResult:
 
 
 STALL_FRACTION = 0.99
-"""Share of the nominal input the filter must remove at the last sample for :attr:`SimResult.stalled`."""
+"""Share of the nominal input the filter must remove at the last sample for :attr:`Trajectory.stalled`."""
 
 
 def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0, t_final: float,
@@ -85,7 +157,7 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
              stop: Callable[[float, np.ndarray], bool] | None = None,
              disturbance: Callable[[float, np.ndarray], np.ndarray] | None = None,
              max_steps: int = MAX_STEPS,
-             integrator: Callable[..., np.ndarray] | None = None) -> SimResult:
+             integrator: Callable[..., np.ndarray] | None = None) -> Trajectory:
     """Simulate ``x' = f(x) + g(x) u`` with ``u = controller(t, x).u`` held over each ``dt``.
 
     Parameters
@@ -96,7 +168,8 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
     t_final : float  horizon in s (> 0), rounded to ``round(t_final / dt)`` periods; at least one
     dt : float  control period in s (> 0)
     substeps : int  RK4 steps per control period (>= 1)
-    on_failure : ``"raise"`` (SolverError naming the time) or ``"stop"`` (truncate, completed=False)
+    on_failure : ``"raise"`` (SolverError naming the time) or ``"stop"`` (truncate; the run's
+        ``status`` is then ``"infeasible"`` if the controller said so, else ``"solver_error"``)
     barrier_values : ``x -> (k,)`` used for the final state's ``h`` (default: last ``h`` repeated)
     stop : optional ``(t, x) -> bool``; the run ends early when it returns True
     disturbance : optional ``(t, x) -> (n,)`` additive term ``d`` in ``x' = f + g u + d``,
@@ -107,6 +180,12 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         ``system.f`` / ``system.g`` by the same step specialised to ``system`` (e.g.
         :func:`rk4_unicycle` for :func:`cbfkit.dynamics.unicycle`); ``d`` is the held
         disturbance or ``None``
+
+    Returns
+    -------
+    Trajectory
+        ``status`` ``"completed"`` if the run reached ``t_final`` or ``stop`` ended it; ``info``
+        is empty.
 
     Raises
     ------
@@ -131,7 +210,7 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         raise CbfkitError(f"t_final / dt = {t_final!r} / {dt!r} = {n_steps} steps exceeds max_steps = "
                           f"{max_steps}; shorten t_final, enlarge dt or raise max_steps")
     ts, xs, us, urefs, hs, stats = [0.0], [x.copy()], [], [], [], []
-    completed = True
+    status, message = COMPLETED, ""
     h_sub = dt / substeps
     step_rk4 = (lambda z, u, h, d: _rk4(system, z, u, h, d)) if integrator is None else integrator
     for k in range(n_steps):
@@ -142,13 +221,15 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
             warnings.warn(f"x0 = {np.round(x, 6).tolist()} starts outside the safe set: h(x0) = "
                           f"{np.round(hs[0], 6).tolist()} (barriers with h < 0: "
                           f"{np.flatnonzero(hs[0] < 0).tolist()}); a CBF filter steers back towards "
-                          "h >= 0, but no safety is claimed before h >= 0 (SimResult.start_safe)",
+                          "h >= 0, but no safety is claimed before h >= 0 (Trajectory.start_safe)",
                           CbfkitWarning, stacklevel=2)
-        if step.u is None or step.status != "optimal":
+        if step.u is None or step.status != OPTIMAL:
             if on_failure == "raise":
                 raise SolverError(f"controller failed at t = {t:.3f} s (step {k}) with status "
                                   f"{step.status!r} at state {np.round(x, 6).tolist()}")
-            completed = False
+            status = INFEASIBLE if step.status == INFEASIBLE else SOLVER_ERROR
+            message = (f"controller returned status {step.status!r} at t = {t:.3f} s (step {k}); "
+                       "the run stops there")
             stats.append(step.status)
             break
         u = as_array("u", step.u, (system.m,))
@@ -161,11 +242,11 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
             raise SolverError(f"state became non-finite at t = {t + dt:.3f} s")
         if stop is not None and stop(t + dt, x):
             break
-    if completed:
+    if status == COMPLETED:
         hs.append(_barrier_row(barrier_values(x), t_final) if barrier_values is not None else hs[-1])
     m = system.m
-    return SimResult(np.array(ts), np.array(xs), np.array(us).reshape(-1, m),
-                     np.array(urefs).reshape(-1, m), np.array(hs), tuple(stats), completed)
+    return Trajectory(np.array(ts), np.array(xs), np.array(us).reshape(-1, m),
+                      np.array(urefs).reshape(-1, m), np.array(hs), status, tuple(stats), message)
 
 
 def _barrier_row(h, t: float) -> np.ndarray:

@@ -52,7 +52,7 @@ from .errors import CbfkitError, as_array, check_positive
 from .metrics import disk_clearance
 from .qp import _check_solver, cbf_qp, cbf_rows
 from .scenes import RobotParams, WmrScene
-from .sim import ControlStep, SimResult, rk4_unicycle, simulate
+from .sim import ControlStep, Trajectory, rk4_unicycle, simulate
 
 __all__ = ["obstacle_barriers", "input_bound_rows", "go_to_goal_point", "cbf_controller",
            "nominal_controller", "run", "body_clearance", "point_goal_distance", "time_to_goal",
@@ -247,7 +247,7 @@ def nominal_controller(scene: WmrScene):
 
 def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str = "raise",
         solver: str = "planar", t_final: float | None = None, sampling: str = "widen",
-        goal_outside: bool = True) -> SimResult:
+        goal_outside: bool = True) -> Trajectory:
     """Simulate the unicycle (RK4 specialised to the unicycle, :func:`cbfkit.sim.rk4_unicycle`;
     zero-order hold every ``scene.dt``) on ``scene``.
 
@@ -275,7 +275,7 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
 
     Returns
     -------
-    SimResult with ``x`` ``(T+1, 3)``, ``u`` = applied ``(v, omega)`` ``(T, 2)``, ``h`` the
+    Trajectory with ``x`` ``(T+1, 3)``, ``u`` = applied ``(v, omega)`` ``(T, 2)``, ``h`` the
     point barriers ``(T+1, M)`` (of the widened discs with ``sampling="widen"``).
     """
     if sampling not in SAMPLING_MODES:
@@ -295,7 +295,7 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
                     barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
 
 
-def body_clearance(scene: WmrScene, res: SimResult) -> np.ndarray:
+def body_clearance(scene: WmrScene, res: Trajectory) -> np.ndarray:
     """Clearance (m) between the body disc and each obstacle disc, shape ``(T+1, M)``
     (``(T+1, 0)`` without obstacles)."""
     r = scene.robot.body_radius
@@ -303,12 +303,12 @@ def body_clearance(scene: WmrScene, res: SimResult) -> np.ndarray:
     return np.column_stack(cols) if cols else np.zeros((len(res.x), 0))
 
 
-def point_goal_distance(scene: WmrScene, res: SimResult) -> np.ndarray:
+def point_goal_distance(scene: WmrScene, res: Trajectory) -> np.ndarray:
     """``||p(t) - goal||`` (m), shape ``(T+1,)``."""
     return np.linalg.norm(lookahead_point(res.x, scene.robot.lookahead) - np.asarray(scene.goal), axis=1)
 
 
-def time_to_goal(scene: WmrScene, res: SimResult, tol: float | None = None) -> float:
+def time_to_goal(scene: WmrScene, res: Trajectory, tol: float | None = None) -> float:
     """First time (s) after which ``||p - goal|| <= tol`` holds to the end; ``nan`` if never."""
     tol = scene.goal_tol if tol is None else tol
     d = point_goal_distance(scene, res)
@@ -319,7 +319,7 @@ def time_to_goal(scene: WmrScene, res: SimResult, tol: float | None = None) -> f
     return float(res.t[k]) if k < len(res.t) else float("nan")
 
 
-def point_velocity(scene: WmrScene, res: SimResult) -> np.ndarray:
+def point_velocity(scene: WmrScene, res: Trajectory) -> np.ndarray:
     """Applied point velocity ``u_p = T(theta) (v, omega)`` (m/s), shape ``(T, 2)``."""
     a = scene.robot.lookahead
     th = res.x[: len(res.u), 2]          # the heading at each sample, held over the period
@@ -328,7 +328,7 @@ def point_velocity(scene: WmrScene, res: SimResult) -> np.ndarray:
     return np.column_stack([c * v - a * s * w, s * v + a * c * w])
 
 
-def summary(scene: WmrScene, res: SimResult) -> dict:
+def summary(scene: WmrScene, res: Trajectory) -> dict:
     """Scalar results of one run (SI units)."""
     rob = scene.robot
     clr = body_clearance(scene, res)

@@ -76,7 +76,7 @@ def nominal(t, x):
                      1.0 * (np.pi / 2 - x[2])])
 
 
-def run(t_final: float = 12.0, dt: float = 0.02) -> cbfkit.SimResult:
+def run(t_final: float = 12.0, dt: float = 0.02) -> cbfkit.Trajectory:
     """The filtered closed loop from ``(0, 0, 0)``, inputs bounded by 1 (m/s, rad/s)."""
     filt = cbfkit.make_safety_filter(mecanum, obstacles(), alpha=2.0,
                                      u_min=-1.0, u_max=1.0)
@@ -84,7 +84,7 @@ def run(t_final: float = 12.0, dt: float = 0.02) -> cbfkit.SimResult:
                            np.array([0.0, 0.0, 0.0]), t_final, dt)
 
 
-def clearance(res: cbfkit.SimResult, samples: int = 3600) -> list[float]:
+def clearance(res: cbfkit.Trajectory, samples: int = 3600) -> list[float]:
     """Smallest distance (m) from the robot's disk to each obstacle itself (not grown), over the
     samples of the run. The crate's rim is sampled at ``samples`` directions from its centre
     (spacing about 1 mm, so the printed millimetres are exact); the post's is exact."""
@@ -98,7 +98,7 @@ def clearance(res: cbfkit.SimResult, samples: int = 3600) -> list[float]:
     return [float(d_crate) - ROBOT_RADIUS, float(d_post) - ROBOT_RADIUS]
 
 
-def figure(res: cbfkit.SimResult):
+def figure(res: cbfkit.Trajectory):
     """The path among the obstacles and ``h(t)`` of both barriers: a matplotlib figure."""
     import matplotlib.pyplot as plt
 
@@ -122,7 +122,7 @@ def figure(res: cbfkit.SimResult):
     return fig
 
 
-def plot(res: cbfkit.SimResult, path: str) -> None:
+def plot(res: cbfkit.Trajectory, path: str) -> None:
     """Save :func:`figure` to ``path`` (no display needed)."""
     import matplotlib
     matplotlib.use("Agg")
@@ -133,7 +133,7 @@ def plot(res: cbfkit.SimResult, path: str) -> None:
     plt.close(fig)
 
 
-def report(res: cbfkit.SimResult) -> list[str]:
+def report(res: cbfkit.Trajectory) -> list[str]:
     """The three result lines the script prints (and ``tests/test_examples.py`` checks)."""
     goal_left = float(np.linalg.norm(res.x[-1, :2] - GOAL))
     crate, post = clearance(res)

@@ -56,7 +56,7 @@ def rt_rows(quick: bool) -> list[dict]:
         same = (rt.steps == ref.steps and rt.status == ref.status
                 and _verdict_of(scn, rt.x, rt.centers, rt.radii)[1] == _verdict_of(scn, ref.x, ref.centers, ref.radii)[1])
         label = f"case {scn.case} N={N} gamma={g}" + (" stop" if term == "stop" else "")
-        cut = (lambda a: a[:-1]) if ref.status != "ok" else (lambda a: a)     # the run-ending failed step
+        cut = (lambda a: a[:-1]) if ref.status != "completed" else (lambda a: a)     # the run-ending failed step
         rc, fc = rt.solve_cpu_ms, ref.solve_cpu_ms
         table.append({"row": label, "steps": ref.steps, "status": ref.status, "same_verdict_steps": same,
                       "ref_cpu_mean_ms": round(float(np.mean(fc)), 3), "rt_cpu_mean_ms": round(float(np.mean(rc)), 3),
@@ -71,7 +71,7 @@ def rt_rows(quick: bool) -> list[dict]:
             raise SystemExit(f"bench_mpc: real-time path differs from the reference on {label}")
         out.append(record(f"dcbf mpc real-time step, {label} (mean CPU over steps)", float(np.mean(rc)),
                           float(np.mean(fc)), "ms", TARGET_MS))
-        if ref.status != "ok":
+        if ref.status != "completed":
             out.append(record(f"dcbf mpc real-time step, {label} (mean CPU without the run-ending infeasible step)",
                               float(np.mean(cut(rc))), float(np.mean(cut(fc))), "ms", TARGET_MS))
         out.append(record(f"dcbf mpc real-time step, {label} (median CPU)", float(np.median(rc)),

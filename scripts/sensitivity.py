@@ -35,7 +35,8 @@ def main(argv=None) -> int:
         mm = a["min_clearance_moving"]
         out.append((tab, case, method, N, "" if gamma is None else gamma, round(t_pub / 0.1),
                     c_pub, r.steps, cost6, r.steps == round(t_pub / 0.1), cost6 == c_pub,
-                    r.status.split(" (")[0], a["min_clearance_static"], "" if mm is None else mm,
+                    # failed solves if any (the column the stored CSVs have), else the run's status
+                    r.message.split(" (")[0] if r.n_failed else r.status, a["min_clearance_static"], "" if mm is None else mm,
                     a["verdict"]))
         print(" ".join(str(v) for v in out[-1]), flush=True)
     elapsed = time.perf_counter() - t0

@@ -105,8 +105,8 @@ def test_dcbf_seed_23_uses_the_recursively_feasible_backup():
     assert not out.solver_failure and not out.violation, out
     scn, N, gamma = certify.dcbf_mpc_scene(23)
     run = mpc_dcbf.run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)
-    assert run.status == mpc_dcbf.OK and "previous plan's tail" in run.message, run.message
-    assert float(run.h().min()) > 0
+    assert run.status == "completed" and "previous plan's tail" in run.message, run.message
+    assert run.min_h > 0
 
 
 def test_backup_violation_measures_relative_rows():

@@ -264,7 +264,7 @@ def test_simulate_validation_and_failure_reporting():
     with pytest.raises(SolverError, match="infeasible"):
         simulate(sysm, bad, np.zeros(2), 1.0, 0.1)
     res = simulate(sysm, bad, np.zeros(2), 1.0, 0.1, on_failure="stop")
-    assert not res.completed and res.status == ("infeasible",) and res.u.shape == (0, 2)
+    assert not res.completed and res.status == "infeasible" and res.step_status == ("infeasible",) and res.u.shape == (0, 2)
 
 
 def test_simulate_rk4_exact_for_constant_input():

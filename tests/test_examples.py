@@ -47,7 +47,7 @@ def test_script_prints_a_safe_run(tmp_path):
 def test_run_is_safe_and_the_filter_is_what_makes_it_so(own_robot):
     res = own_robot.run()
     assert res.completed and res.start_safe and not res.stalled
-    assert res.min_h >= 0 and all(s == "optimal" for s in res.status)
+    assert res.min_h >= 0 and all(s == "optimal" for s in res.step_status)
     assert np.all(np.abs(res.u) <= 1.0 + 1e-9)                       # the input bounds hold
     assert min(own_robot.clearance(res)) > 0
     # the nominal law alone drives through the crate

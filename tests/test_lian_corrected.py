@@ -5,8 +5,8 @@ import pytest
 from cbfkit.errors import CbfkitError
 from cbfkit.papers.lian2024 import corrected as lc
 from cbfkit.hocbf import hocbf_row, moving_center, obstacles_at, run_hocbf_qp
-from cbfkit.mpc_dcbf import (INFEASIBLE, OK, barrier_value, obstacle_centers, run_dcbf_mpc,
-                             trajectory_difference)
+from cbfkit.mpc_dcbf import barrier_value, obstacle_centers, run_dcbf_mpc, trajectory_difference
+from cbfkit.status import COMPLETED, INFEASIBLE
 from cbfkit.papers.lian2024.scenario import CASE1, CASE2
 
 
@@ -17,11 +17,11 @@ def case2_run():
 
 def test_dcbf_invariance_along_run(case2_run):
     r = case2_run
-    h = r.h()                                          # (n_obs, T+1), obstacle at the same sample
+    h = r.h.T                                          # (n_obs, T+1), obstacle at the same sample
     assert h.shape == (2, len(r.x))
     tol = 1e-6 * (1 + np.abs(h[:, :-1]))
     assert np.all(h[:, 1:] >= (1 - r.gamma) * h[:, :-1] - tol)
-    assert np.all(h > 0) and np.all(r.clearance() > 0)
+    assert np.all(h > 0) and np.all(r.clearance > 0)
     # the moving obstacle really moves and is paired with the state's own time
     assert np.allclose(r.centers[1, :3], [CASE2.moving.center(j) for j in range(3)])
     assert np.ptp(r.centers[1, :, 0]) > 1.5
@@ -30,8 +30,8 @@ def test_dcbf_invariance_along_run(case2_run):
 def test_dcbf_constraint_binds_and_decays():
     """With gamma = 0.2 the closed loop obeys h_j >= 0.8^j h_0 (the DT-CBF theorem)."""
     r = run_dcbf_mpc(CASE1, 10, 0.2, max_steps=60)
-    assert r.status in (OK, "max_steps")
-    h = r.h()[0]
+    assert r.status in (COMPLETED, "max_steps")
+    h = r.h[:, 0]
     j = np.arange(len(h))
     assert np.all(h >= 0.8**j * h[0] - 1e-6)
     ratio = h[1:] / h[:-1]
@@ -103,7 +103,7 @@ def test_infeasible_is_explicit():
 def test_terminal_stop_restores_feasibility():
     r = run_dcbf_mpc(CASE1, 5, 0.5, terminal="stop", max_steps=60)
     assert r.status != INFEASIBLE
-    assert np.all(r.clearance() > -1e-6)
+    assert np.all(r.clearance > -1e-6)
 
 
 def test_barrier_forms():
@@ -111,7 +111,8 @@ def test_barrier_forms():
     assert barrier_value(p, c, 2.0, "squared") == pytest.approx(21.0)
     assert barrier_value(p, c, 2.0, "distance") == pytest.approx(3.0)
     r = run_dcbf_mpc(CASE2, 10, 0.5, barrier="distance", max_steps=20)
-    h = r.h()
+    h = r.h.T                                          # (n_obs, T+1)
+    assert np.array_equal(r.h, r.clearance)
     assert np.all(h[:, 1:] >= 0.5 * h[:, :-1] - 1e-6)
 
 
@@ -140,14 +141,14 @@ def test_moving_center_time_convention():
 
 def test_hocbf_rows_satisfy_constraint():
     r = run_hocbf_qp(CASE2, 1.0, 1.0, t_max=4.0)
-    assert r.status in ("ok", "max_steps")
+    assert r.status in ("completed", "max_steps")
     assert np.all(np.abs(r.u) <= CASE2.u_max + 1e-6)
     for k in range(len(r.u)):
         t = k * CASE2.dt
         for c, cd, rs in obstacles_at(CASE2, t):
             a, b, _, _ = hocbf_row(r.x[k], c, cd, rs, 1.0, 1.0)
             assert a @ r.u[k] >= b - 1e-5 * (1 + abs(b))
-    assert np.all(r.clearance() > 0)
+    assert np.all(r.clearance > 0)
 
 
 def test_hocbf_infeasible_reported():

@@ -61,8 +61,9 @@ def test_solver_failures_are_explicit(runs):
     """Row I/N=5 has infeasible solves; the loop goes on (as published) but the status says so."""
     r = runs[0]
     assert r.n_failed > 0
-    assert "solver_failures" in r.status and "Infeasible_Problem_Detected" in r.status
-    assert runs[5].status == "ok" and all(s in SUCCESS_STATUSES for s in runs[5].statuses)
+    assert r.status == "completed"           # the loop goes on: failures are in the message
+    assert "solver_failures" in r.message and "Infeasible_Problem_Detected" in r.message
+    assert runs[5].status == "completed" and runs[5].message == "" and all(s in SUCCESS_STATUSES for s in runs[5].statuses)
 
 
 def test_applied_state_is_solution_x1(runs):

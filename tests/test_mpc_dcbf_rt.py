@@ -35,7 +35,7 @@ def test_rt_path_matches_reference(table, scn, N, gamma, terminal, barrier):
     # their costs agree to what those allow, not to round-off: typically 1e-7 relative, and
     # 1.6e-6 on case I, N = 20 under OpenBLAS Prescott + numpy's baseline SIMD (measured).
     assert rt.total_cost == pytest.approx(ref.total_cost, rel=1e-2 if loose else 1e-5)
-    h = rt.h()                                               # (DCBF) along the closed loop
+    h = rt.h.T                                               # (n_obs, T+1): (DCBF) along the closed loop
     assert np.all(h[:, 1:] >= (1 - gamma) * h[:, :-1] - 1e-6 * (1 + np.abs(h[:, :-1])))
 
 

@@ -213,7 +213,7 @@ def test_filters_on_dubins(dubins_coarse):
     assert np.min(R.disk_signed_distance(res.x, (0, 0), 0.5)) > 0
     hand = simulate(m.system, R.handmade_cbf_controller(m, (0, 0), 0.5, nom, 5.0), x0, 8.0, 0.05,
                     stop=stop, on_failure="stop")
-    assert not hand.completed and hand.status[-1] == "infeasible"
+    assert not hand.completed and hand.status == hand.step_status[-1] == "infeasible"
     assert float(vf.value(hand.x[-1])) < 0 < R.disk_signed_distance(hand.x[-1], (0, 0), 0.5)
 
 

@@ -56,7 +56,7 @@ def test_far_obstacle_closed_loop_stays_out_of_the_near_disk(far):
     filt = make_safety_filter(sysm, [disk((3.0, 0.0), 1.0), disk((-far, 0.0), 1.0)], 1.0)
     r = simulate(sysm, filtered_controller(filt, nom), np.array([0.0, 0.05]), 12.0, 0.02)
     clearance = np.linalg.norm(r.x - [3.0, 0.0], axis=1) - 1.0
-    assert set(r.status) == {"optimal"}
+    assert set(r.step_status) == {"optimal"}
     assert clearance.min() > -1e-9
 
 
@@ -181,7 +181,7 @@ def test_warm_osqp_max_iterations_is_retried(monkeypatch):
     res = simulate(unicycle(), wmr.cbf_controller(SEED28, solver="osqp"), np.array(SEED28.start), SEED28.t_final,
                    SEED28.dt, barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
     # old: SolverError "controller failed at t = 1.988 s (step 25) ... osqp maximum iterations"
-    assert res.completed and set(res.status) == {"optimal"}
+    assert res.completed and set(res.step_status) == {"optimal"}
     assert max(retries) >= 1
     assert res.min_h > -1e-9
     assert wmr.body_clearance(SEED28, res).min() > 0

@@ -49,7 +49,7 @@ def test_robust_row_is_tighter_by_gradient_norm_times_bound():
 
 def test_input_bound_infeasibility_is_reported():
     res, _ = R.chase_run(0.6, ROBUSTNESS)
-    assert not res.completed and res.status[-1] == "infeasible"
+    assert not res.completed and res.status == res.step_status[-1] == "infeasible"
     assert np.all(np.isfinite(res.x))
     with pytest.raises(SolverError, match="infeasible"):
         R.chase_run(0.6, ROBUSTNESS, on_failure="raise")

@@ -166,7 +166,7 @@ def test_planar_solver_is_the_exact_qp_and_keeps_the_guarantees():
     sc = replace(S1, t_final=6.0)                       # covers the obstacle encounter
     a = wmr.run(sc, solver="planar")
     b = wmr.run(sc, solver="CLARABEL")
-    assert a.completed and all(s == "optimal" for s in a.status)
+    assert a.completed and all(s == "optimal" for s in a.step_status)
     np.testing.assert_allclose(a.x, b.x, atol=1e-6)
     np.testing.assert_allclose(a.h, b.h, atol=1e-5)
     assert wmr.summary(sc, a)["max_bound_violation"] <= 1e-12
@@ -198,7 +198,7 @@ def test_planar_default_chain_daqp_then_enumeration_then_osqp(monkeypatch):
     sc = replace(S2, t_final=8.0)
     ref = wmr.run(sc, solver="osqp")
     default = wmr.run(sc)
-    assert default.completed and set(default.status) == {"optimal"}
+    assert default.completed and set(default.step_status) == {"optimal"}
     np.testing.assert_allclose(default.x, ref.x, atol=1e-6)
     orig = daqp.solve
     monkeypatch.setattr(daqp, "solve", lambda *a: (*orig(*a)[:2], -1, {}))   # DAQP "fails" every step

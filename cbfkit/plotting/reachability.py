@@ -84,7 +84,7 @@ def plot_filter_runs(runs: Mapping[str, object], values_along: Mapping[str, np.n
 
     Parameters
     ----------
-    runs : name -> :class:`cbfkit.sim.SimResult`
+    runs : name -> :class:`cbfkit.sim.Trajectory`
     values_along : name -> ``(len(run.t),)`` V at the samples (m)
     """
     import matplotlib.pyplot as plt

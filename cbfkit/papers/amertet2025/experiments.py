@@ -37,7 +37,7 @@ from ...scenes import WmrScene
 from .scenes import S1, S2
 from .tables import PAPER_A_TABLE_1, PAPER_A_TABLE_2
 from ...tables import pm
-from ...sim import ControlStep, SimResult, simulate
+from ...sim import ControlStep, Trajectory, simulate
 from ... import wmr
 
 METHODS = ("CBF-QP", "RRT", "AMPC", "CBF-RRT")
@@ -96,7 +96,7 @@ class Run:
     method: str
     scene: str
     seed: int | None
-    sim: SimResult
+    sim: Trajectory
     path: np.ndarray | None
     step_ms: np.ndarray
     plan_ms: float = 0.0
@@ -114,7 +114,7 @@ def _timed(ctrl):
     return wrapped, times
 
 
-def _simulate(scene: WmrScene, ctrl) -> SimResult:
+def _simulate(scene: WmrScene, ctrl) -> Trajectory:
     bars = wmr.obstacle_barriers(scene)
     a = scene.robot.lookahead
     return simulate(unicycle(), ctrl, np.array(scene.start), scene.t_final, scene.dt, on_failure="stop",

@@ -115,7 +115,7 @@ def animate_single(scene, runs: dict, *, frames: int = 60, dpi: float = 100):
     """Animation of single-robot runs on one scene: axle-centre paths and body discs
     (radius r) against the true obstacles (not the inflated ones), at most ``frames`` frames.
 
-    runs : label -> SimResult of :func:`cbfkit.wmr.run` (states ``(T+1, 3)``)
+    runs : label -> Trajectory of :func:`cbfkit.wmr.run` (states ``(T+1, 3)``)
     """
     from ...plotting import animate_paths
     from ...barriers import disk

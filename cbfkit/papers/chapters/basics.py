@@ -7,7 +7,7 @@ from ...barriers import check_start_safe, disk
 from ...dynamics import single_integrator
 from ...qp import make_safety_filter
 from .basics_scenario import BASICS, BasicsScenario
-from ...sim import SimResult, filtered_controller, simulate
+from ...sim import Trajectory, filtered_controller, simulate
 from ..output import csv_text, save_files
 
 
@@ -22,7 +22,7 @@ def go_to_goal(goal, k: float, v_max: float):
     return nominal
 
 
-def run(alpha: float, scn: BasicsScenario = BASICS) -> SimResult:
+def run(alpha: float, scn: BasicsScenario = BASICS) -> Trajectory:
     """Simulate the filtered single integrator for the linear class-K gain ``alpha`` (1/s)."""
     sys = single_integrator(2)
     bar = disk(scn.obstacle_center, scn.obstacle_radius).inflate(scn.robot_radius)
@@ -33,7 +33,7 @@ def run(alpha: float, scn: BasicsScenario = BASICS) -> SimResult:
                     barrier_values=lambda x: np.array([bar.value(x)]))
 
 
-def run_all(scn: BasicsScenario = BASICS) -> dict[float, SimResult]:
+def run_all(scn: BasicsScenario = BASICS) -> dict[float, Trajectory]:
     return {a: run(a, scn) for a in scn.alphas}
 
 

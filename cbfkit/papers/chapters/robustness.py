@@ -150,7 +150,7 @@ def chase_rows(scn: RobustnessScenario = ROBUSTNESS) -> list[dict]:
         res, center = chase_run(u_max, scn)
         clr = [float(np.linalg.norm(x - center(t)) - scn.chase_radius) for t, x in zip(res.t, res.x)]
         out.append({"u_max_mps": u_max, "obstacle_speed_mps": scn.chase_speed, "completed": res.completed,
-                    "last_status": res.status[-1], "t_end_s": round(float(res.t[-1]), 3),
+                    "last_status": res.step_status[-1], "t_end_s": round(float(res.t[-1]), 3),
                     "min_clearance_m": round(min(clr), 4)})
     return out
 

@@ -138,6 +138,7 @@ def row(table: str, case: int, method: str, N: int, gamma: float | None, run: Pa
         "paper": {"time_s": t_pub, "total_cost": c_pub, "verdict": PAPER_VERDICTS[v_pub]},
         "matches_paper": matches_paper(run.steps, run.total_cost, t_pub, c_pub, scn.dt),
         "status": run.status,
+        "message": run.message,
         "failed_solves": run.n_failed,
         "max_model_defect": float(f"{model_defect(run, scn.dt).max():.3g}"),
     }

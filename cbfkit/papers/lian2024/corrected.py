@@ -23,7 +23,7 @@ import numpy as np
 
 from ...hocbf import run_hocbf_qp
 from ...metrics import disk_clearance, verdict
-from ...mpc_dcbf import DcbfRun, run_dcbf_mpc
+from ...mpc_dcbf import run_dcbf_mpc
 from .scenario import CASE1, CASE2, PAPER_ROWS, LianScenario
 
 GAMMAS = (0.2, 0.5, 0.7, 0.9)
@@ -68,7 +68,7 @@ def offset_start(scn: LianScenario, offset: float) -> LianScenario:
 
 
 def run_spec(scn: LianScenario, method: str, params: dict):
-    """Run one row's controller; returns a :class:`DcbfRun` or :class:`HocbfRun`."""
+    """Run one row's controller; returns its :class:`~cbfkit.sim.Trajectory`."""
     if method == "dcbf_mpc":
         return run_dcbf_mpc(scn, params["N"], params["gamma"])
     if method == "dcbf_mpc_stop":
@@ -107,7 +107,7 @@ def row(table: str, scn: LianScenario, method: str, params: dict, run) -> dict:
     clear = [disk_clearance(run.x[:, :2], run.centers[j], run.radii[j]) for j in range(len(run.radii))]
     cs = float(clear[0].min())
     cm = float(clear[1].min()) if scn.moving is not None else None
-    is_mpc = isinstance(run, DcbfRun)
+    is_mpc = "total_cost" in run.info
     return {
         "table": table, "case": scn.case, "method": method,
         "N": params.get("N"), "gamma": params.get("gamma"),

@@ -1,7 +1,8 @@
 """Figures for the corrected formulations on paper B's scenarios (DCBF MPC, HOCBF CBF-QP).
 
-Every run passed in has ``x (T+1, 4)``, ``centers (n_obs, T+1, 2)`` (obstacle centres at the
-same samples as ``x``, static first), ``radii (n_obs,)`` (radius sums) and ``clearance()``.
+Every run passed in is a :class:`~cbfkit.sim.Trajectory` with ``x (T+1, 4)`` and the info
+entries ``centers (n_obs, T+1, 2)`` (obstacle centres at the same samples as ``x``, static
+first), ``radii (n_obs,)`` (radius sums) and ``clearance (T+1, n_obs)`` (m).
 """
 from __future__ import annotations
 
@@ -37,13 +38,13 @@ def plot_table(ax, scn, runs: Sequence, labels: Sequence[str], *, title: str):
 
     draw_scene(ax, scn)
     for run, lab in zip(runs, labels):
-        ok = run.status in ("ok",)
+        ok = run.completed
         line, = ax.plot(run.x[:, 0], run.x[:, 1], lw=1.4, ls="-" if ok else "--",
                         label=lab + ("" if ok else f" ({run.status})"))
         if not ok:
             ax.plot(*run.x[-1, :2], "x", color=line.get_color(), ms=8)
         if scn.moving is not None and len(run.radii) > 1:
-            cl = run.clearance()[1]
+            cl = run.clearance[:, 1]
             k = int(np.argmin(cl))
             ax.add_patch(Circle(tuple(run.centers[1, k]), scn.moving.r, fill=False, color=line.get_color(), lw=1.0))
             ax.plot(*run.x[k, :2], "o", color=line.get_color(), ms=3)
@@ -55,9 +56,10 @@ def plot_table(ax, scn, runs: Sequence, labels: Sequence[str], *, title: str):
 
 
 def plot_clearance(ax, runs: Sequence, labels: Sequence[str], dt: float, *, title: str, tol: float = 1e-3):
-    """Clearance (m) over time of runs with ``clearance()`` ``(n_obs, T)`` (:func:`cbfkit.plotting.plot_clearance`):
-    solid to the static disk, dotted to the moving one, symlog axis."""
-    clear = [run.clearance() for run in runs]
+    """Clearance (m) over time of runs with a ``clearance`` ``(T, n_obs)`` info entry
+    (:func:`cbfkit.plotting.plot_clearance`): solid to the static disk, dotted to the moving one,
+    symlog axis."""
+    clear = [run.clearance.T for run in runs]
     return _plot_clearance(ax, [np.arange(c.shape[1]) * dt for c in clear], clear, labels, title=title, tol=tol,
                            ylabel="clearance [m] (solid: static, dotted: moving)", linthresh=1e-2)
 

@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import CbfkitError, check_int, check_interval
+from ...status import COMPLETED, MAX_STEPS
 from .scenario import LianScenario, check_scenario
 
 METHODS = ("mpc_dc", "mpc_cbf")
@@ -78,14 +79,22 @@ class PaperRun:
 
     @property
     def status(self) -> str:
-        """``"ok"``, ``"solver_failures:<n>"`` and/or ``"max_steps"`` (joined by ``;``)."""
+        """How the run ended (:data:`cbfkit.status.RUN_STATUSES`): ``"completed"`` if the stop
+        test fired, else ``"max_steps"``. Failed solves do not end this loop (like the public
+        code it applies the returned ``X_1`` anyway): :attr:`message` counts them."""
+        return COMPLETED if self.reached_goal else MAX_STEPS
+
+    @property
+    def message(self) -> str:
+        """``"solver_failures:<n> (<IPOPT statuses>)"`` if some solves failed, and/or a
+        ``max_steps`` note (joined by ``"; "``); ``""`` for a clean run."""
         parts = []
         if self.n_failed:
             bad = sorted({s for s in self.statuses if s not in SUCCESS_STATUSES})
             parts.append(f"solver_failures:{self.n_failed} ({', '.join(bad)})")
         if not self.reached_goal:
-            parts.append("max_steps")
-        return "; ".join(parts) if parts else "ok"
+            parts.append(f"goal not reached in {self.steps} solves")
+        return "; ".join(parts)
 
 
 def paper_matrices(dt: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
@@ -230,7 +239,7 @@ def run_paper_mpc(scn: LianScenario, method: str, N: int, gamma: float | None = 
     max_steps : at most this many solves (then ``reached_goal`` is False)
 
     Solver failures are recorded per solve in ``statuses`` and summarised by
-    ``PaperRun.status``; like the public code, the loop applies the returned ``X_1``
+    ``PaperRun.message`` (``status`` is ``"completed"`` or ``"max_steps"``); like the public code, the loop applies the returned ``X_1``
     anyway, so a failed row is flagged, never silent.
     """
     check_scenario(scn)          # validation only, before any CasADi code

@@ -465,7 +465,7 @@ def test_simulate_warns_when_the_start_is_outside_the_safe_set():
 
 def test_a_goal_inside_the_obstacle_shows_as_stalled():
     """Audit S15: with the nominal goal inside the obstacle the run 'completed' 0.81 m from the
-    goal with nothing to say so; ``SimResult.stalled`` now does (the filter removes >= 99 % of
+    goal with nothing to say so; ``Trajectory.stalled`` now does (the filter removes >= 99 % of
     the nominal input at the end), and it is False for a reachable goal."""
     from cbfkit.sim import filtered_controller, simulate
     si, D, fz, law = _s14_s15_setup()

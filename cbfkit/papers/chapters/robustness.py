@@ -13,7 +13,7 @@ from ...dynamics import single_integrator
 from ...errors import CbfkitError, SolverError
 from ...qp import cbf_qp, make_safety_filter
 from .robustness_scenario import ROBUSTNESS, RobustnessScenario
-from ...sim import ControlStep, SimResult, filtered_controller, simulate
+from ...sim import ControlStep, Trajectory, filtered_controller, simulate
 from .basics import go_to_goal
 
 
@@ -24,7 +24,7 @@ def _setup(scn: RobustnessScenario, radius_margin: float = 0.0):
     return single_integrator(2), bar_true, bar_ctrl, go_to_goal(b.goal, b.k_nominal, b.v_max)
 
 
-def _min_clearance(res: SimResult, scn: RobustnessScenario) -> float:
+def _min_clearance(res: Trajectory, scn: RobustnessScenario) -> float:
     """Smallest distance (m) from the robot to the true obstacle's surface along a run."""
     c = np.asarray(scn.base.obstacle_center)
     return float((np.linalg.norm(res.x - c, axis=1) - scn.base.obstacle_radius).min())
@@ -40,7 +40,7 @@ def worst_case_disturbance(center, d_bar: float):
     return d
 
 
-def disturbance_run(d_bar: float, robust: bool, scn: RobustnessScenario = ROBUSTNESS) -> SimResult:
+def disturbance_run(d_bar: float, robust: bool, scn: RobustnessScenario = ROBUSTNESS) -> Trajectory:
     """Closed loop under the worst-case disturbance; ``robust`` tightens the CBF by ``||dh/dx|| d_bar``."""
     sysm, bar, _, nominal = _setup(scn)
     filt = make_safety_filter(sysm, [bar], scn.alpha, disturbance_bound=d_bar if robust else 0.0)
@@ -123,7 +123,7 @@ def chase_run(u_max: float, scn: RobustnessScenario = ROBUSTNESS, on_failure: st
     """A disk of radius ``chase_radius`` drives at the robot (which holds still as nominal) at
     ``chase_speed``; the time-varying CBF row ``2(p-c).u >= 2(p-c).c' - a h`` with ``|u_i| <= u_max``.
 
-    Returns ``(SimResult, centre(t) function)``. When ``u_max < chase_speed`` the QP becomes
+    Returns ``(Trajectory, centre(t) function)``. When ``u_max < chase_speed`` the QP becomes
     infeasible and the run stops with that status (``on_failure="stop"``) or raises ``SolverError``.
     """
     sysm = single_integrator(2)

@@ -89,6 +89,9 @@ class Trajectory:
     def __post_init__(self):
         if self.status not in RUN_STATUSES:
             raise CbfkitError(f"status must be one of {RUN_STATUSES}, got {self.status!r}")
+        shadowed = sorted(k for k in self.info if hasattr(type(self), k) or k in self.__dataclass_fields__)
+        if shadowed:
+            raise CbfkitError(f"info keys {shadowed} are names of Trajectory attributes; rename them")
         object.__setattr__(self, "step_status", tuple(self.step_status))
         object.__setattr__(self, "info", MappingProxyType(dict(self.info)))
 

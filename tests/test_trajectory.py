@@ -140,6 +140,8 @@ def test_info_is_read_only_and_reads_as_attributes():
 def test_status_outside_the_vocabulary_is_rejected():
     with pytest.raises(CbfkitError, match="status must be one of"):
         _traj([[1.0], [1.0]], [[1, 0]], [[1, 0]], status="ok")
+    with pytest.raises(CbfkitError, match="info keys .'steps'. are names"):
+        _traj([[1.0], [1.0]], [[1, 0]], [[1, 0]], info={"steps": 3})
 
 
 def test_failed_controller_gives_the_solve_status_and_a_message():

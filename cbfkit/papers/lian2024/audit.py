@@ -124,7 +124,7 @@ def trajectory_text(run: PaperRun, scn: LianScenario) -> str:
 
 def row(table: str, case: int, method: str, N: int, gamma: float | None, run: PaperRun,
         paper: tuple[float, float, str]) -> dict:
-    """The JSON row of issue 3's Interfaces (plus ``status``, ``failed_solves``, ``matches_paper``)."""
+    """The JSON row of issue 3's Interfaces (plus ``status``, ``message``, ``failed_solves``, ``matches_paper``)."""
     scn = scenario(case)
     cs, cm = clearances(run, scn)
     worst = float(cs.min()) if cm is None else float(min(cs.min(), cm.min()))

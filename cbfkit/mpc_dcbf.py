@@ -528,7 +528,7 @@ def _rt_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple) 
     return _Condensed(N, n_obs, barrier, terminal, _SCN_BY_KEY[scn_key])
 
 # ----------------------------------------------------------------------------- closed loop
-def _solve_status(return_status: str) -> str:
+def ipopt_solve_status(return_status: str) -> str:
     """The solve status (:mod:`cbfkit.status`) of an IPOPT-style ``return_status``."""
     if return_status == "Solve_Succeeded":
         return OPTIMAL
@@ -697,7 +697,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         cpu.append((time.process_time() - c0) * 1e3)
         iters.append(int(stats.get("iter_count", -1)))
         rs = stats.get("return_status", "")
-        solves.append(_solve_status(rs))
+        solves.append(ipopt_solve_status(rs))
         if rs not in _SUCCESS:
             status = INFEASIBLE if "Infeasible" in rs else SOLVER_ERROR
             message = (f"{'the real-time path' if stats.get('certified') else 'IPOPT'} returned {rs!r} "

@@ -43,8 +43,8 @@ def test_stop_test_on_solution_x0(runs):
     assert np.linalg.norm(r.x[T - 1] - goal) <= 0.1
     assert np.linalg.norm(r.x[T - 2] - goal) > 0.1
     assert r.time_s == pytest.approx(T * 0.1)
-    assert len(r.statuses) == T == len(r.solve_time_s)
-    assert r.reached_goal
+    assert len(r.statuses) == T == len(r.solve_time_s) == len(r.step_status)
+    assert r.completed
 
 
 def test_infeasible_solves_break_the_model(runs):
@@ -63,6 +63,7 @@ def test_solver_failures_are_explicit(runs):
     assert r.n_failed > 0
     assert r.status == "completed"           # the loop goes on: failures are in the message
     assert "solver_failures" in r.message and "Infeasible_Problem_Detected" in r.message
+    assert r.step_status.count("infeasible") == r.n_failed     # per solve, in the vocabulary
     assert runs[5].status == "completed" and runs[5].message == "" and all(s in SUCCESS_STATUSES for s in runs[5].statuses)
 
 

@@ -160,15 +160,27 @@ def test_failed_controller_gives_the_solve_status_and_a_message():
 
 def test_paper_run_status_is_in_the_vocabulary():
     """Paper B's reproduction run: "completed"/"max_steps"; failed solves go to the message."""
-    from cbfkit.papers.lian2024.published_mpc import PaperRun
+    from cbfkit.papers.lian2024.published_mpc import run_outcome
 
-    kw = dict(x=np.zeros((3, 4)), u=np.zeros((2, 2)), moving_centers=None, steps=2, time_s=0.2,
-              total_cost=1.0, solve_time_s=(0.0, 0.0))
-    ok = PaperRun(statuses=("Solve_Succeeded",) * 2, reached_goal=True, **kw)
-    bad = PaperRun(statuses=("Solve_Succeeded", "Infeasible_Problem_Detected"), reached_goal=False, **kw)
-    assert (ok.status, ok.message) == ("completed", "")
-    assert bad.status == "max_steps" and bad.status in RUN_STATUSES
-    assert bad.message == "solver_failures:1 (Infeasible_Problem_Detected); goal not reached in 2 solves"
+    assert run_outcome(("Solve_Succeeded",) * 2, True) == ("completed", ("optimal", "optimal"), "")
+    status, steps, msg = run_outcome(("Solved_To_Acceptable_Level", "Infeasible_Problem_Detected",
+                                      "Maximum_Iterations_Exceeded"), False)
+    assert status == "max_steps" and steps == ("optimal_inaccurate", "infeasible", "solver_error")
+    assert msg == ("solver_failures:2 (Infeasible_Problem_Detected, Maximum_Iterations_Exceeded); "
+                   "goal not reached in 3 solves")
+
+
+def test_paper_run_is_a_trajectory():
+    pytest.importorskip("casadi")
+    from cbfkit.papers.lian2024.audit import clearances
+    from cbfkit.papers.lian2024.published_mpc import run_paper_mpc
+    from cbfkit.papers.lian2024.scenario import CASE2
+
+    r = run_paper_mpc(CASE2, "mpc_cbf", 5, 0.5, max_steps=4)
+    assert type(r) is Trajectory and r.status == "max_steps" and r.steps == len(r.u) == 4
+    cs, cm = clearances(r, CASE2)
+    assert np.array_equal(r.clearance, np.column_stack([cs, cm])) and r.h.shape == (5, 2)
+    assert np.all((r.h > 0) == (r.clearance > 0)) and r.moving_centers.shape == (5, 2)
 
 
 def test_trajectory_is_the_top_level_run_type():

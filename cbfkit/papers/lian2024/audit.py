@@ -15,7 +15,8 @@ import numpy as np
 
 from ..._util import quiet_stdout
 from ...metrics import disk_clearance, verdict
-from .published_mpc import PaperRun, run_paper_mpc
+from ...sim import Trajectory
+from .published_mpc import run_paper_mpc
 from .scenario import CASE1, CASE2, PAPER_ROWS, LianScenario
 
 DATA_DIR = Path(__file__).resolve().parents[2] / "data"   # cbfkit/data (package data)
@@ -45,7 +46,7 @@ def scenario(case: int) -> LianScenario:
     return CASE1 if case == 1 else CASE2
 
 
-def clearances(run: PaperRun, scn: LianScenario) -> tuple[np.ndarray, np.ndarray | None]:
+def clearances(run: Trajectory, scn: LianScenario) -> tuple[np.ndarray, np.ndarray | None]:
     """Clearance (m) to the static and to the moving obstacle at every state ``x[i]``.
 
     Returns ``(static (T+1,), moving (T+1,) or None)``; moving uses ``m(i)`` for ``x[i]``.
@@ -59,7 +60,7 @@ def clearances(run: PaperRun, scn: LianScenario) -> tuple[np.ndarray, np.ndarray
     return cs, cm
 
 
-def clearance_solve_start(run: PaperRun, scn: LianScenario) -> np.ndarray | None:
+def clearance_solve_start(run: Trajectory, scn: LianScenario) -> np.ndarray | None:
     """Alternative pairing for the moving obstacle: ``X_0 = x[i-1]`` of solve ``i`` with ``m(i)``.
 
     Shape ``(T,)``; ``None`` without a moving obstacle. (Solve ``i`` constrains both
@@ -112,7 +113,7 @@ def states_csv_text(dt: float, x: np.ndarray, u: np.ndarray, centers: dict) -> s
     return "\n".join(lines) + "\n"
 
 
-def trajectory_text(run: PaperRun, scn: LianScenario) -> str:
+def trajectory_text(run: Trajectory, scn: LianScenario) -> str:
     """CSV of a reproduction run (:func:`states_csv_text`): ``ux, uy`` on line ``i`` is the
     input applied from ``t_i`` to ``t_{i+1}``; the moving centre on line ``i`` is ``m(i)``
     (see module docstring)."""
@@ -122,7 +123,7 @@ def trajectory_text(run: PaperRun, scn: LianScenario) -> str:
     return states_csv_text(scn.dt, run.x, run.u, centers)
 
 
-def row(table: str, case: int, method: str, N: int, gamma: float | None, run: PaperRun,
+def row(table: str, case: int, method: str, N: int, gamma: float | None, run: Trajectory,
         paper: tuple[float, float, str]) -> dict:
     """The JSON row of issue 3's Interfaces (plus ``status``, ``message``, ``failed_solves``, ``matches_paper``)."""
     scn = scenario(case)
@@ -144,7 +145,7 @@ def row(table: str, case: int, method: str, N: int, gamma: float | None, run: Pa
     }
 
 
-def _run_spec(spec) -> PaperRun:
+def _run_spec(spec) -> Trajectory:
     scn, method, N, gamma = spec
     return run_paper_mpc(scn, method, N, gamma)
 
@@ -160,7 +161,7 @@ def _quiet() -> None:
     _WORKER_QUIET[-1].__enter__()
 
 
-def run_specs(specs, processes: int = 1) -> list[PaperRun]:
+def run_specs(specs, processes: int = 1) -> list[Trajectory]:
     """Run ``[(scn, method, N, gamma), ...]`` with :func:`run_paper_mpc`, in order.
 
     ``processes > 1`` uses worker processes (fork); every run is a deterministic function
@@ -186,7 +187,7 @@ def paper_specs(selection=None) -> list[tuple]:
     return [(scenario(PAPER_ROWS[j][1]),) + tuple(PAPER_ROWS[j][2:5]) for j in idx]
 
 
-def run_rows(selection=None, processes: int = 1) -> list[tuple[tuple, PaperRun]]:
+def run_rows(selection=None, processes: int = 1) -> list[tuple[tuple, Trajectory]]:
     """Run the published rows (all, or the indices in ``selection``) -> ``[(paper_row, run)]``."""
     idx = list(range(len(PAPER_ROWS)) if selection is None else selection)
     return list(zip([PAPER_ROWS[j] for j in idx], run_specs(paper_specs(idx), processes)))
@@ -232,7 +233,7 @@ def translated(scn: LianScenario, d) -> LianScenario:
     return dataclasses.replace(scn, static=static, moving=moving, start=sh(scn.start), goal=sh(scn.goal))
 
 
-def intersample_path(run: PaperRun, dt: float = 0.1, n_sub: int = 50) -> tuple[np.ndarray, np.ndarray]:
+def intersample_path(run: Trajectory, dt: float = 0.1, n_sub: int = 50) -> tuple[np.ndarray, np.ndarray]:
     """Positions along the continuous ZOH path: ``p_i + v_i s + u_i s^2 / 2`` for ``s`` in [0, dt).
 
     Returns ``(t (T n_sub + 1,), P (T n_sub + 1, 2))``, ending with the last sample.
@@ -246,7 +247,7 @@ def intersample_path(run: PaperRun, dt: float = 0.1, n_sub: int = 50) -> tuple[n
     return t, P
 
 
-def model_defect(run: PaperRun, dt: float = 0.1) -> np.ndarray:
+def model_defect(run: Trajectory, dt: float = 0.1) -> np.ndarray:
     """``||x[i+1] - (A_d x[i] + B_d u[i])||_2`` per step, shape ``(T,)``.
 
     Zero to round-off when the solve succeeded; after an infeasible solve the applied ``X_1``
@@ -258,7 +259,7 @@ def model_defect(run: PaperRun, dt: float = 0.1) -> np.ndarray:
     return np.linalg.norm(run.x[1:] - (run.x[:-1] @ A.T + run.u @ B.T), axis=1)
 
 
-def intersample_clearance(run: PaperRun, scn: LianScenario, n_sub: int = 50,
+def intersample_clearance(run: Trajectory, scn: LianScenario, n_sub: int = 50,
                           defect_tol: float | None = 1e-6):
     """Clearance (m) along the continuous path between samples (ZOH double integrator).
 
@@ -285,7 +286,7 @@ def intersample_clearance(run: PaperRun, scn: LianScenario, n_sub: int = 50,
     return t, cs, cm
 
 
-def animation_clearance(run: PaperRun, scn: LianScenario) -> np.ndarray | None:
+def animation_clearance(run: Trajectory, scn: LianScenario) -> np.ndarray | None:
     """Clearance (m) to the moving obstacle as the author's animation draws it.
 
     Frame ``f`` shows the robot at ``x[f+1]`` and the obstacle at

@@ -23,7 +23,7 @@ published rows. The facts it fixes (issue 3, section 1):
 * closed loop: apply the solution's ``X_1``; stop when ``||X_0 - x_g||_2 <= tol`` for the
   solution's ``X_0`` (one solve happens after the goal region is reached).
 
-Conventions of :class:`PaperRun`: ``x[0]`` is the start (t = 0) and ``x[i]`` the ``X_1``
+Conventions of the run (a :class:`~cbfkit.sim.Trajectory`): ``x[0]`` is the start (t = 0) and ``x[i]`` the ``X_1``
 of solve ``i`` (t = i dt). ``moving_centers[i] = m(i)``: for ``i >= 1`` the centre solve
 ``i`` used (for every ``k`` of its horizon, hence for ``X_0 = x[i-1]`` and ``X_1 = x[i]``),
 for ``i = 0`` the formula's value ``m(0) = (7, 6)`` (no solve uses it). The obstacle moves
@@ -32,11 +32,12 @@ at 1 m/s, so ``m(i)`` is its centre at time ``i dt``, the time of ``x[i]``.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
-
 import numpy as np
 
 from ...errors import CbfkitError, check_int, check_interval
+from ...metrics import disk_clearance
+from ...mpc_dcbf import ipopt_solve_status
+from ...sim import Trajectory
 from ...status import COMPLETED, MAX_STEPS
 from .scenario import LianScenario, check_scenario
 
@@ -44,57 +45,24 @@ METHODS = ("mpc_dc", "mpc_cbf")
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
-@dataclass(frozen=True)
-class PaperRun:
-    """Closed-loop result of :func:`run_paper_mpc`.
+def run_outcome(statuses, reached_goal: bool) -> tuple[str, tuple[str, ...], str]:
+    """``(status, step_status, message)`` of a reproduction run from IPOPT's ``return_status``
+    of every solve and whether the stop test fired.
 
-    Attributes
-    ----------
-    x : ``(T+1, 4)`` states ``(x, y, vx, vy)`` (m, m/s); ``x[0]`` the start at t = 0
-    u : ``(T, 2)`` applied inputs ``U_0`` of each solve (m/s^2)
-    moving_centers : ``(T+1, 2)`` moving-obstacle centre ``m(i)`` paired with ``x[i]``
-        (see module docstring), or ``None`` without a moving obstacle
-    steps : number of solves ``T``
-    time_s : ``steps * dt`` (s), the paper's "Time"
-    total_cost : sum of the optimal objective values, the paper's "Total Cost"
-    statuses : IPOPT ``return_status`` of every solve
-    solve_time_s : wall-clock time of every solve, solver construction included (s)
-    reached_goal : whether the stop test fired before ``max_steps``
+    ``status`` is ``"completed"`` or ``"max_steps"``: failed solves do not end this loop (like
+    the public code it applies the returned ``X_1`` anyway), so they are counted in
+    ``message`` (``"solver_failures:<n> (<IPOPT statuses>)"``, plus a ``max_steps`` note) and
+    marked in ``step_status`` (:func:`cbfkit.mpc_dcbf.ipopt_solve_status`).
     """
-
-    x: np.ndarray
-    u: np.ndarray
-    moving_centers: np.ndarray | None
-    steps: int
-    time_s: float
-    total_cost: float
-    statuses: tuple[str, ...]
-    solve_time_s: tuple[float, ...]
-    reached_goal: bool
-
-    @property
-    def n_failed(self) -> int:
-        """Number of solves whose status is not a success (the closed loop went on anyway)."""
-        return sum(s not in SUCCESS_STATUSES for s in self.statuses)
-
-    @property
-    def status(self) -> str:
-        """How the run ended (:data:`cbfkit.status.RUN_STATUSES`): ``"completed"`` if the stop
-        test fired, else ``"max_steps"``. Failed solves do not end this loop (like the public
-        code it applies the returned ``X_1`` anyway): :attr:`message` counts them."""
-        return COMPLETED if self.reached_goal else MAX_STEPS
-
-    @property
-    def message(self) -> str:
-        """``"solver_failures:<n> (<IPOPT statuses>)"`` if some solves failed, and/or a
-        ``max_steps`` note (joined by ``"; "``); ``""`` for a clean run."""
-        parts = []
-        if self.n_failed:
-            bad = sorted({s for s in self.statuses if s not in SUCCESS_STATUSES})
-            parts.append(f"solver_failures:{self.n_failed} ({', '.join(bad)})")
-        if not self.reached_goal:
-            parts.append(f"goal not reached in {self.steps} solves")
-        return "; ".join(parts)
+    statuses = tuple(statuses)
+    parts = []
+    bad = [s for s in statuses if s not in SUCCESS_STATUSES]
+    if bad:
+        parts.append(f"solver_failures:{len(bad)} ({', '.join(sorted(set(bad)))})")
+    if not reached_goal:
+        parts.append(f"goal not reached in {len(statuses)} solves")
+    return (COMPLETED if reached_goal else MAX_STEPS, tuple(ipopt_solve_status(s) for s in statuses),
+            "; ".join(parts))
 
 
 def paper_matrices(dt: float = 0.1) -> tuple[np.ndarray, np.ndarray]:
@@ -227,7 +195,7 @@ def build_paper_nlp(scn: LianScenario, method: str, N: int, gamma: float | None,
 
 
 def run_paper_mpc(scn: LianScenario, method: str, N: int, gamma: float | None = None, *,
-                  max_steps: int = 400) -> PaperRun:
+                  max_steps: int = 400) -> Trajectory:
     """Closed loop of paper B's MPC-DC or MPC-CBF in reproduction mode.
 
     Parameters
@@ -236,11 +204,29 @@ def run_paper_mpc(scn: LianScenario, method: str, N: int, gamma: float | None = 
     method : ``"mpc_dc"`` or ``"mpc_cbf"``
     N : horizon, integer >= 1
     gamma : CBF gain in (0, 1] for ``"mpc_cbf"``; must be ``None`` for ``"mpc_dc"``
-    max_steps : at most this many solves (then ``reached_goal`` is False)
+    max_steps : at most this many solves (then ``status`` is ``"max_steps"``)
 
-    Solver failures are recorded per solve in ``statuses`` and summarised by
-    ``PaperRun.message`` (``status`` is ``"completed"`` or ``"max_steps"``); like the public code, the loop applies the returned ``X_1``
-    anyway, so a failed row is flagged, never silent.
+    Returns
+    -------
+    Trajectory
+        ``x (T+1, 4)`` states ``(x, y, vx, vy)`` (m, m/s), ``x[0]`` the start at t = 0; ``u
+        (T, 2)`` the applied ``U_0`` of each solve (m/s^2; ``u_ref`` is ``u``); ``h (T+1,
+        n_obs)`` paper B's ``h = ||p - c||^2 - (r + r_robot)^2`` (m^2), static obstacle
+        first, the moving one at ``m(i)``; ``status`` ``"completed"`` (the stop test fired)
+        or ``"max_steps"``; ``step_status`` per solve; ``message`` the failed solves
+        (:func:`run_outcome`). ``info``:
+
+        * ``moving_centers (T+1, 2)`` moving-obstacle centre ``m(i)`` paired with ``x[i]``
+          (see the module docstring), or ``None`` without a moving obstacle;
+        * ``clearance (T+1, n_obs)`` centre distance minus both radii (m), same pairing;
+        * ``time_s`` = ``steps * dt`` (s), the paper's "Time"; ``total_cost``, the sum of the
+          optimal objective values, the paper's "Total Cost";
+        * ``statuses`` IPOPT's ``return_status`` of every solve, ``n_failed`` how many are
+          not a success, ``solve_time_s`` wall-clock time of every solve, solver
+          construction included (s).
+
+    Like the public code the loop applies the returned ``X_1`` even after a failed solve, so
+    a failed row is flagged (``message``, ``step_status``, ``n_failed``), never silent.
     """
     check_scenario(scn)          # validation only, before any CasADi code
     import casadi as ca
@@ -286,6 +272,14 @@ def run_paper_mpc(scn: LianScenario, method: str, N: int, gamma: float | None = 
     centers = None
     if scn.moving is not None:
         centers = np.array([scn.moving.center(j) for j in range(i + 1)], dtype=float)
-    return PaperRun(x=np.array(xs), u=np.array(us).reshape(-1, 2), moving_centers=centers,
-                    steps=i, time_s=round(i * scn.dt, 10), total_cost=float(total_cost),
-                    statuses=tuple(statuses), solve_time_s=tuple(times), reached_goal=reached)
+    X, U = np.array(xs), np.array(us).reshape(-1, 2)
+    status, step_status, message = run_outcome(statuses, reached)
+    obstacles = [(np.array([scn.static.cx, scn.static.cy], float), scn.static.r + scn.robot_radius)]
+    if centers is not None:
+        obstacles.append((centers, scn.moving.r + scn.robot_radius))
+    h = np.column_stack([np.sum((X[:, :2] - c) ** 2, axis=1) - rs**2 for c, rs in obstacles])
+    clearance = np.column_stack([disk_clearance(X[:, :2], c, rs) for c, rs in obstacles])
+    info = {"moving_centers": centers, "clearance": clearance, "time_s": round(i * scn.dt, 10),
+            "total_cost": float(total_cost), "statuses": tuple(statuses),
+            "n_failed": sum(s not in SUCCESS_STATUSES for s in statuses), "solve_time_s": tuple(times)}
+    return Trajectory(np.arange(len(X)) * scn.dt, X, U, U.copy(), h, status, step_status, message, info)

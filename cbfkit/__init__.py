@@ -8,7 +8,8 @@ jax, cvxpy or matplotlib).
 =========================  ==============================================================
 systems                    :class:`ControlAffine`, :func:`single_integrator`,
                            :func:`double_integrator`, :func:`unicycle`
-barriers                   :class:`QuadraticBarrier`, :func:`disk`, :func:`ellipse`
+barriers                   :class:`Barrier` (the protocol), :class:`QuadraticBarrier`, :func:`disk`,
+                           :func:`ellipse`, :class:`FunctionBarrier`
 safety filters             :func:`cbf_qp`, :func:`make_safety_filter`, :class:`SafetyFilter`,
                            :class:`FilterResult`, :func:`clf_cbf_qp`
 simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`SimResult`,
@@ -39,7 +40,7 @@ Every other concept has its own module (import it by name, e.g. ``from cbfkit im
 
 ``errors``        input validation and the package exceptions
 ``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point)
-``barriers``      disk and ellipse barrier functions, Lie derivatives, inflation
+``barriers``      the Barrier protocol, disk/ellipse and function barriers, Lie derivatives, inflation
 ``qp``            CBF-QP safety filter (closed form, DAQP and cvxpy), robust rows
 ``kkt``           closed-form CLF-CBF QP (paper A eqs. 34-50), exposed as ``qp.clf_cbf_qp``
 ``analysis``      equilibria of CLF-CBF QP closed loops (paper A eqs. 29-51)
@@ -62,7 +63,7 @@ these (one subpackage per paper, named after its bib key: ``lian2024``, ``amerte
 ``chapters``) and holds the experiments ``python -m cbfkit reproduce NAME`` runs. It imports
 the library; no library module imports it (``tests/test_layers.py``).
 """
-from .barriers import QuadraticBarrier, disk, ellipse
+from .barriers import Barrier, FunctionBarrier, QuadraticBarrier, disk, ellipse
 from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
 from .kkt import clf_cbf_qp
@@ -74,7 +75,7 @@ __all__ = [
     # systems
     "ControlAffine", "single_integrator", "double_integrator", "unicycle",
     # barriers
-    "QuadraticBarrier", "disk", "ellipse",
+    "Barrier", "QuadraticBarrier", "disk", "ellipse", "FunctionBarrier",
     # safety filters
     "cbf_qp", "make_safety_filter", "SafetyFilter", "FilterResult", "clf_cbf_qp",
     # simulation

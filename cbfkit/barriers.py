@@ -1,4 +1,5 @@
-"""Barrier functions for circular and ellipsoidal obstacles in the plane.
+"""Barrier functions: the :class:`Barrier` protocol, quadratic (disk, ellipse) barriers in the
+plane and barriers given by any function ``h`` with its derivatives.
 
 An obstacle is the set ``{p : h(p) < 0}`` with (paper A eq. 3, corrected)
 
@@ -14,19 +15,78 @@ Positions ``p`` have shape ``(..., 2)`` (batches allowed); values ``(...)``, gra
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 
 from .errors import CbfkitError, as_array, check_positive
 
 
+#: the outputs a barrier can act on (:attr:`Barrier.output`)
+OUTPUTS = ("position", "state")
+
+
+@runtime_checkable
+class Barrier(Protocol):
+    """What a safety filter needs of a barrier function ``h``: the safe set is ``{h >= 0}``.
+
+    A barrier acts on an output ``y`` of the state ``x``, named by its attribute ``output``:
+
+    * ``"position"``: ``y = position(x)``, the filter's position output (by default the first
+      two state coordinates, ``(2,)``, in m); :class:`QuadraticBarrier`, :func:`disk` and
+      :func:`ellipse` act on it;
+    * ``"state"``: ``y = x``, the full state ``(n,)`` (:class:`FunctionBarrier`'s default).
+
+    Methods and attributes
+    ----------------------
+    value(y) -> float
+        ``h(y)``; negative in the unsafe set.
+    grad(y) -> ``(d,)``
+        ``dh/dy`` (``d`` the output's dimension).
+    relative_degree : 1 or 2
+        How many times ``h`` is differentiated along ``x' = f(x) + g(x) u`` before ``u``
+        appears. 1: the filter's row is ``L_f h + L_g h u >= -alpha(h)``. 2 (``L_g h = 0``, e.g.
+        a position barrier on a double integrator): the row of the high-order / exponential
+        CBF, ``psi_1 = L_f h + alpha_1 h`` and ``L_f psi_1 + L_g psi_1 u >= -alpha(psi_1)``
+        (Xiao & Belta 2019; Nguyen & Sreenath 2016).
+    output : ``"position"`` or ``"state"``
+    hess(y) -> ``(d, d)``  (relative degree 2)
+        ``d^2h/dy^2``; the filter then needs ``f(x) = F x`` linear (``system.linear``), for
+        ``L_f^2 h = f^T H f + dh/dx F f`` and ``L_g L_f h = f^T H g + dh/dx F g``.
+    lie2(x) -> ``(L_f h, L_f^2 h, L_g L_f h (m,))``  (relative degree 2, instead of ``hess``)
+        The Lie derivatives at the state ``x`` on the filter's system, for a nonlinear ``f``.
+
+    ``relative_degree`` and ``output`` are optional: an object with only ``value`` and
+    ``grad`` is read as a relative-degree-1 barrier on the position (so any such object
+    written before the protocol keeps working). :func:`cbfkit.qp.make_safety_filter` checks
+    a barrier against its system when the filter is built (a declared relative degree that
+    the system does not have is a :class:`~cbfkit.errors.CbfkitError` naming ``barriers[j]``).
+
+    Examples
+    --------
+    >>> import cbfkit
+    >>> isinstance(cbfkit.disk((0.0, 0.0), 1.0), cbfkit.Barrier)
+    True
+    >>> cbfkit.disk((0.0, 0.0), 1.0, relative_degree=2).relative_degree
+    2
+    """
+
+    def value(self, y) -> float: ...
+
+    def grad(self, y) -> np.ndarray: ...
+
+
 @dataclass(frozen=True)
 class QuadraticBarrier:
-    """``h(p) = (p - c)^T E (p - c) - rho^2`` (an ellipse; a disk when ``E = I``)."""
+    """``h(p) = (p - c)^T E (p - c) - rho^2`` (an ellipse; a disk when ``E = I``) on the position
+    output: a :class:`Barrier` of the declared ``relative_degree`` (1, or 2 for a position on a
+    double integrator)."""
 
     center: tuple[float, float]
     E: tuple[tuple[float, float], tuple[float, float]]
     rho: float
+    relative_degree: int = 1
+    output: ClassVar[str] = "position"
 
     def __post_init__(self):
         c = as_array("center", self.center, (2,))
@@ -36,6 +96,7 @@ class QuadraticBarrier:
         if np.linalg.eigvalsh(E).min() <= 0:
             raise CbfkitError(f"E must be positive definite (eigenvalues > 0), got {E.tolist()}")
         check_positive("rho", self.rho)
+        check_relative_degree(self.relative_degree)
         object.__setattr__(self, "center", tuple(map(float, c)))
         object.__setattr__(self, "E", tuple(map(tuple, E.tolist())))
         object.__setattr__(self, "rho", float(self.rho))
@@ -77,9 +138,9 @@ class QuadraticBarrier:
         """
         r = check_positive("r (robot radius)", r, allow_zero=True)
         if self.is_disk:
-            return QuadraticBarrier(self.center, self.E, self.rho + r * np.sqrt(self.E[0][0]))
+            return QuadraticBarrier(self.center, self.E, self.rho + r * np.sqrt(self.E[0][0]), self.relative_degree)
         scale = 1.0 + r / float(self.semi_axes.min())
-        return QuadraticBarrier(self.center, self.E, self.rho * scale)
+        return QuadraticBarrier(self.center, self.E, self.rho * scale, self.relative_degree)
 
     @property
     def is_disk(self) -> bool:
@@ -104,6 +165,69 @@ class QuadraticBarrier:
         return (q - self.rho) / np.sqrt(lam_max)
 
 
+def check_relative_degree(value, name: str = "relative_degree") -> int:
+    """``value`` if it is the integer 1 or 2 (the relative degrees a filter builds rows for)."""
+    if isinstance(value, bool) or value not in (1, 2):
+        raise CbfkitError(f"{name} must be 1 or 2, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class FunctionBarrier:
+    """A :class:`Barrier` given by functions: ``h`` and its gradient on the full state (or on the
+    position output), and for relative degree 2 its Hessian or its Lie derivatives.
+
+    The fields are the protocol's methods: ``b.value(y)`` calls the function given as
+    ``value``, and so on.
+
+    Parameters
+    ----------
+    value : ``y -> float``  ``h(y)``
+    grad : ``y -> (d,)``  ``dh/dy``
+    relative_degree : 1 or 2
+    output : ``"state"`` (default, ``y = x``) or ``"position"``
+    hess : ``y -> (d, d)``, optional  ``d^2h/dy^2`` (relative degree 2, linear ``f``)
+    lie2 : ``x -> (L_f h, L_f^2 h, L_g L_f h)``, optional  (relative degree 2, any ``f``;
+        used instead of ``hess`` when both are given)
+
+    Examples
+    --------
+    A speed limit ``|v| <= 1`` m/s on the double integrator ``(x, y, vx, vy)``:
+    ``h = 1 - vx^2 - vy^2`` has relative degree 1 (the input is the acceleration).
+
+    >>> import numpy as np
+    >>> import cbfkit
+    >>> slow = cbfkit.FunctionBarrier(value=lambda x: 1.0 - x[2] ** 2 - x[3] ** 2,
+    ...                               grad=lambda x: np.array([0.0, 0.0, -2 * x[2], -2 * x[3]]))
+    >>> filt = cbfkit.make_safety_filter(cbfkit.double_integrator(), [slow], alpha=1.0)
+    >>> res, h = filt(np.array([0.0, 0.0, 0.9, 0.0]), np.array([1.0, 0.0]))
+    >>> res.status, round(float(res.u[0]), 6), h.tolist()
+    ('optimal', 0.105556, [0.18999999999999995])
+    """
+
+    value: Callable
+    grad: Callable
+    relative_degree: int = 1
+    output: str = "state"
+    hess: Callable | None = None
+    lie2: Callable | None = None
+
+    def __post_init__(self):
+        for name in ("value", "grad"):
+            if not callable(getattr(self, name)):
+                raise CbfkitError(f"{name} must be a callable y -> h(y) or dh/dy, got {getattr(self, name)!r}")
+        for name in ("hess", "lie2"):
+            v = getattr(self, name)
+            if v is not None and not callable(v):
+                raise CbfkitError(f"{name} must be a callable or None, got {v!r}")
+        check_relative_degree(self.relative_degree)
+        if self.output not in OUTPUTS:
+            raise CbfkitError(f"output must be one of {OUTPUTS}, got {self.output!r}")
+        if self.relative_degree == 2 and self.hess is None and self.lie2 is None:
+            raise CbfkitError("hess (d^2h/dy^2) or lie2 (the Lie derivatives) is required for relative_degree=2, "
+                              "got neither")
+
+
 def _points(p) -> np.ndarray:
     """``p`` as a float array of planar points, shape ``(..., 2)``."""
     try:
@@ -115,8 +239,9 @@ def _points(p) -> np.ndarray:
     return p
 
 
-def disk(center, radius: float) -> QuadraticBarrier:
-    """Disk obstacle of ``radius`` (m) at ``center`` (m): ``h = ||p - c||^2 - r^2``.
+def disk(center, radius: float, *, relative_degree: int = 1) -> QuadraticBarrier:
+    """Disk obstacle of ``radius`` (m) at ``center`` (m): ``h = ||p - c||^2 - r^2``
+    (``relative_degree``: see :class:`Barrier`).
 
     Examples
     --------
@@ -126,11 +251,12 @@ def disk(center, radius: float) -> QuadraticBarrier:
     (0.75, [-2.0, 0.0])
     """
     radius = check_positive("radius", radius)
-    return QuadraticBarrier(tuple(center), ((1.0, 0.0), (0.0, 1.0)), radius)
+    return QuadraticBarrier(tuple(center), ((1.0, 0.0), (0.0, 1.0)), radius, relative_degree)
 
 
-def ellipse(center, semi_axes, angle: float = 0.0) -> QuadraticBarrier:
-    """Ellipse with semi-axes ``(a, b)`` (m) rotated by ``angle`` (rad), written with ``rho = 1``.
+def ellipse(center, semi_axes, angle: float = 0.0, *, relative_degree: int = 1) -> QuadraticBarrier:
+    """Ellipse with semi-axes ``(a, b)`` (m) rotated by ``angle`` (rad), written with ``rho = 1``
+    (``relative_degree``: see :class:`Barrier`).
 
     Examples
     --------
@@ -146,7 +272,7 @@ def ellipse(center, semi_axes, angle: float = 0.0) -> QuadraticBarrier:
     R = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
     E = R @ np.diag(1.0 / ab**2) @ R.T
     E = 0.5 * (E + E.T)
-    return QuadraticBarrier(tuple(center), tuple(map(tuple, E.tolist())), 1.0)
+    return QuadraticBarrier(tuple(center), tuple(map(tuple, E.tolist())), 1.0, relative_degree)
 
 
 def lie_derivatives(grad_h: np.ndarray, f: np.ndarray, g: np.ndarray) -> tuple[float, np.ndarray]:

@@ -1150,11 +1150,15 @@ class _PlanarSelector:
 
 @dataclass(frozen=True)
 class SafetyFilter:
-    """A CBF-QP safety filter for barriers defined on a position output ``p = pi(x)``.
+    """A CBF-QP safety filter for any :class:`cbfkit.barriers.Barrier`: barriers on a position
+    output ``p = pi(x)`` or on the full state, of relative degree 1 or 2.
 
     Built by :func:`make_safety_filter`; call it as ``filt(x, u_ref) -> (FilterResult, h)``
     where ``h`` is the ``(k,)`` vector of barrier values at ``x``, or over many states with
-    :meth:`batch`. A filter on the default position with quadratic barriers and a linear
+    :meth:`batch`. Row ``j`` is ``L_f h_j + L_g h_j u >= -alpha(h_j)`` for a barrier of
+    relative degree 1 and, for relative degree 2 (``L_g h_j = 0``), the high-order CBF row
+    ``L_f psi_j + L_g psi_j u >= -alpha(psi_j)`` with ``psi_j = L_f h_j + alpha1 h_j``. A
+    filter on the default position with quadratic barriers of relative degree 1 and a linear
     class-K function evaluates its rows and (at most two rows, no bounds) its QP on Python
     floats, the checks of the inputs having been done when it was built.
     """
@@ -1168,13 +1172,19 @@ class SafetyFilter:
     u_max: np.ndarray | None = None
     method: str = "auto"
     disturbance_bound: float = 0.0
+    alpha1: float = 1.0
     _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         from .barriers import QuadraticBarrier
 
-        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha)
+        kinds = _barrier_kinds(self)
+        if any(kind != (False, 1, False) for kind in kinds):
+            object.__setattr__(self, "_kinds", kinds)
+        _check_relative_degrees(self, kinds)
+        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
                 and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
             # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
             quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
@@ -1190,22 +1200,18 @@ class SafetyFilter:
         lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
         if lo is False or hi is False:
             return None
-        lin = getattr(self.system, "linear", None)
+        lin = _linear_form(self.system)
         if lin is not None:
-            F, G = (np.asarray(M, dtype=float) for M in lin)
-            if F.shape != (n, n) or G.shape != (n, m) or not (np.all(np.isfinite(F)) and np.all(np.isfinite(G))):
-                raise CbfkitError(f"system.linear must be finite (F, G) of shapes ({n}, {n}), ({n}, {m}), "
-                                  f"got shapes {F.shape}, {G.shape}")
-            probe = np.linspace(0.5, 1.5, n)
-            if not (np.allclose(self.system.f(probe), F @ probe, rtol=1e-12, atol=1e-12)
-                    and np.allclose(self.system.g(probe), G, rtol=1e-12, atol=1e-12)):
-                raise CbfkitError("system.linear = (F, G) does not match f(x) = F x, g(x) = G at a probe state")
+            F, G = lin
             lin = (None if not F[:2].any() else F[:2].tolist(), G[:2].tolist())
         closed = lo is None and hi is None and m == 2 and len(self._quad) <= 2 and self.method in ("auto", "closed_form")
         return (n,), (m,), lo, hi, lin, closed
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(A, b, h)`` of the CBF rows at state ``x``."""
+        """``(A, b, h)`` of the CBF rows at state ``x``: ``A (k, m)``, ``b (k,)``, the barrier
+        values ``h (k,)``."""
+        if self._kinds is not None:
+            return self._general_rows(x)
         p = self.position(x)
         J = self.position_jacobian(x)          # (2, n)
         f, g = self.system.f(x), self.system.g(x)
@@ -1215,6 +1221,32 @@ class SafetyFilter:
         A, b = cbf_rows(Lfh, Lgh, self.alpha(h))
         if self.disturbance_bound:
             # robust CBF for x' = f + g u + d, ||d|| <= d_bar: worst case dh/dx . d = -||dh/dx|| d_bar
+            b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
+        return A, b, h
+
+    def _general_rows(self, x: np.ndarray):
+        """:meth:`rows` with barriers on the state or of relative degree 2: per barrier the
+        gradient ``dh/dx`` (``dh/dy J`` on the position), then for relative degree 2 the row of
+        ``psi = L_f h + alpha1 h`` in place of that of ``h``."""
+        kinds = self._kinds
+        pos = any(not st for st, _, _ in kinds)
+        p = self.position(x) if pos else None
+        J = self.position_jacobian(x) if pos else None
+        f, g = self.system.f(x), self.system.g(x)
+        k, n = len(kinds), self.system.n
+        h = np.array([float(bar.value(x if st else p)) for bar, (st, _, _) in zip(self.barriers, kinds)])
+        grads = np.array([np.asarray(bar.grad(x), dtype=float) if st else bar.grad(p) @ J
+                          for bar, (st, _, _) in zip(self.barriers, kinds)]).reshape(k, n)
+        Lf, Lg = grads @ f, grads @ g
+        z = h.copy()                                   # the argument of alpha: h, or psi
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(self.barriers, kinds)):
+            if rd == 2:
+                Lfh, Lf2h, LgLfh = _second_order(bar, st, lie2, x, p, J, f, g, grads[j], self.system)
+                z[j] = Lfh + self.alpha1 * h[j]        # psi_1 = L_f h + alpha_1 h
+                Lf[j] = Lf2h + self.alpha1 * Lfh       # L_f psi_1
+                Lg[j] = LgLfh                          # L_g psi_1 (L_g h = 0)
+        A, b = cbf_rows(Lf, Lg, self.alpha(z))
+        if self.disturbance_bound:                     # relative degree 1 only (checked when built)
             b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
         return A, b, h
 
@@ -1342,6 +1374,134 @@ class SafetyFilter:
         return rows, h
 
 
+def _linear_form(system) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(F (n, n), G (n, m))`` of ``system.linear`` (``f(x) = F x``, ``g(x) = G``), checked against
+    ``f`` and ``g`` at a probe state, or None when the system declares none."""
+    lin = getattr(system, "linear", None)
+    if lin is None:
+        return None
+    n, m = system.n, system.m
+    F, G = (np.asarray(M, dtype=float) for M in lin)
+    if F.shape != (n, n) or G.shape != (n, m) or not (np.all(np.isfinite(F)) and np.all(np.isfinite(G))):
+        raise CbfkitError(f"system.linear must be finite (F, G) of shapes ({n}, {n}), ({n}, {m}), "
+                          f"got shapes {F.shape}, {G.shape}")
+    probe = np.linspace(0.5, 1.5, n)
+    if not (np.allclose(system.f(probe), F @ probe, rtol=1e-12, atol=1e-12)
+            and np.allclose(system.g(probe), G, rtol=1e-12, atol=1e-12)):
+        raise CbfkitError("system.linear = (F, G) does not match f(x) = F x, g(x) = G at a probe state")
+    return F, G
+
+
+def _barrier_kinds(filt) -> tuple:
+    """Per barrier ``(on_state, relative_degree, uses_lie2)``, checked against the
+    :class:`cbfkit.barriers.Barrier` protocol (missing ``output`` / ``relative_degree``: the
+    position, 1) and against the filter (errors name ``barriers[j]`` or the filter's parameter)."""
+    from .barriers import OUTPUTS, check_relative_degree
+
+    kinds = []
+    for j, bar in enumerate(filt.barriers):
+        if not (callable(getattr(bar, "value", None)) and callable(getattr(bar, "grad", None))):
+            raise CbfkitError(f"barriers[{j}] must have value(y) and grad(y) (the cbfkit.barriers.Barrier "
+                              f"protocol), got {bar!r}")
+        out = getattr(bar, "output", "position")
+        if out not in OUTPUTS:
+            raise CbfkitError(f"barriers[{j}].output must be one of {OUTPUTS}, got {out!r}")
+        rd = check_relative_degree(getattr(bar, "relative_degree", 1), f"barriers[{j}].relative_degree")
+        lie2 = rd == 2 and callable(getattr(bar, "lie2", None))
+        if rd == 2:
+            if filt.disturbance_bound:
+                raise CbfkitError(f"disturbance_bound must be 0 with a barrier of relative degree 2 "
+                                  f"(barriers[{j}]): the robust term is for relative degree 1, "
+                                  f"got {filt.disturbance_bound!r}")
+            if not lie2:
+                if not callable(getattr(bar, "hess", None)):
+                    raise CbfkitError(f"barriers[{j}] has relative_degree 2 and needs hess(y) or lie2(x), "
+                                      f"got neither")
+                if out == "position" and filt.position is not _planar_position:
+                    raise CbfkitError(f"position must be the default (the first two state coordinates) for "
+                                      f"barriers[{j}], of relative degree 2 on the position given by hess; "
+                                      f"give it on the state (output='state') or with lie2")
+                if _linear_form(filt.system) is None:
+                    raise CbfkitError(f"system must be linear (system.linear = (F, G)) for barriers[{j}], of "
+                                      f"relative degree 2 given by hess (L_f^2 h needs df/dx); got "
+                                      f"{getattr(filt.system, 'name', filt.system)!r}: give the barrier lie2(x)")
+        kinds.append((out == "state", rd, lie2))
+    return tuple(kinds)
+
+
+def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
+    """``(L_f h, L_f^2 h, L_g L_f h (m,))`` of a barrier of relative degree 2 at ``x``: from the
+    barrier's ``lie2``, else from its Hessian and the linear ``f = F x``:
+    ``d(L_f h)/dx = H f + F^T dh/dx``, ``L_f^2 h = d(L_f h)/dx . f``, ``L_g L_f h = d(L_f h)/dx g``."""
+    if lie2:
+        Lfh, Lf2h, LgLfh = bar.lie2(x)
+        return float(Lfh), float(Lf2h), np.asarray(LgLfh, dtype=float).reshape(system.m)
+    H = np.asarray(bar.hess(x if on_state else p), dtype=float)
+    if not on_state:
+        H = J.T @ H @ J                              # the default position is linear: d^2 pi = 0
+    F = np.asarray(system.linear[0], dtype=float)
+    dLf = H @ f + gx @ F                             # d(L_f h)/dx
+    return float(gx @ f), float(dLf @ f), dLf @ g
+
+
+#: seeds of the random probe states of the build-time relative-degree check (besides a fixed one)
+_PROBE_SEEDS = (1, 2)
+
+
+def _check_relative_degrees(filt, kinds) -> None:
+    """At three probe states: a barrier of relative degree 1 must not have ``L_g h = 0`` at all of
+    them (the input would not enter its row), one of relative degree 2 must have ``L_g h = 0``
+    (to round-off) at each and ``L_g L_f h != 0`` at some. Probes at which a barrier or the
+    system cannot be evaluated (an exception or a non-finite value) are skipped."""
+    sysm, n = filt.system, filt.system.n
+    probes = [np.linspace(0.5, 1.5, n)] + [np.random.default_rng(s).uniform(-2.0, 2.0, n) for s in _PROBE_SEEDS]
+    seen = [[False, False, False] for _ in kinds]      # some probe: Lg h != 0, Lg h == 0 (grad != 0), LgLf h != 0
+    for x in probes:
+        try:
+            f, g = np.asarray(sysm.f(x), float), np.asarray(sysm.g(x), float)
+            pos = filt.position(x), np.asarray(filt.position_jacobian(x), float)
+        except Exception:        # noqa: BLE001  (a probe outside the system's domain)
+            continue
+        gnorm = float(np.linalg.norm(g))
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(filt.barriers, kinds)):
+            try:
+                y = x if st else pos[0]
+                gy = np.asarray(bar.grad(y), dtype=float)
+                if gy.shape != np.shape(y):
+                    raise CbfkitError(f"barriers[{j}].grad must return the shape of its output "
+                                      f"({'state' if st else 'position'}) {np.shape(y)}, got {gy.shape}")
+                gx = gy if st else gy @ pos[1]
+                Lgh = gx @ g
+                second = _second_order(bar, st, lie2, x, pos[0], pos[1], f, g, gx, sysm)[2] if rd == 2 else None
+            except CbfkitError:
+                raise
+            except Exception:    # noqa: BLE001
+                continue
+            gn = float(np.linalg.norm(gx))
+            if not (np.all(np.isfinite(Lgh)) and np.isfinite(gn)) or gn == 0.0:
+                continue
+            zero = bool(np.all(np.abs(Lgh) <= 1e-12 * gn * gnorm))
+            seen[j][0] |= not zero
+            seen[j][1] |= zero
+            if rd == 2 and not zero:
+                raise CbfkitError(
+                    f"barriers[{j}] has relative_degree 2 but L_g h = {np.round(Lgh, 6).tolist()} != 0 at the probe "
+                    f"state x = {np.round(x, 3).tolist()}: the input enters h' (relative degree 1 on "
+                    f"{getattr(sysm, 'name', 'this system')}); declare relative_degree=1")
+            if second is not None and np.all(np.isfinite(second)) and np.any(second != 0.0):
+                seen[j][2] = True
+    for j, (_, rd, _) in enumerate(kinds):
+        if rd == 1 and seen[j][1] and not seen[j][0]:
+            raise CbfkitError(
+                f"barriers[{j}] has relative_degree 1 but L_g h = 0 at every probe state (the input does not "
+                f"enter h' on {getattr(sysm, 'name', 'this system')}, so its row could not act); declare "
+                f"relative_degree=2 (e.g. disk(..., relative_degree=2))")
+        if rd == 2 and seen[j][1] and not seen[j][2]:
+            raise CbfkitError(
+                f"barriers[{j}] has relative_degree 2 but L_g L_f h = 0 at every probe state (relative degree "
+                f"above 2 on {getattr(sysm, 'name', 'this system')}: not supported)")
+
+
 def _lin_comb(coef, arrays) -> np.ndarray:
     """``sum_j coef_j arrays_j`` left to right over ``(N,)`` arrays, the terms with a coefficient
     exactly 0 left out and those with exactly 1 not multiplied: the same value as the full sum
@@ -1357,21 +1517,43 @@ def _lin_comb(coef, arrays) -> np.ndarray:
 
 def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
                        position_jacobian=None, u_min=None, u_max=None,
-                       method: str = "auto", disturbance_bound: float = 0.0) -> SafetyFilter:
-    """Factory for a relative-degree-one CBF-QP filter (Robotarium-style).
+                       method: str = "auto", disturbance_bound: float = 0.0,
+                       alpha1: float = 1.0) -> SafetyFilter:
+    """Factory for a CBF-QP filter (Robotarium-style) over barriers of relative degree 1 or 2.
 
     Parameters
     ----------
     system : :class:`cbfkit.dynamics.ControlAffine`
-    barriers : sequence of :class:`cbfkit.barriers.QuadraticBarrier` (already inflated)
-    alpha : float or callable  class-K function (a float means ``alpha(h) = alpha * h``)
+    barriers : sequence of :class:`cbfkit.barriers.Barrier` (e.g. :func:`~cbfkit.barriers.disk`,
+        already inflated, or :class:`~cbfkit.barriers.FunctionBarrier`); each is checked against
+        ``system`` here (a declared relative degree the system does not have is an error)
+    alpha : float or callable  class-K function of the last row (a float means
+        ``alpha(h) = alpha * h``, 1/s): applied to ``h`` (relative degree 1) or ``psi_1``
+    alpha1 : float > 0  gain (1/s) of ``psi_1 = L_f h + alpha1 h`` for relative degree 2
+        (poles ``-alpha1`` and ``-alpha`` of the exponential CBF); unused otherwise
     position : ``x -> (2,)``; default the first two state coordinates
     position_jacobian : ``x -> (2, n)``; default ``[I 0]``
     disturbance_bound : float >= 0
         Bound ``d_bar`` on an additive disturbance ``x' = f + g u + d``, ``||d|| <= d_bar``;
-        each row is tightened by ``||dh/dx|| d_bar`` (a robust CBF). 0 gives the nominal filter.
+        each row is tightened by ``||dh/dx|| d_bar`` (a robust CBF; relative degree 1 only).
+        0 gives the nominal filter.
+
+    Examples
+    --------
+    A disk of radius 0.5 m, 1 m ahead of a double integrator ``(x, y, vx, vy)`` moving at 0.5 m/s
+    towards it: ``h = ||p - c||^2 - r^2`` has relative degree 2, and the row of
+    ``psi_1 = h' + alpha1 h`` brakes the nominal zero input.
+
+    >>> import numpy as np
+    >>> import cbfkit
+    >>> post = cbfkit.disk((1.0, 0.0), 0.5, relative_degree=2)
+    >>> filt = cbfkit.make_safety_filter(cbfkit.double_integrator(), [post], alpha=2.0, alpha1=2.0)
+    >>> res, h = filt(np.array([0.0, 0.0, 0.5, 0.0]), np.zeros(2))
+    >>> res.status, res.u.tolist(), h.tolist()
+    ('optimal', [-0.25, 0.0], [0.75])
     """
     disturbance_bound = check_positive("disturbance_bound", disturbance_bound, allow_zero=True)
+    alpha1 = check_positive("alpha1", alpha1)
     if len(barriers) == 0:
         raise CbfkitError("barriers must contain at least one barrier")
     if position is None:
@@ -1383,7 +1565,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     if u_min is not None and u_max is not None and np.any(u_min > u_max):
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,
-                        u_min, u_max, method, disturbance_bound)
+                        u_min, u_max, method, disturbance_bound, alpha1)
 
 
 from .kkt import clf_cbf_qp  # noqa: E402,F401  (paper A eqs. 34-50)

@@ -13,7 +13,7 @@ import pytest
 
 from cbfkit import qp
 from cbfkit.barriers import disk, ellipse
-from cbfkit.dynamics import ControlAffine, double_integrator, single_integrator, unicycle
+from cbfkit.dynamics import ControlAffine, single_integrator, unicycle
 from cbfkit.errors import CbfkitError
 from cbfkit.qp import (EXACT_RTOL, FilterResult, cbf_qp, cbf_qp_batch, make_safety_filter,
                        satisfies_rows)
@@ -246,10 +246,19 @@ def _generic(filt, x, u_ref):
     return cbf_qp(u_ref, A, b, filt.u_min, filt.u_max, method=filt.method), h
 
 
+def _drifting_integrator() -> ControlAffine:
+    """``p' = v + u``, ``v' = u``: linear, with a drift in the position rows (``F[:2] != 0``) and
+    the input entering ``p'`` (relative degree 1 for a position barrier; the double integrator's
+    position barriers have relative degree 2, a filter of relative degree 1 on them is refused)."""
+    F = np.zeros((4, 4)); F[0, 2] = F[1, 3] = 1.0
+    G = np.vstack([np.eye(2), np.eye(2)])
+    return ControlAffine("drifting", 4, 2, lambda x: F @ x, lambda x: G.copy(), linear=(F, G))
+
+
 @pytest.mark.parametrize("system,nb,dbar,bounds", [
     (single_integrator(2), 1, 0.0, False), (single_integrator(2), 2, 0.3, False),
     (single_integrator(2), 3, 0.0, False), (single_integrator(2), 2, 0.0, True),
-    (unicycle(), 2, 0.0, False), (double_integrator(), 2, 0.0, False), (double_integrator(), 1, 0.2, True)])
+    (unicycle(), 2, 0.0, False), (_drifting_integrator(), 2, 0.0, False), (_drifting_integrator(), 1, 0.2, True)])
 def test_safety_filter_paths_agree(system, nb, dbar, bounds):
     lim = dict(u_min=-1.5, u_max=1.5) if bounds else {}
     filt = make_safety_filter(system, BARS[:nb], 1.3, disturbance_bound=dbar, **lim)

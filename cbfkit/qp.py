@@ -58,6 +58,41 @@ class FilterResult:
         return self.status == OPTIMAL
 
 
+class _Built:
+    """The fields ``u``, ``active`` and ``multipliers`` of a :class:`FilterResult` from the
+    per-call float closed form (:func:`_pack_m2`), which holds its floats in ``_lazy``: the array
+    is built when first read and stored in the instance (a non-data descriptor, so later reads,
+    and every read of a result built with its arrays, are plain attribute reads)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, cls=None):
+        if obj is None:
+            return self
+        d = obj.__dict__
+        try:
+            x0, x1, code, mult, k = d["_lazy"]
+        except KeyError:
+            raise AttributeError(self.name) from None
+        name = self.name
+        if name == "u":
+            v = _array([x0, x1])
+        elif name == "active":
+            v = _ACTIVE_BY_CODE[k][code].copy()
+        else:
+            v = _ZEROS[k].copy() if mult is None else _array(mult)
+        d[name] = v
+        return v
+
+
+for _name in ("u", "active", "multipliers"):
+    setattr(FilterResult, _name, _Built(_name))
+del _name
+
+
 @dataclass(frozen=True)
 class LinearAlpha:
     """Extended class-K function ``alpha(h) = gain * h`` (gain > 0, 1/s); a callable.
@@ -295,30 +330,42 @@ def _closed_form_m2(u0: float, u1: float, A: list, b: list) -> FilterResult | No
     first stage decides nothing: some ``b_i - a_i . u_ref`` is not finite (so some input is NaN
     or inf, or the products overflow), or no candidate passes (an infeasible QP, a zero row,
     extreme scales); the caller then takes the validated path (:func:`_closed_form_floats`,
-    which also decides infeasibility, or the named error)."""
-    au0, au1 = abs(u0), abs(u1)
+    which also decides infeasibility, or the named error). The work is done by :func:`_cf1`
+    (one row) and :func:`_cf2` (two rows) on the rows' floats."""
     if len(A) == 1:
         (a0, a1), = A
-        b0 = b[0]
-        v = b0 - (a0 * u0 + a1 * u1)
-        if not -_INF < v < _INF:
-            return None
-        if v <= 0.0 or v <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)):
-            return _pack_m2(u0, u1, -1, None, 1)
-        n2 = a0 * a0 + a1 * a1
-        if not 1e-300 < n2 < _INF:
-            return None
-        lam = v / n2
-        x0, x1 = u0 + lam * a0, u1 + lam * a1
-        if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
-            return None
-        s = (a0 * x0 + a1 * x1) - b0
-        w0, w1 = abs(x0), abs(x1)
-        if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
-            return _pack_m2(x0, x1, 0, [lam], 1)
-        return None
+        return _cf1(u0, u1, a0, a1, b[0])
     (a0, a1), (c0, c1) = A
     b0, b1 = b
+    return _cf2(u0, u1, a0, a1, b0, c0, c1, b1)
+
+
+def _cf1(u0: float, u1: float, a0: float, a1: float, b0: float) -> FilterResult | None:
+    """:func:`_closed_form_m2` for the one row ``a0 u0 + a1 u1 >= b0``."""
+    au0, au1 = abs(u0), abs(u1)
+    v = b0 - (a0 * u0 + a1 * u1)
+    if not -_INF < v < _INF:
+        return None
+    if v <= 0.0 or v <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)):
+        return _pack_m2(u0, u1, -1, None, 1)
+    n2 = a0 * a0 + a1 * a1
+    if not 1e-300 < n2 < _INF:
+        return None
+    lam = v / n2
+    x0, x1 = u0 + lam * a0, u1 + lam * a1
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return None
+    s = (a0 * x0 + a1 * x1) - b0
+    w0, w1 = abs(x0), abs(x1)
+    if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
+        return _pack_m2(x0, x1, 0, [lam], 1)
+    return None
+
+
+def _cf2(u0: float, u1: float, a0: float, a1: float, b0: float, c0: float, c1: float,
+         b1: float) -> FilterResult | None:
+    """:func:`_closed_form_m2` for the two rows ``a . u >= b0``, ``c . u >= b1``."""
+    au0, au1 = abs(u0), abs(u1)
     v0 = b0 - (a0 * u0 + a1 * u1)
     v1 = b1 - (c0 * u0 + c1 * u1)
     if not (-_INF < v0 < _INF and -_INF < v1 < _INF):
@@ -390,13 +437,13 @@ _array = np.array
 
 def _pack_m2(x0: float, x1: float, code: int, mult: list | None, k: int) -> FilterResult:
     """:func:`_pack_closed` for ``m = 2`` (``mult`` None: all zero; ``method`` and ``retries``
-    are the class defaults ``"closed_form"`` and 0)."""
+    are the class defaults ``"closed_form"`` and 0), with the arrays ``u``, ``active`` and
+    ``multipliers`` built when first read (:meth:`FilterResult.__getattr__`): the same values,
+    without the cost of three small arrays per call when a caller reads only ``u`` or ``ok``."""
     r = _new_result(FilterResult)
     d = r.__dict__
-    d["u"] = _array([x0, x1])
     d["status"] = OPTIMAL
-    d["active"] = _ACTIVE_BY_CODE[k][code].copy()
-    d["multipliers"] = _ZEROS[k].copy() if mult is None else _array(mult)
+    d["_lazy"] = (x0, x1, code, mult, k)
     return r
 
 
@@ -1205,7 +1252,11 @@ class SafetyFilter:
             F, G = lin
             lin = (None if not F[:2].any() else F[:2].tolist(), G[:2].tolist())
         closed = lo is None and hi is None and m == 2 and len(self._quad) <= 2 and self.method in ("auto", "closed_form")
-        return (n,), (m,), lo, hi, lin, closed
+        fused = None
+        if closed and lin is not None and len(self._quad) in (1, 2):
+            (g00, g01), (g10, g11) = lin[1]
+            fused = (lin[0], g00, g01, g10, g11, self.alpha.gain, self.disturbance_bound, self._quad)
+        return (n,), (m,), lo, hi, lin, closed, fused
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(A, b, h)`` of the CBF rows at state ``x``: ``A (k, m)``, ``b (k,)``, the barrier
@@ -1286,6 +1337,10 @@ class SafetyFilter:
             xl, ul = x.tolist(), u_ref.tolist()
             t = sum(xl) + sum(ul)
             if t - t == 0.0:                   # finite (an overflowing sum: the checks below)
+                if plan[6] is not None:        # linear system, m = 2, 1-2 rows, no bounds
+                    out = _fused_m2(plan[6], xl, ul)
+                    if out is not None:
+                        return out
                 A, b, h = self._float_rows(x, xl)
                 if plan[5]:                    # m = 2, <= 2 rows, no bounds: unrolled closed form
                     r = _closed_form_m2(ul[0], ul[1], A, b)
@@ -1372,6 +1427,38 @@ class SafetyFilter:
                 bi = bi + np.hypot(gx, gy) * dbar
             rows.append((_lin_comb((g0[0], g1[0]), (gx, gy)), _lin_comb((g0[1], g1[1]), (gx, gy)), bi))   # L_g h
         return rows, h
+
+
+def _fused_m2(c: tuple, xl: list, ul: list):
+    """:meth:`SafetyFilter._float_rows` and :func:`_closed_form_m2` in one pass for a linear system
+    with ``m = 2`` and one or two quadratic barriers (``c``: the constants of the plan): the same
+    expressions in the same order (the same bits), the rows kept as floats. Returns
+    ``(FilterResult, h)``, or ``None`` when the unrolled closed form decides nothing (the caller
+    then takes the general float path)."""
+    F, g00, g01, g10, g11, gain, dbar, quad = c
+    if F is None:
+        f0 = f1 = 0.0
+    else:
+        f0, f1 = sum(map(mul, F[0], xl)), sum(map(mul, F[1], xl))
+    px, py = xl[0], xl[1]
+    rows = []
+    for cx, cy, e00, e01, e10, e11, r2 in quad:
+        dx, dy = px - cx, py - cy
+        ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy      # E (p - c)
+        hi = dx * ex + dy * ey - r2
+        gx, gy = 2.0 * ex, 2.0 * ey                            # dh/dp
+        bi = -(gx * f0 + gy * f1 + gain * hi)                  # -(L_f h + alpha(h))
+        if dbar:
+            bi += math.hypot(gx, gy) * dbar
+        rows += (gx * g00 + gy * g10, gx * g01 + gy * g11, bi, hi)     # L_g h, b, h
+    u0, u1 = ul
+    if len(rows) == 4:
+        a0, a1, b0, h0 = rows
+        r = _cf1(u0, u1, a0, a1, b0)
+        return None if r is None else (r, _array([h0]))
+    a0, a1, b0, h0, c0, c1, b1, h1 = rows
+    r = _cf2(u0, u1, a0, a1, b0, c0, c1, b1)
+    return None if r is None else (r, _array([h0, h1]))
 
 
 def _linear_form(system) -> tuple[np.ndarray, np.ndarray] | None:

@@ -517,3 +517,44 @@ def test_feasible_u_ref_skips_daqp_with_its_bits():
         np.testing.assert_allclose(d.multipliers, 0.0, atol=1e-12)
         n_short += r.method == "closed_form"
     assert n_short > 500
+
+
+# ---------------------------------------------------------------- per-call speed paths (issue 12)
+def _bits(r):
+    return (r.status, r.method, r.retries, None if r.u is None else r.u.tobytes(), r.active.tobytes(),
+            r.multipliers.tobytes(), r.u is None or r.u.dtype == np.float64)
+
+
+@pytest.mark.parametrize("nb", [1, 2])
+def test_fused_filter_path_has_the_bits_of_the_float_rows_and_closed_form(nb):
+    """SafetyFilter's fused per-call path (rows and closed form in one pass, lazily built arrays)
+    returns exactly what its float rows and the general float closed form return."""
+    for system in (single_integrator(2), _drifting_integrator()):
+        for dbar in (0.0, 0.3):
+            filt = make_safety_filter(system, BARS[1:1 + nb] if nb == 1 else BARS[:nb], 1.3, disturbance_bound=dbar)
+            assert filt._plan[6] is not None
+            rng = np.random.default_rng(nb)
+            X = np.column_stack([rng.uniform(-4, 4, (300, 2)), rng.uniform(-3, 3, (300, system.n - 2))])
+            for x, u in zip(X, rng.normal(size=(300, 2)) * 3):
+                r, h = filt(x, u)
+                A, b, hl = filt._float_rows(x, x.tolist())
+                ref = qp._pack_closed(qp._closed_form_floats(u.tolist(), A, b), nb)
+                assert _bits(r) == _bits(ref) and h.tobytes() == np.array(hl).tobytes()
+                r2 = cbf_qp(u, np.array(A), np.array(b))
+                assert _bits(r2) == _bits(ref)
+
+
+def test_lazily_built_results_behave_as_results():
+    from dataclasses import asdict
+    import pickle
+
+    r = cbf_qp(np.array([1.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([0.5]))
+    assert "u" not in vars(r)                                 # built on first read
+    assert r.u.tolist() == [-0.5, 0.0] and "u" in vars(r) and r.u is r.u
+    s = pickle.loads(pickle.dumps(cbf_qp(np.array([1.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([0.5]))))
+    assert asdict(s)["multipliers"].tolist() == [1.5] and s.active.tolist() == [True]
+    assert replace(s, retries=2).retries == 2 and replace(s, retries=2).u.tolist() == [-0.5, 0.0]
+    with pytest.raises(AttributeError):
+        r.u = np.zeros(2)
+    plain = FilterResult(np.zeros(2), "optimal")
+    assert plain.active.shape == (0,) and plain.u.tolist() == [0.0, 0.0]

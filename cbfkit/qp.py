@@ -563,7 +563,9 @@ def _accept_m2(x0, x1, au0, au1, rows) -> np.ndarray:
     w0, w1 = np.maximum(np.abs(x0), au0), np.maximum(np.abs(x1), au1)
     for a0, a1, bi, ab0, ab1, abi in rows:
         slack = (a0 * x0 + a1 * x1) - bi
-        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))))
+        # (slack >= 0) | ((slack > -inf) & (-slack <= tol)) of _accept_c, with one test less: the
+        # tolerance is >= 0 (not NaN) wherever x is finite, so slack >= 0 passes -slack <= tol
+        ok &= (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))) & (slack > -np.inf)
     return ok
 
 
@@ -583,9 +585,20 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
     with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
         au0, au1 = np.abs(u0), np.abs(u1)
         V, done = [], None
+        t = np.empty(n)
         for a0, a1, bi in rows:          # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
-            v = bi - (a0 * u0 + a1 * u1)
-            feas = (v <= 0) | (v <= EXACT_RTOL * (np.abs(bi) + (np.abs(a0) * au0 + np.abs(a1) * au1)))
+            # v = b - (a0 u0 + a1 u1) and the test (v <= 0) | (v <= RTOL (|b| + (|a0| |u0| + |a1| |u1|)))
+            # in place; the tolerance is finite and >= 0 or inf, so v <= 0 passes its second half
+            v = a0 * u0
+            v += np.multiply(a1, u1, out=t)
+            np.subtract(bi, v, out=v)
+            r = np.abs(a0)
+            r *= au0
+            r += np.multiply(np.abs(a1, out=t), au1, out=t)
+            np.abs(bi, out=t)
+            t += r
+            t *= EXACT_RTOL
+            feas = v <= t
             V.append(v)
             done = feas if done is None else done & feas
         idx = np.flatnonzero(~done)
@@ -598,14 +611,22 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             R.append((r0, r1, rb, np.abs(r0), np.abs(r1), np.abs(rb), v[idx], r0 * r0 + r1 * r1))
         chk = [r[:6] for r in R]
         open_ = np.ones(idx.size, bool)
-        cands = []
         for i, (r0, r1, _, _, _, _, v, n2) in enumerate(R):           # row i alone
             valid = (v > 0) & (n2 > 1e-300) & (n2 < np.inf)
             lam = np.where(valid, v / np.where(valid, n2, 1.0), 0.0)
-            cands.append((valid, i, lambda lam=lam, r0=r0, r1=r1: (s0 + lam * r0, s1 + lam * r1),
-                          [lam if j == i else None for j in range(k)]))
-        if k == 2:                                                        # both rows
-            (a0, a1, _, _, _, _, v0, n0), (c0, c1, _, _, _, _, v1, n1) = R
+            take = open_ & valid
+            if not take.any():
+                continue
+            x0, x1 = s0 + lam * r0, s1 + lam * r1
+            take &= _accept_m2(x0, x1, as0, as1, chk)
+            j = idx[take]
+            U[j, 0], U[j, 1] = x0[take], x1[take]
+            act[j] = _ACT_ROWS[k][i]
+            mult[j, i] = lam[take]
+            open_ &= ~take
+        o = np.flatnonzero(open_) if k == 2 else ()
+        if len(o):                    # both rows, on the instances still open (elementwise the same)
+            (a0, a1, _, _, _, _, v0, n0), (c0, c1, _, _, _, _, v1, n1) = [[x[o] for x in r] for r in R]
             g01 = a0 * c0 + a1 * c1
             det = n0 * n1 - g01 * g01
             valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
@@ -613,20 +634,14 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             l0 = (n1 * v0 - g01 * v1) / d
             l1 = (n0 * v1 - g01 * v0) / d
             valid &= (l0 >= 0) & (l1 >= 0)
-            cands.append((valid, 2, lambda: (s0 + l0 * a0 + l1 * c0, s1 + l0 * a1 + l1 * c1), [l0, l1]))
-        for valid, code, point, mu in cands:
-            take = open_ & valid
-            if not take.any():
-                continue
-            x0, x1 = point()
-            take &= _accept_m2(x0, x1, as0, as1, chk)
-            j = idx[take]
-            U[j, 0], U[j, 1] = x0[take], x1[take]
-            act[j] = _ACT_ROWS[k][code]
-            for c, lam in enumerate(mu):
-                if lam is not None:
-                    mult[j, c] = lam[take]
-            open_ &= ~take
+            if valid.any():
+                x0, x1 = s0[o] + l0 * a0 + l1 * c0, s1[o] + l0 * a1 + l1 * c1
+                take = valid & _accept_m2(x0, x1, as0[o], as1[o], [[x[o] for x in r] for r in chk])
+                j = idx[o[take]]
+                U[j, 0], U[j, 1] = x0[take], x1[take]
+                act[j] = _ACT_ROWS[k][2]
+                mult[j, 0], mult[j, 1] = l0[take], l1[take]
+                open_[o[take]] = False
         rest = idx[open_]
         if rest.size:                  # the unit-row stage and infeasibility: the general batch
             A = np.stack([np.stack([r[0][rest], r[1][rest]], axis=1) for r in rows], axis=1)

@@ -1446,8 +1446,8 @@ class SafetyFilter:
 
 def _fused_m2(c: tuple, xl: list, ul: list):
     """:meth:`SafetyFilter._float_rows` and :func:`_closed_form_m2` in one pass for a linear system
-    with ``m = 2`` and one or two quadratic barriers (``c``: the constants of the plan): the same
-    expressions in the same order (the same bits), the rows kept as floats. Returns
+    with ``m = 2`` and one or two quadratic barriers (``c``: the constants of the plan), unrolled:
+    the same expressions in the same order (the same bits), the rows kept as floats. Returns
     ``(FilterResult, h)``, or ``None`` when the unrolled closed form decides nothing (the caller
     then takes the general float path)."""
     F, g00, g01, g10, g11, gain, dbar, quad = c
@@ -1456,23 +1456,28 @@ def _fused_m2(c: tuple, xl: list, ul: list):
     else:
         f0, f1 = sum(map(mul, F[0], xl)), sum(map(mul, F[1], xl))
     px, py = xl[0], xl[1]
-    rows = []
-    for cx, cy, e00, e01, e10, e11, r2 in quad:
-        dx, dy = px - cx, py - cy
-        ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy      # E (p - c)
-        hi = dx * ex + dy * ey - r2
-        gx, gy = 2.0 * ex, 2.0 * ey                            # dh/dp
-        bi = -(gx * f0 + gy * f1 + gain * hi)                  # -(L_f h + alpha(h))
-        if dbar:
-            bi += math.hypot(gx, gy) * dbar
-        rows += (gx * g00 + gy * g10, gx * g01 + gy * g11, bi, hi)     # L_g h, b, h
     u0, u1 = ul
-    if len(rows) == 4:
-        a0, a1, b0, h0 = rows
+    cx, cy, e00, e01, e10, e11, r2 = quad[0]                   # barrier 0
+    dx, dy = px - cx, py - cy
+    ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy          # E (p - c)
+    h0 = dx * ex + dy * ey - r2
+    gx, gy = 2.0 * ex, 2.0 * ey                                # dh/dp
+    b0 = -(gx * f0 + gy * f1 + gain * h0)                      # -(L_f h + alpha(h))
+    if dbar:
+        b0 += math.hypot(gx, gy) * dbar
+    a0, a1 = gx * g00 + gy * g10, gx * g01 + gy * g11          # L_g h
+    if len(quad) == 1:
         r = _cf1(u0, u1, a0, a1, b0)
         return None if r is None else (r, _array([h0]))
-    a0, a1, b0, h0, c0, c1, b1, h1 = rows
-    r = _cf2(u0, u1, a0, a1, b0, c0, c1, b1)
+    cx, cy, e00, e01, e10, e11, r2 = quad[1]                   # barrier 1, the same expressions
+    dx, dy = px - cx, py - cy
+    ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy
+    h1 = dx * ex + dy * ey - r2
+    gx, gy = 2.0 * ex, 2.0 * ey
+    b1 = -(gx * f0 + gy * f1 + gain * h1)
+    if dbar:
+        b1 += math.hypot(gx, gy) * dbar
+    r = _cf2(u0, u1, a0, a1, b0, gx * g00 + gy * g10, gx * g01 + gy * g11, b1)
     return None if r is None else (r, _array([h0, h1]))
 
 

@@ -148,11 +148,13 @@ def main(argv=None) -> list[dict]:
         Xc, Uc, Ac, bc = X[:n_call], U[:n_call], A[:n_call], b[:n_call]
         meth = {"ours": lambda: [qp.cbf_qp(Uc[i], Ac[i], bc[i]) for i in range(n_call)],
                 "daqp": daqp_direct(Uc, Ac, bc),
-                "ours_filter": lambda: [new_f(Xc[i], Uc[i]) for i in range(n_call)]}
+                "ours_filter": lambda: [new_f(Xc[i], Uc[i]) for i in range(n_call)],
+                "ours_filter_u": lambda: [new_f(Xc[i], Uc[i])[0].u for i in range(n_call)]}
         if old is not None:
             old_f = old.make_safety_filter(si, bars, 1.0)
             meth["old"] = lambda: [old.cbf_qp(Uc[i], Ac[i], bc[i]) for i in range(n_call)]
             meth["old_filter"] = lambda: [old_f(Xc[i], Uc[i]) for i in range(n_call)]
+            meth["old_filter_u"] = lambda: [old_f(Xc[i], Uc[i])[0].u for i in range(n_call)]
             err = max(float(np.abs(qp.cbf_qp(Uc[i], Ac[i], bc[i]).u - old.cbf_qp(Uc[i], Ac[i], bc[i]).u).max())
                       for i in range(n_call))
             assert err <= 1e-12, f"fast path differs from today's by {err}"
@@ -162,6 +164,9 @@ def main(argv=None) -> list[dict]:
             rows.append(row(f"cbf_qp per call, {lbl}, vs today's cbf_qp", t["ours"], t["old"], "us", 3.0))
             rows.append(row(f"SafetyFilter per call, {lbl}, vs today's SafetyFilter", t["ours_filter"],
                             t["old_filter"], "us", 3.0))
+            # the same calls reading the filtered input (a result's arrays may be built on first read)
+            rows.append(row(f"SafetyFilter per call reading .u, {lbl}, vs today's", t["ours_filter_u"],
+                            t["old_filter_u"], "us", 3.0))
         rows.append(row(f"cbf_qp per call, {lbl}, vs DAQP direct (limit)", t["ours"], t["daqp"], "us", 3.0))
 
         # batched: 10^4 states, rows + QP

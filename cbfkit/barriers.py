@@ -37,8 +37,8 @@ class Barrier(Protocol):
       :func:`ellipse` act on it;
     * ``"state"``: ``y = x``, the full state ``(n,)`` (:class:`FunctionBarrier`'s default).
 
-    Methods and attributes
-    ----------------------
+    Its members:
+
     value(y) -> float
         ``h(y)``; negative in the unsafe set.
     grad(y) -> ``(d,)``
@@ -50,6 +50,7 @@ class Barrier(Protocol):
         CBF, ``psi_1 = L_f h + alpha_1 h`` and ``L_f psi_1 + L_g psi_1 u >= -alpha(psi_1)``
         (Xiao & Belta 2019; Nguyen & Sreenath 2016).
     output : ``"position"`` or ``"state"``
+        The output ``y`` that ``value``, ``grad`` and ``hess`` take (see above).
     hess(y) -> ``(d, d)``  (relative degree 2)
         ``d^2h/dy^2``; the filter then needs ``f(x) = F x`` linear (``system.linear``), for
         ``L_f^2 h = f^T H f + dh/dx F f`` and ``L_g L_f h = f^T H g + dh/dx F g``.

@@ -11,7 +11,7 @@ import pytest
 import cbfkit
 
 # the modules whose docstrings hold the examples of the top-level API (book/api.md)
-DOCTEST_MODULES = ["cbfkit", "cbfkit.dynamics", "cbfkit.barriers"]
+DOCTEST_MODULES = ["cbfkit", "cbfkit.dynamics", "cbfkit.barriers", "cbfkit.qp"]
 HEAVY = ("casadi", "jax", "cvxpy", "matplotlib")
 
 

@@ -74,7 +74,7 @@ class _Built:
             return self
         d = obj.__dict__
         try:
-            x0, x1, code, mult, k = d["_lazy"]
+            x0, x1, code, l0, l1, k = d["_lazy"]
         except KeyError:
             raise AttributeError(self.name) from None
         name = self.name
@@ -83,7 +83,7 @@ class _Built:
         elif name == "active":
             v = _ACTIVE_BY_CODE[k][code].copy()
         else:
-            v = _ZEROS[k].copy() if mult is None else _array(mult)
+            v = _ZEROS[k].copy() if l0 is None else _array([l0] if k == 1 else [l0, l1])
         d[name] = v
         return v
 
@@ -347,7 +347,7 @@ def _cf1(u0: float, u1: float, a0: float, a1: float, b0: float) -> FilterResult 
     if not -_INF < v < _INF:
         return None
     if v <= 0.0 or v <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)):
-        return _pack_m2(u0, u1, -1, None, 1)
+        return _pack_m2(u0, u1, -1, None, None, 1)
     n2 = a0 * a0 + a1 * a1
     if not 1e-300 < n2 < _INF:
         return None
@@ -358,7 +358,7 @@ def _cf1(u0: float, u1: float, a0: float, a1: float, b0: float) -> FilterResult 
     s = (a0 * x0 + a1 * x1) - b0
     w0, w1 = abs(x0), abs(x1)
     if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
-        return _pack_m2(x0, x1, 0, [lam], 1)
+        return _pack_m2(x0, x1, 0, lam, None, 1)
     return None
 
 
@@ -372,18 +372,18 @@ def _cf2(u0: float, u1: float, a0: float, a1: float, b0: float, c0: float, c1: f
         return None
     if ((v0 <= 0.0 or v0 <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)))
             and (v1 <= 0.0 or v1 <= EXACT_RTOL * (abs(b1) + (abs(c0) * au0 + abs(c1) * au1)))):
-        return _pack_m2(u0, u1, -1, None, 2)
+        return _pack_m2(u0, u1, -1, None, None, 2)
     n0, n1 = a0 * a0 + a1 * a1, c0 * c0 + c1 * c1
     if v0 > 0 and 1e-300 < n0 < _INF:           # row 0 alone
         lam = v0 / n0
         x0, x1 = u0 + lam * a0, u1 + lam * a1
         if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-            return _pack_m2(x0, x1, 0, [lam, 0.0], 2)
+            return _pack_m2(x0, x1, 0, lam, 0.0, 2)
     if v1 > 0 and 1e-300 < n1 < _INF:           # row 1 alone
         lam = v1 / n1
         x0, x1 = u0 + lam * c0, u1 + lam * c1
         if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-            return _pack_m2(x0, x1, 1, [0.0, lam], 2)
+            return _pack_m2(x0, x1, 1, 0.0, lam, 2)
     g01 = a0 * c0 + a1 * c1
     det = n0 * n1 - g01 * g01
     if -_INF < det < _INF and det > 1e-14 * n0 * n1:
@@ -392,7 +392,7 @@ def _cf2(u0: float, u1: float, a0: float, a1: float, b0: float, c0: float, c1: f
         if l0 >= 0 and l1 >= 0:
             x0, x1 = u0 + l0 * a0 + l1 * c0, u1 + l0 * a1 + l1 * c1
             if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-                return _pack_m2(x0, x1, 2, [l0, l1], 2)
+                return _pack_m2(x0, x1, 2, l0, l1, 2)
     return None
 
 
@@ -435,15 +435,16 @@ _ACTIVE_BY_CODE = {1: [_ACTIVE[1, 0], _ACTIVE[1, -1]],
 _array = np.array
 
 
-def _pack_m2(x0: float, x1: float, code: int, mult: list | None, k: int) -> FilterResult:
-    """:func:`_pack_closed` for ``m = 2`` (``mult`` None: all zero; ``method`` and ``retries``
-    are the class defaults ``"closed_form"`` and 0), with the arrays ``u``, ``active`` and
-    ``multipliers`` built when first read (:meth:`FilterResult.__getattr__`): the same values,
-    without the cost of three small arrays per call when a caller reads only ``u`` or ``ok``."""
+def _pack_m2(x0: float, x1: float, code: int, l0: float | None, l1: float | None, k: int) -> FilterResult:
+    """:func:`_pack_closed` for ``m = 2``: the point ``(x0, x1)``, the active code, the multipliers
+    ``l0`` (and ``l1`` for ``k = 2``; ``l0`` None: all zero); ``method`` and ``retries`` are the
+    class defaults ``"closed_form"`` and 0. The arrays ``u``, ``active`` and ``multipliers`` are
+    built when first read (:class:`_Built`): the same values, without the cost of three small
+    arrays per call when a caller reads only ``u`` or ``ok``."""
     r = _new_result(FilterResult)
     d = r.__dict__
     d["status"] = OPTIMAL
-    d["_lazy"] = (x0, x1, code, mult, k)
+    d["_lazy"] = (x0, x1, code, l0, l1, k)        # floats only (a tuple the GC then untracks)
     return r
 
 
@@ -1350,12 +1351,15 @@ class SafetyFilter:
         if (plan is not None and type(x) is _ND and type(u_ref) is _ND and x.dtype is _F64
                 and u_ref.dtype is _F64 and x.shape == plan[0] and u_ref.shape == plan[1]):
             xl, ul = x.tolist(), u_ref.tolist()
-            t = sum(xl) + sum(ul)
+            t = sum(xl)
+            if plan[6] is not None and t - t == 0.0:
+                # linear system, m = 2, 1-2 rows, no bounds; a u_ref that is not finite makes some
+                # b_i - a_i . u_ref non-finite, which the closed form declines (checked below)
+                out = _fused_m2(plan[6], xl, ul)
+                if out is not None:
+                    return out
+            t += sum(ul)
             if t - t == 0.0:                   # finite (an overflowing sum: the checks below)
-                if plan[6] is not None:        # linear system, m = 2, 1-2 rows, no bounds
-                    out = _fused_m2(plan[6], xl, ul)
-                    if out is not None:
-                        return out
                 A, b, h = self._float_rows(x, xl)
                 if plan[5]:                    # m = 2, <= 2 rows, no bounds: unrolled closed form
                     r = _closed_form_m2(ul[0], ul[1], A, b)

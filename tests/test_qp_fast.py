@@ -558,3 +558,14 @@ def test_lazily_built_results_behave_as_results():
         r.u = np.zeros(2)
     plain = FilterResult(np.zeros(2), "optimal")
     assert plain.active.shape == (0,) and plain.u.tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize("nb", [1, 2])
+def test_fused_filter_path_keeps_the_named_errors(nb):
+    filt = make_safety_filter(single_integrator(2), BARS[:nb], 1.0)
+    for bad in ([np.nan, 0.0], [0.0, np.inf], [np.inf, -np.inf], [-np.inf, 1.0]):
+        with pytest.raises(CbfkitError, match="u_ref"):
+            filt(np.array([2.0, 0.3]), np.array(bad))
+    for bad in ([np.nan, 0.0], [0.0, -np.inf]):
+        with pytest.raises(CbfkitError, match="x"):
+            filt(np.array(bad), np.zeros(2))

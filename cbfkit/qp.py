@@ -3,18 +3,21 @@
     u*(x) = argmin_u ||u - u_ref||^2   s.t.   a_i . u >= b_i  (i = 1..k),   u_min <= u <= u_max
 
 with one row per barrier, ``a_i = L_g h_i(x)`` and ``b_i = -(L_f h_i(x) + alpha(h_i(x)))``
-(the CBF condition ``L_f h + L_g h u + alpha(h) >= 0``). Without input bounds and with at
+(the CBF condition ``L_f h + L_g h u + alpha(h) >= 0``); for a barrier of relative degree 2
+the same row for ``psi = L_f h + alpha1 h`` (:class:`SafetyFilter`). Without input bounds and with at
 most two rows the QP is solved in closed form by enumerating active sets (its KKT
 conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver) with cvxpy as
 the fallback. Every result carries a ``status``; an infeasible QP is reported as
 ``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
 :meth:`SafetyFilter.batch` solve many instances at once (vectorised closed form).
 
-Speed (issue 12; ``scripts/bench_qp.py``): a :class:`SafetyFilter` checks its bounds and its
-system's linear form once when it is built; per call, float64 inputs of two controls
-(``m = 2``) take an unrolled float closed form or an unrolled DAQP call, computing exactly
-what the general float paths compute (the tests compare the bits) and handing every other
-case (non-finite input, infeasible, extreme scales) to the validated general path.
+Speed (issue 12; ``scripts/bench_qp.py``): a :class:`SafetyFilter` checks its bounds, its
+system's linear form and its barriers' relative degrees once when it is built; per call,
+float64 inputs of two controls (``m = 2``) take an unrolled float closed form (for a linear
+system and one or two quadratic barriers, rows and QP in one pass) or an unrolled DAQP call,
+computing exactly what the general float paths compute (the tests compare the bits), with the
+result's arrays built on first read, and handing every other case (non-finite input,
+infeasible, extreme scales) to the validated general path.
 """
 from __future__ import annotations
 
@@ -44,6 +47,9 @@ class FilterResult:
     method : ``"closed_form" | "daqp" | "cvxpy"``
     retries : number of solver attempts after the first (0 when the first was accepted; a
         rejected DAQP attempt counts as one; see :func:`_general` and :func:`_cvxpy`)
+
+    A result of the per-call closed form for two inputs builds its arrays ``u``, ``active``
+    and ``multipliers`` when they are first read (the same values; then plain attributes).
     """
 
     u: np.ndarray | None

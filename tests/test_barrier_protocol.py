@@ -88,7 +88,7 @@ def test_rd2_filter_keeps_the_double_integrator_safe():
     filt = make_safety_filter(di, [bar], alpha=2.0, alpha1=2.0)
     run = simulate(di, filtered_controller(filt, nominal), x0, 12.0, 0.02,
                    barrier_values=lambda x: np.array([bar.value(x[:2])]))
-    assert run.completed and set(run.status) == {"optimal"}
+    assert run.completed and set(run.step_status) == {"optimal"}
     assert run.min_h >= 0.0
     assert np.abs(run.u - run.u_ref).max() > 0.1           # the filter acted
     assert np.linalg.norm(run.x[-1, :2] - goal) < 0.5       # and the robot went round the disk

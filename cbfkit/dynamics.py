@@ -6,6 +6,7 @@ Shapes: a state ``x`` is ``(n,)``, an input ``u`` is ``(m,)``; ``f(x)`` is ``(n,
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -102,7 +103,10 @@ def double_integrator_discrete(dt: float) -> tuple[np.ndarray, np.ndarray]:
     ``scipy.signal.cont2discrete``), computed here without importing python-control (3 s),
     with the same bits (``tests/test_core.py`` compares the two with ``==``). Not the closed
     form ``A_d = [[I, dt I], [0, I]]``, ``B_d = [[dt^2/2 I], [dt I]]``: ``expm`` differs from
-    it in the last bit for some ``dt``.
+    it in the last bit for some ``dt``. The exponential is evaluated once per ``dt`` in a
+    process (each call returns fresh copies): its LU solve (``dgetrs`` inside
+    ``scipy.linalg.expm``) hands work to scipy's OpenBLAS worker thread, which then spins
+    for about 0.1 s of CPU, more than a whole real-time DCBF-MPC run.
 
     Parameters
     ----------
@@ -113,14 +117,22 @@ def double_integrator_discrete(dt: float) -> tuple[np.ndarray, np.ndarray]:
     -------
     A_d : ``(4, 4)``, B_d : ``(4, 2)``
     """
+    A, B = _zoh_double_integrator(check_positive("dt", dt))
+    return A.copy(), B.copy()
+
+
+@lru_cache(maxsize=64)
+def _zoh_double_integrator(dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`double_integrator_discrete`'s exponential for a checked ``dt`` (s), cached, read-only."""
     from scipy.linalg import expm
 
-    dt = check_positive("dt", dt)
     A, B = double_integrator_matrices()
     em = np.zeros((6, 6))
     em[:4, :4], em[:4, 4:] = A, B
     ms = expm(dt * em)[:4, :]
-    return ms[:, :4].copy(), ms[:, 4:].copy()
+    Ad, Bd = ms[:, :4].copy(), ms[:, 4:].copy()
+    Ad.flags.writeable = Bd.flags.writeable = False
+    return Ad, Bd
 
 
 def unicycle() -> ControlAffine:

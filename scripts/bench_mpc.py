@@ -48,7 +48,8 @@ def rt_rows(quick: bool) -> list[dict]:
         rows += [(CASE2, 20, 0.5, "none"), (CASE2, 10, 0.5, "stop")]
     out, table = [], []
     for scn, N, g, term in rows:
-        run_dcbf_mpc(scn, N, g, terminal=term, max_steps=2)                  # build outside the timing
+        for solver in ("ipopt", "rt"):                                       # build outside the timing
+            run_dcbf_mpc(scn, N, g, terminal=term, max_steps=2, solver=solver)
         time.sleep(IDLE_S)
         ref = run_dcbf_mpc(scn, N, g, terminal=term)
         time.sleep(IDLE_S)

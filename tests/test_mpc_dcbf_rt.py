@@ -129,6 +129,24 @@ def test_plant_matrices_computed_once_per_dt(monkeypatch):
     assert not A.flags.writeable and not B.flags.writeable
 
 
+def test_discretisation_evaluates_expm_once_per_dt(monkeypatch):
+    """dynamics.double_integrator_discrete evaluates scipy's expm once per dt in a process: the
+    expm's LU solve wakes scipy's OpenBLAS worker thread, which then spins for ~0.1 s of CPU
+    (counted in the first real-time steps after a solver was built). Each call still returns
+    fresh writeable copies with the same bits."""
+    import scipy.linalg
+
+    from cbfkit.dynamics import double_integrator_discrete
+
+    A1, B1 = double_integrator_discrete(0.0731)
+    monkeypatch.setattr(scipy.linalg, "expm", lambda M: (_ for _ in ()).throw(AssertionError("expm called")))
+    A2, B2 = double_integrator_discrete(0.0731)
+    assert np.array_equal(A1, A2) and np.array_equal(B1, B2)
+    A2[0, 0] = B2[0, 0] = 7.0
+    A3, B3 = double_integrator_discrete(0.0731)
+    assert A3[0, 0] == A1[0, 0] and B3[0, 0] == B1[0, 0] and A3.flags.writeable and B3.flags.writeable
+
+
 def test_convexified_clips_like_numpy_eigh():
     """The eigenvalue clipping (scipy's eigh) gives numpy's result and a positive definite matrix."""
     from cbfkit.mpc_dcbf import _convexified

@@ -446,28 +446,38 @@ class _Condensed:
         cert = self.infeasibility_certificate(X0, x0, C, rs, gamma)
         if cert is None:
             return {"success": False, "iter_count": it, "return_status": why}
-        o, k, gap = cert
+        o, k, gap, kind = cert
+        what = (f"obstacle {o} at X_{k} misses its bound" if kind == "chain" else
+                f"the (DCBF) row of obstacle {o} from X_{k - 1} to X_{k} misses 0")
         return {"success": False, "iter_count": it, "certified": True,
-                "return_status": f"Infeasible (reachable-box certificate: obstacle {o} at X_{k} "
-                                 f"misses its bound by {-gap:.3g} for every input in the box)"}
+                "return_status": f"Infeasible (reachable-box certificate: {what} by {-gap:.3g} "
+                                 "for every input in the box)"}
 
     def infeasibility_certificate(self, X0, x0, C, rs, gamma):
         """A proof that no input sequence satisfies the (DCBF) rows, or ``None``.
 
-        Chaining the rows ``h(X_{j+1}) >= (1 - gamma) h(X_j)`` from ``X_0 = x_0`` gives the
-        necessary condition ``h(X_k, c_k) >= (1 - gamma)^k h(x_0, c_0)`` for every ``k`` and
-        obstacle. ``X_k = Phi_k x_0 + Gam_k U`` with ``|U| <= u_max`` puts the position of
-        ``X_k`` in the box ``a_k +- u_max |Gp_k| 1`` (exact for the double integrator, an outer
-        bound for any linear model), and ``h`` (convex in the position, increasing in the
-        distance) is largest over that box at the corner farthest from ``c_k``: if even that
-        corner misses the bound, the problem is infeasible. The margin covers what IPOPT
+        Two necessary conditions, each checked over the input box ``|U| <= u_max``:
+
+        * the chain: the rows ``h(X_{j+1}) >= (1 - gamma) h(X_j)`` from ``X_0 = x_0`` give
+          ``h(X_k, c_k) >= (1 - gamma)^k h(x_0, c_0)`` for every ``k`` and obstacle.
+          ``X_k = Phi_k x_0 + Gam_k U`` puts the position of ``X_k`` in the box
+          ``a_k +- u_max |Gp_k| 1`` (exact for the double integrator, an outer bound for any
+          linear model), and ``h`` (convex in the position, increasing in the distance) is
+          largest over that box at the corner farthest from ``c_k``;
+        * one row (squared barrier): the largest value of a single row over the box,
+          :func:`_row_max` (exact for the double integrator, whose x and y inputs are
+          separate; an upper bound otherwise).
+
+        If either misses its bound, the problem is infeasible. The margin covers what IPOPT
         accepts: rows violated by up to ``_RT_CERT_SLACK`` each (its acceptable constraint
         violation 1e-2, so ``k`` of them in the chain) and the input box widened by its bound
-        relaxation (1e-8 relative), plus 1e-9 relative round-off. Returns ``(obstacle, k, gap)``
-        for the most violated ``k`` (``gap < 0``, units of ``h``) or ``None``.
+        relaxation (1e-8 relative), plus 1e-9 relative round-off. Returns
+        ``(obstacle, k, gap, kind)`` (``gap < 0``, units of ``h``; ``kind`` ``"chain"``: ``h``
+        at ``X_k``, or ``"row"``: the row from ``X_{k-1}`` to ``X_k``) or ``None``.
         """
         N = self.N
-        w = (self.u_max * (1.0 + 1e-7)) * np.abs(self.Gp).sum(-1)       # (N+1, 2) half-widths
+        umax = self.u_max * (1.0 + 1e-7)
+        w = umax * np.abs(self.Gp).sum(-1)                                # (N+1, 2) half-widths
         d = np.abs(X0[None, :, :2] - C) + w[None]
         smax = np.einsum("jka,jka->jk", d, d)                             # (n_obs, N+1)
         D0 = x0[:2] - C[:, 0]
@@ -479,10 +489,59 @@ class _Condensed:
         k = np.arange(N + 1)
         req = (1.0 - gamma) ** k[None, :] * h0[:, None]
         gap = (hmax - req + _RT_CERT_SLACK * k[None, :] + 1e-9 * (1.0 + np.abs(req)))[:, 1:]
-        if gap.min() >= 0.0:
+        if gap.min() < 0.0:
+            o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
+            return int(o), int(kk) + 1, float(gap[o, kk]), "chain"
+        if self.barrier != "squared":
             return None
-        o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
-        return int(o), int(kk) + 1, float(gap[o, kk])
+        rmax = _row_max(X0[:, :2] - C, self.Gp * umax, 1.0 - gamma) - gamma * (rs ** 2)[:, None]
+        gap = rmax + _RT_CERT_SLACK + 1e-9 * (1.0 + smax[:, 1:] + smax[:, :-1] + (rs ** 2)[:, None])
+        if gap.min() < 0.0:
+            o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
+            return int(o), int(kk) + 1, float(gap[o, kk]), "row"
+        return None
+
+
+def _row_max(D: np.ndarray, G: np.ndarray, beta: float) -> np.ndarray:
+    """Upper bound ``(n_obs, N)`` of ``|p_{k+1} - c_{k+1}|^2 - beta |p_k - c_k|^2`` over
+    ``|v| <= 1``, where ``p_k - c_k = D[:, k] + G[k] v`` (``D (n_obs, N+1, 2)``,
+    ``G (N+1, 2, n)``, ``0 <= beta <= 1``): the (DCBF) row of the squared barrier without its
+    constant ``-(1 - beta) r^2``.
+
+    Per axis ``a`` the term ``(D_{k+1,a} + s)^2 - beta (D_{k,a} + t)^2`` depends on ``v`` only
+    through ``(s, t) = (G[k+1, a] v, G[k, a] v)``, which ranges over a zonotope (a convex
+    polygon: its vertices by sorting the generators' directions). The term is convex in ``s``,
+    so for each ``t`` its largest value is on the polygon's boundary, where it is a quadratic
+    along each edge: the edge maxima give the axis maximum exactly. The sum of the two axis
+    maxima bounds the row (exact when the axes have separate inputs, as the double
+    integrator's)."""
+    n_obs, K = D.shape[0], D.shape[1] - 1
+    out = np.zeros((n_obs, K))
+    for k in range(K):
+        for a in range(2):
+            V = np.stack([G[k + 1, a], G[k, a]], axis=1)                  # generators (n, 2)
+            V = V[np.abs(V).sum(1) > 0.0]
+            if len(V) == 0:
+                P = np.zeros((1, 2))
+            else:
+                flip = (V[:, 1] < 0.0) | ((V[:, 1] == 0.0) & (V[:, 0] < 0.0))
+                V[flip] *= -1.0                                           # directions in [0, pi)
+                V = V[np.argsort(np.arctan2(V[:, 1], V[:, 0]), kind="stable")]
+                lower = -V.sum(0) + 2.0 * np.vstack([np.zeros(2), np.cumsum(V, 0)])
+                P = np.vstack([lower, -lower[1:]])                        # closed boundary walk
+            P0, dP = P[:-1], np.diff(P, axis=0) if len(P) > 1 else np.zeros((0, 2))
+            al = D[:, k + 1, a][:, None] + P0[None, :, 0]                 # (n_obs, edges)
+            de = D[:, k, a][:, None] + P0[None, :, 1]
+            qa = dP[None, :, 0] ** 2 - beta * dP[None, :, 1] ** 2
+            qb = 2.0 * (al * dP[None, :, 0] - beta * de * dP[None, :, 1])
+            with np.errstate(divide="ignore", invalid="ignore"):
+                tau = np.where(qa < 0.0, np.clip(-qb / (2.0 * qa), 0.0, 1.0), 0.0)
+            f0 = al ** 2 - beta * de ** 2
+            cand = [f0, f0 + qa + qb, f0 + qa * tau ** 2 + qb * tau]
+            last = (D[:, k + 1, a] + P[-1, 0]) ** 2 - beta * (D[:, k, a] + P[-1, 1]) ** 2
+            m = np.max(np.stack(cand), axis=(0, 2)) if dP.size else last
+            out[:, k] += np.maximum(m, last)
+    return out
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:

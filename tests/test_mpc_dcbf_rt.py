@@ -59,17 +59,45 @@ def test_rt_stop_rows_converge_like_newton(gamma):
 
 
 def test_rt_certified_infeasible_rows_agree_with_ipopt():
-    """Chapter 3's case I rows at gamma 0.7 / 0.9 end infeasible at step 14; the real-time path
-    proves that itself (reachable-box certificate, no IPOPT), and the reference's IPOPT,
-    started from the real-time path's own state, agrees that step is infeasible."""
+    """Chapter 3's case I rows at gamma 0.5 / 0.7 / 0.9 end infeasible at step 14; the
+    real-time path proves that itself (no IPOPT: at 0.7 / 0.9 the chain h(X_10) >= (1-gamma)^10
+    h(x_0) fails over the reachable box, at 0.5 the single row from X_9 to X_10 does), and the
+    reference's IPOPT agrees that step is infeasible."""
     from cbfkit.papers.lian2024.scenario import CASE1
 
-    for g in (0.7, 0.9):
+    for g, kind in ((0.5, "the (DCBF) row of obstacle 0 from X_9 to X_10"), (0.7, "obstacle 0 at X_10"),
+                    (0.9, "obstacle 0 at X_10")):
         ref = run_dcbf_mpc(CASE1, 10, g)
         rt = run_dcbf_mpc(CASE1, 10, g, solver="rt")
         assert (rt.steps, rt.status) == (ref.steps, ref.status) == (14, "infeasible")
-        assert rt.message.startswith("the real-time path returned 'Infeasible (reachable-box certificate")
+        assert rt.message.startswith(f"the real-time path returned 'Infeasible (reachable-box certificate: {kind} ")
+        assert "re-solved by IPOPT" not in rt.message
         assert "IPOPT" in ref.message and "certificate" not in ref.message
+
+
+def test_row_max_is_the_maximum_over_the_box():
+    """_row_max (the single-row certificate) bounds every sampled input sequence (sound) and
+    is reached to round-off by a local maximiser from some start (exact for the double
+    integrator), on random offsets and decay rates."""
+    from scipy.optimize import minimize
+
+    from cbfkit import mpc_dcbf as M
+
+    rt = M._rt_solver(10, 2, "squared", "none", M._scn_key(CASE2))
+    G = 2.0 * rt.Gp
+    rng = np.random.default_rng(1)
+    for _ in range(6):
+        D, beta = rng.normal(0.0, 2.0, (1, 11, 2)), rng.uniform(0.0, 1.0)
+        bound = M._row_max(D, G, beta)[0]
+        for k in (0, 5, 9):
+            def row(v):
+                p1, p0 = D[0, k + 1] + G[k + 1] @ v, D[0, k] + G[k] @ v
+                return p1 @ p1 - beta * (p0 @ p0)
+            V = np.vstack([rng.uniform(-1, 1, (500, 20)), rng.choice([-1.0, 1.0], (500, 20))])
+            assert max(row(v) for v in V) <= bound[k] + 1e-12
+            best = max(-minimize(lambda v: -row(v), rng.uniform(-1, 1, 20), bounds=[(-1, 1)] * 20).fun
+                       for _ in range(8))
+            assert best >= bound[k] - 1e-9 * (1 + abs(bound[k]))
 
 
 def test_rt_certificate_is_sound_on_solved_steps():
@@ -169,9 +197,10 @@ BENCH_ROWS = [(c, 10, g, "none") for c in (1, 2) for g in (0.2, 0.5, 0.7, 0.9)] 
 
 @pytest.mark.parametrize("case, N, gamma, terminal", BENCH_ROWS)
 def test_rt_benchmark_rows_solve_every_step_without_ipopt(case, N, gamma, terminal):
-    """scripts/bench_mpc.py's rows: the real-time path re-solves at most two steps with IPOPT
-    besides the step that ends an infeasible run when its certificate does not decide it (case
-    I, gamma 0.5: there IPOPT, with its retries, reports the infeasibility).
+    """scripts/bench_mpc.py's rows: the real-time path re-solves at most two steps with IPOPT,
+    and no run ends in IPOPT (the infeasible case I rows end with the path's own certificate;
+    before the single-row certificate, case I gamma 0.5's last step went to IPOPT and its
+    retries, about 80 ms).
 
     How many steps fall back is a round-off-sensitive count (the SQP stops at a tolerance):
     0 on every row as-is and with numpy's baseline SIMD, but 2 on case I gamma 0.2 under
@@ -183,6 +212,5 @@ def test_rt_benchmark_rows_solve_every_step_without_ipopt(case, N, gamma, termin
 
     rt = run_dcbf_mpc({1: CASE1, 2: CASE2}[case], N, gamma, terminal=terminal, solver="rt")
     m = re.search(r"(\d+) step\(s\) re-solved by IPOPT", rt.message)
-    ipopt_end = rt.status == "infeasible" and rt.message.startswith("IPOPT returned")
-    assert (int(m.group(1)) if m else 0) - (1 if ipopt_end else 0) in (0, 1, 2)
-    assert ipopt_end == ((case, gamma) == (1, 0.5))
+    assert (int(m.group(1)) if m else 0) in (0, 1, 2)
+    assert not rt.message.startswith("IPOPT returned")

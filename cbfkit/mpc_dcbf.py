@@ -515,33 +515,23 @@ def _row_max(D: np.ndarray, G: np.ndarray, beta: float) -> np.ndarray:
     along each edge: the edge maxima give the axis maximum exactly. The sum of the two axis
     maxima bounds the row (exact when the axes have separate inputs, as the double
     integrator's)."""
-    n_obs, K = D.shape[0], D.shape[1] - 1
-    out = np.zeros((n_obs, K))
-    for k in range(K):
-        for a in range(2):
-            V = np.stack([G[k + 1, a], G[k, a]], axis=1)                  # generators (n, 2)
-            V = V[np.abs(V).sum(1) > 0.0]
-            if len(V) == 0:
-                P = np.zeros((1, 2))
-            else:
-                flip = (V[:, 1] < 0.0) | ((V[:, 1] == 0.0) & (V[:, 0] < 0.0))
-                V[flip] *= -1.0                                           # directions in [0, pi)
-                V = V[np.argsort(np.arctan2(V[:, 1], V[:, 0]), kind="stable")]
-                lower = -V.sum(0) + 2.0 * np.vstack([np.zeros(2), np.cumsum(V, 0)])
-                P = np.vstack([lower, -lower[1:]])                        # closed boundary walk
-            P0, dP = P[:-1], np.diff(P, axis=0) if len(P) > 1 else np.zeros((0, 2))
-            al = D[:, k + 1, a][:, None] + P0[None, :, 0]                 # (n_obs, edges)
-            de = D[:, k, a][:, None] + P0[None, :, 1]
-            qa = dP[None, :, 0] ** 2 - beta * dP[None, :, 1] ** 2
-            qb = 2.0 * (al * dP[None, :, 0] - beta * de * dP[None, :, 1])
-            with np.errstate(divide="ignore", invalid="ignore"):
-                tau = np.where(qa < 0.0, np.clip(-qb / (2.0 * qa), 0.0, 1.0), 0.0)
-            f0 = al ** 2 - beta * de ** 2
-            cand = [f0, f0 + qa + qb, f0 + qa * tau ** 2 + qb * tau]
-            last = (D[:, k + 1, a] + P[-1, 0]) ** 2 - beta * (D[:, k, a] + P[-1, 1]) ** 2
-            m = np.max(np.stack(cand), axis=(0, 2)) if dP.size else last
-            out[:, k] += np.maximum(m, last)
-    return out
+    V = np.stack([G[1:], G[:-1]], axis=-1)                                # generators (N, 2, n, 2)
+    V = np.where(((V[..., 1] < 0.0) | ((V[..., 1] == 0.0) & (V[..., 0] < 0.0)))[..., None], -V, V)
+    order = np.argsort(np.arctan2(V[..., 1], V[..., 0]), axis=-1, kind="stable")  # directions in [0, pi)
+    V = np.take_along_axis(V, order[..., None], axis=2)
+    lower = -V.sum(2, keepdims=True) + 2.0 * np.concatenate(
+        [np.zeros(V.shape[:2] + (1, 2)), np.cumsum(V, axis=2)], axis=2)      # (N, 2, n+1, 2)
+    P = np.concatenate([lower, -lower[:, :, 1:]], axis=2)                  # closed boundary walk
+    P0, dP = P[:, :, :-1], np.diff(P, axis=2)                              # edges (N, 2, 2n, 2)
+    al = D[:, 1:, :, None] + P0[None, ..., 0]                              # (n_obs, N, 2, 2n)
+    de = D[:, :-1, :, None] + P0[None, ..., 1]
+    qa = (dP[..., 0] ** 2 - beta * dP[..., 1] ** 2)[None]
+    qb = 2.0 * (al * dP[None, ..., 0] - beta * de * dP[None, ..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = np.where(qa < 0.0, np.clip(-qb / (2.0 * qa), 0.0, 1.0), 0.0)
+    f0 = al ** 2 - beta * de ** 2                 # every vertex starts an edge of the closed walk
+    edge = np.maximum(np.maximum(f0, f0 + qa + qb), f0 + (qa * tau + qb) * tau)
+    return edge.max(-1).sum(-1)
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:

@@ -311,7 +311,6 @@ class _Condensed:
         self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
         # flattened once, so that each SQP iteration is a few matrix-vector products
         self.Gam2 = np.ascontiguousarray(Gam.reshape(-1, nu))       # ((N+1)*4, 2N)
-        self.Gpx, self.Gpy = np.ascontiguousarray(self.Gp[:, 0]), np.ascontiguousarray(self.Gp[:, 1])
         self.Gp2 = np.ascontiguousarray(self.Gp.reshape(-1, nu))    # ((N+1)*2, 2N)
         self.sense = np.zeros(nu + n_obs * N + (2 if self.Eq is not None else 0), np.int32)
         self.sense[nu + n_obs * N:] = 5                              # the equalities v(X_N) = 0
@@ -324,9 +323,8 @@ class _Condensed:
         """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` (written to ``out``,
         ``(n_obs * N, 2N)``, if given), the differences ``D = p_k - c_k`` and ``s = |D|^2``
         (``X0 = Phi x_0``, the free response, ``(N+1, 4)``)."""
-        N = self.N
-        P = X0[:, :2] + (self.Gp2 @ U).reshape(N + 1, 2)
-        D = P[None] - C                                      # (n_obs, N+1, 2)
+        N, beta = self.N, 1.0 - gamma
+        D = (X0[:, :2] + (self.Gp2 @ U).reshape(N + 1, 2)) - C          # (n_obs, N+1, 2)
         s = np.einsum("jka,jka->jk", D, D)
         if self.barrier == "squared":
             h = s - (rs * rs)[:, None]
@@ -334,10 +332,10 @@ class _Condensed:
         else:
             h = np.sqrt(s) - rs[:, None]
             G = D / np.sqrt(s)[..., None]
-        Jh = G[..., 0, None] * self.Gpx + G[..., 1, None] * self.Gpy   # (n_obs, N+1, 2N)
-        c = h[:, 1:] - (1.0 - gamma) * h[:, :-1]
-        J = np.subtract(Jh[:, 1:], (1.0 - gamma) * Jh[:, :-1],
-                        out=None if out is None else out.reshape(self.n_obs, N, 2 * N))
+        Jh = np.matmul(G[..., None, :], self.Gp)[..., 0, :]             # (n_obs, N+1, 2N)
+        c = h[:, 1:] - beta * h[:, :-1]
+        J = np.multiply(Jh[:, :-1], beta, out=None if out is None else out.reshape(self.n_obs, N, 2 * N))
+        J = np.subtract(Jh[:, 1:], J, out=J)
         return c, J, D, s
 
     def _cost(self, X, U):
@@ -351,11 +349,10 @@ class _Condensed:
 
         N, nu, n_obs = self.N, 2 * self.N, self.n_obs
         m = n_obs * N
-        U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
+        U = np.minimum(np.maximum(np.asarray(w0[4 * (N + 1):], float), -self.u_max), self.u_max)
         lam = np.zeros(m)
         X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
-        e0 = X0[:N] - self.xg
-        g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
+        g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, X0[:N] - self.xg)   # cost gradient at U = 0
         lb = np.empty(len(self.sense))
         lb[:nu] = -self.u_max
         ub = self.ub.copy()
@@ -534,6 +531,16 @@ def _row_max(D: np.ndarray, G: np.ndarray, beta: float) -> np.ndarray:
     return edge.max(-1).sum(-1)
 
 
+@lru_cache(maxsize=8)
+def _syevr_lwork(n: int) -> int:
+    """The workspace ``scipy.linalg.eigh`` gives ``dsyevr`` for an ``n x n`` matrix (its
+    blocking, hence its bits)."""
+    from scipy.linalg.lapack import dsyevr_lwork
+
+    lwork, _liwork, info = dsyevr_lwork(n)
+    return int(lwork) if info == 0 else 26 * n
+
+
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:
     """``H + sigma (J_act' J_act + diag(at_bound))`` for the smallest ``sigma`` in a short
     ladder that makes it positive definite (eigenvalue clipping if none does), and whether
@@ -543,11 +550,11 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
     On the rows active in the previous QP (held as equalities by the linearisation) the added
     term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
     kept; the exact Lagrangian Hessian is often indefinite off that null space. The clipping
-    uses ``scipy.linalg.eigh``: numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker
-    thread at N = 20 (40 x 40), which then spins for about 50 ms of CPU (measured).
+    uses LAPACK's ``dsyevr`` (what ``scipy.linalg.eigh`` calls, without its 20 us of argument
+    checks): numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker thread at N = 20
+    (40 x 40), which then spins for about 50 ms of CPU (measured).
     """
-    from scipy.linalg import eigh
-    from scipy.linalg.lapack import dpotrf   # a Cholesky test at a quarter of np.linalg.cholesky's cost
+    from scipy.linalg.lapack import dpotrf, dsyevr   # dpotrf: a quarter of np.linalg.cholesky's cost
 
     K = J_act.T @ J_act
     K.flat[::len(K) + 1] += at_bound
@@ -558,7 +565,9 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
         Hs = H + (sigma * scale) * K if sigma else H
         if dpotrf(Hs, lower=1, clean=0)[1] == 0:     # info 0: positive definite
             return Hs, True
-    ev, V = eigh(H)
+    ev, V, _, _, info = dsyevr(H, compute_v=1, lower=1, lwork=_syevr_lwork(len(H)))
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dsyevr info {info}")
     return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T, False
 
 

@@ -245,6 +245,7 @@ _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continue
 _RT_KKT_STEP = 1e-6      # below this step, a point that is stationary to _RT_KKT_RTOL is accepted
 _RT_KKT_RTOL = 1e-9
 _RT_CREEP = 0.9         # a phase whose steps shrink by less than this factor hands over early
+_RT_STALL = 1.5         # last phase: steps growing by less than this factor are a stall, not an escape
 _RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
 
 
@@ -407,8 +408,14 @@ class _Condensed:
                 # rows' null space (no eigenvalue clipping: not a saddle the iteration is leaving)
                 # and U satisfies the problem's own first-order condition (the damping creeps at
                 # ~1e-8 per iteration along a flat direction: KKT to 1e-10 relative).
+                # In the last phase, a stall (steps below _RT_KKT_STEP that do not grow
+                # geometrically, _RT_STALL) at a stationary point is accepted without the
+                # second-order test: a saddle being left shows steps growing ~3x per iteration
+                # (case I, gamma 0.2), while here the clipping keeps a ~1e-8 drift going for
+                # all the remaining iterations (a first-order KKT point, as IPOPT accepts).
+                stalled = pf == _RT_PROX_PHASES[-1] and k_phase >= 2 and step <= _RT_STALL * prev
                 if step <= _RT_TOL or (exact_qp and not lam.any()) or (
-                        step <= _RT_KKT_STEP and second_order
+                        step <= _RT_KKT_STEP and (second_order or stalled)
                         and self._stationary(U, info["lam"], X0, C, rs, gamma, g0)):
                     c = self._rows(U, X0, C, rs, gamma)[0]
                     viol = float(np.max(-c, initial=0.0))

@@ -143,6 +143,31 @@ def test_rt_certificate_fires_on_an_obviously_infeasible_state():
     assert "Infeasible" in built.solver.stats()["return_status"]
 
 
+def test_rt_accepts_a_stall_at_a_stationary_point():
+    """Case I, gamma 0.2, step 17-18: the SQP reaches a point that is stationary to 1e-9
+    (the same U_0 as IPOPT; the cost-free U_{N-1} at its bound) where the Lagrangian Hessian
+    needs eigenvalue clipping; the clipped steps then drift by ~1e-8 per iteration without
+    growing. Without accepting that stall the last phase ran out of iterations and IPOPT
+    re-solved 2 steps (measured under OpenBLAS Prescott + numpy's baseline SIMD, where the
+    round-off lands there; as-is it happened after any change of the QP's round-off)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("from cbfkit.mpc_dcbf import run_dcbf_mpc; from cbfkit.papers.lian2024.scenario import CASE1; "
+            "r = run_dcbf_mpc(CASE1, 10, 0.2, solver='rt'); print(r.steps, r.status, repr(r.message))")
+    root = str(Path(__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", ""),
+           "OPENBLAS_CORETYPE": "Prescott",
+           "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR AVX512F AVX2 FMA3"}
+    out = subprocess.run([sys.executable, "-c", code], check=True, cwd=root, env=env,
+                         capture_output=True, text=True).stdout
+    assert out.strip() == "81 ok ''", out
+    rt = run_dcbf_mpc(__import__("cbfkit.papers.lian2024.scenario", fromlist=["CASE1"]).CASE1, 10, 0.2, solver="rt")
+    assert (rt.steps, rt.status, rt.message) == (81, "ok", "")
+
+
 def test_plant_matrices_computed_once_per_dt(monkeypatch):
     """run_dcbf_mpc takes A_d, B_d from a per-dt cache: scipy's expm behind them wakes an
     OpenBLAS worker thread that spins for ~0.1 s of CPU, more than a whole real-time run."""

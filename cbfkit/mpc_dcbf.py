@@ -365,6 +365,7 @@ class _Condensed:
         Jm = A[:m]
         if self.Eq is not None:
             A[m:] = self.Eq
+            eq_rows = np.ones(len(self.Eq), bool)
             veq = self.Phi[N, 2:4] @ x0
         M2d = self._M2d.get(gamma)
         if M2d is None and self.barrier == "squared":
@@ -395,7 +396,9 @@ class _Condensed:
                         Sk = np.einsum("jk,jkab->kab", wj, S)
                         HL = H0 - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
                     # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
-                    Hq, second_order = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                    # the rows held active: the (DCBF) rows with a multiplier and v(X_N) = 0
+                    act = A[np.concatenate([lam > 0, eq_rows])] if self.Eq is not None else Jm[lam > 0]
+                    Hq, second_order = _convexified(HL, act, np.abs(U) >= self.u_max * (1.0 - 1e-12))
                     Un, _, flag, info = daqp.solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, ws)
                 else:                                            # the cost's Hessian: positive definite
                     Un, _, flag, info = daqp.solve(H0, dH0 @ U + g0, A, ub, lb, ws)

@@ -58,6 +58,21 @@ def test_rt_stop_rows_converge_like_newton(gamma):
     assert len(rt.solve_cpu_ms) == len(rt.solve_ms) == rt.steps and np.all(rt.solve_cpu_ms >= 0)
 
 
+def test_rt_stop_row_needs_no_eigenvalue_clipping(monkeypatch):
+    """Terminal "stop": the equalities v(X_N) = 0 are held by every QP, so the convexification
+    ladder penalises them with the active (DCBF) rows; the Lagrangian Hessian is then positive
+    definite on the right null space and bench_mpc's stop row needs no eigenvalue clipping
+    (without the equalities in the ladder: 29 clipped iterations, ~0.1 ms each)."""
+    from cbfkit import mpc_dcbf as M
+
+    calls = []
+    orig = M._convexified
+    monkeypatch.setattr(M, "_convexified", lambda *a: calls.append(orig(*a)) or calls[-1])
+    rt = M.run_dcbf_mpc(CASE2, 10, 0.5, terminal="stop", solver="rt")
+    assert rt.status == "ok" and len(calls) > 50
+    assert sum(not ok for _, ok in calls) == 0
+
+
 def test_rt_certified_infeasible_rows_agree_with_ipopt():
     """Chapter 3's case I rows at gamma 0.5 / 0.7 / 0.9 end infeasible at step 14; the
     real-time path proves that itself (no IPOPT: at 0.7 / 0.9 the chain h(X_10) >= (1-gamma)^10

@@ -300,6 +300,7 @@ class _Condensed:
             Rb[2 * k:2 * k + 2, 2 * k:2 * k + 2] = R
         # f(U) = sum_k (X_k - xg)' W_k (X_k - xg) + U'Rb U:  grad = Hf U + Gf (Phi x0 - xg)
         self.Hf = 2.0 * (np.einsum("kam,kab,kbn->mn", Gam[:N], W, Gam[:N]) + Rb)
+        self.Gg = 2.0 * np.einsum("kam,kab->mkb", Gam[:N], W).reshape(nu, 4 * N)   # Gf, (2N, 4N)
         self.W, self.Rb = W, Rb
         self.Eq = Gam[N, 2:4, :] if terminal == "stop" else None
         if self.Eq is None:
@@ -357,7 +358,7 @@ class _Condensed:
         at[:nu][U <= -self.u_max] = -1.0
         ws = _working_set(self.sense, at)
         X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
-        g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, X0[:N] - self.xg)   # cost gradient at U = 0
+        g0 = self.Gg @ (X0[:N] - self.xg).ravel()               # cost gradient at U = 0
         lb = np.empty(len(self.sense))
         lb[:nu] = -self.u_max
         ub = self.ub.copy()
@@ -369,7 +370,7 @@ class _Condensed:
             veq = self.Phi[N, 2:4] @ x0
         M2d = self._M2d.get(gamma)
         if M2d is None and self.barrier == "squared":
-            M2d = self._M2d[gamma] = self.M2[1:] - (1.0 - gamma) * self.M2[:-1]
+            M2d = self._M2d[gamma] = (self.M2[1:] - (1.0 - gamma) * self.M2[:-1]).reshape(N, nu * nu)
         it = 0
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
             H0, dH0 = self.H0[pf], self.dH0[pf]
@@ -386,7 +387,7 @@ class _Condensed:
                 if not exact_qp:                                 # exact Lagrangian Hessian
                     lj = lam.reshape(n_obs, N)
                     if self.barrier == "squared":              # sum_k lam_k (M2_{k+1} - (1-gamma) M2_k)
-                        HL = H0 - np.einsum("k,kmn->mn", lj.sum(0), M2d)
+                        HL = H0 - (lj.sum(0) @ M2d).reshape(nu, nu)
                     else:
                         nd = np.sqrt(s)
                         n = D / nd[..., None]

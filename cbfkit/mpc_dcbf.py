@@ -275,9 +275,12 @@ class _Condensed:
     multiplier before and after solved that problem exactly with the rows dropped, so a point
     satisfying the rows is accepted without a confirming iteration; a step below
     ``_RT_KKT_STEP`` is accepted if the point is stationary to ``_RT_KKT_RTOL`` with the QP's
-    multipliers and the Lagrangian Hessian needed no eigenvalue clipping (the last
-    phase's creep along a flat direction). A step whose QP fails or that does not converge is
-    reported unsuccessful (the caller re-solves it with IPOPT), unless
+    multipliers and either the Lagrangian Hessian needed no eigenvalue clipping (the last
+    phase's creep along a flat direction) or, in the last phase, the steps have stalled (grow
+    by less than ``_RT_STALL`` per iteration; a saddle being left grows ~3x). Each QP starts
+    DAQP from the previous one's active set (:func:`_working_set`), which saves most of its
+    active-set iterations when many inputs sit at a bound. A step whose QP fails or that does
+    not converge is reported unsuccessful (the caller re-solves it with IPOPT), unless
     :meth:`infeasibility_certificate` proves the problem infeasible: then it is reported
     infeasible (``stats["certified"]``) without IPOPT.
     """
@@ -604,9 +607,8 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
 @lru_cache(maxsize=8)
 def _plant(dt: float) -> tuple[np.ndarray, np.ndarray]:
     """:func:`cbfkit.dynamics.double_integrator_discrete` (``A_d (4, 4)``, ``B_d (4, 2)``), cached
-    per ``dt`` (s) and read-only. Its ``scipy.linalg.expm`` wakes scipy's OpenBLAS worker thread,
-    which then spins for about 0.1 s of CPU: once per closed-loop run that was more CPU than a
-    whole real-time run (70 steps of 0.3 ms)."""
+    per ``dt`` (s) and read-only (no copy per run; the function itself evaluates its ``expm``,
+    whose LU solve wakes scipy's OpenBLAS worker thread for ~0.1 s of CPU, once per ``dt``)."""
     A, B = double_integrator_discrete(dt)
     A.flags.writeable = B.flags.writeable = False
     return A, B

@@ -243,9 +243,9 @@ def test_rt_benchmark_rows_solve_every_step_without_ipopt(case, N, gamma, termin
     retries, about 80 ms).
 
     How many steps fall back is a round-off-sensitive count (the SQP stops at a tolerance):
-    0 on every row as-is and with numpy's baseline SIMD, but 2 on case I gamma 0.2 under
-    OpenBLAS Prescott + numpy baseline (measured with ../shared/tools/numeric-variants); the
-    verdicts and step counts agree with the reference in every variant (the tests above)."""
+    0 on every row as-is and under OpenBLAS Prescott + numpy baseline SIMD (there case I
+    gamma 0.2 fell back on 2 steps before the stall rule, test above); the verdicts and step
+    counts agree with the reference in every variant (the tests above)."""
     import re
 
     from cbfkit.papers.lian2024.scenario import CASE1

@@ -589,14 +589,15 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
     """
     from scipy.linalg.lapack import dpotrf, dsyevr   # dpotrf: a quarter of np.linalg.cholesky's cost
 
+    if dpotrf(H, lower=1, clean=0)[1] == 0:         # info 0: positive definite (sigma = 0)
+        return H, True
     K = J_act.T @ J_act
     K.flat[::len(K) + 1] += at_bound
     kmax = float(abs(K).max(initial=0.0))
     scale = max(float(abs(H).max()), 1.0) / max(kmax, 1e-300)
-    ladder = (0.0, 1.0, 1e2, 1e4) if kmax > 0.0 else (0.0,)        # K = 0: every rung is H
-    for sigma in ladder:
-        Hs = H + (sigma * scale) * K if sigma else H
-        if dpotrf(Hs, lower=1, clean=0)[1] == 0:     # info 0: positive definite
+    for sigma in ((1.0, 1e2, 1e4) if kmax > 0.0 else ()):          # K = 0: every rung is H
+        Hs = H + (sigma * scale) * K
+        if dpotrf(Hs, lower=1, clean=0)[1] == 0:
             return Hs, True
     ev, V, _, _, info = dsyevr(H, compute_v=1, lower=1, lwork=_syevr_lwork(len(H)))
     if info != 0:

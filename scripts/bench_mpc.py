@@ -5,7 +5,8 @@ Issue 12: the corrected DCBF MPC of chapter 3 at <= 0.5 ms per closed-loop step 
 same verdicts and step counts as the reference path. Both paths run in this process on the
 same rows (chapter 3's gamma sweeps at N = 10, the N = 20 horizon row and a terminal "stop"
 row); the reference is ``run_dcbf_mpc(..., solver="ipopt")`` (one parametric IPOPT solver,
-warm-started); both paths' solvers are built (a 2-step run each) outside the timing. Per row: mean and median process-CPU ms per step (``DcbfRun.solve_cpu_ms``;
+warm-started); both paths' solvers are built (a 2-step run each) outside the timing.
+Per row: mean and median process-CPU ms per step (``DcbfRun.solve_cpu_ms``;
 every step, the IPOPT re-solves of failed real-time steps included; CPU rather than wall time
 because on a loaded machine the wall time of a 0.3 ms step is mostly other processes), the
 mean without the step that ends an infeasible run (there both paths spend 0.2-0.9 s in

@@ -58,18 +58,61 @@ def test_rt_stop_rows_converge_like_newton(gamma):
     assert len(rt.solve_cpu_ms) == len(rt.solve_ms) == rt.steps and np.all(rt.solve_cpu_ms >= 0)
 
 
+def test_rt_stop_row_needs_no_eigenvalue_clipping(monkeypatch):
+    """Terminal "stop": the equalities v(X_N) = 0 are held by every QP, so the convexification
+    ladder penalises them with the active (DCBF) rows; the Lagrangian Hessian is then positive
+    definite on the right null space and bench_mpc's stop row needs no eigenvalue clipping
+    (without the equalities in the ladder: 29 clipped iterations, ~0.1 ms each)."""
+    from cbfkit import mpc_dcbf as M
+
+    calls = []
+    orig = M._convexified
+    monkeypatch.setattr(M, "_convexified", lambda *a: calls.append(orig(*a)) or calls[-1])
+    rt = M.run_dcbf_mpc(CASE2, 10, 0.5, terminal="stop", solver="rt")
+    assert rt.status == "ok" and len(calls) > 50
+    assert sum(not ok for _, ok in calls) == 0
+
+
 def test_rt_certified_infeasible_rows_agree_with_ipopt():
-    """Chapter 3's case I rows at gamma 0.7 / 0.9 end infeasible at step 14; the real-time path
-    proves that itself (reachable-box certificate, no IPOPT), and the reference's IPOPT,
-    started from the real-time path's own state, agrees that step is infeasible."""
+    """Chapter 3's case I rows at gamma 0.5 / 0.7 / 0.9 end infeasible at step 14; the
+    real-time path proves that itself (no IPOPT: at 0.7 / 0.9 the chain h(X_10) >= (1-gamma)^10
+    h(x_0) fails over the reachable box, at 0.5 the single row from X_9 to X_10 does), and the
+    reference's IPOPT agrees that step is infeasible."""
     from cbfkit.papers.lian2024.scenario import CASE1
 
-    for g in (0.7, 0.9):
+    for g, kind in ((0.5, "the (DCBF) row of obstacle 0 from X_9 to X_10"), (0.7, "obstacle 0 at X_10"),
+                    (0.9, "obstacle 0 at X_10")):
         ref = run_dcbf_mpc(CASE1, 10, g)
         rt = run_dcbf_mpc(CASE1, 10, g, solver="rt")
         assert (rt.steps, rt.status) == (ref.steps, ref.status) == (14, "infeasible")
-        assert rt.message.startswith("the real-time path returned 'Infeasible (reachable-box certificate")
+        assert rt.message.startswith(f"the real-time path returned 'Infeasible (reachable-box certificate: {kind} ")
+        assert "re-solved by IPOPT" not in rt.message
         assert "IPOPT" in ref.message and "certificate" not in ref.message
+
+
+def test_row_max_is_the_maximum_over_the_box():
+    """_row_max (the single-row certificate) bounds every sampled input sequence (sound) and
+    is reached to round-off by a local maximiser from some start (exact for the double
+    integrator), on random offsets and decay rates."""
+    from scipy.optimize import minimize
+
+    from cbfkit import mpc_dcbf as M
+
+    rt = M._rt_solver(10, 2, "squared", "none", M._scn_key(CASE2))
+    G = 2.0 * rt.Gp
+    rng = np.random.default_rng(1)
+    for _ in range(6):
+        D, beta = rng.normal(0.0, 2.0, (1, 11, 2)), rng.uniform(0.0, 1.0)
+        bound = M._row_max(D, G, beta)[0]
+        for k in (0, 5, 9):
+            def row(v):
+                p1, p0 = D[0, k + 1] + G[k + 1] @ v, D[0, k] + G[k] @ v
+                return p1 @ p1 - beta * (p0 @ p0)
+            V = np.vstack([rng.uniform(-1, 1, (500, 20)), rng.choice([-1.0, 1.0], (500, 20))])
+            assert max(row(v) for v in V) <= bound[k] + 1e-12
+            best = max(-minimize(lambda v: -row(v), rng.uniform(-1, 1, 20), bounds=[(-1, 1)] * 20).fun
+                       for _ in range(8))
+            assert best >= bound[k] - 1e-9 * (1 + abs(bound[k]))
 
 
 def test_rt_certificate_is_sound_on_solved_steps():
@@ -115,6 +158,31 @@ def test_rt_certificate_fires_on_an_obviously_infeasible_state():
     assert "Infeasible" in built.solver.stats()["return_status"]
 
 
+def test_rt_accepts_a_stall_at_a_stationary_point():
+    """Case I, gamma 0.2, step 17-18: the SQP reaches a point that is stationary to 1e-9
+    (the same U_0 as IPOPT; the cost-free U_{N-1} at its bound) where the Lagrangian Hessian
+    needs eigenvalue clipping; the clipped steps then drift by ~1e-8 per iteration without
+    growing. Without accepting that stall the last phase ran out of iterations and IPOPT
+    re-solved 2 steps (measured under OpenBLAS Prescott + numpy's baseline SIMD, where the
+    round-off lands there; as-is it happened after any change of the QP's round-off)."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    code = ("from cbfkit.mpc_dcbf import run_dcbf_mpc; from cbfkit.papers.lian2024.scenario import CASE1; "
+            "r = run_dcbf_mpc(CASE1, 10, 0.2, solver='rt'); print(r.steps, r.status, repr(r.message))")
+    root = str(Path(__file__).resolve().parents[1])
+    env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", ""),
+           "OPENBLAS_CORETYPE": "Prescott",
+           "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR AVX512F AVX2 FMA3"}
+    out = subprocess.run([sys.executable, "-c", code], check=True, cwd=root, env=env,
+                         capture_output=True, text=True).stdout
+    assert out.strip() == "81 ok ''", out
+    rt = run_dcbf_mpc(__import__("cbfkit.papers.lian2024.scenario", fromlist=["CASE1"]).CASE1, 10, 0.2, solver="rt")
+    assert (rt.steps, rt.status, rt.message) == (81, "ok", "")
+
+
 def test_plant_matrices_computed_once_per_dt(monkeypatch):
     """run_dcbf_mpc takes A_d, B_d from a per-dt cache: scipy's expm behind them wakes an
     OpenBLAS worker thread that spins for ~0.1 s of CPU, more than a whole real-time run."""
@@ -127,6 +195,24 @@ def test_plant_matrices_computed_once_per_dt(monkeypatch):
     assert calls == []
     A, B = M._plant(CASE2.dt)
     assert not A.flags.writeable and not B.flags.writeable
+
+
+def test_discretisation_evaluates_expm_once_per_dt(monkeypatch):
+    """dynamics.double_integrator_discrete evaluates scipy's expm once per dt in a process: the
+    expm's LU solve wakes scipy's OpenBLAS worker thread, which then spins for ~0.1 s of CPU
+    (counted in the first real-time steps after a solver was built). Each call still returns
+    fresh writeable copies with the same bits."""
+    import scipy.linalg
+
+    from cbfkit.dynamics import double_integrator_discrete
+
+    A1, B1 = double_integrator_discrete(0.0731)
+    monkeypatch.setattr(scipy.linalg, "expm", lambda M: (_ for _ in ()).throw(AssertionError("expm called")))
+    A2, B2 = double_integrator_discrete(0.0731)
+    assert np.array_equal(A1, A2) and np.array_equal(B1, B2)
+    A2[0, 0] = B2[0, 0] = 7.0
+    A3, B3 = double_integrator_discrete(0.0731)
+    assert A3[0, 0] == A1[0, 0] and B3[0, 0] == B1[0, 0] and A3.flags.writeable and B3.flags.writeable
 
 
 def test_convexified_clips_like_numpy_eigh():
@@ -151,20 +237,20 @@ BENCH_ROWS = [(c, 10, g, "none") for c in (1, 2) for g in (0.2, 0.5, 0.7, 0.9)] 
 
 @pytest.mark.parametrize("case, N, gamma, terminal", BENCH_ROWS)
 def test_rt_benchmark_rows_solve_every_step_without_ipopt(case, N, gamma, terminal):
-    """scripts/bench_mpc.py's rows: the real-time path re-solves at most two steps with IPOPT
-    besides the step that ends an infeasible run when its certificate does not decide it (case
-    I, gamma 0.5: there IPOPT, with its retries, reports the infeasibility).
+    """scripts/bench_mpc.py's rows: the real-time path re-solves at most two steps with IPOPT,
+    and no run ends in IPOPT (the infeasible case I rows end with the path's own certificate;
+    before the single-row certificate, case I gamma 0.5's last step went to IPOPT and its
+    retries, about 80 ms).
 
     How many steps fall back is a round-off-sensitive count (the SQP stops at a tolerance):
-    0 on every row as-is and with numpy's baseline SIMD, but 2 on case I gamma 0.2 under
-    OpenBLAS Prescott + numpy baseline (measured with ../shared/tools/numeric-variants); the
-    verdicts and step counts agree with the reference in every variant (the tests above)."""
+    0 on every row as-is and under OpenBLAS Prescott + numpy baseline SIMD (there case I
+    gamma 0.2 fell back on 2 steps before the stall rule, test above); the verdicts and step
+    counts agree with the reference in every variant (the tests above)."""
     import re
 
     from cbfkit.papers.lian2024.scenario import CASE1
 
     rt = run_dcbf_mpc({1: CASE1, 2: CASE2}[case], N, gamma, terminal=terminal, solver="rt")
     m = re.search(r"(\d+) step\(s\) re-solved by IPOPT", rt.message)
-    ipopt_end = rt.status == "infeasible" and rt.message.startswith("IPOPT returned")
-    assert (int(m.group(1)) if m else 0) - (1 if ipopt_end else 0) in (0, 1, 2)
-    assert ipopt_end == ((case, gamma) == (1, 0.5))
+    assert (int(m.group(1)) if m else 0) in (0, 1, 2)
+    assert not rt.message.startswith("IPOPT returned")

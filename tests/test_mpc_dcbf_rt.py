@@ -69,7 +69,7 @@ def test_rt_stop_row_needs_no_eigenvalue_clipping(monkeypatch):
     orig = M._convexified
     monkeypatch.setattr(M, "_convexified", lambda *a: calls.append(orig(*a)) or calls[-1])
     rt = M.run_dcbf_mpc(CASE2, 10, 0.5, terminal="stop", solver="rt")
-    assert rt.status == "ok" and len(calls) > 50
+    assert rt.status == "completed" and len(calls) > 50
     assert sum(not ok for _, ok in calls) == 0
 
 
@@ -178,9 +178,9 @@ def test_rt_accepts_a_stall_at_a_stationary_point():
            "NPY_DISABLE_CPU_FEATURES": "X86_V3 X86_V4 AVX512_ICL AVX512_SPR AVX512F AVX2 FMA3"}
     out = subprocess.run([sys.executable, "-c", code], check=True, cwd=root, env=env,
                          capture_output=True, text=True).stdout
-    assert out.strip() == "81 ok ''", out
+    assert out.strip() == "81 completed ''", out
     rt = run_dcbf_mpc(__import__("cbfkit.papers.lian2024.scenario", fromlist=["CASE1"]).CASE1, 10, 0.2, solver="rt")
-    assert (rt.steps, rt.status, rt.message) == (81, "ok", "")
+    assert (rt.steps, rt.status, rt.message) == (81, "completed", "")
 
 
 def test_plant_matrices_computed_once_per_dt(monkeypatch):

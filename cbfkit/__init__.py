@@ -8,10 +8,11 @@ jax, cvxpy or matplotlib).
 =========================  ==============================================================
 systems                    :class:`ControlAffine`, :func:`single_integrator`,
                            :func:`double_integrator`, :func:`unicycle`
-barriers                   :class:`QuadraticBarrier`, :func:`disk`, :func:`ellipse`
+barriers                   :class:`Barrier` (the protocol), :class:`QuadraticBarrier`, :func:`disk`,
+                           :func:`ellipse`, :class:`FunctionBarrier`
 safety filters             :func:`cbf_qp`, :func:`make_safety_filter`, :class:`SafetyFilter`,
                            :class:`FilterResult`, :func:`clf_cbf_qp`
-simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`SimResult`,
+simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`Trajectory`,
                            :class:`ControlStep`
 errors                     :class:`CbfkitError`, :class:`CbfkitWarning`,
                            :class:`InfeasibleError`, :class:`SolverError`
@@ -32,14 +33,15 @@ The same filter in closed loop for 5 s (control period 0.05 s):
 
 >>> run = cbfkit.simulate(robot, cbfkit.filtered_controller(filt, lambda t, x: np.array([1.0, 0.0])),
 ...                       np.zeros(2), 5.0, 0.05)
->>> run.completed, bool(run.min_h >= 0)
-(True, True)
+>>> run.status, run.steps, bool(run.min_h >= 0)
+('completed', 100, True)
 
 Every other concept has its own module (import it by name, e.g. ``from cbfkit import mpc_dcbf``):
 
 ``errors``        input validation and the package exceptions
-``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point)
-``barriers``      disk and ellipse barrier functions, Lie derivatives, inflation
+``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point and
+                  the one (v, omega) <-> point-velocity conversion with its input-bound rows)
+``barriers``      the Barrier protocol, disk/ellipse and function barriers, Lie derivatives, inflation
 ``qp``            CBF-QP safety filter (closed form, DAQP and cvxpy), robust rows
 ``kkt``           closed-form CLF-CBF QP (paper A eqs. 34-50), exposed as ``qp.clf_cbf_qp``
 ``analysis``      equilibria of CLF-CBF QP closed loops (paper A eqs. 29-51)
@@ -55,30 +57,30 @@ Every other concept has its own module (import it by name, e.g. ``from cbfkit im
 ``scenes``        robots, obstacles and tasks as frozen dataclasses (look-ahead unicycle, disc scenes)
 ``plotting``      figures and animations
 ``certify``       randomized safety campaign (``python -m cbfkit certify``), joblib or Dask
-``claims``        the claims ledger of both papers (``claims.yaml``): verdicts, evidence, book page
 
 The reproduction layer, :mod:`cbfkit.papers`, builds the papers' and chapters' instances from
 these (one subpackage per paper, named after its bib key: ``lian2024``, ``amertet2025``; and
-``chapters``) and holds the experiments ``python -m cbfkit reproduce NAME`` runs. It imports
+``chapters``), holds the experiments ``python -m cbfkit reproduce NAME`` runs and the claims
+ledger of both papers (:mod:`cbfkit.papers.claims`, ``python -m cbfkit claims``). It imports
 the library; no library module imports it (``tests/test_layers.py``).
 """
-from .barriers import QuadraticBarrier, disk, ellipse
+from .barriers import Barrier, FunctionBarrier, QuadraticBarrier, disk, ellipse
 from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
 from .kkt import clf_cbf_qp
 from .qp import FilterResult, SafetyFilter, cbf_qp, make_safety_filter
-from .sim import ControlStep, SimResult, filtered_controller, simulate
+from .sim import ControlStep, Trajectory, filtered_controller, simulate
 
 __version__ = "0.1.0"
 __all__ = [
     # systems
     "ControlAffine", "single_integrator", "double_integrator", "unicycle",
     # barriers
-    "QuadraticBarrier", "disk", "ellipse",
+    "Barrier", "QuadraticBarrier", "disk", "ellipse", "FunctionBarrier",
     # safety filters
     "cbf_qp", "make_safety_filter", "SafetyFilter", "FilterResult", "clf_cbf_qp",
     # simulation
-    "simulate", "filtered_controller", "SimResult", "ControlStep",
+    "simulate", "filtered_controller", "Trajectory", "ControlStep",
     # errors
     "CbfkitError", "CbfkitWarning", "InfeasibleError", "SolverError",
     "__version__",

@@ -38,7 +38,7 @@ Two code paths solve the same problem:
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
@@ -47,11 +47,9 @@ from ._util import quiet_stdout
 from .dynamics import double_integrator_discrete
 from .errors import CbfkitError, check_int, check_interval
 from .scenes import DiskScene, check_disk_scene
+from .sim import Trajectory
+from .status import COMPLETED, INACCURATE, INFEASIBLE, MAX_STEPS, OPTIMAL, SOLVER_ERROR
 
-OK = "ok"
-INFEASIBLE = "infeasible"
-SOLVER_ERROR = "solver_error"
-MAX_STEPS = "max_steps"
 _SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 BARRIERS = ("squared", "distance")
 TERMINALS = ("none", "stop")
@@ -245,6 +243,7 @@ _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continue
 _RT_KKT_STEP = 1e-6      # below this step, a point that is stationary to _RT_KKT_RTOL is accepted
 _RT_KKT_RTOL = 1e-9
 _RT_CREEP = 0.9         # a phase whose steps shrink by less than this factor hands over early
+_RT_STALL = 1.5         # last phase: steps growing by less than this factor are a stall, not an escape
 _RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
 
 
@@ -274,9 +273,12 @@ class _Condensed:
     multiplier before and after solved that problem exactly with the rows dropped, so a point
     satisfying the rows is accepted without a confirming iteration; a step below
     ``_RT_KKT_STEP`` is accepted if the point is stationary to ``_RT_KKT_RTOL`` with the QP's
-    multipliers and the Lagrangian Hessian needed no eigenvalue clipping (the last
-    phase's creep along a flat direction). A step whose QP fails or that does not converge is
-    reported unsuccessful (the caller re-solves it with IPOPT), unless
+    multipliers and either the Lagrangian Hessian needed no eigenvalue clipping (the last
+    phase's creep along a flat direction) or, in the last phase, the steps have stalled (grow
+    by less than ``_RT_STALL`` per iteration; a saddle being left grows ~3x). Each QP starts
+    DAQP from the previous one's active set (:func:`_working_set`), which saves most of its
+    active-set iterations when many inputs sit at a bound. A step whose QP fails or that does
+    not converge is reported unsuccessful (the caller re-solves it with IPOPT), unless
     :meth:`infeasibility_certificate` proves the problem infeasible: then it is reported
     infeasible (``stats["certified"]``) without IPOPT.
     """
@@ -299,6 +301,7 @@ class _Condensed:
             Rb[2 * k:2 * k + 2, 2 * k:2 * k + 2] = R
         # f(U) = sum_k (X_k - xg)' W_k (X_k - xg) + U'Rb U:  grad = Hf U + Gf (Phi x0 - xg)
         self.Hf = 2.0 * (np.einsum("kam,kab,kbn->mn", Gam[:N], W, Gam[:N]) + Rb)
+        self.Gg = 2.0 * np.einsum("kam,kab->mkb", Gam[:N], W).reshape(nu, 4 * N)   # Gf, (2N, 4N)
         self.W, self.Rb = W, Rb
         self.Eq = Gam[N, 2:4, :] if terminal == "stop" else None
         if self.Eq is None:
@@ -311,7 +314,6 @@ class _Condensed:
         self.M2 = 2.0 * np.einsum("kam,kan->kmn", self.Gp, self.Gp)  # Hessian of ||p_k - c||^2
         # flattened once, so that each SQP iteration is a few matrix-vector products
         self.Gam2 = np.ascontiguousarray(Gam.reshape(-1, nu))       # ((N+1)*4, 2N)
-        self.Gpx, self.Gpy = np.ascontiguousarray(self.Gp[:, 0]), np.ascontiguousarray(self.Gp[:, 1])
         self.Gp2 = np.ascontiguousarray(self.Gp.reshape(-1, nu))    # ((N+1)*2, 2N)
         self.sense = np.zeros(nu + n_obs * N + (2 if self.Eq is not None else 0), np.int32)
         self.sense[nu + n_obs * N:] = 5                              # the equalities v(X_N) = 0
@@ -324,9 +326,8 @@ class _Condensed:
         """Row values ``(n_obs, N)``, their Jacobian ``(n_obs, N, 2N)`` (written to ``out``,
         ``(n_obs * N, 2N)``, if given), the differences ``D = p_k - c_k`` and ``s = |D|^2``
         (``X0 = Phi x_0``, the free response, ``(N+1, 4)``)."""
-        N = self.N
-        P = X0[:, :2] + (self.Gp2 @ U).reshape(N + 1, 2)
-        D = P[None] - C                                      # (n_obs, N+1, 2)
+        N, beta = self.N, 1.0 - gamma
+        D = (X0[:, :2] + (self.Gp2 @ U).reshape(N + 1, 2)) - C          # (n_obs, N+1, 2)
         s = np.einsum("jka,jka->jk", D, D)
         if self.barrier == "squared":
             h = s - (rs * rs)[:, None]
@@ -334,10 +335,10 @@ class _Condensed:
         else:
             h = np.sqrt(s) - rs[:, None]
             G = D / np.sqrt(s)[..., None]
-        Jh = G[..., 0, None] * self.Gpx + G[..., 1, None] * self.Gpy   # (n_obs, N+1, 2N)
-        c = h[:, 1:] - (1.0 - gamma) * h[:, :-1]
-        J = np.subtract(Jh[:, 1:], (1.0 - gamma) * Jh[:, :-1],
-                        out=None if out is None else out.reshape(self.n_obs, N, 2 * N))
+        Jh = np.matmul(G[..., None, :], self.Gp)[..., 0, :]             # (n_obs, N+1, 2N)
+        c = h[:, 1:] - beta * h[:, :-1]
+        J = np.multiply(Jh[:, :-1], beta, out=None if out is None else out.reshape(self.n_obs, N, 2 * N))
+        J = np.subtract(Jh[:, 1:], J, out=J)
         return c, J, D, s
 
     def _cost(self, X, U):
@@ -351,11 +352,14 @@ class _Condensed:
 
         N, nu, n_obs = self.N, 2 * self.N, self.n_obs
         m = n_obs * N
-        U = np.clip(np.asarray(w0[4 * (N + 1):], float), -self.u_max, self.u_max)
+        U = np.minimum(np.maximum(np.asarray(w0[4 * (N + 1):], float), -self.u_max), self.u_max)
         lam = np.zeros(m)
+        at = np.zeros(len(self.sense))                          # the guess's inputs at a bound
+        at[:nu][U >= self.u_max] = 1.0
+        at[:nu][U <= -self.u_max] = -1.0
+        ws = _working_set(self.sense, at)
         X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
-        e0 = X0[:N] - self.xg
-        g0 = 2.0 * np.einsum("kam,kab,kb->m", self.Gam[:N], self.W, e0)   # cost gradient at U = 0
+        g0 = self.Gg @ (X0[:N] - self.xg).ravel()               # cost gradient at U = 0
         lb = np.empty(len(self.sense))
         lb[:nu] = -self.u_max
         ub = self.ub.copy()
@@ -363,10 +367,11 @@ class _Condensed:
         Jm = A[:m]
         if self.Eq is not None:
             A[m:] = self.Eq
+            eq_rows = np.ones(len(self.Eq), bool)
             veq = self.Phi[N, 2:4] @ x0
         M2d = self._M2d.get(gamma)
         if M2d is None and self.barrier == "squared":
-            M2d = self._M2d[gamma] = self.M2[1:] - (1.0 - gamma) * self.M2[:-1]
+            M2d = self._M2d[gamma] = (self.M2[1:] - (1.0 - gamma) * self.M2[:-1]).reshape(N, nu * nu)
         it = 0
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
             H0, dH0 = self.H0[pf], self.dH0[pf]
@@ -383,7 +388,7 @@ class _Condensed:
                 if not exact_qp:                                 # exact Lagrangian Hessian
                     lj = lam.reshape(n_obs, N)
                     if self.barrier == "squared":              # sum_k lam_k (M2_{k+1} - (1-gamma) M2_k)
-                        HL = H0 - np.einsum("k,kmn->mn", lj.sum(0), M2d)
+                        HL = H0 - (lj.sum(0) @ M2d).reshape(nu, nu)
                     else:
                         nd = np.sqrt(s)
                         n = D / nd[..., None]
@@ -393,15 +398,17 @@ class _Condensed:
                         Sk = np.einsum("jk,jkab->kab", wj, S)
                         HL = H0 - np.einsum("kam,kab,kbn->mn", self.Gp, Sk, self.Gp)
                     # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
-                    Hq, second_order = _convexified(HL, Jm[lam > 0], np.abs(U) >= self.u_max * (1.0 - 1e-12))
-                    st, Un, lam_qp, msg = daqp_solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, self.sense,
-                                                     check=False)
+                    # the rows held active: the (DCBF) rows with a multiplier and v(X_N) = 0
+                    act = A[np.concatenate([lam > 0, eq_rows])] if self.Eq is not None else Jm[lam > 0]
+                    Hq, second_order = _convexified(HL, act, np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                    st, Un, lam_qp, msg = daqp_solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, ws, check=False)
                 else:                                            # the cost's Hessian: positive definite
-                    st, Un, lam_qp, msg = daqp_solve(H0, dH0 @ U + g0, A, ub, lb, self.sense, check=False)
+                    st, Un, lam_qp, msg = daqp_solve(H0, dH0 @ U + g0, A, ub, lb, ws, check=False)
                 if st != OPTIMAL:
                     return None, self._failed(it, msg, X0, x0, C, rs, gamma)
                 info = {"lam": lam_qp}
                 lam = np.maximum(-info["lam"][nu:nu + m], 0.0)
+                ws = _working_set(self.sense, info["lam"])      # the next QP starts from this one's
                 step = float(abs(Un - U).max())
                 U = Un
                 # With no multiplier before or after, this QP was the exact problem with the
@@ -412,8 +419,14 @@ class _Condensed:
                 # rows' null space (no eigenvalue clipping: not a saddle the iteration is leaving)
                 # and U satisfies the problem's own first-order condition (the damping creeps at
                 # ~1e-8 per iteration along a flat direction: KKT to 1e-10 relative).
+                # In the last phase, a stall (steps below _RT_KKT_STEP that do not grow
+                # geometrically, _RT_STALL) at a stationary point is accepted without the
+                # second-order test: a saddle being left shows steps growing ~3x per iteration
+                # (case I, gamma 0.2), while here the clipping keeps a ~1e-8 drift going for
+                # all the remaining iterations (a first-order KKT point, as IPOPT accepts).
+                stalled = pf == _RT_PROX_PHASES[-1] and k_phase >= 2 and step <= _RT_STALL * prev
                 if step <= _RT_TOL or (exact_qp and not lam.any()) or (
-                        step <= _RT_KKT_STEP and second_order
+                        step <= _RT_KKT_STEP and (second_order or stalled)
                         and self._stationary(U, info["lam"], X0, C, rs, gamma, g0)):
                     c = self._rows(U, X0, C, rs, gamma)[0]
                     viol = float(np.max(-c, initial=0.0))
@@ -448,28 +461,38 @@ class _Condensed:
         cert = self.infeasibility_certificate(X0, x0, C, rs, gamma)
         if cert is None:
             return {"success": False, "iter_count": it, "return_status": why}
-        o, k, gap = cert
+        o, k, gap, kind = cert
+        what = (f"obstacle {o} at X_{k} misses its bound" if kind == "chain" else
+                f"the (DCBF) row of obstacle {o} from X_{k - 1} to X_{k} misses 0")
         return {"success": False, "iter_count": it, "certified": True,
-                "return_status": f"Infeasible (reachable-box certificate: obstacle {o} at X_{k} "
-                                 f"misses its bound by {-gap:.3g} for every input in the box)"}
+                "return_status": f"Infeasible (reachable-box certificate: {what} by {-gap:.3g} "
+                                 "for every input in the box)"}
 
     def infeasibility_certificate(self, X0, x0, C, rs, gamma):
         """A proof that no input sequence satisfies the (DCBF) rows, or ``None``.
 
-        Chaining the rows ``h(X_{j+1}) >= (1 - gamma) h(X_j)`` from ``X_0 = x_0`` gives the
-        necessary condition ``h(X_k, c_k) >= (1 - gamma)^k h(x_0, c_0)`` for every ``k`` and
-        obstacle. ``X_k = Phi_k x_0 + Gam_k U`` with ``|U| <= u_max`` puts the position of
-        ``X_k`` in the box ``a_k +- u_max |Gp_k| 1`` (exact for the double integrator, an outer
-        bound for any linear model), and ``h`` (convex in the position, increasing in the
-        distance) is largest over that box at the corner farthest from ``c_k``: if even that
-        corner misses the bound, the problem is infeasible. The margin covers what IPOPT
+        Two necessary conditions, each checked over the input box ``|U| <= u_max``:
+
+        * the chain: the rows ``h(X_{j+1}) >= (1 - gamma) h(X_j)`` from ``X_0 = x_0`` give
+          ``h(X_k, c_k) >= (1 - gamma)^k h(x_0, c_0)`` for every ``k`` and obstacle.
+          ``X_k = Phi_k x_0 + Gam_k U`` puts the position of ``X_k`` in the box
+          ``a_k +- u_max |Gp_k| 1`` (exact for the double integrator, an outer bound for any
+          linear model), and ``h`` (convex in the position, increasing in the distance) is
+          largest over that box at the corner farthest from ``c_k``;
+        * one row (squared barrier): the largest value of a single row over the box,
+          :func:`_row_max` (exact for the double integrator, whose x and y inputs are
+          separate; an upper bound otherwise).
+
+        If either misses its bound, the problem is infeasible. The margin covers what IPOPT
         accepts: rows violated by up to ``_RT_CERT_SLACK`` each (its acceptable constraint
         violation 1e-2, so ``k`` of them in the chain) and the input box widened by its bound
-        relaxation (1e-8 relative), plus 1e-9 relative round-off. Returns ``(obstacle, k, gap)``
-        for the most violated ``k`` (``gap < 0``, units of ``h``) or ``None``.
+        relaxation (1e-8 relative), plus 1e-9 relative round-off. Returns
+        ``(obstacle, k, gap, kind)`` (``gap < 0``, units of ``h``; ``kind`` ``"chain"``: ``h``
+        at ``X_k``, or ``"row"``: the row from ``X_{k-1}`` to ``X_k``) or ``None``.
         """
         N = self.N
-        w = (self.u_max * (1.0 + 1e-7)) * np.abs(self.Gp).sum(-1)       # (N+1, 2) half-widths
+        umax = self.u_max * (1.0 + 1e-7)
+        w = umax * np.abs(self.Gp).sum(-1)                                # (N+1, 2) half-widths
         d = np.abs(X0[None, :, :2] - C) + w[None]
         smax = np.einsum("jka,jka->jk", d, d)                             # (n_obs, N+1)
         D0 = x0[:2] - C[:, 0]
@@ -481,10 +504,73 @@ class _Condensed:
         k = np.arange(N + 1)
         req = (1.0 - gamma) ** k[None, :] * h0[:, None]
         gap = (hmax - req + _RT_CERT_SLACK * k[None, :] + 1e-9 * (1.0 + np.abs(req)))[:, 1:]
-        if gap.min() >= 0.0:
+        if gap.min() < 0.0:
+            o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
+            return int(o), int(kk) + 1, float(gap[o, kk]), "chain"
+        if self.barrier != "squared":
             return None
-        o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
-        return int(o), int(kk) + 1, float(gap[o, kk])
+        rmax = _row_max(X0[:, :2] - C, self.Gp * umax, 1.0 - gamma) - gamma * (rs ** 2)[:, None]
+        gap = rmax + _RT_CERT_SLACK + 1e-9 * (1.0 + smax[:, 1:] + smax[:, :-1] + (rs ** 2)[:, None])
+        if gap.min() < 0.0:
+            o, kk = np.unravel_index(int(np.argmin(gap)), gap.shape)
+            return int(o), int(kk) + 1, float(gap[o, kk]), "row"
+        return None
+
+
+def _row_max(D: np.ndarray, G: np.ndarray, beta: float) -> np.ndarray:
+    """Upper bound ``(n_obs, N)`` of ``|p_{k+1} - c_{k+1}|^2 - beta |p_k - c_k|^2`` over
+    ``|v| <= 1``, where ``p_k - c_k = D[:, k] + G[k] v`` (``D (n_obs, N+1, 2)``,
+    ``G (N+1, 2, n)``, ``0 <= beta <= 1``): the (DCBF) row of the squared barrier without its
+    constant ``-(1 - beta) r^2``.
+
+    Per axis ``a`` the term ``(D_{k+1,a} + s)^2 - beta (D_{k,a} + t)^2`` depends on ``v`` only
+    through ``(s, t) = (G[k+1, a] v, G[k, a] v)``, which ranges over a zonotope (a convex
+    polygon: its vertices by sorting the generators' directions). The term is convex in ``s``,
+    so for each ``t`` its largest value is on the polygon's boundary, where it is a quadratic
+    along each edge: the edge maxima give the axis maximum exactly. The sum of the two axis
+    maxima bounds the row (exact when the axes have separate inputs, as the double
+    integrator's)."""
+    V = np.stack([G[1:], G[:-1]], axis=-1)                                # generators (N, 2, n, 2)
+    V = np.where(((V[..., 1] < 0.0) | ((V[..., 1] == 0.0) & (V[..., 0] < 0.0)))[..., None], -V, V)
+    order = np.argsort(np.arctan2(V[..., 1], V[..., 0]), axis=-1, kind="stable")  # directions in [0, pi)
+    V = np.take_along_axis(V, order[..., None], axis=2)
+    lower = -V.sum(2, keepdims=True) + 2.0 * np.concatenate(
+        [np.zeros(V.shape[:2] + (1, 2)), np.cumsum(V, axis=2)], axis=2)      # (N, 2, n+1, 2)
+    P = np.concatenate([lower, -lower[:, :, 1:]], axis=2)                  # closed boundary walk
+    P0, dP = P[:, :, :-1], np.diff(P, axis=2)                              # edges (N, 2, 2n, 2)
+    al = D[:, 1:, :, None] + P0[None, ..., 0]                              # (n_obs, N, 2, 2n)
+    de = D[:, :-1, :, None] + P0[None, ..., 1]
+    qa = (dP[..., 0] ** 2 - beta * dP[..., 1] ** 2)[None]
+    qb = 2.0 * (al * dP[None, ..., 0] - beta * de * dP[None, ..., 1])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tau = np.where(qa < 0.0, np.clip(-qb / (2.0 * qa), 0.0, 1.0), 0.0)
+    f0 = al ** 2 - beta * de ** 2                 # every vertex starts an edge of the closed walk
+    edge = np.maximum(np.maximum(f0, f0 + qa + qb), f0 + (qa * tau + qb) * tau)
+    return edge.max(-1).sum(-1)
+
+
+def _working_set(sense: np.ndarray, lam: np.ndarray) -> np.ndarray:
+    """DAQP's ``sense`` with a warm start: each inequality (``sense`` 0) with ``lam > 0`` marked
+    active at its upper bound (1), with ``lam < 0`` at its lower bound (1 + 2), the rest as
+    given. DAQP then begins from that working set instead of an empty one: from the previous
+    SQP iteration's active set (or, first, the inputs at their bounds) a QP with 34 of 40
+    inputs at a bound (N = 20) takes a few active-set iterations instead of 36 (2.3x less DAQP
+    time on the N = 20 row); the QP and its solution are the same (to DAQP's tolerances)."""
+    ws = sense.copy()
+    free = sense == 0
+    ws[free & (lam > 0.0)] = 1
+    ws[free & (lam < 0.0)] = 3
+    return ws
+
+
+@lru_cache(maxsize=8)
+def _syevr_lwork(n: int) -> int:
+    """The workspace ``scipy.linalg.eigh`` gives ``dsyevr`` for an ``n x n`` matrix (its
+    blocking, hence its bits)."""
+    from scipy.linalg.lapack import dsyevr_lwork
+
+    lwork, _liwork, info = dsyevr_lwork(n)
+    return int(lwork) if info == 0 else 26 * n
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -496,31 +582,33 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
     On the rows active in the previous QP (held as equalities by the linearisation) the added
     term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
     kept; the exact Lagrangian Hessian is often indefinite off that null space. The clipping
-    uses ``scipy.linalg.eigh``: numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker
-    thread at N = 20 (40 x 40), which then spins for about 50 ms of CPU (measured).
+    uses LAPACK's ``dsyevr`` (what ``scipy.linalg.eigh`` calls, without its 20 us of argument
+    checks): numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker thread at N = 20
+    (40 x 40), which then spins for about 50 ms of CPU (measured).
     """
-    from scipy.linalg import eigh
-    from scipy.linalg.lapack import dpotrf   # a Cholesky test at a quarter of np.linalg.cholesky's cost
+    from scipy.linalg.lapack import dpotrf, dsyevr   # dpotrf: a quarter of np.linalg.cholesky's cost
 
+    if dpotrf(H, lower=1, clean=0)[1] == 0:         # info 0: positive definite (sigma = 0)
+        return H, True
     K = J_act.T @ J_act
     K.flat[::len(K) + 1] += at_bound
     kmax = float(abs(K).max(initial=0.0))
     scale = max(float(abs(H).max()), 1.0) / max(kmax, 1e-300)
-    ladder = (0.0, 1.0, 1e2, 1e4) if kmax > 0.0 else (0.0,)        # K = 0: every rung is H
-    for sigma in ladder:
-        Hs = H + (sigma * scale) * K if sigma else H
-        if dpotrf(Hs, lower=1, clean=0)[1] == 0:     # info 0: positive definite
+    for sigma in ((1.0, 1e2, 1e4) if kmax > 0.0 else ()):          # K = 0: every rung is H
+        Hs = H + (sigma * scale) * K
+        if dpotrf(Hs, lower=1, clean=0)[1] == 0:
             return Hs, True
-    ev, V = eigh(H)
+    ev, V, _, _, info = dsyevr(H, compute_v=1, lower=1, lwork=_syevr_lwork(len(H)))
+    if info != 0:
+        raise np.linalg.LinAlgError(f"dsyevr info {info}")
     return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T, False
 
 
 @lru_cache(maxsize=8)
 def _plant(dt: float) -> tuple[np.ndarray, np.ndarray]:
     """:func:`cbfkit.dynamics.double_integrator_discrete` (``A_d (4, 4)``, ``B_d (4, 2)``), cached
-    per ``dt`` (s) and read-only. Its ``scipy.linalg.expm`` wakes scipy's OpenBLAS worker thread,
-    which then spins for about 0.1 s of CPU: once per closed-loop run that was more CPU than a
-    whole real-time run (70 steps of 0.3 ms)."""
+    per ``dt`` (s) and read-only (no copy per run; the function itself evaluates its ``expm``,
+    whose LU solve wakes scipy's OpenBLAS worker thread for ~0.1 s of CPU, once per ``dt``)."""
     A, B = double_integrator_discrete(dt)
     A.flags.writeable = B.flags.writeable = False
     return A, B
@@ -532,48 +620,13 @@ def _rt_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple) 
     return _Condensed(N, n_obs, barrier, terminal, _SCN_BY_KEY[scn_key])
 
 # ----------------------------------------------------------------------------- closed loop
-@dataclass(frozen=True)
-class DcbfRun:
-    """A closed-loop DCBF MPC run.
-
-    x : ``(T+1, 4)`` states at t = 0, dt, ...; u : ``(T, 2)`` applied inputs;
-    centers : ``(n_obs, T+1, 2)`` obstacle centres at the same samples (static first);
-    radii : ``(n_obs,)`` radius sums (m); steps : number of solves; time_s = steps * dt;
-    total_cost : sum of optimal objectives; status : "ok" | "infeasible" | "solver_error" |
-    "max_steps"; solve_ms : ``(steps,)`` wall time per closed-loop step (ms; the slow path
-    includes building its solver); build_ms : one-time build of the fast solver (0 if cached);
-    iterations : ``(steps,)`` IPOPT iterations; solve_cpu_ms : ``(steps,)`` process CPU time of
-    the same steps (ms; unlike the wall time it does not count the time other processes held
-    the CPU).
-    """
-
-    x: np.ndarray
-    u: np.ndarray
-    centers: np.ndarray
-    radii: np.ndarray
-    steps: int
-    time_s: float
-    total_cost: float
-    status: str
-    gamma: float
-    N: int
-    barrier: str
-    terminal: str
-    solve_ms: np.ndarray = field(repr=False)
-    build_ms: float = 0.0
-    iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int), repr=False)
-    message: str = ""
-    solve_cpu_ms: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)
-
-    def h(self, barrier: str | None = None) -> np.ndarray:
-        """``(n_obs, T+1)`` barrier values along the run (default: the run's own barrier)."""
-        b = barrier or self.barrier
-        return np.array([barrier_value(self.x[:, :2], self.centers[j], self.radii[j], b)
-                         for j in range(len(self.radii))])
-
-    def clearance(self) -> np.ndarray:
-        """``(n_obs, T+1)`` centre distance minus both radii (m), obstacle at the same time."""
-        return self.h("distance")
+def ipopt_solve_status(return_status: str) -> str:
+    """The solve status (:mod:`cbfkit.status`) of an IPOPT-style ``return_status``."""
+    if return_status == "Solve_Succeeded":
+        return OPTIMAL
+    if return_status == "Solved_To_Acceptable_Level":
+        return INACCURATE
+    return INFEASIBLE if "Infeasible" in return_status else SOLVER_ERROR
 
 
 def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
@@ -592,7 +645,7 @@ def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
 
 def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: str = "squared",
                  terminal: str = "none", fast: bool = True, warm_start: bool = True, max_steps: int = 600,
-                 solver: str = "ipopt") -> DcbfRun:
+                 solver: str = "ipopt") -> Trajectory:
     """Closed-loop DCBF MPC on a disc scene (see the module docstring).
 
     Parameters
@@ -608,15 +661,32 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     max_steps : int  stop with status ``"max_steps"`` after this many solves
     solver : fast path only: ``"ipopt"`` (default) or ``"sqp"`` (CasADi ``sqpmethod`` + qpOASES,
         convexified Hessian; a step where it does not converge is re-solved by IPOPT, which then
-        decides the status; ``DcbfRun.message`` counts these fallbacks) or ``"rt"`` (the real-time
+        decides the status; the run's ``message`` counts these fallbacks) or ``"rt"`` (the real-time
         path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
         :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way, unless
         its reachable-box certificate proves the step infeasible, which then ends the run)
 
     Returns
     -------
-    DcbfRun  (a failed solve ends the run with ``status`` "infeasible"/"solver_error";
-    the trajectory up to that step is kept, nothing is invented). On the fast path a failed
+    Trajectory
+        ``x (T+1, 4)`` states at ``t = 0, dt, ...``, ``u (T, 2)`` applied inputs (``u_ref`` is
+        ``u``: the MPC has no separate nominal law), ``h (T+1, n_obs)`` the run's own
+        barrier with the obstacle at the same time; ``status`` ``"completed"`` (goal
+        reached), ``"max_steps"``, or ``"infeasible"`` / ``"solver_error"`` (a failed solve
+        ended the run: the trajectory up to that step is kept, nothing is invented);
+        ``step_status`` one solve status per closed-loop step (IPOPT's
+        ``Solved_To_Acceptable_Level`` is ``"optimal_inaccurate"``). ``info``:
+
+        * ``centers (n_obs, T+1, 2)`` obstacle centres at the samples (static first),
+          ``radii (n_obs,)`` radius sums (m), ``clearance (T+1, n_obs)`` centre distance
+          minus both radii (m);
+        * ``time_s`` = ``steps * dt`` (s), ``total_cost`` sum of the optimal objectives;
+        * ``gamma``, ``N``, ``barrier``, ``terminal``: the arguments;
+        * ``solve_ms (steps,)`` wall time per closed-loop step (ms; the slow path includes
+          building its solver), ``solve_cpu_ms (steps,)`` process CPU time of the same steps
+          (ms; it does not count the time other processes held the CPU), ``build_ms`` one-time
+          build of the fast solver (0 if cached), ``iterations (steps,)`` solver iterations.
+ On the fast path a failed
     IPOPT solve is first retried from zeros, then by the SQP method (warm, then cold): only a
     solve that every retry fails ends the run; ``message`` counts the retries that succeeded.
     With ``terminal="stop"``, a step where every solve fails applies the previous plan shifted
@@ -656,7 +726,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
             hits = _fast_solver.cache_info().hits
             sqp = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
             build_ms += 0.0 if _fast_solver.cache_info().hits > hits else sqp.build_s * 1e3
-    xs, us, times, iters, cpu = [x.copy()], [], [], [], []
+    xs, us, times, iters, cpu, solves = [x.copy()], [], [], [], [], []
     total_cost, status, message = 0.0, MAX_STEPS, ""
     w0 = np.zeros(4 * (N + 1) + 2 * N)
     for j in range(max_steps):
@@ -719,6 +789,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         cpu.append((time.process_time() - c0) * 1e3)
         iters.append(int(stats.get("iter_count", -1)))
         rs = stats.get("return_status", "")
+        solves.append(ipopt_solve_status(rs))
         if rs not in _SUCCESS:
             status = INFEASIBLE if "Infeasible" in rs else SOLVER_ERROR
             message = (f"{'the real-time path' if stats.get('certified') else 'IPOPT'} returned {rs!r} "
@@ -729,7 +800,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         if np.linalg.norm(x - goal) <= scn.goal_tol:             # paper B's stop test, on X_0
             u0 = w[4 * (N + 1):4 * (N + 1) + 2]
             us.append(u0); x = A @ x + B @ u0; xs.append(x.copy())
-            status = OK
+            status = COMPLETED
             break
         u0 = w[4 * (N + 1):4 * (N + 1) + 2]
         x = A @ x + B @ u0                                       # the plant: discrete model
@@ -748,12 +819,18 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
             f"{backups} step(s) applied the previous plan's tail held at rest (every solve failed; "
             f"that plan satisfies every constraint to a relative {BACKUP_RTOL:g})")
     centers = obstacle_centers(scn, 0, len(X))
-    return DcbfRun(X, np.array(us).reshape(-1, 2), centers, radii, len(times), round(len(times) * scn.dt, 10),
-                   total_cost, status, gamma, N, barrier, terminal, np.array(times), build_ms, np.array(iters), message,
-                   np.array(cpu))
+    U = np.array(us).reshape(-1, 2)
+    h = np.array([barrier_value(X[:, :2], centers[j], radii[j], barrier) for j in range(n_obs)]).T
+    clearance = np.array([barrier_value(X[:, :2], centers[j], radii[j], "distance") for j in range(n_obs)]).T
+    info = {"centers": centers, "radii": radii, "clearance": clearance,
+            "time_s": round(len(times) * scn.dt, 10), "total_cost": total_cost, "gamma": gamma, "N": N,
+            "barrier": barrier, "terminal": terminal, "solve_ms": np.array(times),
+            "solve_cpu_ms": np.array(cpu), "build_ms": build_ms, "iterations": np.array(iters)}
+    return Trajectory(np.arange(len(X)) * scn.dt, X, U, U.copy(), h.reshape(len(X), n_obs), status,
+                      tuple(solves), message, info)
 
 
-# ----------------------------------------------------------------------------- benchmark
+# ----------------------------------------------------------------------------- comparing runs
 def _verdict_of(scn: DiskScene, x: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> tuple[float, str]:
     from .metrics import disk_clearance, verdict
 

@@ -25,6 +25,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .dynamics import input_bound_rows, unicycle_input_from_point_velocity
 from .errors import CbfkitError, as_array, check_int, check_interval, check_positive
 from .qp import cbf_qp
 
@@ -260,40 +261,7 @@ def ompl_rrt(start, goal, barriers: Sequence, bounds, *, seed: int = 0, step: fl
     return OmplResult(P, True, status.asString(), float(p.length()))
 
 
-def compare_with_ompl(start, goal, barriers: Sequence, bounds, *, seeds=range(10),
-                      step: float = 0.5, goal_bias: float = 0.05,
-                      resolution: float = 0.02) -> list[dict]:
-    """Ours vs OMPL's RRT on one query, one row per (planner, seed): success, length, clearance.
-
-    Both raw (un-shortcut) paths; clearance from the inflated obstacles
-    (:func:`path_clearance`). Our length agrees with OMPL's own ``PathGeometric.length()``
-    for its path (checked in the tests).
-    """
-    out = []
-    for s in seeds:
-        r = rrt(start, goal, barriers, bounds, seed=s, step=step, goal_bias=goal_bias,
-                resolution=resolution)
-        out.append({"planner": "cbfkit.rrt", "seed": int(s), "success": r.success,
-                    "path_length": r.length,
-                    "min_clearance": path_clearance(r.path, barriers) if r.success else float("nan"),
-                    "vertices": int(len(r.path))})
-        o = ompl_rrt(start, goal, barriers, bounds, seed=s, step=step, goal_bias=goal_bias,
-                     resolution=resolution)
-        out.append({"planner": "ompl.RRT", "seed": int(s), "success": o.success,
-                    "path_length": path_length(o.path) if o.success else float("nan"),
-                    "min_clearance": path_clearance(o.path, barriers) if o.success else float("nan"),
-                    "vertices": int(len(o.path))})
-    return out
-
-
 # --------------------------------------------------------------------------- path following
-def point_input_rows(theta: float, robot) -> tuple[np.ndarray, np.ndarray]:
-    """Rows ``A u_p >= b`` of the bounds ``v_min <= v <= v_max``, ``|omega| <= omega_max`` on the
-    look-ahead-point velocity ``u_p`` (``(v, omega) = T(theta)^{-1} u_p``); see
-    :func:`cbfkit.wmr.input_bound_rows`, which this calls."""
-    from .wmr import input_bound_rows
-
-    return input_bound_rows(theta, robot)
 
 
 @dataclass(frozen=True)
@@ -373,8 +341,6 @@ class PathFollower:
     def __call__(self, t: float, x) -> np.ndarray:
         x = np.asarray(x, dtype=float)
         up = self.point_velocity(t, x)
-        A, b = point_input_rows(float(x[2]), self.robot)
+        A, b = input_bound_rows(float(x[2]), self.robot)
         up_star = cbf_qp(up, A, b, method="enumerate").u   # (v, omega) = 0 is admissible: never None
-        c, s_ = np.cos(x[2]), np.sin(x[2])
-        a = self.robot.lookahead
-        return np.array([c * up_star[0] + s_ * up_star[1], (-s_ * up_star[0] + c * up_star[1]) / a])
+        return unicycle_input_from_point_velocity(x, up_star, self.robot.lookahead)

@@ -3,7 +3,8 @@
     u*(x) = argmin_u ||u - u_ref||^2   s.t.   a_i . u >= b_i  (i = 1..k),   u_min <= u <= u_max
 
 with one row per barrier, ``a_i = L_g h_i(x)`` and ``b_i = -(L_f h_i(x) + alpha(h_i(x)))``
-(the CBF condition ``L_f h + L_g h u + alpha(h) >= 0``). Without input bounds and with at
+(the CBF condition ``L_f h + L_g h u + alpha(h) >= 0``); for a barrier of relative degree 2
+the same row for ``psi = L_f h + alpha1 h`` (:class:`SafetyFilter`). Without input bounds and with at
 most two rows the QP is solved in closed form by enumerating active sets (its KKT
 conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver) with cvxpy as
 the fallback. Every result carries a ``status``; an infeasible QP is reported as
@@ -17,11 +18,13 @@ cvxpy ``Problem.solve``) are the package's only calls into DAQP and cvxpy; both 
 status of :mod:`cbfkit.status` with the back end's own verdict in a separate message, and a
 point is reported ``"optimal"`` only if it passes :func:`satisfies_rows`.
 
-Speed (issue 12; ``scripts/bench_qp.py``): a :class:`SafetyFilter` checks its bounds and its
-system's linear form once when it is built; per call, float64 inputs of two controls
-(``m = 2``) take an unrolled float closed form or an unrolled DAQP call, computing exactly
-what the general float paths compute (the tests compare the bits) and handing every other
-case (non-finite input, infeasible, extreme scales) to the validated general path.
+Speed (issue 12; ``scripts/bench_qp.py``): a :class:`SafetyFilter` checks its bounds, its
+system's linear form and its barriers' relative degrees once when it is built; per call,
+float64 inputs of two controls (``m = 2``) take an unrolled float closed form (for a linear
+system and one or two quadratic barriers, rows and QP in one pass) or an unrolled DAQP call,
+computing exactly what the general float paths compute (the tests compare the bits), with the
+result's arrays built on first read, and handing every other case (non-finite input,
+infeasible, extreme scales) to the validated general path.
 """
 from __future__ import annotations
 
@@ -51,6 +54,9 @@ class FilterResult:
     method : ``"closed_form" | "daqp" | "cvxpy" | "enumerate"``
     retries : number of solver attempts after the first (0 when the first was accepted; a
         rejected DAQP attempt counts as one; see :func:`_general` and :func:`_cvxpy`)
+
+    A result of the per-call closed form for two inputs builds its arrays ``u``, ``active``
+    and ``multipliers`` when they are first read (the same values; then plain attributes).
     """
 
     u: np.ndarray | None
@@ -63,6 +69,41 @@ class FilterResult:
     @property
     def ok(self) -> bool:
         return self.status == OPTIMAL
+
+
+class _Built:
+    """The fields ``u``, ``active`` and ``multipliers`` of a :class:`FilterResult` from the
+    per-call float closed form (:func:`_pack_m2`), which holds its floats in ``_lazy``: the array
+    is built when first read and stored in the instance (a non-data descriptor, so later reads,
+    and every read of a result built with its arrays, are plain attribute reads)."""
+
+    __slots__ = ("name",)
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, cls=None):
+        if obj is None:
+            return self
+        d = obj.__dict__
+        try:
+            x0, x1, code, l0, l1, k = d["_lazy"]
+        except KeyError:
+            raise AttributeError(self.name) from None
+        name = self.name
+        if name == "u":
+            v = _array([x0, x1])
+        elif name == "active":
+            v = _ACTIVE_BY_CODE[k][code].copy()
+        else:
+            v = _ZEROS[k].copy() if l0 is None else _array([l0] if k == 1 else [l0, l1])
+        d[name] = v
+        return v
+
+
+for _name in ("u", "active", "multipliers"):
+    setattr(FilterResult, _name, _Built(_name))
+del _name
 
 
 @dataclass(frozen=True)
@@ -302,48 +343,60 @@ def _closed_form_m2(u0: float, u1: float, A: list, b: list) -> FilterResult | No
     first stage decides nothing: some ``b_i - a_i . u_ref`` is not finite (so some input is NaN
     or inf, or the products overflow), or no candidate passes (an infeasible QP, a zero row,
     extreme scales); the caller then takes the validated path (:func:`_closed_form_floats`,
-    which also decides infeasibility, or the named error)."""
-    au0, au1 = abs(u0), abs(u1)
+    which also decides infeasibility, or the named error). The work is done by :func:`_cf1`
+    (one row) and :func:`_cf2` (two rows) on the rows' floats."""
     if len(A) == 1:
         (a0, a1), = A
-        b0 = b[0]
-        v = b0 - (a0 * u0 + a1 * u1)
-        if not -_INF < v < _INF:
-            return None
-        if v <= 0.0 or v <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)):
-            return _pack_m2(u0, u1, -1, None, 1)
-        n2 = a0 * a0 + a1 * a1
-        if not 1e-300 < n2 < _INF:
-            return None
-        lam = v / n2
-        x0, x1 = u0 + lam * a0, u1 + lam * a1
-        if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
-            return None
-        s = (a0 * x0 + a1 * x1) - b0
-        w0, w1 = abs(x0), abs(x1)
-        if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
-            return _pack_m2(x0, x1, 0, [lam], 1)
-        return None
+        return _cf1(u0, u1, a0, a1, b[0])
     (a0, a1), (c0, c1) = A
     b0, b1 = b
+    return _cf2(u0, u1, a0, a1, b0, c0, c1, b1)
+
+
+def _cf1(u0: float, u1: float, a0: float, a1: float, b0: float) -> FilterResult | None:
+    """:func:`_closed_form_m2` for the one row ``a0 u0 + a1 u1 >= b0``."""
+    au0, au1 = abs(u0), abs(u1)
+    v = b0 - (a0 * u0 + a1 * u1)
+    if not -_INF < v < _INF:
+        return None
+    if v <= 0.0 or v <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)):
+        return _pack_m2(u0, u1, -1, None, None, 1)
+    n2 = a0 * a0 + a1 * a1
+    if not 1e-300 < n2 < _INF:
+        return None
+    lam = v / n2
+    x0, x1 = u0 + lam * a0, u1 + lam * a1
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return None
+    s = (a0 * x0 + a1 * x1) - b0
+    w0, w1 = abs(x0), abs(x1)
+    if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
+        return _pack_m2(x0, x1, 0, lam, None, 1)
+    return None
+
+
+def _cf2(u0: float, u1: float, a0: float, a1: float, b0: float, c0: float, c1: float,
+         b1: float) -> FilterResult | None:
+    """:func:`_closed_form_m2` for the two rows ``a . u >= b0``, ``c . u >= b1``."""
+    au0, au1 = abs(u0), abs(u1)
     v0 = b0 - (a0 * u0 + a1 * u1)
     v1 = b1 - (c0 * u0 + c1 * u1)
     if not (-_INF < v0 < _INF and -_INF < v1 < _INF):
         return None
     if ((v0 <= 0.0 or v0 <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)))
             and (v1 <= 0.0 or v1 <= EXACT_RTOL * (abs(b1) + (abs(c0) * au0 + abs(c1) * au1)))):
-        return _pack_m2(u0, u1, -1, None, 2)
+        return _pack_m2(u0, u1, -1, None, None, 2)
     n0, n1 = a0 * a0 + a1 * a1, c0 * c0 + c1 * c1
     if v0 > 0 and 1e-300 < n0 < _INF:           # row 0 alone
         lam = v0 / n0
         x0, x1 = u0 + lam * a0, u1 + lam * a1
         if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-            return _pack_m2(x0, x1, 0, [lam, 0.0], 2)
+            return _pack_m2(x0, x1, 0, lam, 0.0, 2)
     if v1 > 0 and 1e-300 < n1 < _INF:           # row 1 alone
         lam = v1 / n1
         x0, x1 = u0 + lam * c0, u1 + lam * c1
         if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-            return _pack_m2(x0, x1, 1, [0.0, lam], 2)
+            return _pack_m2(x0, x1, 1, 0.0, lam, 2)
     g01 = a0 * c0 + a1 * c1
     det = n0 * n1 - g01 * g01
     if -_INF < det < _INF and det > 1e-14 * n0 * n1:
@@ -352,7 +405,7 @@ def _closed_form_m2(u0: float, u1: float, A: list, b: list) -> FilterResult | No
         if l0 >= 0 and l1 >= 0:
             x0, x1 = u0 + l0 * a0 + l1 * c0, u1 + l0 * a1 + l1 * c1
             if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-                return _pack_m2(x0, x1, 2, [l0, l1], 2)
+                return _pack_m2(x0, x1, 2, l0, l1, 2)
     return None
 
 
@@ -395,15 +448,16 @@ _ACTIVE_BY_CODE = {1: [_ACTIVE[1, 0], _ACTIVE[1, -1]],
 _array = np.array
 
 
-def _pack_m2(x0: float, x1: float, code: int, mult: list | None, k: int) -> FilterResult:
-    """:func:`_pack_closed` for ``m = 2`` (``mult`` None: all zero; ``method`` and ``retries``
-    are the class defaults ``"closed_form"`` and 0)."""
+def _pack_m2(x0: float, x1: float, code: int, l0: float | None, l1: float | None, k: int) -> FilterResult:
+    """:func:`_pack_closed` for ``m = 2``: the point ``(x0, x1)``, the active code, the multipliers
+    ``l0`` (and ``l1`` for ``k = 2``; ``l0`` None: all zero); ``method`` and ``retries`` are the
+    class defaults ``"closed_form"`` and 0. The arrays ``u``, ``active`` and ``multipliers`` are
+    built when first read (:class:`_Built`): the same values, without the cost of three small
+    arrays per call when a caller reads only ``u`` or ``ok``."""
     r = _new_result(FilterResult)
     d = r.__dict__
-    d["u"] = _array([x0, x1])
     d["status"] = OPTIMAL
-    d["active"] = _ACTIVE_BY_CODE[k][code].copy()
-    d["multipliers"] = _ZEROS[k].copy() if mult is None else _array(mult)
+    d["_lazy"] = (x0, x1, code, l0, l1, k)        # floats only (a tuple the GC then untracks)
     return r
 
 
@@ -523,7 +577,9 @@ def _accept_m2(x0, x1, au0, au1, rows) -> np.ndarray:
     w0, w1 = np.maximum(np.abs(x0), au0), np.maximum(np.abs(x1), au1)
     for a0, a1, bi, ab0, ab1, abi in rows:
         slack = (a0 * x0 + a1 * x1) - bi
-        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))))
+        # (slack >= 0) | ((slack > -inf) & (-slack <= tol)) of _accept_c, with one test less: the
+        # tolerance is >= 0 (not NaN) wherever x is finite, so slack >= 0 passes -slack <= tol
+        ok &= (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))) & (slack > -np.inf)
     return ok
 
 
@@ -543,9 +599,20 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
     with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
         au0, au1 = np.abs(u0), np.abs(u1)
         V, done = [], None
+        t = np.empty(n)
         for a0, a1, bi in rows:          # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
-            v = bi - (a0 * u0 + a1 * u1)
-            feas = (v <= 0) | (v <= EXACT_RTOL * (np.abs(bi) + (np.abs(a0) * au0 + np.abs(a1) * au1)))
+            # v = b - (a0 u0 + a1 u1) and the test (v <= 0) | (v <= RTOL (|b| + (|a0| |u0| + |a1| |u1|)))
+            # in place; the tolerance is finite and >= 0 or inf, so v <= 0 passes its second half
+            v = a0 * u0
+            v += np.multiply(a1, u1, out=t)
+            np.subtract(bi, v, out=v)
+            r = np.abs(a0)
+            r *= au0
+            r += np.multiply(np.abs(a1, out=t), au1, out=t)
+            np.abs(bi, out=t)
+            t += r
+            t *= EXACT_RTOL
+            feas = v <= t
             V.append(v)
             done = feas if done is None else done & feas
         idx = np.flatnonzero(~done)
@@ -558,14 +625,22 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             R.append((r0, r1, rb, np.abs(r0), np.abs(r1), np.abs(rb), v[idx], r0 * r0 + r1 * r1))
         chk = [r[:6] for r in R]
         open_ = np.ones(idx.size, bool)
-        cands = []
         for i, (r0, r1, _, _, _, _, v, n2) in enumerate(R):           # row i alone
             valid = (v > 0) & (n2 > 1e-300) & (n2 < np.inf)
             lam = np.where(valid, v / np.where(valid, n2, 1.0), 0.0)
-            cands.append((valid, i, lambda lam=lam, r0=r0, r1=r1: (s0 + lam * r0, s1 + lam * r1),
-                          [lam if j == i else None for j in range(k)]))
-        if k == 2:                                                        # both rows
-            (a0, a1, _, _, _, _, v0, n0), (c0, c1, _, _, _, _, v1, n1) = R
+            take = open_ & valid
+            if not take.any():
+                continue
+            x0, x1 = s0 + lam * r0, s1 + lam * r1
+            take &= _accept_m2(x0, x1, as0, as1, chk)
+            j = idx[take]
+            U[j, 0], U[j, 1] = x0[take], x1[take]
+            act[j] = _ACT_ROWS[k][i]
+            mult[j, i] = lam[take]
+            open_ &= ~take
+        o = np.flatnonzero(open_) if k == 2 else ()
+        if len(o):                    # both rows, on the instances still open (elementwise the same)
+            (a0, a1, _, _, _, _, v0, n0), (c0, c1, _, _, _, _, v1, n1) = [[x[o] for x in r] for r in R]
             g01 = a0 * c0 + a1 * c1
             det = n0 * n1 - g01 * g01
             valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
@@ -573,20 +648,14 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             l0 = (n1 * v0 - g01 * v1) / d
             l1 = (n0 * v1 - g01 * v0) / d
             valid &= (l0 >= 0) & (l1 >= 0)
-            cands.append((valid, 2, lambda: (s0 + l0 * a0 + l1 * c0, s1 + l0 * a1 + l1 * c1), [l0, l1]))
-        for valid, code, point, mu in cands:
-            take = open_ & valid
-            if not take.any():
-                continue
-            x0, x1 = point()
-            take &= _accept_m2(x0, x1, as0, as1, chk)
-            j = idx[take]
-            U[j, 0], U[j, 1] = x0[take], x1[take]
-            act[j] = _ACT_ROWS[k][code]
-            for c, lam in enumerate(mu):
-                if lam is not None:
-                    mult[j, c] = lam[take]
-            open_ &= ~take
+            if valid.any():
+                x0, x1 = s0[o] + l0 * a0 + l1 * c0, s1[o] + l0 * a1 + l1 * c1
+                take = valid & _accept_m2(x0, x1, as0[o], as1[o], [[x[o] for x in r] for r in chk])
+                j = idx[o[take]]
+                U[j, 0], U[j, 1] = x0[take], x1[take]
+                act[j] = _ACT_ROWS[k][2]
+                mult[j, 0], mult[j, 1] = l0[take], l1[take]
+                open_[o[take]] = False
         rest = idx[open_]
         if rest.size:                  # the unit-row stage and infeasibility: the general batch
             A = np.stack([np.stack([r[0][rest], r[1][rest]], axis=1) for r in rows], axis=1)
@@ -1345,11 +1414,15 @@ class _PlanarSelector:
 
 @dataclass(frozen=True)
 class SafetyFilter:
-    """A CBF-QP safety filter for barriers defined on a position output ``p = pi(x)``.
+    """A CBF-QP safety filter for any :class:`cbfkit.barriers.Barrier`: barriers on a position
+    output ``p = pi(x)`` or on the full state, of relative degree 1 or 2.
 
     Built by :func:`make_safety_filter`; call it as ``filt(x, u_ref) -> (FilterResult, h)``
     where ``h`` is the ``(k,)`` vector of barrier values at ``x``, or over many states with
-    :meth:`batch`. A filter on the default position with quadratic barriers and a linear
+    :meth:`batch`. Row ``j`` is ``L_f h_j + L_g h_j u >= -alpha(h_j)`` for a barrier of
+    relative degree 1 and, for relative degree 2 (``L_g h_j = 0``), the high-order CBF row
+    ``L_f psi_j + L_g psi_j u >= -alpha(psi_j)`` with ``psi_j = L_f h_j + alpha1 h_j``. A
+    filter on the default position with quadratic barriers of relative degree 1 and a linear
     class-K function evaluates its rows and (at most two rows, no bounds) its QP on Python
     floats, the checks of the inputs having been done when it was built.
     """
@@ -1363,13 +1436,19 @@ class SafetyFilter:
     u_max: np.ndarray | None = None
     method: str = "auto"
     disturbance_bound: float = 0.0
+    alpha1: float = 1.0
     _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         from .barriers import QuadraticBarrier
 
-        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha)
+        kinds = _barrier_kinds(self)
+        if any(kind != (False, 1, False) for kind in kinds):
+            object.__setattr__(self, "_kinds", kinds)
+        _check_relative_degrees(self, kinds)
+        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
                 and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
             # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
             quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
@@ -1385,22 +1464,22 @@ class SafetyFilter:
         lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
         if lo is False or hi is False:
             return None
-        lin = getattr(self.system, "linear", None)
+        lin = _linear_form(self.system)
         if lin is not None:
-            F, G = (np.asarray(M, dtype=float) for M in lin)
-            if F.shape != (n, n) or G.shape != (n, m) or not (np.all(np.isfinite(F)) and np.all(np.isfinite(G))):
-                raise CbfkitError(f"system.linear must be finite (F, G) of shapes ({n}, {n}), ({n}, {m}), "
-                                  f"got shapes {F.shape}, {G.shape}")
-            probe = np.linspace(0.5, 1.5, n)
-            if not (np.allclose(self.system.f(probe), F @ probe, rtol=1e-12, atol=1e-12)
-                    and np.allclose(self.system.g(probe), G, rtol=1e-12, atol=1e-12)):
-                raise CbfkitError("system.linear = (F, G) does not match f(x) = F x, g(x) = G at a probe state")
+            F, G = lin
             lin = (None if not F[:2].any() else F[:2].tolist(), G[:2].tolist())
         closed = lo is None and hi is None and m == 2 and len(self._quad) <= 2 and self.method in ("auto", "closed_form")
-        return (n,), (m,), lo, hi, lin, closed
+        fused = None
+        if closed and lin is not None and len(self._quad) in (1, 2):
+            (g00, g01), (g10, g11) = lin[1]
+            fused = (lin[0], g00, g01, g10, g11, self.alpha.gain, self.disturbance_bound, self._quad)
+        return (n,), (m,), lo, hi, lin, closed, fused
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(A, b, h)`` of the CBF rows at state ``x``."""
+        """``(A, b, h)`` of the CBF rows at state ``x``: ``A (k, m)``, ``b (k,)``, the barrier
+        values ``h (k,)``."""
+        if self._kinds is not None:
+            return self._general_rows(x)
         p = self.position(x)
         J = self.position_jacobian(x)          # (2, n)
         f, g = self.system.f(x), self.system.g(x)
@@ -1410,6 +1489,32 @@ class SafetyFilter:
         A, b = cbf_rows(Lfh, Lgh, self.alpha(h))
         if self.disturbance_bound:
             # robust CBF for x' = f + g u + d, ||d|| <= d_bar: worst case dh/dx . d = -||dh/dx|| d_bar
+            b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
+        return A, b, h
+
+    def _general_rows(self, x: np.ndarray):
+        """:meth:`rows` with barriers on the state or of relative degree 2: per barrier the
+        gradient ``dh/dx`` (``dh/dy J`` on the position), then for relative degree 2 the row of
+        ``psi = L_f h + alpha1 h`` in place of that of ``h``."""
+        kinds = self._kinds
+        pos = any(not st for st, _, _ in kinds)
+        p = self.position(x) if pos else None
+        J = self.position_jacobian(x) if pos else None
+        f, g = self.system.f(x), self.system.g(x)
+        k, n = len(kinds), self.system.n
+        h = np.array([float(bar.value(x if st else p)) for bar, (st, _, _) in zip(self.barriers, kinds)])
+        grads = np.array([np.asarray(bar.grad(x), dtype=float) if st else bar.grad(p) @ J
+                          for bar, (st, _, _) in zip(self.barriers, kinds)]).reshape(k, n)
+        Lf, Lg = grads @ f, grads @ g
+        z = h.copy()                                   # the argument of alpha: h, or psi
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(self.barriers, kinds)):
+            if rd == 2:
+                Lfh, Lf2h, LgLfh = _second_order(bar, st, lie2, x, p, J, f, g, grads[j], self.system)
+                z[j] = Lfh + self.alpha1 * h[j]        # psi_1 = L_f h + alpha_1 h
+                Lf[j] = Lf2h + self.alpha1 * Lfh       # L_f psi_1
+                Lg[j] = LgLfh                          # L_g psi_1 (L_g h = 0)
+        A, b = cbf_rows(Lf, Lg, self.alpha(z))
+        if self.disturbance_bound:                     # relative degree 1 only (checked when built)
             b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
         return A, b, h
 
@@ -1447,7 +1552,14 @@ class SafetyFilter:
         if (plan is not None and type(x) is _ND and type(u_ref) is _ND and x.dtype is _F64
                 and u_ref.dtype is _F64 and x.shape == plan[0] and u_ref.shape == plan[1]):
             xl, ul = x.tolist(), u_ref.tolist()
-            t = sum(xl) + sum(ul)
+            t = sum(xl)
+            if plan[6] is not None and t - t == 0.0:
+                # linear system, m = 2, 1-2 rows, no bounds; a u_ref that is not finite makes some
+                # b_i - a_i . u_ref non-finite, which the closed form declines (checked below)
+                out = _fused_m2(plan[6], xl, ul)
+                if out is not None:
+                    return out
+            t += sum(ul)
             if t - t == 0.0:                   # finite (an overflowing sum: the checks below)
                 A, b, h = self._float_rows(x, xl)
                 if plan[5]:                    # m = 2, <= 2 rows, no bounds: unrolled closed form
@@ -1537,6 +1649,171 @@ class SafetyFilter:
         return rows, h
 
 
+def _fused_m2(c: tuple, xl: list, ul: list):
+    """:meth:`SafetyFilter._float_rows` and :func:`_closed_form_m2` in one pass for a linear system
+    with ``m = 2`` and one or two quadratic barriers (``c``: the constants of the plan), unrolled:
+    the same expressions in the same order (the same bits), the rows kept as floats. Returns
+    ``(FilterResult, h)``, or ``None`` when the unrolled closed form decides nothing (the caller
+    then takes the general float path)."""
+    F, g00, g01, g10, g11, gain, dbar, quad = c
+    if F is None:
+        f0 = f1 = 0.0
+    else:
+        f0, f1 = sum(map(mul, F[0], xl)), sum(map(mul, F[1], xl))
+    px, py = xl[0], xl[1]
+    u0, u1 = ul
+    cx, cy, e00, e01, e10, e11, r2 = quad[0]                   # barrier 0
+    dx, dy = px - cx, py - cy
+    ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy          # E (p - c)
+    h0 = dx * ex + dy * ey - r2
+    gx, gy = 2.0 * ex, 2.0 * ey                                # dh/dp
+    b0 = -(gx * f0 + gy * f1 + gain * h0)                      # -(L_f h + alpha(h))
+    if dbar:
+        b0 += math.hypot(gx, gy) * dbar
+    a0, a1 = gx * g00 + gy * g10, gx * g01 + gy * g11          # L_g h
+    if len(quad) == 1:
+        r = _cf1(u0, u1, a0, a1, b0)
+        return None if r is None else (r, _array([h0]))
+    cx, cy, e00, e01, e10, e11, r2 = quad[1]                   # barrier 1, the same expressions
+    dx, dy = px - cx, py - cy
+    ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy
+    h1 = dx * ex + dy * ey - r2
+    gx, gy = 2.0 * ex, 2.0 * ey
+    b1 = -(gx * f0 + gy * f1 + gain * h1)
+    if dbar:
+        b1 += math.hypot(gx, gy) * dbar
+    r = _cf2(u0, u1, a0, a1, b0, gx * g00 + gy * g10, gx * g01 + gy * g11, b1)
+    return None if r is None else (r, _array([h0, h1]))
+
+
+def _linear_form(system) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(F (n, n), G (n, m))`` of ``system.linear`` (``f(x) = F x``, ``g(x) = G``), checked against
+    ``f`` and ``g`` at a probe state, or None when the system declares none."""
+    lin = getattr(system, "linear", None)
+    if lin is None:
+        return None
+    n, m = system.n, system.m
+    F, G = (np.asarray(M, dtype=float) for M in lin)
+    if F.shape != (n, n) or G.shape != (n, m) or not (np.all(np.isfinite(F)) and np.all(np.isfinite(G))):
+        raise CbfkitError(f"system.linear must be finite (F, G) of shapes ({n}, {n}), ({n}, {m}), "
+                          f"got shapes {F.shape}, {G.shape}")
+    probe = np.linspace(0.5, 1.5, n)
+    if not (np.allclose(system.f(probe), F @ probe, rtol=1e-12, atol=1e-12)
+            and np.allclose(system.g(probe), G, rtol=1e-12, atol=1e-12)):
+        raise CbfkitError("system.linear = (F, G) does not match f(x) = F x, g(x) = G at a probe state")
+    return F, G
+
+
+def _barrier_kinds(filt) -> tuple:
+    """Per barrier ``(on_state, relative_degree, uses_lie2)``, checked against the
+    :class:`cbfkit.barriers.Barrier` protocol (missing ``output`` / ``relative_degree``: the
+    position, 1) and against the filter (errors name ``barriers[j]`` or the filter's parameter)."""
+    from .barriers import OUTPUTS, check_relative_degree
+
+    kinds = []
+    for j, bar in enumerate(filt.barriers):
+        if not (callable(getattr(bar, "value", None)) and callable(getattr(bar, "grad", None))):
+            raise CbfkitError(f"barriers[{j}] must have value(y) and grad(y) (the cbfkit.barriers.Barrier "
+                              f"protocol), got {bar!r}")
+        out = getattr(bar, "output", "position")
+        if out not in OUTPUTS:
+            raise CbfkitError(f"barriers[{j}].output must be one of {OUTPUTS}, got {out!r}")
+        rd = check_relative_degree(getattr(bar, "relative_degree", 1), f"barriers[{j}].relative_degree")
+        lie2 = rd == 2 and callable(getattr(bar, "lie2", None))
+        if rd == 2:
+            if filt.disturbance_bound:
+                raise CbfkitError(f"disturbance_bound must be 0 with a barrier of relative degree 2 "
+                                  f"(barriers[{j}]): the robust term is for relative degree 1, "
+                                  f"got {filt.disturbance_bound!r}")
+            if not lie2:
+                if not callable(getattr(bar, "hess", None)):
+                    raise CbfkitError(f"barriers[{j}] has relative_degree 2 and needs hess(y) or lie2(x), "
+                                      f"got neither")
+                if out == "position" and filt.position is not _planar_position:
+                    raise CbfkitError(f"position must be the default (the first two state coordinates) for "
+                                      f"barriers[{j}], of relative degree 2 on the position given by hess; "
+                                      f"give it on the state (output='state') or with lie2")
+                if _linear_form(filt.system) is None:
+                    raise CbfkitError(f"system must be linear (system.linear = (F, G)) for barriers[{j}], of "
+                                      f"relative degree 2 given by hess (L_f^2 h needs df/dx); got "
+                                      f"{getattr(filt.system, 'name', filt.system)!r}: give the barrier lie2(x)")
+        kinds.append((out == "state", rd, lie2))
+    return tuple(kinds)
+
+
+def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
+    """``(L_f h, L_f^2 h, L_g L_f h (m,))`` of a barrier of relative degree 2 at ``x``: from the
+    barrier's ``lie2``, else from its Hessian and the linear ``f = F x``:
+    ``d(L_f h)/dx = H f + F^T dh/dx``, ``L_f^2 h = d(L_f h)/dx . f``, ``L_g L_f h = d(L_f h)/dx g``."""
+    if lie2:
+        Lfh, Lf2h, LgLfh = bar.lie2(x)
+        return float(Lfh), float(Lf2h), np.asarray(LgLfh, dtype=float).reshape(system.m)
+    H = np.asarray(bar.hess(x if on_state else p), dtype=float)
+    if not on_state:
+        H = J.T @ H @ J                              # the default position is linear: d^2 pi = 0
+    F = np.asarray(system.linear[0], dtype=float)
+    dLf = H @ f + gx @ F                             # d(L_f h)/dx
+    return float(gx @ f), float(dLf @ f), dLf @ g
+
+
+#: seeds of the random probe states of the build-time relative-degree check (besides a fixed one)
+_PROBE_SEEDS = (1, 2)
+
+
+def _check_relative_degrees(filt, kinds) -> None:
+    """At three probe states: a barrier of relative degree 1 must not have ``L_g h = 0`` at all of
+    them (the input would not enter its row), one of relative degree 2 must have ``L_g h = 0``
+    (to round-off) at each and ``L_g L_f h != 0`` at some. Probes at which a barrier or the
+    system cannot be evaluated (an exception or a non-finite value) are skipped."""
+    sysm, n = filt.system, filt.system.n
+    probes = [np.linspace(0.5, 1.5, n)] + [np.random.default_rng(s).uniform(-2.0, 2.0, n) for s in _PROBE_SEEDS]
+    seen = [[False, False, False] for _ in kinds]      # some probe: Lg h != 0, Lg h == 0 (grad != 0), LgLf h != 0
+    for x in probes:
+        try:
+            f, g = np.asarray(sysm.f(x), float), np.asarray(sysm.g(x), float)
+            pos = filt.position(x), np.asarray(filt.position_jacobian(x), float)
+        except Exception:        # noqa: BLE001  (a probe outside the system's domain)
+            continue
+        gnorm = float(np.linalg.norm(g))
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(filt.barriers, kinds)):
+            try:
+                y = x if st else pos[0]
+                gy = np.asarray(bar.grad(y), dtype=float)
+                if gy.shape != np.shape(y):
+                    raise CbfkitError(f"barriers[{j}].grad must return the shape of its output "
+                                      f"({'state' if st else 'position'}) {np.shape(y)}, got {gy.shape}")
+                gx = gy if st else gy @ pos[1]
+                Lgh = gx @ g
+                second = _second_order(bar, st, lie2, x, pos[0], pos[1], f, g, gx, sysm)[2] if rd == 2 else None
+            except CbfkitError:
+                raise
+            except Exception:    # noqa: BLE001
+                continue
+            gn = float(np.linalg.norm(gx))
+            if not (np.all(np.isfinite(Lgh)) and np.isfinite(gn)) or gn == 0.0:
+                continue
+            zero = bool(np.all(np.abs(Lgh) <= 1e-12 * gn * gnorm))
+            seen[j][0] |= not zero
+            seen[j][1] |= zero
+            if rd == 2 and not zero:
+                raise CbfkitError(
+                    f"barriers[{j}] has relative_degree 2 but L_g h = {np.round(Lgh, 6).tolist()} != 0 at the probe "
+                    f"state x = {np.round(x, 3).tolist()}: the input enters h' (relative degree 1 on "
+                    f"{getattr(sysm, 'name', 'this system')}); declare relative_degree=1")
+            if second is not None and np.all(np.isfinite(second)) and np.any(second != 0.0):
+                seen[j][2] = True
+    for j, (_, rd, _) in enumerate(kinds):
+        if rd == 1 and seen[j][1] and not seen[j][0]:
+            raise CbfkitError(
+                f"barriers[{j}] has relative_degree 1 but L_g h = 0 at every probe state (the input does not "
+                f"enter h' on {getattr(sysm, 'name', 'this system')}, so its row could not act); declare "
+                f"relative_degree=2 (e.g. disk(..., relative_degree=2))")
+        if rd == 2 and seen[j][1] and not seen[j][2]:
+            raise CbfkitError(
+                f"barriers[{j}] has relative_degree 2 but L_g L_f h = 0 at every probe state (relative degree "
+                f"above 2 on {getattr(sysm, 'name', 'this system')}: not supported)")
+
+
 def _lin_comb(coef, arrays) -> np.ndarray:
     """``sum_j coef_j arrays_j`` left to right over ``(N,)`` arrays, the terms with a coefficient
     exactly 0 left out and those with exactly 1 not multiplied: the same value as the full sum
@@ -1552,21 +1829,43 @@ def _lin_comb(coef, arrays) -> np.ndarray:
 
 def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
                        position_jacobian=None, u_min=None, u_max=None,
-                       method: str = "auto", disturbance_bound: float = 0.0) -> SafetyFilter:
-    """Factory for a relative-degree-one CBF-QP filter (Robotarium-style).
+                       method: str = "auto", disturbance_bound: float = 0.0,
+                       alpha1: float = 1.0) -> SafetyFilter:
+    """Factory for a CBF-QP filter (Robotarium-style) over barriers of relative degree 1 or 2.
 
     Parameters
     ----------
     system : :class:`cbfkit.dynamics.ControlAffine`
-    barriers : sequence of :class:`cbfkit.barriers.QuadraticBarrier` (already inflated)
-    alpha : float or callable  class-K function (a float means ``alpha(h) = alpha * h``)
+    barriers : sequence of :class:`cbfkit.barriers.Barrier` (e.g. :func:`~cbfkit.barriers.disk`,
+        already inflated, or :class:`~cbfkit.barriers.FunctionBarrier`); each is checked against
+        ``system`` here (a declared relative degree the system does not have is an error)
+    alpha : float or callable  class-K function of the last row (a float means
+        ``alpha(h) = alpha * h``, 1/s): applied to ``h`` (relative degree 1) or ``psi_1``
+    alpha1 : float > 0  gain (1/s) of ``psi_1 = L_f h + alpha1 h`` for relative degree 2
+        (poles ``-alpha1`` and ``-alpha`` of the exponential CBF); unused otherwise
     position : ``x -> (2,)``; default the first two state coordinates
     position_jacobian : ``x -> (2, n)``; default ``[I 0]``
     disturbance_bound : float >= 0
         Bound ``d_bar`` on an additive disturbance ``x' = f + g u + d``, ``||d|| <= d_bar``;
-        each row is tightened by ``||dh/dx|| d_bar`` (a robust CBF). 0 gives the nominal filter.
+        each row is tightened by ``||dh/dx|| d_bar`` (a robust CBF; relative degree 1 only).
+        0 gives the nominal filter.
+
+    Examples
+    --------
+    A disk of radius 0.5 m, 1 m ahead of a double integrator ``(x, y, vx, vy)`` moving at 0.5 m/s
+    towards it: ``h = ||p - c||^2 - r^2`` has relative degree 2, and the row of
+    ``psi_1 = h' + alpha1 h`` brakes the nominal zero input.
+
+    >>> import numpy as np
+    >>> import cbfkit
+    >>> post = cbfkit.disk((1.0, 0.0), 0.5, relative_degree=2)
+    >>> filt = cbfkit.make_safety_filter(cbfkit.double_integrator(), [post], alpha=2.0, alpha1=2.0)
+    >>> res, h = filt(np.array([0.0, 0.0, 0.5, 0.0]), np.zeros(2))
+    >>> res.status, res.u.tolist(), h.tolist()
+    ('optimal', [-0.25, 0.0], [0.75])
     """
     disturbance_bound = check_positive("disturbance_bound", disturbance_bound, allow_zero=True)
+    alpha1 = check_positive("alpha1", alpha1)
     if len(barriers) == 0:
         raise CbfkitError("barriers must contain at least one barrier")
     if position is None:
@@ -1578,7 +1877,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     if u_min is not None and u_max is not None and np.any(u_min > u_max):
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
     return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,
-                        u_min, u_max, method, disturbance_bound)
+                        u_min, u_max, method, disturbance_bound, alpha1)
 
 
 from .kkt import clf_cbf_qp  # noqa: E402,F401  (paper A eqs. 34-50)

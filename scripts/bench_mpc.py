@@ -5,7 +5,8 @@ Issue 12: the corrected DCBF MPC of chapter 3 at <= 0.5 ms per closed-loop step 
 same verdicts and step counts as the reference path. Both paths run in this process on the
 same rows (chapter 3's gamma sweeps at N = 10, the N = 20 horizon row and a terminal "stop"
 row); the reference is ``run_dcbf_mpc(..., solver="ipopt")`` (one parametric IPOPT solver,
-warm-started). Per row: mean and median process-CPU ms per step (``DcbfRun.solve_cpu_ms``;
+warm-started); both paths' solvers are built (a 2-step run each) outside the timing.
+Per row: mean and median process-CPU ms per step (the run's ``solve_cpu_ms``;
 every step, the IPOPT re-solves of failed real-time steps included; CPU rather than wall time
 because on a loaded machine the wall time of a 0.3 ms step is mostly other processes), the
 mean without the step that ends an infeasible run (there both paths spend 0.2-0.9 s in
@@ -27,7 +28,7 @@ import time
 import numpy as np
 
 from _benchlib import record, write
-from cbfkit.cli import print_table
+from cbfkit.tables import text as table_text
 from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc
 from cbfkit.papers.lian2024.speed import speed_rows
 from cbfkit.papers.lian2024.scenario import CASE1, CASE2
@@ -48,7 +49,8 @@ def rt_rows(quick: bool) -> list[dict]:
         rows += [(CASE2, 20, 0.5, "none"), (CASE2, 10, 0.5, "stop")]
     out, table = [], []
     for scn, N, g, term in rows:
-        run_dcbf_mpc(scn, N, g, terminal=term, max_steps=2)                  # build outside the timing
+        for solver in ("ipopt", "rt"):                                       # build outside the timing
+            run_dcbf_mpc(scn, N, g, terminal=term, max_steps=2, solver=solver)
         time.sleep(IDLE_S)
         ref = run_dcbf_mpc(scn, N, g, terminal=term)
         time.sleep(IDLE_S)
@@ -56,7 +58,7 @@ def rt_rows(quick: bool) -> list[dict]:
         same = (rt.steps == ref.steps and rt.status == ref.status
                 and _verdict_of(scn, rt.x, rt.centers, rt.radii)[1] == _verdict_of(scn, ref.x, ref.centers, ref.radii)[1])
         label = f"case {scn.case} N={N} gamma={g}" + (" stop" if term == "stop" else "")
-        cut = (lambda a: a[:-1]) if ref.status != "ok" else (lambda a: a)     # the run-ending failed step
+        cut = (lambda a: a[:-1]) if ref.status != "completed" else (lambda a: a)     # the run-ending failed step
         rc, fc = rt.solve_cpu_ms, ref.solve_cpu_ms
         table.append({"row": label, "steps": ref.steps, "status": ref.status, "same_verdict_steps": same,
                       "ref_cpu_mean_ms": round(float(np.mean(fc)), 3), "rt_cpu_mean_ms": round(float(np.mean(rc)), 3),
@@ -71,14 +73,14 @@ def rt_rows(quick: bool) -> list[dict]:
             raise SystemExit(f"bench_mpc: real-time path differs from the reference on {label}")
         out.append(record(f"dcbf mpc real-time step, {label} (mean CPU over steps)", float(np.mean(rc)),
                           float(np.mean(fc)), "ms", TARGET_MS))
-        if ref.status != "ok":
+        if ref.status != "completed":
             out.append(record(f"dcbf mpc real-time step, {label} (mean CPU without the run-ending infeasible step)",
                               float(np.mean(cut(rc))), float(np.mean(cut(fc))), "ms", TARGET_MS))
         out.append(record(f"dcbf mpc real-time step, {label} (median CPU)", float(np.median(rc)),
                           float(np.median(fc)), "ms", TARGET_MS))
         out.append(record(f"dcbf mpc real-time step, {label} (median wall)", float(np.median(rt.solve_ms)),
                           float(np.median(ref.solve_ms)), "ms", TARGET_MS))
-    print_table(table)
+    print(table_text(table))
     return out
 
 
@@ -99,7 +101,7 @@ def main() -> None:
     cases = [{1: CASE1, 2: CASE2}[c] for c in a.cases]
     rows = speed_rows(cases, tuple(a.horizons), a.gamma, slow=not a.no_slow, sqp=not a.no_sqp,
                       max_steps=a.max_steps)
-    print_table(rows)
+    print(table_text(rows))
     for mode in ("dcbf_fast", "dcbf_fast_sqp"):
         fast = [r for r in rows if r["mode"] == mode]
         if fast:

@@ -120,3 +120,35 @@ def test_one_subpackage_per_paper():
 def test_paper_modules_import(name):
     __import__(name)
     assert name in sys.modules
+
+
+#: chapter material and benchmarks that moved out of the library into cbfkit.papers (issue 10)
+MOVED = {"time_solvers": "cbfkit.papers.chapters.benchmarks",
+         "compare_with_ompl": "cbfkit.papers.chapters.benchmarks",
+         "speed_rows": "cbfkit.papers.lian2024.speed",
+         "PlanarExample": "cbfkit.papers.chapters.kkt"}
+
+
+def test_chapter_material_lives_in_the_reproduction_layer():
+    """No library module defines (or re-exports) a benchmark or a chapter's example; each is
+    where MOVED says."""
+    import importlib
+
+    found = {}
+    for mod in library_modules():
+        if mod in SKIP:
+            continue
+        m = importlib.import_module(mod) if mod != "cbfkit" else cbfkit
+        found.update({f"{mod}.{name}": mod for name in MOVED if hasattr(m, name)})
+    assert found == {}, f"chapter material in the library: {sorted(found)}"
+    for name, home in MOVED.items():
+        assert hasattr(importlib.import_module(home), name), (name, home)
+
+
+def test_claims_ledger_is_in_the_reproduction_layer():
+    """The claims ledger judges the papers: it is ``cbfkit.papers.claims`` (with its YAML), and
+    the command line imports it only inside a function (the first test sees the run time)."""
+    root = Path(cbfkit.__file__).parent
+    assert "cbfkit.claims" not in library_modules() and "cbfkit.papers.claims" in paper_modules()
+    assert (root / "papers" / "claims.yaml").is_file() and not (root / "claims.yaml").exists()
+    assert "cbfkit.papers.claims" in _imported_names(root / "cli.py", "cbfkit.cli")

@@ -4,7 +4,10 @@ SHA-256 of the trajectories (states, inputs, nominal inputs, per-step statuses) 
 back ends produce on the chapters' instances (ch. 3 HOCBF, ch. 7 ``wmr``, ch. 8 multi-robot,
 ch. 9 baselines with the planar enumeration and AMPC, ch. 10 robustness) and on random QPs,
 compared with ``tests/data/qp_path_hashes.json``, written by ``python tests/test_qp_paths.py
---write`` on main 8b68147, before the QP paths were unified. Floating-point bits depend on
+--write`` on main 8b68147, before the QP paths were unified (the HOCBF entry, states and
+inputs only, recomputed on 8b68147 after the run types became one Trajectory; the ch. 7 OSQP,
+ch. 8 and ch. 9 entries re-pinned on main b79c5f9, whose one look-ahead conversion moved their
+last bits, computed there with main's own QP paths). Floating-point bits depend on
 the platform and the back ends' versions: on another than the one recorded in the file
 (``"platform"``) the comparison is skipped (re-pin there from a checkout of 8b68147).
 """
@@ -32,7 +35,7 @@ def digest(*arrays) -> str:
 
 def sim_digest(res) -> str:
     """The states, inputs and nominal inputs of a simulation, and its per-step statuses."""
-    st = "|".join(map(str, getattr(res, "status", ())))
+    st = "|".join(map(str, res.step_status if hasattr(res, "step_status") else res.status))
     return digest(res.x, res.u, res.u_ref) + ":" + hashlib.sha256(st.encode()).hexdigest()[:16]
 
 
@@ -116,8 +119,7 @@ def _hocbf():
     from cbfkit.papers.lian2024.scenario import CASE1
 
     r = run_hocbf_qp(CASE1, 1.0, 1.0)
-    return [np.asarray(v, float) for k, v in sorted(vars(r).items())
-            if isinstance(v, np.ndarray) and v.dtype.kind == "f"]
+    return [r.x, r.u, r.u_ref]
 
 
 def fingerprint() -> str:

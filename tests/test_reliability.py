@@ -54,7 +54,7 @@ def test_far_obstacle_closed_loop_stays_out_of_the_near_disk(far):
     filt = make_safety_filter(sysm, [disk((3.0, 0.0), 1.0), disk((-far, 0.0), 1.0)], 1.0)
     r = simulate(sysm, filtered_controller(filt, nom), np.array([0.0, 0.05]), 12.0, 0.02)
     clearance = np.linalg.norm(r.x - [3.0, 0.0], axis=1) - 1.0
-    assert set(r.status) == {"optimal"}
+    assert set(r.step_status) == {"optimal"}
     assert clearance.min() > -1e-9
 
 
@@ -184,7 +184,7 @@ def test_warm_osqp_max_iterations_is_retried(monkeypatch):
     res = simulate(unicycle(), wmr.cbf_controller(SEED28, solver="osqp"), np.array(SEED28.start), SEED28.t_final,
                    SEED28.dt, barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
     # old: SolverError "controller failed at t = 1.988 s (step 25) ... osqp maximum iterations"
-    assert res.completed and set(res.status) == {"optimal"}
+    assert res.completed and set(res.step_status) == {"optimal"}
     assert max(retries) >= 1
     assert res.min_h > -1e-9
     assert wmr.body_clearance(SEED28, res).min() > 0
@@ -468,7 +468,7 @@ def test_simulate_warns_when_the_start_is_outside_the_safe_set():
 
 def test_a_goal_inside_the_obstacle_shows_as_stalled():
     """Audit S15: with the nominal goal inside the obstacle the run 'completed' 0.81 m from the
-    goal with nothing to say so; ``SimResult.stalled`` now does (the filter removes >= 99 % of
+    goal with nothing to say so; ``Trajectory.stalled`` now does (the filter removes >= 99 % of
     the nominal input at the end), and it is False for a reachable goal."""
     from cbfkit.sim import filtered_controller, simulate
     si, D, fz, law = _s14_s15_setup()

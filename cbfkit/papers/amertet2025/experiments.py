@@ -30,15 +30,15 @@ import numpy as np
 
 from ...ampc import AdaptiveMPC, AMPCParams
 from ...barriers import disk
-from ...dynamics import lookahead_inverse, lookahead_point, unicycle
+from ...dynamics import input_bound_rows, lookahead_point, unicycle, unicycle_input_from_point_velocity
 from ...metrics import percent_change, step_response_metrics
-from ...planning import FollowerParams, PathFollower, path_length, point_input_rows, rrt, shortcut
+from ...planning import FollowerParams, PathFollower, path_length, rrt, shortcut
 from ...qp import cbf_qp, cbf_rows
 from ...scenes import WmrScene
 from .scenes import S1, S2
 from .tables import PAPER_A_TABLE_1, PAPER_A_TABLE_2
 from ...tables import pm
-from ...sim import ControlStep, SimResult, simulate
+from ...sim import ControlStep, Trajectory, simulate
 from ... import wmr
 
 METHODS = ("CBF-QP", "RRT", "AMPC", "CBF-RRT")
@@ -97,7 +97,7 @@ class Run:
     method: str
     scene: str
     seed: int | None
-    sim: SimResult
+    sim: Trajectory
     path: np.ndarray | None
     step_ms: np.ndarray
     plan_ms: float = 0.0
@@ -115,7 +115,7 @@ def _timed(ctrl):
     return wrapped, times
 
 
-def _simulate(scene: WmrScene, ctrl) -> SimResult:
+def _simulate(scene: WmrScene, ctrl) -> Trajectory:
     bars = wmr.obstacle_barriers(scene)
     a = scene.robot.lookahead
     return simulate(unicycle(), ctrl, np.array(scene.start), scene.t_final, scene.dt, on_failure="stop",
@@ -127,7 +127,7 @@ def point_controller(scene: WmrScene, nominal, *, filtered: bool = True):
 
     ``filtered=True``: the CBF-QP of :func:`cbfkit.wmr.cbf_controller` -- the same obstacle
     rows ``grad h_j(p) . u_p >= -alpha h_j(p)`` and the same input-bound rows
-    (:func:`cbfkit.wmr.input_bound_rows`) -- solved exactly in the plane by
+    (:func:`cbfkit.dynamics.input_bound_rows`) -- solved exactly in the plane by
     :func:`cbfkit.qp.cbf_qp` with ``method="enumerate"`` instead of cvxpy (same minimiser,
     checked in the tests, and far faster). ``filtered=False``: only the input-bound rows (the
     projection of the nominal onto the admissible point velocities). ``u = (v, omega) = T^{-1} u_p``.
@@ -139,17 +139,17 @@ def point_controller(scene: WmrScene, nominal, *, filtered: bool = True):
         p = lookahead_point(x, rob.lookahead)
         up_ref = np.asarray(nominal(t, x), dtype=float)
         h = np.array([b.value(p) for b in bars])
-        A_u, b_u = point_input_rows(float(x[2]), rob)
+        A_u, b_u = input_bound_rows(float(x[2]), rob)
         if filtered:
             A_o, b_o = cbf_rows(np.zeros(len(bars)), np.array([b.grad(p) for b in bars]), scene.alpha * h)
             A, b = np.vstack([A_o, A_u]), np.concatenate([b_o, b_u])
         else:
             A, b = A_u, b_u
-        Ti = lookahead_inverse(float(x[2]), rob.lookahead)
+        uref_vw = unicycle_input_from_point_velocity(x, up_ref, rob.lookahead)
         res = cbf_qp(up_ref, A, b, method="enumerate")
         if res.u is None:
-            return ControlStep(None, Ti @ up_ref, h, res.status)
-        return ControlStep(Ti @ res.u, Ti @ up_ref, h, res.status)
+            return ControlStep(None, uref_vw, h, res.status)
+        return ControlStep(unicycle_input_from_point_velocity(x, res.u, rob.lookahead), uref_vw, h, res.status)
     return ctrl
 
 

@@ -36,25 +36,30 @@ The same filter in closed loop for 5 s (control period 0.05 s):
 >>> run.status, run.steps, bool(run.min_h >= 0)
 ('completed', 100, True)
 
-Every other concept has its own module (import it by name, e.g. ``from cbfkit import mpc_dcbf``):
+Every other concept has its own module or subpackage (import it by name, e.g.
+``from cbfkit.mpc import dcbf``):
 
 ``errors``        input validation and the package exceptions
+``status``        the one status vocabulary of solves and runs
 ``dynamics``      control-affine models (single/double integrator, unicycle, look-ahead point and
                   the one (v, omega) <-> point-velocity conversion with its input-bound rows)
 ``barriers``      the Barrier protocol, disk/ellipse and function barriers, Lie derivatives, inflation
-``qp``            CBF-QP safety filter (closed form, DAQP and cvxpy), robust rows
-``kkt``           closed-form CLF-CBF QP (paper A eqs. 34-50), exposed as ``qp.clf_cbf_qp``
-``analysis``      equilibria of CLF-CBF QP closed loops (paper A eqs. 29-51)
-``sim``           closed-loop simulation of sampled controllers (RK4, zero-order hold)
-``mpc_dcbf``      discrete-time CBF MPC with predicted obstacles, built once and warm-started
-``hocbf``         higher-order CBF-QP for the double integrator, LQR nominal
-``reachability``  Hamilton-Jacobi value functions (hj_reachability) and value-function filters
+``qp``            the CBF-QP (``cbf_qp``: closed form, enumeration, DAQP and cvxpy back ends), row checks
+``filters``       safety filters built once and called per state (relative degree 1 and 2), batched
+``clf_cbf``       closed-form CLF-CBF QP (paper A eqs. 34-50)
+``sim``           closed-loop simulation of sampled controllers (RK4, zero-order hold), ``Trajectory``
+``hocbf``         higher-order CBF-QP for the double integrator with moving discs, LQR nominal
 ``wmr``           unicycle control through the look-ahead point with a CBF-QP filter, sampled-data margin
-``multi_agent``   centralized CBF-QP for many unicycles (sparse OSQP), deployment checks
+``multi_agent``   centralized CBF-QP for many unicycles (DAQP / sparse OSQP), deployment checks
 ``planning``      RRT (own and OMPL) and path following
-``ampc``          adaptive (re-linearised) MPC baseline
+``mpc``           ``mpc.dcbf``: discrete-time CBF MPC with predicted obstacles (built once, warm-started,
+                  a real-time path); ``mpc.adaptive``: adaptive (re-linearised) MPC baseline
+``reachability``  ``grid``, ``hj`` (Hamilton-Jacobi value functions, hj_reachability) and ``filters``
+``analysis``      ``equilibria`` of CLF-CBF QP closed loops (paper A eqs. 29-51) and
+                  ``qp_verification`` (KKT residuals, certificates, a cvxpy reference, sympy cases)
 ``metrics``       clearance, verdicts, step-response metrics
 ``scenes``        robots, obstacles and tasks as frozen dataclasses (look-ahead unicycle, disc scenes)
+``tables``        result tables (MyST/HTML and plain text)
 ``plotting``      figures and animations
 ``certify``       randomized safety campaign (``python -m cbfkit certify``), joblib or Dask
 
@@ -67,8 +72,9 @@ the library; no library module imports it (``tests/test_layers.py``).
 from .barriers import Barrier, FunctionBarrier, QuadraticBarrier, disk, ellipse
 from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
-from .kkt import clf_cbf_qp
-from .qp import FilterResult, SafetyFilter, cbf_qp, make_safety_filter
+from .clf_cbf import clf_cbf_qp
+from .filters import SafetyFilter, make_safety_filter
+from .qp import FilterResult, cbf_qp
 from .sim import ControlStep, Trajectory, filtered_controller, simulate
 
 __version__ = "0.1.0"

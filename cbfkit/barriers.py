@@ -59,7 +59,7 @@ class Barrier(Protocol):
 
     ``relative_degree`` and ``output`` are optional: an object with only ``value`` and
     ``grad`` is read as a relative-degree-1 barrier on the position (so any such object
-    written before the protocol keeps working). :func:`cbfkit.qp.make_safety_filter` checks
+    written before the protocol keeps working). :func:`cbfkit.filters.make_safety_filter` checks
     a barrier against its system when the filter is built (a declared relative degree that
     the system does not have is a :class:`~cbfkit.errors.CbfkitError` naming ``barriers[j]``).
 

@@ -8,7 +8,7 @@ Dask distributed cluster when a scheduler address is given, and counts the outco
 Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log-uniform):
 
 ``single-integrator``
-    :func:`cbfkit.qp.make_safety_filter` + :func:`cbfkit.sim.filtered_controller` +
+    :func:`cbfkit.filters.make_safety_filter` + :func:`cbfkit.sim.filtered_controller` +
     :func:`cbfkit.sim.simulate` (zero-order hold). 1-5 disks (probabilities 0.45, 0.45, 0.05,
     0.03, 0.02; 3 or more use the cvxpy path), radii U(0.2, 1.5) m placed near the start-goal
     segment, start and goal U([-3, 3]^2) at least 2 m apart (the start outside every disk, the
@@ -47,7 +47,7 @@ Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log
     for an obstacle ``h = (p-c)' E (p-c) - rho^2`` and ``-2 D delta_pair`` (m^2) for a pair.
     Checked at the samples. Documented limitation: a dip within these bounds.
 ``dcbf-mpc``
-    :func:`cbfkit.mpc_dcbf.run_dcbf_mpc` (fast path, IPOPT, ``terminal="stop"``, which is
+    :func:`cbfkit.mpc.dcbf.run_dcbf_mpc` (fast path, IPOPT, ``terminal="stop"``, which is
     recursively feasible for static obstacles) on paper B's double integrator (dt 0.1 s,
     ``|u_i| <= 2``, paper B's cost) with the goal at rest at (6, 6) m: one static disk centre
     U([2, 4.5]^2) m, radius U(0.3, 1.5) m, start U([0, 2]^2) at rest, start and goal outside the
@@ -135,7 +135,7 @@ def _finite(*arrays) -> bool:
 def _single_integrator(seed: int) -> Outcome:
     from .barriers import disk
     from .dynamics import single_integrator
-    from .qp import make_safety_filter
+    from .filters import make_safety_filter
     from .sim import filtered_controller, simulate
 
     rng = np.random.default_rng(seed)
@@ -302,7 +302,7 @@ def dcbf_mpc_scene(seed: int):
 
 
 def _dcbf_mpc(seed: int) -> Outcome:
-    from .mpc_dcbf import run_dcbf_mpc
+    from .mpc.dcbf import run_dcbf_mpc
     from .status import INFEASIBLE, SOLVER_ERROR
 
     scn, N, gamma = dcbf_mpc_scene(seed)

@@ -31,7 +31,7 @@ class ControlAffine:
     g : callable ``(n,) -> (n, m)``
     batched : bool
         True if ``f`` and ``g`` also accept a batch ``(N, n) -> (N, n), (N, n, m)``
-        (used by :meth:`cbfkit.qp.SafetyFilter.batch`).
+        (used by :meth:`cbfkit.filters.SafetyFilter.batch`).
     linear : ``(F (n, n), G (n, m))`` or None
         Set when ``f(x) = F x`` and ``g(x) = G`` (a linear time-invariant system): a safety
         filter then evaluates its rows on Python floats without calling ``f`` and ``g``

@@ -20,7 +20,7 @@ non-negative. The nominal input is LQR on the continuous model, ``u_nom = -K (x 
 ``|u_i| <= 2`` makes the QP go through cvxpy (:func:`cbfkit.qp.cbf_qp`), and an infeasible QP
 (bounds and CBF rows incompatible) is reported with status ``"infeasible"``.
 
-Time convention, shared with :mod:`cbfkit.papers.lian2024.published_mpc` and :mod:`cbfkit.mpc_dcbf`: at time ``t`` the
+Time convention, shared with :mod:`cbfkit.papers.lian2024.published_mpc` and :mod:`cbfkit.mpc.dcbf`: at time ``t`` the
 moving centre is ``m(t/dt)`` (paper B's ``m(i)`` with a real argument, so at the samples
 ``t_j = j dt`` it is exactly the centre paired with ``x_j``). Its velocity ``c'`` is the one-sided (forward) slope,
 +-1 m/s; at the reversals ``c'' `` is an impulse the HOCBF does not model.

@@ -8,7 +8,7 @@ times s), validated on construction:
 - :class:`EllipseObstacle`, :class:`MultiRobotScene`: N such robots among ellipses
   (:mod:`cbfkit.multi_agent`);
 - :class:`Disk`, :class:`MovingDisk`, :class:`DiskScene`: a planar double integrator past a
-  static and an optional moving disc (:mod:`cbfkit.mpc_dcbf`, :mod:`cbfkit.hocbf`).
+  static and an optional moving disc (:mod:`cbfkit.mpc.dcbf`, :mod:`cbfkit.hocbf`).
 
 The instances of the book (the papers' scenes) are built from these in :mod:`cbfkit.papers`.
 """

@@ -40,7 +40,7 @@ class Trajectory:
     """A closed-loop run: the one run result of cbfkit.
 
     :func:`simulate` returns it, and so do the library's other run functions
-    (:func:`cbfkit.mpc_dcbf.run_dcbf_mpc`, :func:`cbfkit.hocbf.run_hocbf_qp`,
+    (:func:`cbfkit.mpc.dcbf.run_dcbf_mpc`, :func:`cbfkit.hocbf.run_hocbf_qp`,
     :func:`cbfkit.wmr.run`, :func:`cbfkit.multi_agent.run`). ``T`` is the number of inputs
     applied.
 
@@ -302,7 +302,7 @@ def rk4_unicycle(x: np.ndarray, u: np.ndarray, h: float, d: np.ndarray | None = 
 
 
 def filtered_controller(safety_filter, nominal: Callable[[float, np.ndarray], np.ndarray]):
-    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.qp.SafetyFilter`."""
+    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`."""
     def ctrl(t: float, x: np.ndarray) -> ControlStep:
         u_ref = np.asarray(nominal(t, x), dtype=float)
         res, h = safety_filter(x, u_ref)

@@ -18,6 +18,7 @@ import numpy as np
 
 from _benchlib import record, write
 from cbfkit import reachability as R
+from cbfkit.reachability import hj as RH  # noqa: E402  (its private cache counters)
 
 
 def _direct(model, spec, l, horizon):
@@ -43,11 +44,11 @@ def main(argv=None) -> list[dict]:
     ours, base, traces, same = [], [], [], True
     for k in range(reps):                                          # interleaved, new target each time
         l = (0.9 - 0.05 * k) - X[..., 0]
-        n0 = R.AVOID_TRACES[0]
+        n0 = RH.AVOID_TRACES[0]
         t0 = time.perf_counter()
         vf = R.solve_avoid(model, spec, l, horizon)
         ours.append(time.perf_counter() - t0)
-        traces.append(R.AVOID_TRACES[0] - n0)
+        traces.append(RH.AVOID_TRACES[0] - n0)
         t0 = time.perf_counter()
         V = _direct(model, spec, l, horizon)
         base.append(time.perf_counter() - t0)

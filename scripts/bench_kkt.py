@@ -1,4 +1,4 @@
-"""Benchmark: closed-form CLF-CBF QP (cbfkit.kkt.clf_cbf_qp) against cvxpy/CLARABEL.
+"""Benchmark: closed-form CLF-CBF QP (cbfkit.clf_cbf.clf_cbf_qp) against cvxpy/CLARABEL.
 
 Measured in one run on the same random instances: the closed form batched (one vectorised
 call for all N instances), the closed form one call per instance, and a parametrised cvxpy
@@ -21,7 +21,8 @@ import numpy as np
 
 from _benchlib import record
 
-from cbfkit.kkt import CvxpyReference, clf_cbf_qp, random_instances
+from cbfkit.clf_cbf import clf_cbf_qp
+from cbfkit.analysis.qp_verification import CvxpyReference, random_instances
 
 
 def best_of(fn, repeat: int) -> float:

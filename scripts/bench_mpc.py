@@ -29,7 +29,7 @@ import numpy as np
 
 from _benchlib import record, write
 from cbfkit.tables import text as table_text
-from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc
+from cbfkit.mpc.dcbf import _verdict_of, run_dcbf_mpc
 from cbfkit.papers.lian2024.speed import speed_rows
 from cbfkit.papers.lian2024.scenario import CASE1, CASE2
 

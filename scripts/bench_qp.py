@@ -33,6 +33,7 @@ import numpy as np
 from _benchlib import record
 
 from cbfkit import qp
+from cbfkit import filters
 from cbfkit.barriers import disk
 from cbfkit.dynamics import single_integrator
 
@@ -143,7 +144,7 @@ def main(argv=None) -> list[dict]:
     for nd in (1, 2):
         X, U = scene(n_batch, nd, seed=nd)
         bars = [disk(c, r) for c, r in DISKS[:nd]]
-        new_f = qp.make_safety_filter(si, bars, 1.0)
+        new_f = filters.make_safety_filter(si, bars, 1.0)
         A, b, _ = new_f.batch_rows(X)
         Xc, Uc, Ac, bc = X[:n_call], U[:n_call], A[:n_call], b[:n_call]
         meth = {"ours": lambda: [qp.cbf_qp(Uc[i], Ac[i], bc[i]) for i in range(n_call)],
@@ -189,7 +190,7 @@ def main(argv=None) -> list[dict]:
     # input bounds (2 disks, |u_i| <= 1.5) and five rows without bounds: DAQP path vs cvxpy
     for nd, bounds in ((2, True), (5, False)):
         X, U = scene(n_call, nd, seed=10 + nd)
-        filt = qp.make_safety_filter(si, [disk(c, r) for c, r in DISKS[:nd]], 1.0)
+        filt = filters.make_safety_filter(si, [disk(c, r) for c, r in DISKS[:nd]], 1.0)
         A, b, _ = filt.batch_rows(X)
         lo, hi = (-1.5, 1.5) if bounds else (None, None)
         meth = {"ours": lambda: [qp.cbf_qp(U[i], A[i], b[i], lo, hi) for i in range(n_call)],
@@ -207,7 +208,8 @@ def main(argv=None) -> list[dict]:
         rows.append(row(f"cbf_qp per call, {lbl}, vs DAQP direct (limit)", t["ours"], t["daqp"], "us", 15.0))
 
     # CLF-CBF QP (paper A eqs. 34-50) per call: kkt.clf_cbf_qp's float path vs today's and vs DAQP
-    from cbfkit.kkt import clf_cbf_qp, random_instances
+    from cbfkit.clf_cbf import clf_cbf_qp
+    from cbfkit.analysis.qp_verification import random_instances
     import daqp
     d = random_instances(n_call, 2, "generic", seed=42)
     args = [(float(d.LfV[i]), d.LgV[i], float(d.gamma_V[i]), float(d.Lfh[i]), d.Lgh[i], float(d.alpha_h[i]),

@@ -6,6 +6,7 @@ as bytes. Exits non-zero on the first difference.
 """
 import importlib.util, subprocess, sys, numpy as np
 from cbfkit import qp
+from cbfkit import filters
 from cbfkit.barriers import disk, ellipse
 from cbfkit.dynamics import single_integrator, unicycle, ControlAffine
 REV = sys.argv[1] if len(sys.argv) > 1 else "8b68147"
@@ -31,7 +32,7 @@ for system in (single_integrator(2), drift, unicycle()):
         for alpha, dbar in ((1.0, 0.0), (1.3, 0.3), (7.0, 0.0)):
             for lim in ({}, dict(u_min=-1.5, u_max=1.5)):
                 B = [bars[i] for i in sel]
-                nf = qp.make_safety_filter(system, B, alpha, disturbance_bound=dbar, **lim)
+                nf = filters.make_safety_filter(system, B, alpha, disturbance_bound=dbar, **lim)
                 of = old.make_safety_filter(system, B, alpha, disturbance_bound=dbar, **lim)
                 X = np.column_stack([rng.uniform(-4, 4, (150, 2)), rng.uniform(-3, 3, (150, system.n - 2))])
                 U = rng.normal(size=(150, 2)) * rng.choice([0.01, 1.0, 3.0, 1e3])

@@ -4,7 +4,7 @@ import pytest
 from scipy.linalg import expm
 
 from cbfkit import CbfkitError
-from cbfkit.ampc import AdaptiveMPC, AMPCParams, linearise, tangent_halfplane
+from cbfkit.mpc.adaptive import AdaptiveMPC, AMPCParams, linearise, tangent_halfplane
 from cbfkit.barriers import disk, ellipse
 from cbfkit.dynamics import unicycle
 from cbfkit.sim import simulate

@@ -138,7 +138,7 @@ def test_case_lemmas_hold_on_random_states():
 
 
 def test_field_matches_cvxpy_reference():
-    """The closed loop built on cbfkit.qp.clf_cbf_qp equals an independent cvxpy solve."""
+    """The closed loop built on cbfkit.clf_cbf_qp equals an independent cvxpy solve."""
     import cvxpy as cp
     rng = np.random.default_rng(6)
     bar = ellipse((2.0, 0.0), (0.5, 1.5))

@@ -11,8 +11,9 @@ import cbfkit
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = (ROOT / "book" / "api.md").read_text()
-LIBRARY = ("qp", "barriers", "dynamics", "sim", "wmr", "multi_agent", "hocbf", "mpc_dcbf", "kkt",
-           "reachability", "planning", "metrics", "tables", "plotting", "errors")
+LIBRARY = ("qp", "filters", "barriers", "dynamics", "sim", "wmr", "multi_agent", "hocbf", "mpc.dcbf", "mpc.adaptive",
+           "clf_cbf", "reachability.grid", "reachability.hj", "reachability.filters", "analysis.equilibria",
+           "analysis.qp_verification", "planning", "scenes", "metrics", "status", "tables", "plotting", "errors")
 
 _spec = importlib.util.spec_from_file_location("api_summary", ROOT / "book" / "_ext" / "api_summary.py")
 api_summary = importlib.util.module_from_spec(_spec)
@@ -26,19 +27,20 @@ def test_summary_is_the_whole_first_paragraph():
 
 
 def test_public_members_are_the_modules_own_classes_and_functions():
-    from cbfkit import qp, tables
+    from cbfkit import filters, qp, tables
 
     names = api_summary.public_members(qp)
-    assert "cbf_qp" in names and "SafetyFilter" in names and "np" not in names
+    assert "cbf_qp" in names and "SafetyFilter" not in names and "np" not in names
+    assert "SafetyFilter" in api_summary.public_members(filters)
     assert "MARK_OK" not in api_summary.public_members(tables)        # constants are not listed
     assert all(n in tables.__all__ for n in api_summary.public_members(tables))
 
 
 def test_every_library_module_has_a_section_and_no_paper_module_is_listed():
-    listed = re.findall(r"^   cbfkit\.(\w+)$", PAGE.split(".. api-modules::")[1].split("```")[0], re.M)
+    listed = re.findall(r"^   cbfkit\.([\w.]+)$", PAGE.split(".. api-modules::")[1].split("```")[0], re.M)
     assert tuple(listed) == LIBRARY
     for m in LIBRARY:
-        assert f"(api-cbfkit-{m})=" in PAGE and f".. api-members:: cbfkit.{m}\n" in PAGE
+        assert f"(api-cbfkit-{m.replace('.', '-')})=" in PAGE and f".. api-members:: cbfkit.{m}\n" in PAGE
     for paper in ("scenarios", "experiments", "papers", "amertet", "lian"):
         assert f"cbfkit.{paper}" not in PAGE
 

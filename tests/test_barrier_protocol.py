@@ -11,7 +11,8 @@ from cbfkit.barriers import Barrier, FunctionBarrier, QuadraticBarrier, disk, el
 from cbfkit.dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from cbfkit.errors import CbfkitError
 from cbfkit.hocbf import hocbf_row
-from cbfkit.qp import cbf_qp, make_safety_filter
+from cbfkit.qp import cbf_qp
+from cbfkit.filters import make_safety_filter
 from cbfkit.sim import filtered_controller, simulate
 
 DISKS = [((1.0, 0.2), 0.6), ((-1.5, 1.0), 0.4)]

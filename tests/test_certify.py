@@ -99,7 +99,7 @@ def test_dcbf_seed_23_uses_the_recursively_feasible_backup():
     (|u| = 2 + 2e-8). Every solve and retry fails there; the previous plan shifted and held at
     rest satisfies every constraint to 1e-6 relative, so the run applies it and goes on to the
     goal, instead of ending on a solver failure."""
-    from cbfkit import mpc_dcbf
+    from cbfkit.mpc import dcbf as mpc_dcbf
 
     out = scenario_outcome("dcbf-mpc", 23)
     assert not out.solver_failure and not out.violation, out
@@ -114,7 +114,7 @@ def test_backup_violation_measures_relative_rows():
     1e-4 u_max or a state moved 1e-3 m off its dynamics does not."""
     import numpy as np
 
-    from cbfkit import mpc_dcbf
+    from cbfkit.mpc import dcbf as mpc_dcbf
     from cbfkit.papers.lian2024.scenario import CASE1
 
     N = 8

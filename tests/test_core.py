@@ -17,7 +17,8 @@ from cbfkit.dynamics import (double_integrator_discrete, double_integrator_matri
                              point_velocity_from_unicycle_input, single_integrator, unicycle,
                              unicycle_input_from_point_velocity)
 from cbfkit.scenes import RobotParams
-from cbfkit.qp import cbf_qp, cbf_rows, make_safety_filter
+from cbfkit.qp import cbf_qp, cbf_rows
+from cbfkit.filters import make_safety_filter
 from cbfkit.sim import ControlStep, filtered_controller, simulate
 
 # ---------------------------------------------------------------- dynamics
@@ -42,7 +43,7 @@ def test_zoh_is_bit_identical_to_python_control_c2d():
 
 
 def test_discretising_does_not_import_python_control():
-    code = ("import sys; from cbfkit.dynamics import double_integrator_discrete; import cbfkit.mpc_dcbf; "
+    code = ("import sys; from cbfkit.dynamics import double_integrator_discrete; import cbfkit.mpc.dcbf; "
             "double_integrator_discrete(0.1); assert 'control' not in sys.modules, 'control imported'")
     root = str(Path(__file__).resolve().parents[1])
     env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", "")}

@@ -11,7 +11,7 @@ import pytest
 import cbfkit
 
 # the modules whose docstrings hold the examples of the top-level API (book/api.md)
-DOCTEST_MODULES = ["cbfkit", "cbfkit.dynamics", "cbfkit.barriers", "cbfkit.qp"]
+DOCTEST_MODULES = ["cbfkit", "cbfkit.dynamics", "cbfkit.barriers", "cbfkit.filters"]
 HEAVY = ("casadi", "jax", "cvxpy", "matplotlib")
 
 
@@ -37,5 +37,5 @@ def test_curated_names():
         if name != "__version__":
             assert (obj.__doc__ or "").strip(), f"cbfkit.{name} has no docstring"
     # a top-level name is the library object itself, not a copy
-    assert cbfkit.make_safety_filter is importlib.import_module("cbfkit.qp").make_safety_filter
+    assert cbfkit.make_safety_filter is importlib.import_module("cbfkit.filters").make_safety_filter
     assert cbfkit.simulate is importlib.import_module("cbfkit.sim").simulate

@@ -94,7 +94,8 @@ def test_ch04_braking_value_is_the_package_value_and_its_zero_level_stops_at_the
 
 
 def test_ch05_enumeration_matches_the_closed_form_on_every_family():
-    from cbfkit.kkt import clf_cbf_qp, random_instances
+    from cbfkit.clf_cbf import clf_cbf_qp
+    from cbfkit.analysis.qp_verification import random_instances
     for family in ("generic",):
         data = random_instances(300, 2, family, seed=4)
         sol = clf_cbf_qp(*data)

@@ -1,14 +1,15 @@
-"""Tests of the closed-form CLF-CBF QP (paper A eqs. 34-50, corrected): cbfkit.kkt."""
+"""Tests of the closed-form CLF-CBF QP (paper A eqs. 34-50, corrected): cbfkit.clf_cbf."""
 import warnings
 
 import numpy as np
 import pytest
 
 from cbfkit import CbfkitError, InfeasibleError
-from cbfkit.kkt import (FAMILIES, QPData, certificate, clf_cbf_qp, compare, enumerate_active_sets,
-                        evaluate_symbolic_case, kkt_residual, kkt_symbolic, random_instances,
-                        region_case, solve_reference)
-from cbfkit.qp import clf_cbf_qp as clf_cbf_qp_from_qp
+from cbfkit.clf_cbf import QPData, clf_cbf_qp, region_case
+from cbfkit.analysis.qp_verification import (FAMILIES, certificate, compare, enumerate_active_sets,
+                                             evaluate_symbolic_case, kkt_residual, kkt_symbolic,
+                                             random_instances, solve_reference)
+from cbfkit import clf_cbf_qp as clf_cbf_qp_top_level
 
 N_PER_GROUP = 560          # 6 families x 3 m x 560 = 10,080 instances against cvxpy
 WELL_SCALED = ("generic", "parallel", "antiparallel", "near_parallel", "degenerate")
@@ -182,7 +183,7 @@ def test_batch_equals_single_calls_and_broadcasts():
     assert b2.u.shape == (3, 20, 2) and b2.case.shape == (3, 20)
     ref = clf_cbf_qp(d.LfV, d.LgV, d.gamma_V, d.Lfh, d.Lgh, d.alpha_h, 2.0)
     np.testing.assert_array_equal(b2.u.reshape(60, 2), ref.u)
-    assert clf_cbf_qp_from_qp is clf_cbf_qp
+    assert clf_cbf_qp_top_level is clf_cbf_qp
 
 
 def test_symmetries():

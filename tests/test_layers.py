@@ -62,7 +62,7 @@ print(json.dumps({"papers": sorted(m for m in sys.modules if paperish(m)), "miss
 
 def test_library_modules_load_no_paper_module():
     mods = library_modules()
-    assert len(mods) >= 20 and "cbfkit.mpc_dcbf" in mods and "cbfkit.cli" in mods
+    assert len(mods) >= 20 and "cbfkit.mpc.dcbf" in mods and "cbfkit.cli" in mods
     assert not [m for m in mods if any(a in m for a in AUTHORS)], "library modules named after a paper"
     out = subprocess.run([sys.executable, "-c", _PROBE, json.dumps(mods), json.dumps(AUTHORS)],
                          capture_output=True, text=True)

@@ -5,7 +5,7 @@ import pytest
 from cbfkit.errors import CbfkitError
 from cbfkit.papers.lian2024 import corrected as lc
 from cbfkit.hocbf import hocbf_row, moving_center, obstacles_at, run_hocbf_qp
-from cbfkit.mpc_dcbf import barrier_value, obstacle_centers, run_dcbf_mpc, trajectory_difference
+from cbfkit.mpc.dcbf import barrier_value, obstacle_centers, run_dcbf_mpc, trajectory_difference
 from cbfkit.status import COMPLETED, INFEASIBLE
 from cbfkit.papers.lian2024.scenario import CASE1, CASE2
 

@@ -6,7 +6,7 @@ import pytest
 pytest.importorskip("daqp")
 
 from cbfkit.papers.lian2024 import corrected as lc  # noqa: E402
-from cbfkit.mpc_dcbf import _verdict_of, run_dcbf_mpc, trajectory_difference  # noqa: E402
+from cbfkit.mpc.dcbf import _verdict_of, run_dcbf_mpc, trajectory_difference  # noqa: E402
 from cbfkit.papers.lian2024.scenario import CASE2  # noqa: E402
 
 ROWS = [(t, scn, p["N"], p["gamma"], "stop" if m == "dcbf_mpc_stop" else "none", "squared")
@@ -63,7 +63,7 @@ def test_rt_stop_row_needs_no_eigenvalue_clipping(monkeypatch):
     ladder penalises them with the active (DCBF) rows; the Lagrangian Hessian is then positive
     definite on the right null space and bench_mpc's stop row needs no eigenvalue clipping
     (without the equalities in the ladder: 29 clipped iterations, ~0.1 ms each)."""
-    from cbfkit import mpc_dcbf as M
+    from cbfkit.mpc import dcbf as M
 
     calls = []
     orig = M._convexified
@@ -96,7 +96,7 @@ def test_row_max_is_the_maximum_over_the_box():
     integrator), on random offsets and decay rates."""
     from scipy.optimize import minimize
 
-    from cbfkit import mpc_dcbf as M
+    from cbfkit.mpc import dcbf as M
 
     rt = M._rt_solver(10, 2, "squared", "none", M._scn_key(CASE2))
     G = 2.0 * rt.Gp
@@ -118,7 +118,7 @@ def test_row_max_is_the_maximum_over_the_box():
 def test_rt_certificate_is_sound_on_solved_steps():
     """The certificate claims infeasibility only where no input sequence is feasible: at every
     step that a solver solved (a feasible point exists) it must stay silent, on every row."""
-    from cbfkit import mpc_dcbf as M
+    from cbfkit.mpc import dcbf as M
 
     calls = []
     orig = M._Condensed.solve
@@ -143,7 +143,7 @@ def test_rt_certificate_is_sound_on_solved_steps():
 def test_rt_certificate_fires_on_an_obviously_infeasible_state():
     """1 m from the static disk's surface, heading at it at 8 m/s with |u| <= 2 m/s^2: every
     input sequence enters the disk; both the certificate and IPOPT say so."""
-    from cbfkit import mpc_dcbf as M
+    from cbfkit.mpc import dcbf as M
     from cbfkit.papers.lian2024.scenario import CASE1
 
     rt = M._rt_solver(10, 1, "squared", "none", M._scn_key(CASE1))
@@ -170,7 +170,7 @@ def test_rt_accepts_a_stall_at_a_stationary_point():
     import sys
     from pathlib import Path
 
-    code = ("from cbfkit.mpc_dcbf import run_dcbf_mpc; from cbfkit.papers.lian2024.scenario import CASE1; "
+    code = ("from cbfkit.mpc.dcbf import run_dcbf_mpc; from cbfkit.papers.lian2024.scenario import CASE1; "
             "r = run_dcbf_mpc(CASE1, 10, 0.2, solver='rt'); print(r.steps, r.status, repr(r.message))")
     root = str(Path(__file__).resolve().parents[1])
     env = {**os.environ, "PYTHONPATH": root + os.pathsep + os.environ.get("PYTHONPATH", ""),
@@ -186,7 +186,7 @@ def test_rt_accepts_a_stall_at_a_stationary_point():
 def test_plant_matrices_computed_once_per_dt(monkeypatch):
     """run_dcbf_mpc takes A_d, B_d from a per-dt cache: scipy's expm behind them wakes an
     OpenBLAS worker thread that spins for ~0.1 s of CPU, more than a whole real-time run."""
-    from cbfkit import mpc_dcbf as M
+    from cbfkit.mpc import dcbf as M
 
     M.run_dcbf_mpc(CASE2, 10, 0.5, solver="rt", max_steps=1)
     calls = []
@@ -217,7 +217,7 @@ def test_discretisation_evaluates_expm_once_per_dt(monkeypatch):
 
 def test_convexified_clips_like_numpy_eigh():
     """The eigenvalue clipping (scipy's eigh) gives numpy's result and a positive definite matrix."""
-    from cbfkit.mpc_dcbf import _convexified
+    from cbfkit.mpc.dcbf import _convexified
 
     rng = np.random.default_rng(3)
     for n in (20, 40):

@@ -127,7 +127,7 @@ def test_multi_robot_daqp_verdict_in_message(monkeypatch):
 def test_ampc_failure_status_is_vocabulary(code, status, monkeypatch):
     """Clarabel's own code goes to AdaptiveMPC.messages (was the status "clarabel_<code>")."""
     clarabel = pytest.importorskip("clarabel")
-    from cbfkit.ampc import AdaptiveMPC, AMPCParams
+    from cbfkit.mpc.adaptive import AdaptiveMPC, AMPCParams
     from cbfkit.barriers import disk
 
     class Failed:

@@ -15,8 +15,8 @@ from cbfkit import qp
 from cbfkit.barriers import disk, ellipse
 from cbfkit.dynamics import ControlAffine, single_integrator, unicycle
 from cbfkit.errors import CbfkitError
-from cbfkit.qp import (EXACT_RTOL, FilterResult, cbf_qp, cbf_qp_batch, make_safety_filter,
-                       satisfies_rows)
+from cbfkit.qp import EXACT_RTOL, FilterResult, cbf_qp, cbf_qp_batch, satisfies_rows
+from cbfkit.filters import make_safety_filter
 
 TIGHT = dict(tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12, tol_ktratio=1e-10)
 

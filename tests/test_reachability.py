@@ -5,6 +5,7 @@ import pytest
 pytest.importorskip("hj_reachability")
 
 from cbfkit import reachability as R  # noqa: E402
+from cbfkit.reachability import hj as RH  # noqa: E402  (its private cache counters)
 from cbfkit.errors import CbfkitError  # noqa: E402
 from cbfkit.qp import cbf_qp  # noqa: E402
 from cbfkit.sim import simulate  # noqa: E402
@@ -227,7 +228,7 @@ def _direct_hj(model, spec, l, horizon, check_dt=0.5, accuracy="medium", gamma=0
     import jax.numpy as jnp
 
     lj = jnp.asarray(l)
-    dyn = R._discounted(model.hj_dynamics, gamma) if gamma > 0 else model.hj_dynamics
+    dyn = RH._discounted(model.hj_dynamics, gamma) if gamma > 0 else model.hj_dynamics
     settings = hj.SolverSettings.with_accuracy(accuracy, value_postprocessor=lambda t, v: jnp.minimum(v, lj))
     times = jnp.array([0.0, -(horizon - check_dt), -horizon])
     return np.asarray(hj.solve(settings, dyn, spec.to_hj(), times, lj, progress_bar=False))
@@ -258,15 +259,15 @@ def test_second_solve_on_the_same_grid_does_not_recompile():
     spec = R.GridSpec((-2.0, -2.0), (2.0, 2.0), (17, 17))
     X = spec.states()
     R.solve_avoid(R.double_integrator_model(U_MAX), spec, X_WALL - X[..., 0], 2.0)
-    n = R.AVOID_TRACES[0]
+    n = RH.AVOID_TRACES[0]
     # another target, horizon and check_dt, and a new Model object with the same parameters
     vf = R.solve_avoid(R.double_integrator_model(U_MAX), spec, 0.5 - X[..., 0], 2.5, check_dt=0.25)
-    assert R.AVOID_TRACES[0] == n
+    assert RH.AVOID_TRACES[0] == n
     assert np.array_equal(vf.values, _direct_hj(R.double_integrator_model(U_MAX), spec, 0.5 - X[..., 0],
                                                 2.5, check_dt=0.25)[-1])
     # other dynamics parameters or another grid compile again
     R.solve_avoid(R.double_integrator_model(2.0 * U_MAX), spec, X_WALL - X[..., 0], 2.0)
-    assert R.AVOID_TRACES[0] == n + 1
+    assert RH.AVOID_TRACES[0] == n + 1
     R.solve_avoid(R.double_integrator_model(U_MAX), R.GridSpec((-2.0, -2.0), (2.0, 2.0), (19, 17)),
                   X_WALL - R.GridSpec((-2.0, -2.0), (2.0, 2.0), (19, 17)).states()[..., 0], 2.0)
-    assert R.AVOID_TRACES[0] == n + 2
+    assert RH.AVOID_TRACES[0] == n + 2

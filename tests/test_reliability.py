@@ -16,9 +16,10 @@ from hypothesis import strategies as st
 from cbfkit import CbfkitError, wmr
 from cbfkit.barriers import QuadraticBarrier, disk, ellipse
 from cbfkit.dynamics import single_integrator
-from cbfkit.kkt import clf_cbf_qp
+from cbfkit.clf_cbf import clf_cbf_qp
 from cbfkit.multi_agent import CentralizedCbfQp
-from cbfkit.qp import cbf_qp, make_safety_filter, row_violation, satisfies_rows
+from cbfkit.qp import cbf_qp, row_violation, satisfies_rows
+from cbfkit.filters import make_safety_filter
 from cbfkit.papers.amertet2025.scenes import S1
 from cbfkit.scenes import RobotParams, WmrScene
 from cbfkit.papers.chapters.basics_scenario import BasicsScenario
@@ -262,7 +263,7 @@ def test_bad_input_gets_a_named_error(cid, call, word):
 
 def test_paper_mpc_entry_points_validate_before_casadi():
     from cbfkit.papers.lian2024.published_mpc import run_paper_mpc
-    from cbfkit.mpc_dcbf import run_dcbf_mpc
+    from cbfkit.mpc.dcbf import run_dcbf_mpc
     with pytest.raises(CbfkitError, match="scn"):
         run_paper_mpc(object(), "mpc_dc", 5)
     with pytest.raises(CbfkitError, match="scn"):
@@ -443,7 +444,7 @@ def test_property_unicycle_cvxpy_filter_row_scales(seed, n_obs):
 def _s14_s15_setup():
     from cbfkit.barriers import disk
     from cbfkit.dynamics import single_integrator
-    from cbfkit.qp import make_safety_filter
+    from cbfkit.filters import make_safety_filter
     si = single_integrator(2)
     D = disk((3.0, 0.0), 1.0)
     law = lambda g: (lambda t, x: np.clip(1.0 * (np.asarray(g) - x), -1.5, 1.5))
@@ -481,6 +482,6 @@ def test_a_goal_inside_the_obstacle_shows_as_stalled():
 
 def test_dcbf_mpc_goal_inside_the_static_obstacle_is_named():
     """Audit C12: a goal at the static obstacle's centre ran 22 steps into an 'infeasible' stop."""
-    from cbfkit.mpc_dcbf import run_dcbf_mpc
+    from cbfkit.mpc.dcbf import run_dcbf_mpc
     with pytest.raises(CbfkitError, match=r"goal \(5.0, 5.0\) is inside the static obstacle"):
         run_dcbf_mpc(replace(CASE1, goal=(5.0, 5.0, 0.0, 0.0)), 5, 0.5, max_steps=60)

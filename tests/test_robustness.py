@@ -8,7 +8,7 @@ from cbfkit import CbfkitError, SolverError
 from cbfkit.barriers import disk
 from cbfkit.dynamics import single_integrator
 from cbfkit.papers.chapters import robustness as R
-from cbfkit.qp import make_safety_filter
+from cbfkit.filters import make_safety_filter
 from cbfkit.papers.chapters.robustness_scenario import ROBUSTNESS
 from cbfkit.papers.chapters.basics_scenario import BasicsScenario
 

@@ -2,11 +2,14 @@
 status from cbfkit.status, and its derived properties mean what their docstrings say."""
 import importlib
 import inspect
+import pkgutil
 import pickle
 import typing
 
 import numpy as np
 import pytest
+
+import cbfkit
 
 from cbfkit import Trajectory, disk, filtered_controller, make_safety_filter, simulate, single_integrator
 from cbfkit.errors import CbfkitError
@@ -36,14 +39,14 @@ def _multi_agent():
 
 
 def _dcbf():
-    from cbfkit.mpc_dcbf import run_dcbf_mpc
+    from cbfkit.mpc.dcbf import run_dcbf_mpc
     from cbfkit.papers.lian2024.scenario import CASE2
 
     return run_dcbf_mpc(CASE2, 5, 0.5, max_steps=6)
 
 
 def _dcbf_infeasible():
-    from cbfkit.mpc_dcbf import run_dcbf_mpc
+    from cbfkit.mpc.dcbf import run_dcbf_mpc
     from cbfkit.papers.lian2024.scenario import CASE1
 
     return run_dcbf_mpc(CASE1, 5, 0.5)
@@ -57,13 +60,15 @@ def _hocbf():
 
 
 ENTRY_POINTS = {"cbfkit.sim.simulate": _simulate, "cbfkit.wmr.run": _wmr, "cbfkit.multi_agent.run": _multi_agent,
-                "cbfkit.mpc_dcbf.run_dcbf_mpc": _dcbf, "cbfkit.hocbf.run_hocbf_qp": _hocbf}
-LIBRARY = ("sim", "wmr", "multi_agent", "mpc_dcbf", "hocbf", "planning", "reachability", "ampc", "qp",
-           "analysis", "certify", "kkt")
+                "cbfkit.mpc.dcbf.run_dcbf_mpc": _dcbf, "cbfkit.hocbf.run_hocbf_qp": _hocbf}
+#: every library module (cbfkit.papers is the reproduction layer; cli and __main__ are front ends)
+LIBRARY = sorted(m.name[len("cbfkit."):] for m in pkgutil.walk_packages(cbfkit.__path__, "cbfkit.")
+                 if not m.name.startswith("cbfkit.papers") and m.name not in ("cbfkit.__main__", "cbfkit.cli"))
 
 
 def test_every_run_function_is_tested():
     """Every library function annotated ``-> Trajectory`` is in ENTRY_POINTS (and vice versa)."""
+    assert {"mpc.dcbf", "hocbf", "sim", "wmr", "multi_agent", "filters"} <= set(LIBRARY)
     found = set()
     for name in LIBRARY:
         mod = importlib.import_module(f"cbfkit.{name}")

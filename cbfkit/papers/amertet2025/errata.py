@@ -1,6 +1,6 @@
 """Paper A (Amertet & Gebresenbet 2025): its printed CLF-CBF QP case regions, for the errata.
 
-The corrected regions are :func:`cbfkit.kkt.region_case`; the book's errata page and chapter 5
+The corrected regions are :func:`cbfkit.clf_cbf.region_case`; the book's errata page and chapter 5
 compare them with :func:`paper_regions`, the inequalities of eqs. 32-33, 44 and 50 as printed.
 """
 from __future__ import annotations
@@ -14,7 +14,7 @@ def paper_regions(a, c, b, d, p) -> dict:
     ``eq32`` (CLF active, CBF inactive): ``a >= 0`` and ``(b.d) a < c (1/p + ||b||)``
     (norm not squared); ``eq33`` / ``eq50`` (both active): ``(b.d) c/a <= ||d||^2`` and
     ``b.d >= c/a (||b||^2 + 1/p)`` resp. ``c/a (||d||^2 + 1/p)``; ``eq44`` (CBF active, CLF
-    inactive): ``c <= 0`` and ``(b.d) c > a ||d||^2``. Compare with :func:`cbfkit.kkt.region_case`.
+    inactive): ``c <= 0`` and ``(b.d) c > a ||d||^2``. Compare with :func:`cbfkit.clf_cbf.region_case`.
     """
     a, c, p = (np.asarray(v, dtype=float) for v in (a, c, p))
     b, d = np.asarray(b, dtype=float), np.asarray(d, dtype=float)

@@ -13,7 +13,7 @@ every ``scene.dt`` s with zero-order hold and integrated by RK4 (:func:`cbfkit.s
   for the look-ahead point against the same inflated discs, tracked by
   :class:`cbfkit.planning.PathFollower` (same gain and saturation as the CBF-QP nominal,
   same input-bound rows, no obstacle rows);
-* ``AMPC``    -- :class:`cbfkit.ampc.AdaptiveMPC` regulating the same point, obstacle
+* ``AMPC``    -- :class:`cbfkit.mpc.adaptive.AdaptiveMPC` regulating the same point, obstacle
   half-planes on the axle midpoint against discs inflated by ``r + margin``;
 * ``CBF-RRT`` -- the RRT path follower as the nominal of the CBF-QP (same rows as ``CBF-QP``,
   solved exactly in the plane by ``cbf_qp(..., method="enumerate")``): the hybrid paper A recommends.
@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...ampc import AdaptiveMPC, AMPCParams
+from ...mpc.adaptive import AdaptiveMPC, AMPCParams
 from ...barriers import disk
 from ...dynamics import input_bound_rows, lookahead_point, unicycle, unicycle_input_from_point_velocity
 from ...metrics import percent_change, step_response_metrics

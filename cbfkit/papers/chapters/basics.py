@@ -5,7 +5,7 @@ import numpy as np
 
 from ...barriers import check_start_safe, disk
 from ...dynamics import single_integrator
-from ...qp import make_safety_filter
+from ...filters import make_safety_filter
 from .basics_scenario import BASICS, BasicsScenario
 from ...sim import Trajectory, filtered_controller, simulate
 from ..output import csv_text, save_files

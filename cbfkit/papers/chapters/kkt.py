@@ -21,8 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from ...errors import CbfkitError, as_array, check_positive, check_positive_fields
-from ...kkt import (FAMILIES, REF_TOL, CLFCBFSolution, certificate, clf_cbf_qp, compare,
-                   kkt_residual, random_instances, solve_reference)
+from ...clf_cbf import CLFCBFSolution, clf_cbf_qp
+from ...analysis.qp_verification import (FAMILIES, REF_TOL, certificate, compare, kkt_residual,
+                                         random_instances, solve_reference)
 from ...sim import rk4_step
 
 #: instances per (family, m) group: 6 families x 3 m x 560 = 10,080 instances

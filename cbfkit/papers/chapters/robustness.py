@@ -11,7 +11,8 @@ import numpy as np
 from ...barriers import disk
 from ...dynamics import single_integrator
 from ...errors import CbfkitError, SolverError
-from ...qp import cbf_qp, make_safety_filter
+from ...qp import cbf_qp
+from ...filters import make_safety_filter
 from .robustness_scenario import ROBUSTNESS, RobustnessScenario
 from ...sim import ControlStep, Trajectory, filtered_controller, simulate
 from .basics import go_to_goal

@@ -23,7 +23,7 @@ import numpy as np
 
 from ...hocbf import run_hocbf_qp
 from ...metrics import disk_clearance, verdict
-from ...mpc_dcbf import run_dcbf_mpc
+from ...mpc.dcbf import run_dcbf_mpc
 from .scenario import CASE1, CASE2, PAPER_ROWS, LianScenario
 
 GAMMAS = (0.2, 0.5, 0.7, 0.9)

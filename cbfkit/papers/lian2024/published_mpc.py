@@ -36,7 +36,7 @@ import numpy as np
 
 from ...errors import CbfkitError, check_int, check_interval
 from ...metrics import disk_clearance
-from ...mpc_dcbf import ipopt_solve_status
+from ...mpc.dcbf import ipopt_solve_status
 from ...sim import Trajectory
 from ...status import COMPLETED, MAX_STEPS
 from .scenario import LianScenario, check_scenario
@@ -52,7 +52,7 @@ def run_outcome(statuses, reached_goal: bool) -> tuple[str, tuple[str, ...], str
     ``status`` is ``"completed"`` or ``"max_steps"``: failed solves do not end this loop (like
     the public code it applies the returned ``X_1`` anyway), so they are counted in
     ``message`` (``"solver_failures:<n> (<IPOPT statuses>)"``, plus a ``max_steps`` note) and
-    marked in ``step_status`` (:func:`cbfkit.mpc_dcbf.ipopt_solve_status`).
+    marked in ``step_status`` (:func:`cbfkit.mpc.dcbf.ipopt_solve_status`).
     """
     statuses = tuple(statuses)
     parts = []

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...mpc_dcbf import (_fast_solver, _verdict_of, obstacle_centers, obstacle_radii, run_dcbf_mpc,
+from ...mpc.dcbf import (_fast_solver, _verdict_of, obstacle_centers, obstacle_radii, run_dcbf_mpc,
                          trajectory_difference)
 from .published_mpc import run_paper_mpc
 from .scenario import CASE1, CASE2
@@ -18,7 +18,7 @@ def speed_rows(cases=None, horizons=(10, 20), gamma: float = 0.2, *, slow: bool 
     """Per-step wall time of paper B's reproduction mode vs the DCBF MPC, measured in one run.
 
     For every scenario and horizon: ``paper`` = :func:`~cbfkit.papers.lian2024.published_mpc.run_paper_mpc` (MPC-CBF,
-    a new solver and a zero initial guess at every step), ``dcbf_slow`` = :func:`cbfkit.mpc_dcbf.run_dcbf_mpc` with
+    a new solver and a zero initial guess at every step), ``dcbf_slow`` = :func:`cbfkit.mpc.dcbf.run_dcbf_mpc` with
     ``fast=False`` (a new solver every step, warm start), ``dcbf_fast`` (one parametric solver,
     built once: its build time is reported separately and in ``amortised_ms``) with IPOPT and,
     with ``sqp``, ``dcbf_fast_sqp`` (SQP + qpOASES, IPOPT fallback). Ratios are ``paper``

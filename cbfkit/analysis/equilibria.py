@@ -5,7 +5,7 @@ The controller is the relaxed CLF-CBF QP (paper A eq. 34, corrected)
     u*(x), delta*(x) = argmin 1/2 ||u||^2 + 1/2 p delta^2
         s.t.  L_fV + L_gV u + gamma(V) <= delta,     L_fh + L_gh u + alpha(h) >= 0,
 
-solved in closed form by :func:`cbfkit.qp.clf_cbf_qp`. Here the goal is the origin,
+solved in closed form by :func:`cbfkit.clf_cbf_qp`. Here the goal is the origin,
 ``V(p) = ||p||^2`` (m^2), ``gamma(V) = gamma V`` and ``alpha(h) = alpha h`` (linear class-K,
 1/s), and the obstacle is one :class:`cbfkit.barriers.QuadraticBarrier`. Two plants:
 
@@ -25,10 +25,10 @@ from typing import Callable
 
 import numpy as np
 
-from .barriers import QuadraticBarrier
-from .dynamics import ControlAffine, lookahead_point, single_integrator, unicycle
-from .errors import CbfkitError, as_array, check_int, check_positive
-from .sim import ControlStep, rk4_step
+from ..barriers import QuadraticBarrier
+from ..dynamics import ControlAffine, lookahead_point, single_integrator, unicycle
+from ..errors import CbfkitError, as_array, check_int, check_positive
+from ..sim import ControlStep, rk4_step
 
 MODELS = ("point", "unicycle")
 
@@ -54,13 +54,13 @@ class ClfCbfGains:
 
 
 def _qp_solver():
-    from .qp import clf_cbf_qp
+    from ..clf_cbf import clf_cbf_qp
 
     return clf_cbf_qp
 
 
 def _u_and_case(res) -> tuple[np.ndarray, np.ndarray]:
-    """Read ``u`` and the active case (1-4) from a :func:`cbfkit.qp.clf_cbf_qp` result."""
+    """Read ``u`` and the active case (1-4) from a :func:`cbfkit.clf_cbf_qp` result."""
     return np.asarray(res.u, dtype=float), np.asarray(res.case)
 
 
@@ -123,7 +123,7 @@ class GoalObstacleProblem:
         return zero, LgV, self.gains.gamma * V, zero.copy(), Lgh, self.gains.alpha * self.barrier.value(P)
 
     def solve(self, X):
-        """The :func:`cbfkit.qp.clf_cbf_qp` result at states ``X`` (batched)."""
+        """The :func:`cbfkit.clf_cbf_qp` result at states ``X`` (batched)."""
         return _qp_solver()(*self.qp_terms(X), self.gains.p)
 
     def control(self, X) -> tuple[np.ndarray, np.ndarray]:

@@ -43,12 +43,12 @@ from functools import lru_cache
 
 import numpy as np
 
-from ._util import quiet_stdout
-from .dynamics import double_integrator_discrete
-from .errors import CbfkitError, check_int, check_interval
-from .scenes import DiskScene, check_disk_scene
-from .sim import Trajectory
-from .status import COMPLETED, INACCURATE, INFEASIBLE, MAX_STEPS, OPTIMAL, SOLVER_ERROR
+from .._util import quiet_stdout
+from ..dynamics import double_integrator_discrete
+from ..errors import CbfkitError, check_int, check_interval
+from ..scenes import DiskScene, check_disk_scene
+from ..sim import Trajectory
+from ..status import COMPLETED, INACCURATE, INFEASIBLE, MAX_STEPS, OPTIMAL, SOLVER_ERROR
 
 _SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 BARRIERS = ("squared", "distance")
@@ -348,7 +348,7 @@ class _Condensed:
 
     def solve(self, w0, x0, C, rs, gamma):
         """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
-        from .qp import OPTIMAL, daqp_solve
+        from ..qp import OPTIMAL, daqp_solve
 
         N, nu, n_obs = self.N, 2 * self.N, self.n_obs
         m = n_obs * N
@@ -832,7 +832,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
 
 # ----------------------------------------------------------------------------- comparing runs
 def _verdict_of(scn: DiskScene, x: np.ndarray, centers: np.ndarray, radii: np.ndarray) -> tuple[float, str]:
-    from .metrics import disk_clearance, verdict
+    from ..metrics import disk_clearance, verdict
 
     m = min(float(disk_clearance(x[:, :2], centers[j], radii[j]).min()) for j in range(len(radii)))
     return m, verdict(m)

@@ -1,4 +1,4 @@
-"""Hamilton-Jacobi reachability value functions and the safety filters built on them.
+"""Hamilton-Jacobi value functions (hj_reachability, JAX): models, solve_avoid, analytic values.
 
 Paper A section 3.2 (eqs. 19-28, corrected in chapter 4). For the disturbed system
 ``x' = f(x, u, d)`` (eq. 19) and a safe set ``L = {l >= 0}`` (eq. 20), the value
@@ -21,17 +21,15 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 
-from .dynamics import ControlAffine
-from .errors import CbfkitError, as_array, check_int, check_positive
-from .sim import ControlStep
-from .status import OPTIMAL
+from ..dynamics import ControlAffine
+from ..errors import CbfkitError, check_positive
+from .grid import GridSpec, interpolate, grid_gradient
+
 
 ACCURACIES = ("low", "medium", "high", "very_high")
-MIN_POINTS = 5   # the ENO2 / WENO stencils need at least 5 nodes per dimension
 
 
 # --------------------------------------------------------------------------- JAX set-up
@@ -47,138 +45,6 @@ def configure_jax(x64: bool = True) -> str:
     import jax.numpy as jnp
 
     return str(jnp.zeros(()).dtype)
-
-
-# --------------------------------------------------------------------------- grids
-@dataclass(frozen=True)
-class GridSpec:
-    """A uniform Cartesian grid on the box ``[lo, hi]``.
-
-    Attributes
-    ----------
-    lo, hi : tuple of n floats, ``lo < hi``  box corners (a periodic dimension has period ``hi - lo``)
-    shape : tuple of n ints >= 5  nodes per dimension
-    periodic_dims : tuple of ints  dimensions that wrap around (e.g. a heading angle)
-
-    A periodic dimension has nodes ``lo + k (hi - lo) / N`` (``hi`` itself is ``lo``);
-    the others include both ends.
-    """
-
-    lo: tuple
-    hi: tuple
-    shape: tuple
-    periodic_dims: tuple = ()
-
-    def __post_init__(self):
-        lo = as_array("lo", self.lo, (None,))
-        hi = as_array("hi", self.hi, (lo.size,)) if np.size(self.hi) == lo.size else None
-        if hi is None:
-            raise CbfkitError(f"hi must have {lo.size} entries like lo, got {self.hi!r}")
-        if lo.size == 0:
-            raise CbfkitError("lo must have at least one entry (grid dimension >= 1)")
-        if np.any(hi <= lo):
-            raise CbfkitError(f"need lo < hi in every dimension, got lo={lo.tolist()}, hi={hi.tolist()}")
-        if len(tuple(self.shape)) != lo.size:
-            raise CbfkitError(f"shape must have {lo.size} entries, got {self.shape!r}")
-        shape = tuple(check_int(f"shape[{i}]", s, MIN_POINTS) for i, s in enumerate(self.shape))
-        per = tuple(sorted(set(int(d) for d in self.periodic_dims)))
-        if any(d < 0 or d >= lo.size for d in per):
-            raise CbfkitError(f"periodic_dims must lie in [0, {lo.size - 1}], got {self.periodic_dims!r}")
-        object.__setattr__(self, "lo", tuple(map(float, lo)))
-        object.__setattr__(self, "hi", tuple(map(float, hi)))
-        object.__setattr__(self, "shape", shape)
-        object.__setattr__(self, "periodic_dims", per)
-
-    @property
-    def ndim(self) -> int:
-        return len(self.shape)
-
-    @property
-    def spacings(self) -> np.ndarray:
-        """Node spacing per dimension, shape ``(n,)``."""
-        return np.array([(h - l) / (n if i in self.periodic_dims else n - 1)
-                         for i, (l, h, n) in enumerate(zip(self.lo, self.hi, self.shape))])
-
-    @property
-    def coordinate_vectors(self) -> tuple[np.ndarray, ...]:
-        """Node coordinates per dimension (the same nodes as ``hj_reachability.Grid``)."""
-        return tuple(l + dx * np.arange(n) for l, dx, n in zip(self.lo, self.spacings, self.shape))
-
-    def states(self) -> np.ndarray:
-        """All nodes, shape ``(*shape, n)``."""
-        return np.stack(np.meshgrid(*self.coordinate_vectors, indexing="ij"), axis=-1)
-
-    def to_hj(self):
-        """The equivalent ``hj_reachability.Grid``."""
-        import hj_reachability as hj
-        import jax.numpy as jnp
-
-        bcs = tuple(hj.boundary_conditions.periodic if i in self.periodic_dims
-                    else hj.boundary_conditions.extrapolate_away_from_zero for i in range(self.ndim))
-        return hj.Grid.from_lattice_parameters_and_boundary_conditions(
-            hj.sets.Box(jnp.array(self.lo), jnp.array(self.hi)), self.shape, boundary_conditions=bcs)
-
-
-# --------------------------------------------------------------------------- interpolation
-def interpolate(spec: GridSpec, values: np.ndarray, x) -> np.ndarray:
-    """Multilinear interpolation of grid ``values`` at states ``x``.
-
-    Parameters
-    ----------
-    values : ``(*spec.shape, ...)``  (trailing dimensions, e.g. a gradient, are carried along)
-    x : ``(..., n)`` states; periodic coordinates are wrapped, the others must lie in ``[lo, hi]``
-
-    Returns ``(..., *values.shape[n:])``. Raises :class:`CbfkitError` for a state outside the grid.
-    """
-    x = np.asarray(x, dtype=float)
-    n = spec.ndim
-    if x.shape[-1:] != (n,):
-        raise CbfkitError(f"x must have shape (..., {n}), got {x.shape}")
-    if not np.all(np.isfinite(x)):
-        raise CbfkitError("x must be finite")
-    values = np.asarray(values)
-    pos = (x - np.array(spec.lo)) / spec.spacings
-    idx_lo, w_hi = [], []
-    for i in range(n):
-        p = pos[..., i]
-        N = spec.shape[i]
-        if i in spec.periodic_dims:
-            p = np.mod(p, N)
-            k = np.floor(p).astype(int)
-            idx_lo.append((k % N, (k + 1) % N))
-        else:
-            eps = 1e-9 * (N - 1)
-            if np.any(p < -eps) or np.any(p > N - 1 + eps):
-                raise CbfkitError(f"state coordinate {i} outside the grid [{spec.lo[i]}, {spec.hi[i]}]: "
-                                  f"got {np.asarray(x[..., i]).ravel()[:3].tolist()}")
-            p = np.clip(p, 0.0, N - 1)
-            k = np.minimum(np.floor(p).astype(int), N - 2)
-            idx_lo.append((k, k + 1))
-        w_hi.append(p - np.floor(p) if i in spec.periodic_dims else p - idx_lo[-1][0])
-    out = 0.0
-    for corner in range(2 ** n):
-        bits = [(corner >> i) & 1 for i in range(n)]
-        w = 1.0
-        for i, b in enumerate(bits):
-            w = w * (w_hi[i] if b else 1.0 - w_hi[i])
-        val = values[tuple(idx_lo[i][b] for i, b in enumerate(bits))]
-        out = out + w[(...,) + (None,) * (values.ndim - n)] * val
-    return np.asarray(out)
-
-
-def grid_gradient(spec: GridSpec, values: np.ndarray) -> np.ndarray:
-    """Central-difference gradient of grid values (one-sided at non-periodic edges).
-
-    Returns ``(*spec.shape, n)``.
-    """
-    values = np.asarray(values, dtype=float)
-    grads = []
-    for i, dx in enumerate(spec.spacings):
-        if i in spec.periodic_dims:
-            grads.append((np.roll(values, -1, axis=i) - np.roll(values, 1, axis=i)) / (2 * dx))
-        else:
-            grads.append(np.gradient(values, dx, axis=i, edge_order=1))
-    return np.stack(grads, axis=-1)
 
 
 # --------------------------------------------------------------------------- models (HJ side)
@@ -300,7 +166,7 @@ def dubins_model(v: float = 1.0, w_max: float = 1.0, d_max: float = 0.0) -> Mode
 
 def unicycle_model(v_min: float = 0.0, v_max: float = 1.0, w_max: float = 1.0) -> Model:
     """Paper A's unicycle (eq. 1) with ``v in [v_min, v_max]`` (m/s), ``|omega| <= w_max`` (rad/s)."""
-    from .dynamics import unicycle
+    from ..dynamics import unicycle
 
     w_max = check_positive("w_max", w_max)
     if not (np.isfinite(v_min) and np.isfinite(v_max)) or v_min > v_max:
@@ -403,7 +269,7 @@ def solve_avoid(model: Model, spec: GridSpec, l_values, horizon: float, *, accur
     elapsed = time.perf_counter() - t0
     vals = np.asarray(out)
     if not np.all(np.isfinite(vals)):
-        from .errors import SolverError
+        from ..errors import SolverError
         raise SolverError("hj_reachability returned non-finite values (check the grid and the CFL number)")
     V = vals[-1]
     return ValueFunction(spec, V, l_np, grid_gradient(spec, V), horizon,
@@ -482,23 +348,6 @@ def double_integrator_value(x, x_wall: float, u_max: float, d_max: float = 0.0) 
     return x_wall - x[..., 0] - np.maximum(x[..., 1], 0.0) ** 2 / (2 * a)
 
 
-def zero_level_x1(spec: GridSpec, values: np.ndarray) -> np.ndarray:
-    """For each x2 node, the x1 where ``V(., x2)`` crosses zero (linear interpolation between nodes).
-
-    Assumes V decreases in x1 (true for the wall problem). Returns ``(N_2,)``; NaN where the row
-    has no sign change.
-    """
-    x1 = spec.coordinate_vectors[0]
-    out = np.full(spec.shape[1], np.nan)
-    for j in range(spec.shape[1]):
-        row = values[:, j]
-        k = np.nonzero((row[:-1] >= 0) & (row[1:] < 0))[0]
-        if k.size:
-            i = k[-1]
-            out[j] = x1[i] + (x1[i + 1] - x1[i]) * row[i] / (row[i] - row[i + 1])
-    return out
-
-
 def dubins_headon_escape_distance(r: float, turn_radius: float) -> float:
     """Distance from the disk centre at which a Dubins car heading straight at it can still escape.
 
@@ -508,105 +357,3 @@ def dubins_headon_escape_distance(r: float, turn_radius: float) -> float:
     r = check_positive("r", r)
     R = check_positive("turn_radius", turn_radius)
     return float(np.sqrt(r * r + 2 * r * R))
-
-
-# --------------------------------------------------------------------------- safety filters on V
-def least_restrictive_controller(vf: ValueFunction, model: Model, nominal: Callable, threshold: float = 0.05):
-    """Least-restrictive switch: ``u = pi*(x)`` (eq. 24) when ``V(x) <= threshold``, else ``u_ref``.
-
-    ``nominal(t, x) -> (m,)``. The ``ControlStep.h`` field carries ``[V(x)]``.
-    """
-    threshold = float(threshold)
-
-    def ctrl(t, x):
-        u_ref = np.clip(np.asarray(nominal(t, x), float), model.u_lo, model.u_hi)
-        V = float(vf.value(x))
-        u = model.optimal_safe_control(x, vf.gradient(x)) if V <= threshold else u_ref
-        return ControlStep(u, u_ref, np.array([V]), OPTIMAL)
-    return ctrl
-
-
-def value_cbf_controller(vf: ValueFunction, model: Model, nominal: Callable, alpha: float = 1.0):
-    """Value-function CBF-QP: ``min ||u - u_ref||^2`` s.t. ``D_xV . f(x, u) >= -alpha V(x)``, ``u in U``.
-
-    The gradient comes from the grid by interpolation. A worst-case disturbance term
-    ``-d_max ||D_xV G_d||_1`` is included when the model has one (it is zero here for ``d_max = 0``).
-    Status ``"infeasible"`` when no input in the box satisfies the constraint.
-    """
-    alpha = check_positive("alpha", alpha)
-    from .qp import cbf_qp
-
-    def ctrl(t, x):
-        u_ref = np.clip(np.asarray(nominal(t, x), float), model.u_lo, model.u_hi)
-        V = float(vf.value(x))
-        p = vf.gradient(x)
-        Lf = float(p @ model.system.f(x)) - model.d_max * _disturbance_gain(model, p)
-        Lg = p @ model.system.g(x)
-        b = -(Lf + alpha * V)
-        if model.system.m == 1:
-            res = cbf_qp(u_ref[:1], Lg[None, :1], np.array([b]), model.u_lo[:1], model.u_hi[:1],
-                         method="enumerate")
-            u, status = res.u, res.status
-        else:
-            res = cbf_qp(u_ref, Lg[None, :], np.array([b]), model.u_lo, model.u_hi)
-            u, status = res.u, res.status
-        return ControlStep(u, u_ref, np.array([V]), status)
-    return ctrl
-
-
-def _disturbance_gain(model: Model, p: np.ndarray) -> float:
-    if model.d_max == 0:
-        return 0.0
-    if model.name == "double_integrator_1d":
-        return abs(float(p[1]))
-    if model.name == "dubins_car":
-        return abs(float(p[0])) + abs(float(p[1]))
-    return 0.0
-
-
-def handmade_cbf_controller(model: Model, center, radius: float, nominal: Callable, alpha: float = 1.0):
-    """Hand-made CBF-QP with ``h = ||p - c||^2 - r^2`` on the position ``p = (X, Y)``.
-
-    Returns a controller whose status is ``"infeasible"`` when no input satisfies
-    ``L_f h + L_g h u >= -alpha h`` (for the Dubins car ``L_g h = 0``, so this happens as soon as
-    the drift alone violates it).
-    """
-    alpha = check_positive("alpha", alpha)
-    radius = check_positive("radius", radius)
-    c = as_array("center", center, (2,))
-    from .qp import cbf_qp
-
-    def ctrl(t, x):
-        u_ref = np.clip(np.asarray(nominal(t, x), float), model.u_lo, model.u_hi)
-        d = x[:2] - c
-        h = float(d @ d - radius ** 2)
-        grad = np.zeros(model.system.n); grad[:2] = 2 * d
-        Lf = float(grad @ model.system.f(x))
-        Lg = grad @ model.system.g(x)
-        if model.system.m == 1:
-            res = cbf_qp(u_ref[:1], Lg[None, :1], np.array([-(Lf + alpha * h)]), model.u_lo[:1],
-                         model.u_hi[:1], method="enumerate")
-            u, status = res.u, res.status
-        else:
-            res = cbf_qp(u_ref, Lg[None, :], np.array([-(Lf + alpha * h)]), model.u_lo, model.u_hi)
-            u, status = res.u, res.status
-        return ControlStep(u, u_ref, np.array([h]), status)
-    return ctrl
-
-
-def heading_controller(goal, k: float = 2.0, w_max: float = 1.0) -> Callable:
-    """Nominal law for a Dubins car: ``omega = clip(k * wrap(atan2(goal - p) - theta), +-w_max)``."""
-    goal = as_array("goal", goal, (2,))
-    k = check_positive("k", k)
-
-    def nominal(t, x):
-        bearing = np.arctan2(goal[1] - x[1], goal[0] - x[0])
-        err = (bearing - x[2] + np.pi) % (2 * np.pi) - np.pi
-        return np.array([np.clip(k * err, -w_max, w_max)])
-    return nominal
-
-
-def disk_signed_distance(states: np.ndarray, center: Sequence[float], radius: float) -> np.ndarray:
-    """``l(x) = ||p - c|| - r`` for states ``(..., >=2)`` (m): the target function of eq. 20 for a disk."""
-    p = np.asarray(states, dtype=float)[..., :2]
-    return np.linalg.norm(p - np.asarray(center, float), axis=-1) - check_positive("radius", radius)

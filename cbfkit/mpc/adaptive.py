@@ -42,9 +42,9 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import CbfkitError, as_array, check_int, check_positive
-from .sim import ControlStep
-from .status import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+from ..errors import CbfkitError, as_array, check_int, check_positive
+from ..sim import ControlStep
+from ..status import INFEASIBLE, OPTIMAL, SOLVER_ERROR
 
 
 @dataclass(frozen=True)
@@ -299,7 +299,7 @@ class AdaptiveMPC:
         return OPTIMAL, "", u0, e[:, :2], max(slack, 0.0)
 
     def _solve_cvxpy(self, Ad, Bd, C, grel, normals, rhs):
-        from .qp import cvxpy_solve
+        from ..qp import cvxpy_solve
 
         P = self.params
         self.Ad.value, self.Bd.value, self.C.value, self.grel.value = Ad, Bd, C, grel

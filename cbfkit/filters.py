@@ -1,0 +1,507 @@
+"""Safety filters: a control-affine system, barriers and a class-K gain, built once, then called per state.
+
+:func:`make_safety_filter` checks everything once (system, barriers and their relative degrees, gains,
+bounds) and returns a :class:`SafetyFilter`; calling it with ``(x, u_ref)`` builds the CBF rows
+(relative degree 1: ``L_f h + L_g h u >= -alpha(h)``; relative degree 2: the HOCBF row on
+``psi1 = L_f h + alpha1 h``) and solves the CBF-QP with :func:`cbfkit.qp.cbf_qp`'s back ends,
+:meth:`SafetyFilter.batch` does the same for an array of states. This is the Robotarium's
+barrier-certificate factory in cbfpy's config-then-filter form.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from operator import mul
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .errors import CbfkitError, as_array, check_positive
+from .qp import (FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound, _batch,
+                 _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
+                 _closed_form_floats, _closed_form_m2, _daqp_m2, _general, _pack_closed, as_alpha,
+                 cbf_qp, cbf_rows)
+
+
+def _planar_position(x):
+    """Default position output: the first two state coordinates."""
+    return x[:2]
+
+
+@dataclass(frozen=True)
+class _PlanarSelector:
+    """Jacobian ``[I 0]`` (``(2, n)``) of :func:`_planar_position`."""
+
+    n: int
+
+    def __call__(self, x) -> np.ndarray:
+        sel = np.zeros((2, self.n)); sel[0, 0] = sel[1, 1] = 1.0
+        return sel
+
+
+@dataclass(frozen=True)
+class SafetyFilter:
+    """A CBF-QP safety filter for any :class:`cbfkit.barriers.Barrier`: barriers on a position
+    output ``p = pi(x)`` or on the full state, of relative degree 1 or 2.
+
+    Built by :func:`make_safety_filter`; call it as ``filt(x, u_ref) -> (FilterResult, h)``
+    where ``h`` is the ``(k,)`` vector of barrier values at ``x``, or over many states with
+    :meth:`batch`. Row ``j`` is ``L_f h_j + L_g h_j u >= -alpha(h_j)`` for a barrier of
+    relative degree 1 and, for relative degree 2 (``L_g h_j = 0``), the high-order CBF row
+    ``L_f psi_j + L_g psi_j u >= -alpha(psi_j)`` with ``psi_j = L_f h_j + alpha1 h_j``. A
+    filter on the default position with quadratic barriers of relative degree 1 and a linear
+    class-K function evaluates its rows and (at most two rows, no bounds) its QP on Python
+    floats, the checks of the inputs having been done when it was built.
+    """
+
+    system: object
+    barriers: tuple
+    alpha: Callable
+    position: Callable[[np.ndarray], np.ndarray]
+    position_jacobian: Callable[[np.ndarray], np.ndarray]
+    u_min: np.ndarray | None = None
+    u_max: np.ndarray | None = None
+    method: str = "auto"
+    disturbance_bound: float = 0.0
+    alpha1: float = 1.0
+    _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        from .barriers import QuadraticBarrier
+
+        kinds = _barrier_kinds(self)
+        if any(kind != (False, 1, False) for kind in kinds):
+            object.__setattr__(self, "_kinds", kinds)
+        _check_relative_degrees(self, kinds)
+        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
+                and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
+            # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
+            quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
+            object.__setattr__(self, "_quad", quad)
+            object.__setattr__(self, "_plan", self._float_plan())
+
+    def _float_plan(self):
+        """What the per-call float path needs, checked once here: the state and input shapes,
+        the bounds as floats (or None), the first two rows of ``F`` (None if zero) and ``G`` of a
+        linear system (``system.linear``, verified against ``f`` and ``g`` at a probe state), or
+        None to call ``f`` and ``g``. None (no float path) when a bound is not finite."""
+        n, m = self.system.n, self.system.m
+        lo, hi = _bound_floats(self.u_min, m), _bound_floats(self.u_max, m)
+        if lo is False or hi is False:
+            return None
+        lin = _linear_form(self.system)
+        if lin is not None:
+            F, G = lin
+            lin = (None if not F[:2].any() else F[:2].tolist(), G[:2].tolist())
+        closed = lo is None and hi is None and m == 2 and len(self._quad) <= 2 and self.method in ("auto", "closed_form")
+        fused = None
+        if closed and lin is not None and len(self._quad) in (1, 2):
+            (g00, g01), (g10, g11) = lin[1]
+            fused = (lin[0], g00, g01, g10, g11, self.alpha.gain, self.disturbance_bound, self._quad)
+        return (n,), (m,), lo, hi, lin, closed, fused
+
+    def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, b, h)`` of the CBF rows at state ``x``: ``A (k, m)``, ``b (k,)``, the barrier
+        values ``h (k,)``."""
+        if self._kinds is not None:
+            return self._general_rows(x)
+        p = self.position(x)
+        J = self.position_jacobian(x)          # (2, n)
+        f, g = self.system.f(x), self.system.g(x)
+        h = np.array([bar.value(p) for bar in self.barriers])
+        grads = np.array([bar.grad(p) @ J for bar in self.barriers]).reshape(len(self.barriers), -1)
+        Lfh, Lgh = grads @ f, grads @ g
+        A, b = cbf_rows(Lfh, Lgh, self.alpha(h))
+        if self.disturbance_bound:
+            # robust CBF for x' = f + g u + d, ||d|| <= d_bar: worst case dh/dx . d = -||dh/dx|| d_bar
+            b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
+        return A, b, h
+
+    def _general_rows(self, x: np.ndarray):
+        """:meth:`rows` with barriers on the state or of relative degree 2: per barrier the
+        gradient ``dh/dx`` (``dh/dy J`` on the position), then for relative degree 2 the row of
+        ``psi = L_f h + alpha1 h`` in place of that of ``h``."""
+        kinds = self._kinds
+        pos = any(not st for st, _, _ in kinds)
+        p = self.position(x) if pos else None
+        J = self.position_jacobian(x) if pos else None
+        f, g = self.system.f(x), self.system.g(x)
+        k, n = len(kinds), self.system.n
+        h = np.array([float(bar.value(x if st else p)) for bar, (st, _, _) in zip(self.barriers, kinds)])
+        grads = np.array([np.asarray(bar.grad(x), dtype=float) if st else bar.grad(p) @ J
+                          for bar, (st, _, _) in zip(self.barriers, kinds)]).reshape(k, n)
+        Lf, Lg = grads @ f, grads @ g
+        z = h.copy()                                   # the argument of alpha: h, or psi
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(self.barriers, kinds)):
+            if rd == 2:
+                Lfh, Lf2h, LgLfh = _second_order(bar, st, lie2, x, p, J, f, g, grads[j], self.system)
+                z[j] = Lfh + self.alpha1 * h[j]        # psi_1 = L_f h + alpha_1 h
+                Lf[j] = Lf2h + self.alpha1 * Lfh       # L_f psi_1
+                Lg[j] = LgLfh                          # L_g psi_1 (L_g h = 0)
+        A, b = cbf_rows(Lf, Lg, self.alpha(z))
+        if self.disturbance_bound:                     # relative degree 1 only (checked when built)
+            b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
+        return A, b, h
+
+    def _float_rows(self, x: np.ndarray, xl: list):
+        """:meth:`rows` on Python floats (quadratic barriers, default position, linear alpha)."""
+        lin = self._plan[4]
+        if lin is None:
+            f, g = self.system.f(x).tolist(), self.system.g(x).tolist()
+            f0, f1, g0, g1 = f[0], f[1], g[0], g[1]
+        else:
+            F, (g0, g1) = lin
+            f0, f1 = (0.0, 0.0) if F is None else (sum(map(mul, r, xl)) for r in F)
+        px, py = xl[0], xl[1]
+        gain, dbar = self.alpha.gain, self.disturbance_bound
+        A, b, h = [], [], []
+        two = len(g0) == 2
+        if two:
+            g00, g01, g10, g11 = g0[0], g0[1], g1[0], g1[1]
+        for cx, cy, e00, e01, e10, e11, r2 in self._quad:
+            dx, dy = px - cx, py - cy
+            ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy      # E (p - c)
+            hi = dx * ex + dy * ey - r2
+            gx, gy = 2.0 * ex, 2.0 * ey                            # dh/dp
+            bi = -(gx * f0 + gy * f1 + gain * hi)                  # -(L_f h + alpha(h))
+            if dbar:
+                bi += math.hypot(gx, gy) * dbar
+            # L_g h
+            A.append([gx * g00 + gy * g10, gx * g01 + gy * g11] if two else [gx * u + gy * v for u, v in zip(g0, g1)])
+            b.append(bi)
+            h.append(hi)
+        return A, b, h
+
+    def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+        plan = self._plan
+        if (plan is not None and type(x) is _ND and type(u_ref) is _ND and x.dtype is _F64
+                and u_ref.dtype is _F64 and x.shape == plan[0] and u_ref.shape == plan[1]):
+            xl, ul = x.tolist(), u_ref.tolist()
+            t = sum(xl)
+            if plan[6] is not None and t - t == 0.0:
+                # linear system, m = 2, 1-2 rows, no bounds; a u_ref that is not finite makes some
+                # b_i - a_i . u_ref non-finite, which the closed form declines (checked below)
+                out = _fused_m2(plan[6], xl, ul)
+                if out is not None:
+                    return out
+            t += sum(ul)
+            if t - t == 0.0:                   # finite (an overflowing sum: the checks below)
+                A, b, h = self._float_rows(x, xl)
+                if plan[5]:                    # m = 2, <= 2 rows, no bounds: unrolled closed form
+                    r = _closed_form_m2(ul[0], ul[1], A, b)
+                    if r is not None:
+                        return r, _array(h)
+                m, lo, hi = len(ul), plan[2], plan[3]
+                if math.isfinite(sum(b) + sum([sum(a) for a in A])):
+                    if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
+                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), _array(h)
+                    if self.method in ("auto", "daqp") and (lo is None or hi is None
+                                                            or all(x <= y for x, y in zip(lo, hi))):
+                        r = _daqp_m2(ul[0], ul[1], A, b, lo, hi, self.method == "auto") if m == 2 else None
+                        return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
+                return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
+                              method=self.method), np.array(h)
+        x = self.system.check_state(x)
+        A, b, h = self.rows(x)
+        return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
+
+    def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`rows` at each of ``X (N, n)``: ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
+
+        Vectorised for quadratic barriers on the default position with a linear class-K
+        function when the system's ``f``, ``g`` accept a batch (``system.batched``); else one
+        :meth:`rows` call per state."""
+        X = as_array("X", X, (None, self.system.n))
+        N, k, m = X.shape[0], len(self.barriers), self.system.m
+        if self._quad is None or not getattr(self.system, "batched", False):
+            out = [self.rows(x) for x in X]
+            return (np.array([o[0] for o in out]).reshape(N, k, m), np.array([o[1] for o in out]).reshape(N, k),
+                    np.array([o[2] for o in out]).reshape(N, k))
+        q = np.array(self._quad)                                    # (k, 7)
+        F, G = self.system.f(X), self.system.g(X)                  # (N, n), (N, n, m)
+        D = X[:, None, :2] - q[None, :, :2]                         # (N, k, 2)
+        ex = q[:, 2] * D[..., 0] + q[:, 3] * D[..., 1]
+        ey = q[:, 4] * D[..., 0] + q[:, 5] * D[..., 1]
+        h = D[..., 0] * ex + D[..., 1] * ey - q[:, 6]
+        gx, gy = 2.0 * ex, 2.0 * ey
+        b = -(gx * F[:, None, 0] + gy * F[:, None, 1] + self.alpha.gain * h)
+        if self.disturbance_bound:
+            b = b + np.hypot(gx, gy) * self.disturbance_bound
+        A = gx[..., None] * G[:, None, 0, :] + gy[..., None] * G[:, None, 1, :]
+        return A, b, h
+
+    def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
+        """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
+        ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``)."""
+        plan = self._plan
+        if plan is not None and plan[5] and plan[4] is not None:
+            # linear system, m = 2, <= 2 rows, no bounds: rows and QP in component form
+            X = as_array("X", X, (None, self.system.n))
+            U = as_array("U_ref", U_ref, (X.shape[0], 2))
+            rows, h = self._component_rows(X)
+            if not all(np.all(np.isfinite(a0)) and np.all(np.isfinite(a1)) and np.all(np.isfinite(bi))
+                       for a0, a1, bi in rows):
+                raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
+            return _closed_batch_result(*_closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(), rows)), h
+        A, b, h = self.batch_rows(X)
+        U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+            raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
+        return _batch(U, A, b, self.u_min, self.u_max, self.method), h
+
+    def _component_rows(self, X: np.ndarray):
+        """:meth:`batch_rows` of a linear system with ``m = 2`` as component arrays: a list of
+        ``(a0, a1, b)`` per barrier (``(N,)`` each) and ``h (N, k)``. The same formulas, with
+        the products by the constant coefficients that are exactly 0 or 1 left out (the same
+        values up to the sign of a zero)."""
+        F, (g0, g1) = self._plan[4]
+        cols = [np.ascontiguousarray(X[:, j]) for j in range(X.shape[1])]
+        px, py = cols[0], cols[1]
+        f0, f1 = (None, None) if F is None else (_lin_comb(r, cols) for r in F)
+        gain, dbar = self.alpha.gain, self.disturbance_bound
+        rows, h = [], np.empty((X.shape[0], len(self._quad)))
+        for i, (cx, cy, e00, e01, e10, e11, r2) in enumerate(self._quad):
+            dx, dy = px - cx, py - cy
+            ex, ey = _lin_comb((e00, e01), (dx, dy)), _lin_comb((e10, e11), (dx, dy))   # E (p - c)
+            hi = dx * ex + dy * ey - r2
+            h[:, i] = hi
+            gx, gy = 2.0 * ex, 2.0 * ey                                                  # dh/dp
+            t = hi if gain == 1.0 else gain * hi
+            bi = -(t if F is None else gx * f0 + gy * f1 + t)                           # -(L_f h + alpha(h))
+            if dbar:
+                bi = bi + np.hypot(gx, gy) * dbar
+            rows.append((_lin_comb((g0[0], g1[0]), (gx, gy)), _lin_comb((g0[1], g1[1]), (gx, gy)), bi))   # L_g h
+        return rows, h
+
+
+def _fused_m2(c: tuple, xl: list, ul: list):
+    """:meth:`SafetyFilter._float_rows` and :func:`_closed_form_m2` in one pass for a linear system
+    with ``m = 2`` and one or two quadratic barriers (``c``: the constants of the plan), unrolled:
+    the same expressions in the same order (the same bits), the rows kept as floats. Returns
+    ``(FilterResult, h)``, or ``None`` when the unrolled closed form decides nothing (the caller
+    then takes the general float path)."""
+    F, g00, g01, g10, g11, gain, dbar, quad = c
+    if F is None:
+        f0 = f1 = 0.0
+    else:
+        f0, f1 = sum(map(mul, F[0], xl)), sum(map(mul, F[1], xl))
+    px, py = xl[0], xl[1]
+    u0, u1 = ul
+    cx, cy, e00, e01, e10, e11, r2 = quad[0]                   # barrier 0
+    dx, dy = px - cx, py - cy
+    ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy          # E (p - c)
+    h0 = dx * ex + dy * ey - r2
+    gx, gy = 2.0 * ex, 2.0 * ey                                # dh/dp
+    b0 = -(gx * f0 + gy * f1 + gain * h0)                      # -(L_f h + alpha(h))
+    if dbar:
+        b0 += math.hypot(gx, gy) * dbar
+    a0, a1 = gx * g00 + gy * g10, gx * g01 + gy * g11          # L_g h
+    if len(quad) == 1:
+        r = _cf1(u0, u1, a0, a1, b0)
+        return None if r is None else (r, _array([h0]))
+    cx, cy, e00, e01, e10, e11, r2 = quad[1]                   # barrier 1, the same expressions
+    dx, dy = px - cx, py - cy
+    ex, ey = e00 * dx + e01 * dy, e10 * dx + e11 * dy
+    h1 = dx * ex + dy * ey - r2
+    gx, gy = 2.0 * ex, 2.0 * ey
+    b1 = -(gx * f0 + gy * f1 + gain * h1)
+    if dbar:
+        b1 += math.hypot(gx, gy) * dbar
+    r = _cf2(u0, u1, a0, a1, b0, gx * g00 + gy * g10, gx * g01 + gy * g11, b1)
+    return None if r is None else (r, _array([h0, h1]))
+
+
+def _linear_form(system) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(F (n, n), G (n, m))`` of ``system.linear`` (``f(x) = F x``, ``g(x) = G``), checked against
+    ``f`` and ``g`` at a probe state, or None when the system declares none."""
+    lin = getattr(system, "linear", None)
+    if lin is None:
+        return None
+    n, m = system.n, system.m
+    F, G = (np.asarray(M, dtype=float) for M in lin)
+    if F.shape != (n, n) or G.shape != (n, m) or not (np.all(np.isfinite(F)) and np.all(np.isfinite(G))):
+        raise CbfkitError(f"system.linear must be finite (F, G) of shapes ({n}, {n}), ({n}, {m}), "
+                          f"got shapes {F.shape}, {G.shape}")
+    probe = np.linspace(0.5, 1.5, n)
+    if not (np.allclose(system.f(probe), F @ probe, rtol=1e-12, atol=1e-12)
+            and np.allclose(system.g(probe), G, rtol=1e-12, atol=1e-12)):
+        raise CbfkitError("system.linear = (F, G) does not match f(x) = F x, g(x) = G at a probe state")
+    return F, G
+
+
+def _barrier_kinds(filt) -> tuple:
+    """Per barrier ``(on_state, relative_degree, uses_lie2)``, checked against the
+    :class:`cbfkit.barriers.Barrier` protocol (missing ``output`` / ``relative_degree``: the
+    position, 1) and against the filter (errors name ``barriers[j]`` or the filter's parameter)."""
+    from .barriers import OUTPUTS, check_relative_degree
+
+    kinds = []
+    for j, bar in enumerate(filt.barriers):
+        if not (callable(getattr(bar, "value", None)) and callable(getattr(bar, "grad", None))):
+            raise CbfkitError(f"barriers[{j}] must have value(y) and grad(y) (the cbfkit.barriers.Barrier "
+                              f"protocol), got {bar!r}")
+        out = getattr(bar, "output", "position")
+        if out not in OUTPUTS:
+            raise CbfkitError(f"barriers[{j}].output must be one of {OUTPUTS}, got {out!r}")
+        rd = check_relative_degree(getattr(bar, "relative_degree", 1), f"barriers[{j}].relative_degree")
+        lie2 = rd == 2 and callable(getattr(bar, "lie2", None))
+        if rd == 2:
+            if filt.disturbance_bound:
+                raise CbfkitError(f"disturbance_bound must be 0 with a barrier of relative degree 2 "
+                                  f"(barriers[{j}]): the robust term is for relative degree 1, "
+                                  f"got {filt.disturbance_bound!r}")
+            if not lie2:
+                if not callable(getattr(bar, "hess", None)):
+                    raise CbfkitError(f"barriers[{j}] has relative_degree 2 and needs hess(y) or lie2(x), "
+                                      f"got neither")
+                if out == "position" and filt.position is not _planar_position:
+                    raise CbfkitError(f"position must be the default (the first two state coordinates) for "
+                                      f"barriers[{j}], of relative degree 2 on the position given by hess; "
+                                      f"give it on the state (output='state') or with lie2")
+                if _linear_form(filt.system) is None:
+                    raise CbfkitError(f"system must be linear (system.linear = (F, G)) for barriers[{j}], of "
+                                      f"relative degree 2 given by hess (L_f^2 h needs df/dx); got "
+                                      f"{getattr(filt.system, 'name', filt.system)!r}: give the barrier lie2(x)")
+        kinds.append((out == "state", rd, lie2))
+    return tuple(kinds)
+
+
+def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
+    """``(L_f h, L_f^2 h, L_g L_f h (m,))`` of a barrier of relative degree 2 at ``x``: from the
+    barrier's ``lie2``, else from its Hessian and the linear ``f = F x``:
+    ``d(L_f h)/dx = H f + F^T dh/dx``, ``L_f^2 h = d(L_f h)/dx . f``, ``L_g L_f h = d(L_f h)/dx g``."""
+    if lie2:
+        Lfh, Lf2h, LgLfh = bar.lie2(x)
+        return float(Lfh), float(Lf2h), np.asarray(LgLfh, dtype=float).reshape(system.m)
+    H = np.asarray(bar.hess(x if on_state else p), dtype=float)
+    if not on_state:
+        H = J.T @ H @ J                              # the default position is linear: d^2 pi = 0
+    F = np.asarray(system.linear[0], dtype=float)
+    dLf = H @ f + gx @ F                             # d(L_f h)/dx
+    return float(gx @ f), float(dLf @ f), dLf @ g
+
+
+#: seeds of the random probe states of the build-time relative-degree check (besides a fixed one)
+_PROBE_SEEDS = (1, 2)
+
+
+def _check_relative_degrees(filt, kinds) -> None:
+    """At three probe states: a barrier of relative degree 1 must not have ``L_g h = 0`` at all of
+    them (the input would not enter its row), one of relative degree 2 must have ``L_g h = 0``
+    (to round-off) at each and ``L_g L_f h != 0`` at some. Probes at which a barrier or the
+    system cannot be evaluated (an exception or a non-finite value) are skipped."""
+    sysm, n = filt.system, filt.system.n
+    probes = [np.linspace(0.5, 1.5, n)] + [np.random.default_rng(s).uniform(-2.0, 2.0, n) for s in _PROBE_SEEDS]
+    seen = [[False, False, False] for _ in kinds]      # some probe: Lg h != 0, Lg h == 0 (grad != 0), LgLf h != 0
+    for x in probes:
+        try:
+            f, g = np.asarray(sysm.f(x), float), np.asarray(sysm.g(x), float)
+            pos = filt.position(x), np.asarray(filt.position_jacobian(x), float)
+        except Exception:        # noqa: BLE001  (a probe outside the system's domain)
+            continue
+        gnorm = float(np.linalg.norm(g))
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(filt.barriers, kinds)):
+            try:
+                y = x if st else pos[0]
+                gy = np.asarray(bar.grad(y), dtype=float)
+                if gy.shape != np.shape(y):
+                    raise CbfkitError(f"barriers[{j}].grad must return the shape of its output "
+                                      f"({'state' if st else 'position'}) {np.shape(y)}, got {gy.shape}")
+                gx = gy if st else gy @ pos[1]
+                Lgh = gx @ g
+                second = _second_order(bar, st, lie2, x, pos[0], pos[1], f, g, gx, sysm)[2] if rd == 2 else None
+            except CbfkitError:
+                raise
+            except Exception:    # noqa: BLE001
+                continue
+            gn = float(np.linalg.norm(gx))
+            if not (np.all(np.isfinite(Lgh)) and np.isfinite(gn)) or gn == 0.0:
+                continue
+            zero = bool(np.all(np.abs(Lgh) <= 1e-12 * gn * gnorm))
+            seen[j][0] |= not zero
+            seen[j][1] |= zero
+            if rd == 2 and not zero:
+                raise CbfkitError(
+                    f"barriers[{j}] has relative_degree 2 but L_g h = {np.round(Lgh, 6).tolist()} != 0 at the probe "
+                    f"state x = {np.round(x, 3).tolist()}: the input enters h' (relative degree 1 on "
+                    f"{getattr(sysm, 'name', 'this system')}); declare relative_degree=1")
+            if second is not None and np.all(np.isfinite(second)) and np.any(second != 0.0):
+                seen[j][2] = True
+    for j, (_, rd, _) in enumerate(kinds):
+        if rd == 1 and seen[j][1] and not seen[j][0]:
+            raise CbfkitError(
+                f"barriers[{j}] has relative_degree 1 but L_g h = 0 at every probe state (the input does not "
+                f"enter h' on {getattr(sysm, 'name', 'this system')}, so its row could not act); declare "
+                f"relative_degree=2 (e.g. disk(..., relative_degree=2))")
+        if rd == 2 and seen[j][1] and not seen[j][2]:
+            raise CbfkitError(
+                f"barriers[{j}] has relative_degree 2 but L_g L_f h = 0 at every probe state (relative degree "
+                f"above 2 on {getattr(sysm, 'name', 'this system')}: not supported)")
+
+
+def _lin_comb(coef, arrays) -> np.ndarray:
+    """``sum_j coef_j arrays_j`` left to right over ``(N,)`` arrays, the terms with a coefficient
+    exactly 0 left out and those with exactly 1 not multiplied: the same value as the full sum
+    (up to the sign of a zero) for finite arrays. A result may be one of ``arrays`` (not a copy)."""
+    out = None
+    for c, a in zip(coef, arrays):
+        if c == 0.0:
+            continue
+        t = a if c == 1.0 else c * a
+        out = t if out is None else out + t
+    return np.zeros_like(arrays[0]) if out is None else out
+
+
+def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
+                       position_jacobian=None, u_min=None, u_max=None,
+                       method: str = "auto", disturbance_bound: float = 0.0,
+                       alpha1: float = 1.0) -> SafetyFilter:
+    """Factory for a CBF-QP filter (Robotarium-style) over barriers of relative degree 1 or 2.
+
+    Parameters
+    ----------
+    system : :class:`cbfkit.dynamics.ControlAffine`
+    barriers : sequence of :class:`cbfkit.barriers.Barrier` (e.g. :func:`~cbfkit.barriers.disk`,
+        already inflated, or :class:`~cbfkit.barriers.FunctionBarrier`); each is checked against
+        ``system`` here (a declared relative degree the system does not have is an error)
+    alpha : float or callable  class-K function of the last row (a float means
+        ``alpha(h) = alpha * h``, 1/s): applied to ``h`` (relative degree 1) or ``psi_1``
+    alpha1 : float > 0  gain (1/s) of ``psi_1 = L_f h + alpha1 h`` for relative degree 2
+        (poles ``-alpha1`` and ``-alpha`` of the exponential CBF); unused otherwise
+    position : ``x -> (2,)``; default the first two state coordinates
+    position_jacobian : ``x -> (2, n)``; default ``[I 0]``
+    disturbance_bound : float >= 0
+        Bound ``d_bar`` on an additive disturbance ``x' = f + g u + d``, ``||d|| <= d_bar``;
+        each row is tightened by ``||dh/dx|| d_bar`` (a robust CBF; relative degree 1 only).
+        0 gives the nominal filter.
+
+    Examples
+    --------
+    A disk of radius 0.5 m, 1 m ahead of a double integrator ``(x, y, vx, vy)`` moving at 0.5 m/s
+    towards it: ``h = ||p - c||^2 - r^2`` has relative degree 2, and the row of
+    ``psi_1 = h' + alpha1 h`` brakes the nominal zero input.
+
+    >>> import numpy as np
+    >>> import cbfkit
+    >>> post = cbfkit.disk((1.0, 0.0), 0.5, relative_degree=2)
+    >>> filt = cbfkit.make_safety_filter(cbfkit.double_integrator(), [post], alpha=2.0, alpha1=2.0)
+    >>> res, h = filt(np.array([0.0, 0.0, 0.5, 0.0]), np.zeros(2))
+    >>> res.status, res.u.tolist(), h.tolist()
+    ('optimal', [-0.25, 0.0], [0.75])
+    """
+    disturbance_bound = check_positive("disturbance_bound", disturbance_bound, allow_zero=True)
+    alpha1 = check_positive("alpha1", alpha1)
+    if len(barriers) == 0:
+        raise CbfkitError("barriers must contain at least one barrier")
+    if position is None:
+        position, position_jacobian = _planar_position, _PlanarSelector(system.n)
+    elif position_jacobian is None:
+        raise CbfkitError("position_jacobian is required when position is given")
+    m = system.m
+    u_min, u_max = _as_bound("u_min", u_min, m), _as_bound("u_max", u_max, m)     # once, here
+    if u_min is not None and u_max is not None and np.any(u_min > u_max):
+        raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
+    return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,
+                        u_min, u_max, method, disturbance_bound, alpha1)

@@ -3,6 +3,7 @@ sentence, which ended at "eq."), every library module has its table, and no pape
 listed."""
 from __future__ import annotations
 
+import importlib
 import importlib.util
 import re
 from pathlib import Path
@@ -48,3 +49,11 @@ def test_every_library_module_has_a_section_and_no_paper_module_is_listed():
 def test_the_intro_is_written_once():
     assert "automodule:: cbfkit\n" not in PAGE       # the package docstring repeated the intro
     assert "autosummary" not in PAGE
+
+
+def test_every_listed_module_has_something_to_tabulate():
+    """An empty api-members table is a Sphinx error ("list-table" without content): every module
+    has public classes/functions, or (cbfkit.status) constants in its ``__all__``."""
+    for m in LIBRARY:
+        mod = importlib.import_module(f"cbfkit.{m}")
+        assert api_summary.public_members(mod) or getattr(mod, "__all__", None), m

@@ -11,7 +11,8 @@ directives (reStructuredText; in book/api.md inside ``{eval-rst}`` blocks) show 
 ``.. api-members:: MODULE``
     a two-column table of MODULE's public classes and functions (``__all__`` when the module
     has one, else the classes and functions defined in it, in source order), or only the
-    names listed in the content. A name of the top-level API (``cbfkit.NAME``, documented in
+    names listed in the content; a module without classes and functions (``cbfkit.status``)
+    gets a table of the constants in its ``__all__`` and their values. A name of the top-level API (``cbfkit.NAME``, documented in
     full on the page) links to its entry; the others are shown as code.
 """
 from __future__ import annotations
@@ -80,6 +81,8 @@ class ApiMembers(_Base):
         mod = importlib.import_module(modname)
         names = [n for line in self.content for n in line.split()] or public_members(mod)
         rows = []
+        if not names:                    # a module of constants only (cbfkit.status): name = value
+            rows = [(f"``{n}``", f"``{getattr(mod, n)!r}``") for n in getattr(mod, "__all__", ())]
         for n in names:
             obj = getattr(mod, n)
             label = f"{n}()" if inspect.isfunction(obj) else n

@@ -49,6 +49,8 @@ def baseline_module(name: str = "qp"):
                              capture_output=True, text=True, check=True).stdout
     except (OSError, subprocess.CalledProcessError):
         return None
+    # the modules it imports are today's; the one renamed since (kkt.py -> clf_cbf.py) by its new name
+    src = src.replace("from .kkt import", "from .clf_cbf import")
     spec = importlib.util.spec_from_loader(f"cbfkit._{name}_baseline", loader=None)
     mod = importlib.util.module_from_spec(spec)
     mod.__package__ = "cbfkit"

@@ -11,6 +11,7 @@ from cbfkit.barriers import disk, ellipse
 from cbfkit.dynamics import single_integrator, unicycle, ControlAffine
 REV = sys.argv[1] if len(sys.argv) > 1 else "8b68147"
 src = subprocess.run(["git", "show", f"{REV}:cbfkit/qp.py"], capture_output=True, text=True, check=True).stdout
+src = src.replace("from .kkt import", "from .clf_cbf import")      # kkt.py is clf_cbf.py since
 spec = importlib.util.spec_from_loader("cbfkit._qp_main", loader=None)
 old = importlib.util.module_from_spec(spec); old.__package__ = "cbfkit"; sys.modules[spec.name] = old
 exec(compile(src, f"{REV}:cbfkit/qp.py", "exec"), old.__dict__)

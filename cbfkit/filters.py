@@ -19,7 +19,7 @@ import numpy as np
 from .errors import CbfkitError, as_array, check_positive
 from .qp import (FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound, _batch,
                  _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
-                 _closed_form_floats, _closed_form_m2, _daqp_m2, _general, _pack_closed, as_alpha,
+                 _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha,
                  cbf_qp, cbf_rows)
 
 
@@ -196,7 +196,7 @@ class SafetyFilter:
                 m, lo, hi = len(ul), plan[2], plan[3]
                 if math.isfinite(sum(b) + sum([sum(a) for a in A])):
                     if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
-                        return _pack_closed(_closed_form_floats(ul, A, b), len(A)), _array(h)
+                        return _closed_or_general(ul, A, b, self.method), _array(h)
                     if self.method in ("auto", "daqp") and (lo is None or hi is None
                                                             or all(x <= y for x, y in zip(lo, hi))):
                         r = _daqp_m2(ul[0], ul[1], A, b, lo, hi, self.method == "auto") if m == 2 else None
@@ -244,7 +244,9 @@ class SafetyFilter:
             if not all(np.all(np.isfinite(a0)) and np.all(np.isfinite(a1)) and np.all(np.isfinite(bi))
                        for a0, a1, bi in rows):
                 raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
-            return _closed_batch_result(*_closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(), rows)), h
+            res = _closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(), rows)
+            return _closed_batch_result(*res, U, lambda i: ([[float(a0[i]), float(a1[i])] for a0, a1, _ in rows],
+                                                            [float(bi[i]) for _, _, bi in rows]), self.method), h
         A, b, h = self.batch_rows(X)
         U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):

@@ -460,9 +460,47 @@ def _pack_m2(x0: float, x1: float, code: int, l0: float | None, l1: float | None
     return r
 
 
-def _closed_form(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray) -> FilterResult:
-    """:func:`_closed_form_floats` on validated arrays, packed as a :class:`FilterResult`."""
-    return _pack_closed(_closed_form_floats(u_ref.tolist(), A.tolist(), b.tolist()), A.shape[0])
+def _certified_infeasible(A: list, b: list) -> bool:
+    """The infeasibilities of at most two rows without bounds: a zero row ``0 . u >= b_i`` with
+    ``b_i > 0``, or two rows anti-parallel to round-off (unit rows with ``|a_0/|a_0| + a_1/|a_1||
+    <= 8 eps``, i.e. ``a_1 = -c a_0`` computed in floating point) whose half-spaces do not meet,
+    ``b_0/|a_0| + b_1/|a_1| > 0``. (Rows further from anti-parallel always meet.)"""
+    if any(bi > 0 and not any(a) for a, bi in zip(A, b)):
+        return True
+    if len(A) != 2:
+        return False
+    a, c = A
+    na, nc = _row_norm(a), _row_norm(c)
+    if not (0.0 < na < math.inf and 0.0 < nc < math.inf):
+        return False
+    if _row_norm([x / na + y / nc for x, y in zip(a, c)]) > 8 * 2.220446049250313e-16:
+        return False
+    return b[0] / na + b[1] / nc > 0
+
+
+def _closed_or_general(u_ref: list, A: list, b: list, method: str) -> FilterResult:
+    """The float closed form (at most two rows, no bounds), packed as a :class:`FilterResult`.
+
+    When no candidate passes the relative row test and no zero row certifies infeasibility, the
+    QP is NOT reported infeasible (:func:`_certified_infeasible` decides the exact cases): without
+    bounds, rows that are not exactly anti-parallel are always compatible, and the closed form fails there only because its two-rows candidate comes
+    from the Gram matrix ``A A^T``, whose condition number is the square of the rows' (two nearly
+    anti-parallel rows: a robot in a gap between two obstacles). ``method="auto"`` then hands the
+    QP to DAQP and cvxpy (:func:`_general`: a point that passes the row test, or a certified
+    infeasibility); ``method="closed_form"`` reports ``"solver_error"`` (no certificate either way).
+    """
+    sol = _closed_form_floats(u_ref, A, b)
+    if sol is not None or _certified_infeasible(A, b):
+        return _pack_closed(sol, len(A))
+    if method == "auto":
+        return _general(u_ref, A, b, None, None, len(u_ref), "daqp", None, None)
+    k = len(A)
+    return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan), "closed_form")
+
+
+def _closed_form(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray, method: str = "auto") -> FilterResult:
+    """:func:`_closed_or_general` on validated arrays."""
+    return _closed_or_general(u_ref.tolist(), A.tolist(), b.tolist(), method)
 
 
 def _dot_c(x: list, y: list):
@@ -1096,14 +1134,11 @@ def _enumerate_scalar(u_ref: float, a: float, b: float, lo: float, hi: float) ->
     """``min (u - u_ref)^2  s.t.  a u >= b,  lo <= u <= hi`` for scalar ``u`` in closed form;
     ``None`` if infeasible.
 
-    A row with ``|a| <= 1e-14`` is a zero row ``0 >= b`` (satisfied when
-    ``b <= 1e-12 (1 + |b|)``); otherwise the answer is accepted only if it satisfies the row
-    and both bounds to a tolerance relative to each (:func:`satisfies_rows`)."""
-    tol = 1e-12 * (1.0 + abs(b))
-    if abs(a) <= 1e-14:
-        if b <= tol:
-            return float(np.clip(u_ref, lo, hi))
-        return None
+    A zero row ``0 u >= b`` is satisfied exactly when ``b <= 0`` and infeasible otherwise; any
+    other row (however small ``a``) is solved, and the answer is accepted only if it satisfies
+    the row and both bounds to a tolerance relative to each (:func:`satisfies_rows`)."""
+    if a == 0.0:
+        return float(np.clip(u_ref, lo, hi)) if b <= 0.0 else None
     bound = b / a
     low, high = (max(lo, bound), hi) if a > 0 else (lo, min(hi, bound))
     if low > high + 1e-12 * (1 + abs(low)):
@@ -1206,7 +1241,7 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
         return None
     m, k = len(ul), len(Al)
     if u_min is None and u_max is None and k <= 2 and method in ("auto", "closed_form"):
-        return _pack_closed(_closed_form_floats(ul, Al, bl), k)
+        return _closed_or_general(ul, Al, bl, method)
     if method not in ("auto", "daqp"):
         return None
     lo, hi = _bound_floats(u_min, m), _bound_floats(u_max, m)
@@ -1266,7 +1301,7 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
         raise CbfkitError("method='closed_form' handles at most 2 CBF rows and no input bounds; "
                           f"got {A.shape[0]} rows and bounds={has_bounds}")
     if method == "closed_form" or (method == "auto" and not has_bounds and A.shape[0] <= 2):
-        return _closed_form(u_ref, A, b)
+        return _closed_form(u_ref, A, b, method)
     return _general(u_ref.tolist(), A.tolist(), b.tolist(), None if u_min is None else u_min.tolist(),
                     None if u_max is None else u_max.tolist(), m, method, solver, solver_opts)
 
@@ -1342,13 +1377,21 @@ def cbf_qp_batch(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto") -
     return _batch(U, A, b, u_min, u_max, method)
 
 
-def _closed_batch_result(ok, U, act, mult) -> FilterBatch:
-    """The :class:`FilterBatch` of a batched closed form."""
+def _closed_batch_result(ok, U, act, mult, U_ref, rows_of, method: str) -> FilterBatch:
+    """The :class:`FilterBatch` of a batched closed form. An instance the vectorised closed form
+    did not solve is solved again on its own by :func:`_closed_or_general` (a certified
+    infeasibility, DAQP/cvxpy for ``"auto"``, or ``"solver_error"``), never reported infeasible
+    without a certificate; ``rows_of(i)`` gives its rows ``(A, b)`` as float lists."""
     n = ok.shape[0]
-    status = np.full(n, OPTIMAL, dtype=f"<U{len(INFEASIBLE)}")
-    if not ok.all():
-        status[~ok] = INFEASIBLE
-    return FilterBatch(U, status, act, mult, np.full(n, "closed_form"), np.zeros(n, int))
+    status = np.full(n, OPTIMAL, dtype=f"<U{len(INACCURATE)}")
+    meth = np.full(n, "closed_form", dtype="<U11")
+    retries = np.zeros(n, int)
+    for i in np.flatnonzero(~ok):
+        r = _closed_or_general(U_ref[i].tolist(), *rows_of(i), method)
+        status[i], meth[i], retries[i] = r.status, r.method, r.retries
+        act[i], mult[i] = r.active, r.multipliers
+        U[i] = np.nan if r.u is None else r.u
+    return FilterBatch(U, status, act, mult, meth, retries)
 
 
 def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
@@ -1359,7 +1402,7 @@ def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
                 U[:, 0].copy(), U[:, 1].copy(), [(A[:, i, 0].copy(), A[:, i, 1].copy(), b[:, i].copy()) for i in range(k)])
         else:
             ok, Uo, act, mult = _closed_form_batch(U, A, b)
-        return _closed_batch_result(ok, Uo, act, mult)
+        return _closed_batch_result(ok, Uo, act, mult, U, lambda i: (A[i].tolist(), b[i].tolist()), method)
     res = [cbf_qp(U[i], A[i], b[i], u_min, u_max, method=method) for i in range(n)]
     Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)
     return FilterBatch(Uo, np.array([r.status for r in res]), np.array([r.active for r in res]).reshape(n, k),

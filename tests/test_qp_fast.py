@@ -112,6 +112,11 @@ def test_float_path_equals_the_numpy_closed_form(k, m, family):
     statuses = set()
     for u_ref, A, b in instances(300, k, m, 1000 * k + 10 * m + len(family), family):
         new, old = cbf_qp(u_ref, A, b), old_closed_form(u_ref, A, b)
+        if old.status == "infeasible" and new.method != "closed_form":
+            # the closed form declined without a certificate (ill-conditioned rows): handed to DAQP
+            assert not qp._certified_infeasible(A.tolist(), b.tolist())
+            assert not new.ok or satisfies_rows(new.u, A, b, u_ref=u_ref)
+            continue
         _same(new, old, A)
         assert new.method == "closed_form"
         if new.ok:
@@ -360,7 +365,8 @@ def test_float_row_check_matches_satisfies_rows():
 def test_unrolled_m2_closed_form_is_the_generic_float_path(k, family):
     """qp._closed_form_m2 (the per-call path for m = 2) returns the same bits as the generic float
     enumeration qp._closed_form_floats, or declines (None) only where the generic path needs its
-    unit-row stage or reports infeasibility; infeasible instances reach "infeasible" via cbf_qp."""
+    unit-row stage or finds no candidate; cbf_qp then reports a certified "infeasible" or hands the
+    QP to DAQP (rows too ill-conditioned for the candidates' relative row test)."""
     n_declined = n_inactive = n_active = 0
     for u_ref, A, b in instances(1500, k, 2, 77 + k + len(family), family):
         ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
@@ -369,7 +375,11 @@ def test_unrolled_m2_closed_form_is_the_generic_float_path(k, family):
         if got is None:
             n_declined += 1
             r = cbf_qp(u_ref, A, b)
-            assert r.status == ("infeasible" if ref is None else "optimal")
+            if ref is None and not qp._certified_infeasible(Al, bl):
+                assert r.method in ("daqp", "cvxpy")      # handed over, never an uncertified infeasible
+                assert not r.ok or satisfies_rows(r.u, A, b, u_ref=u_ref)
+            else:
+                assert r.status == ("infeasible" if ref is None else "optimal")
             continue
         assert ref is not None
         assert got.u.tolist() == list(ref[0]) and got.multipliers.tolist() == list(ref[2])

@@ -14,7 +14,7 @@ from typing import Any, Callable, Mapping, NamedTuple
 import numpy as np
 
 from .errors import CbfkitError, CbfkitWarning, SolverError, as_array, check_int, check_positive
-from .status import COMPLETED, INFEASIBLE, OPTIMAL, RUN_STATUSES, SOLVER_ERROR
+from .status import COMPLETED, INFEASIBLE, OPTIMAL, RUN_STATUSES, SOLVE_STATUSES, SOLVER_ERROR
 
 #: default cap on the number of control periods of one :func:`simulate` call
 MAX_STEPS = 1_000_000
@@ -92,7 +92,12 @@ class Trajectory:
         shadowed = sorted(k for k in self.info if hasattr(type(self), k) or k in self.__dataclass_fields__)
         if shadowed:
             raise CbfkitError(f"info keys {shadowed} are names of Trajectory attributes; rename them")
+        if isinstance(self.step_status, str):
+            raise CbfkitError(f"step_status must be a sequence of statuses, got the string {self.step_status!r}")
         object.__setattr__(self, "step_status", tuple(self.step_status))
+        bad = sorted({repr(s) for s in self.step_status if s not in SOLVE_STATUSES})
+        if bad:
+            raise CbfkitError(f"step_status entries must be in {SOLVE_STATUSES} (cbfkit.status), got {', '.join(bad)}")
         object.__setattr__(self, "info", MappingProxyType(dict(self.info)))
 
     def __getattr__(self, name: str):
@@ -226,6 +231,9 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
                           f"{np.flatnonzero(hs[0] < 0).tolist()}); a CBF filter steers back towards "
                           "h >= 0, but no safety is claimed before h >= 0 (Trajectory.start_safe)",
                           CbfkitWarning, stacklevel=2)
+        if step.status not in SOLVE_STATUSES:
+            raise CbfkitError(f"the controller returned status {step.status!r} at t = {t:.3f} s (step {k}); "
+                              f"a ControlStep's status must be one of {SOLVE_STATUSES} (cbfkit.status)")
         if step.u is None or step.status != OPTIMAL:
             if on_failure == "raise":
                 raise SolverError(f"controller failed at t = {t:.3f} s (step {k}) with status "
@@ -239,7 +247,7 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         d = None if disturbance is None else as_array("disturbance", disturbance(t, x), (system.n,))
         for _ in range(substeps):
             x = step_rk4(x, u, h_sub, d)
-        ts.append(t + dt); xs.append(x.copy()); us.append(u); urefs.append(np.asarray(step.u_ref, float))
+        ts.append(t + dt); xs.append(x.copy()); us.append(u); urefs.append(as_array("u_ref", step.u_ref, (system.m,)))
         stats.append(step.status)
         if not np.all(np.isfinite(x)):
             raise SolverError(f"state became non-finite at t = {t + dt:.3f} s")

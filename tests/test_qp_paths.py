@@ -122,14 +122,45 @@ def _hocbf():
     return [r.x, r.u, r.u_ref]
 
 
+def _numeric_kernels() -> list[str]:
+    """The numpy SIMD features in use and the OpenBLAS kernels loaded (numpy's and scipy's): the
+    last bits of a product depend on them, so another CPU, ``NPY_DISABLE_CPU_FEATURES`` or
+    ``OPENBLAS_CORETYPE`` is another fingerprint (../shared/tools/numeric-variants)."""
+    import ctypes
+
+    import numpy as np
+    import scipy.linalg  # noqa: F401  (loads scipy's OpenBLAS)
+
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as feats
+    except ImportError:                                   # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as feats
+    cores = []
+    try:
+        libs = sorted({ln.split()[-1] for ln in open("/proc/self/maps") if "openblas" in ln.lower()})
+    except OSError:
+        libs = []
+    for path in libs:
+        lib = ctypes.CDLL(path)
+        for sym in ("scipy_openblas_get_corename64_", "scipy_openblas_get_corename", "openblas_get_corename"):
+            fn = getattr(lib, sym, None)
+            if fn is not None:
+                fn.restype = ctypes.c_char_p
+                cores.append(fn().decode())
+                break
+    return [f"numpy {np.__version__} SIMD " + ",".join(sorted(k for k, v in feats.items() if v)),
+            "OpenBLAS " + ",".join(cores or ["?"])]
+
+
 def fingerprint() -> str:
-    """The platform and back-end versions the bits depend on (hashes are pinned on one)."""
+    """The platform, back-end versions and numeric kernels the bits depend on (hashes are pinned
+    on one; elsewhere the comparison is skipped and the chapters' nbval checks decide)."""
     import platform
     from importlib.metadata import version
 
     pkgs = ("numpy", "scipy", "daqp", "cvxpy", "clarabel", "osqp")
     return "; ".join([sys.platform, platform.machine(), platform.python_version()]
-                     + [f"{p} {version(p)}" for p in pkgs])
+                     + [f"{p} {version(p)}" for p in pkgs] + _numeric_kernels())
 
 
 FINGERPRINT = "platform"

@@ -169,10 +169,16 @@ SEED28 = WmrScene(
 
 
 def test_warm_osqp_max_iterations_is_retried(monkeypatch):
+    """The audit's seed 28 hit OSQP's iteration limit on a warm solve at step 25 (the old code then
+    raised). Whether a warm solve hits the limit there depends on round-off (it does not under
+    OpenBLAS Sandybridge or Haswell), so the limit is forced: every warm solve gets max_iter = 1,
+    and each must be retried cold and end "optimal"."""
     retries = []
     orig = CentralizedCbfQp.solve
 
     def spy(self, *a, **kw):
+        if getattr(self, "_osqp", None) is not None:
+            self._osqp.update_settings(max_iter=1)       # the warm solver fails at its limit
         st_ = orig(self, *a, **kw)
         retries.append(st_.retries)
         return st_

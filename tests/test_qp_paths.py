@@ -137,7 +137,8 @@ def _numeric_kernels() -> list[str]:
         from numpy.core._multiarray_umath import __cpu_features__ as feats
     cores = []
     try:
-        libs = sorted({ln.split()[-1] for ln in open("/proc/self/maps") if "openblas" in ln.lower()})
+        libs = sorted({ln.split()[-1] for ln in open("/proc/self/maps") if "openblas" in ln.lower()
+                       and ("/numpy.libs/" in ln or "/scipy.libs/" in ln)})    # not other packages' copies
     except OSError:
         libs = []
     for path in libs:
@@ -149,7 +150,7 @@ def _numeric_kernels() -> list[str]:
                 cores.append(fn().decode())
                 break
     return [f"numpy {np.__version__} SIMD " + ",".join(sorted(k for k, v in feats.items() if v)),
-            "OpenBLAS " + ",".join(cores or ["?"])]
+            "OpenBLAS " + ",".join(sorted(set(cores)) or ["?"])]     # one entry per kernel name
 
 
 def fingerprint() -> str:

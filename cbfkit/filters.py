@@ -17,10 +17,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import CbfkitError, as_array, check_positive
-from .qp import (FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound, _batch,
-                 _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
-                 _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha,
-                 cbf_qp, cbf_rows)
+from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound,
+                 _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
+                 _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
+                 cbf_rows)
 
 
 def _planar_position(x):
@@ -495,8 +495,13 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     """
     disturbance_bound = check_positive("disturbance_bound", disturbance_bound, allow_zero=True)
     alpha1 = check_positive("alpha1", alpha1)
+    if not isinstance(barriers, (list, tuple)):
+        raise CbfkitError(f"barriers must be a list or tuple of barriers (e.g. [disk(...)]), got "
+                          f"{type(barriers).__name__}")
     if len(barriers) == 0:
         raise CbfkitError("barriers must contain at least one barrier")
+    if method not in _METHODS:
+        raise CbfkitError(f"method must be one of {_METHODS}, got {method!r}")
     if position is None:
         position, position_jacobian = _planar_position, _PlanarSelector(system.n)
     elif position_jacobian is None:
@@ -505,5 +510,9 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     u_min, u_max = _as_bound("u_min", u_min, m), _as_bound("u_max", u_max, m)     # once, here
     if u_min is not None and u_max is not None and np.any(u_min > u_max):
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
+    bounded = u_min is not None or u_max is not None
+    if method == "closed_form" and (bounded or len(barriers) > 2):
+        raise CbfkitError("method='closed_form' handles at most 2 barriers and no input bounds; got "
+                          f"{len(barriers)} barriers and bounds={bounded}")
     return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,
                         u_min, u_max, method, disturbance_bound, alpha1)

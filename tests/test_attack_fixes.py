@@ -88,3 +88,19 @@ def test_simulate_checks_u_ref_and_statuses():
         Trajectory(t, x, u, u, np.zeros((2, 0)), "completed", ("weird",))
     with pytest.raises(CbfkitError, match="step_status"):
         Trajectory(t, x, u, u, np.zeros((2, 0)), "completed", "optimal")
+
+
+def test_make_safety_filter_checks_method_and_barriers_when_built():
+    from cbfkit import CbfkitError
+
+    si = single_integrator()
+    with pytest.raises(CbfkitError, match="method must be one of"):
+        make_safety_filter(si, [disk((1, 0), 0.5)], method="bogus")
+    with pytest.raises(CbfkitError, match="closed_form"):
+        make_safety_filter(si, [disk((1, 0), 0.5)], method="closed_form", u_min=-1, u_max=1)
+    with pytest.raises(CbfkitError, match="list or tuple"):
+        make_safety_filter(si, disk((1, 0), 0.5))
+    with pytest.raises(CbfkitError, match="list or tuple"):
+        make_safety_filter(si, (disk((1, 0), r) for r in (0.5,)))
+    res, _ = make_safety_filter(si, [disk((1, 0), 0.5)], method="enumerate")(np.zeros(2), np.array([1.0, 0]))
+    assert res.status == "optimal"

@@ -22,6 +22,7 @@ from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _a
                  _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
                  cbf_rows)
 
+_empty = np.empty
 
 def _planar_position(x):
     """Default position output: the first two state coordinates."""
@@ -99,7 +100,15 @@ class SafetyFilter:
         fused = None
         if closed and lin is not None and len(self._quad) in (1, 2):
             (g00, g01), (g10, g11) = lin[1]
-            fused = (lin[0], g00, g01, g10, g11, self.alpha.gain, self.disturbance_bound, self._quad)
+            if lin[0] is None and (g00, g01, g10, g11) == (1.0, 0.0, 0.0, 1.0) and all(
+                    q[2:6] == (1.0, 0.0, 0.0, 1.0) for q in self._quad):
+                # no drift on the position, G's position rows I, disks: the rows without their
+                # products by exact zeros and ones (the same values, up to the sign of a zero)
+                fused = (_fused_disks, (self.alpha.gain, self.disturbance_bound,
+                                        tuple((q[0], q[1], q[6]) for q in self._quad)))
+            else:
+                fused = (_fused_m2, (lin[0], g00, g01, g10, g11, self.alpha.gain, self.disturbance_bound,
+                                     self._quad))
         return (n,), (m,), lo, hi, lin, closed, fused
 
     def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -183,7 +192,8 @@ class SafetyFilter:
             if plan[6] is not None and t - t == 0.0:
                 # linear system, m = 2, 1-2 rows, no bounds; a u_ref that is not finite makes some
                 # b_i - a_i . u_ref non-finite, which the closed form declines (checked below)
-                out = _fused_m2(plan[6], xl, ul)
+                fn, c = plan[6]
+                out = fn(c, xl, ul)
                 if out is not None:
                     return out
             t += sum(ul)
@@ -313,6 +323,44 @@ def _fused_m2(c: tuple, xl: list, ul: list):
         b1 += math.hypot(gx, gy) * dbar
     r = _cf2(u0, u1, a0, a1, b0, gx * g00 + gy * g10, gx * g01 + gy * g11, b1)
     return None if r is None else (r, _array([h0, h1]))
+
+
+def _fused_disks(c: tuple, xl: list, ul: list):
+    """:func:`_fused_m2` for disks ``|p - c|^2 - rho^2`` on a system with ``p' = u`` (no drift on
+    the position, ``G``'s position rows the identity), as the single integrator's: the same
+    expressions without the products by the exact zeros and ones of ``E`` and ``G`` (the same
+    values, up to the sign of a zero). ``c``: ``(gain, disturbance bound, ((cx, cy, rho^2), ...))``."""
+    gain, dbar, disks = c
+    px, py = xl[0], xl[1]
+    u0, u1 = ul
+    cx, cy, r2 = disks[0]                                      # barrier 0
+    dx, dy = px - cx, py - cy
+    h0 = dx * dx + dy * dy - r2
+    a0, a1 = 2.0 * dx, 2.0 * dy                                # dh/dp = L_g h
+    b0 = -(gain * h0)                                          # -(L_f h + alpha(h)), L_f h = 0
+    if dbar:
+        b0 += math.hypot(a0, a1) * dbar
+    if len(disks) == 1:
+        r = _cf1(u0, u1, a0, a1, b0)
+        if r is None:
+            return None
+        h = _empty(1)
+        h[0] = h0
+        return r, h
+    cx, cy, r2 = disks[1]                                      # barrier 1, the same expressions
+    dx, dy = px - cx, py - cy
+    h1 = dx * dx + dy * dy - r2
+    c0, c1 = 2.0 * dx, 2.0 * dy
+    b1 = -(gain * h1)
+    if dbar:
+        b1 += math.hypot(c0, c1) * dbar
+    r = _cf2(u0, u1, a0, a1, b0, c0, c1, b1)
+    if r is None:
+        return None
+    h = _empty(2)
+    h[0] = h0
+    h[1] = h1
+    return r, h
 
 
 def _linear_form(system) -> tuple[np.ndarray, np.ndarray] | None:

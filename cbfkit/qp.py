@@ -54,8 +54,8 @@ class FilterResult:
     retries : number of solver attempts after the first (0 when the first was accepted; a
         rejected DAQP attempt counts as one; see :func:`_general` and :func:`_cvxpy`)
 
-    A result of the per-call closed form for two inputs builds its arrays ``u``, ``active``
-    and ``multipliers`` when they are first read (the same values; then plain attributes).
+    A result of the per-call closed form for two inputs builds its arrays ``active`` and
+    ``multipliers`` when they are first read (the same values; then plain attributes).
     """
 
     u: np.ndarray | None
@@ -71,9 +71,9 @@ class FilterResult:
 
 
 class _Built:
-    """The fields ``u``, ``active`` and ``multipliers`` of a :class:`FilterResult` from the
-    per-call float closed form (:func:`_pack_m2`), which holds its floats in ``_lazy``: the array
-    is built when first read and stored in the instance (a non-data descriptor, so later reads,
+    """The fields ``active`` and ``multipliers`` of a :class:`FilterResult` from the per-call
+    float closed form (:func:`_pack_m2`), which holds its floats in ``_lazy``: the array is
+    built when first read and stored in the instance (a non-data descriptor, so later reads,
     and every read of a result built with its arrays, are plain attribute reads)."""
 
     __slots__ = ("name",)
@@ -86,13 +86,11 @@ class _Built:
             return self
         d = obj.__dict__
         try:
-            x0, x1, code, l0, l1, k = d["_lazy"]
+            code, l0, l1, k = d["_lazy"]
         except KeyError:
             raise AttributeError(self.name) from None
         name = self.name
-        if name == "u":
-            v = _array([x0, x1])
-        elif name == "active":
+        if name == "active":
             v = _ACTIVE_BY_CODE[k][code].copy()
         else:
             v = _ZEROS[k].copy() if l0 is None else _array([l0] if k == 1 else [l0, l1])
@@ -100,7 +98,7 @@ class _Built:
         return v
 
 
-for _name in ("u", "active", "multipliers"):
+for _name in ("active", "multipliers"):
     setattr(FilterResult, _name, _Built(_name))
 del _name
 
@@ -445,18 +443,22 @@ _ZEROS = {k: np.zeros(k) for k in range(3)}
 _ACTIVE_BY_CODE = {1: [_ACTIVE[1, 0], _ACTIVE[1, -1]],
                    2: [_ACTIVE[2, 0], _ACTIVE[2, 1], _ACTIVE[2, 2], _ACTIVE[2, -1]]}
 _array = np.array
+_empty = np.empty
 
 
 def _pack_m2(x0: float, x1: float, code: int, l0: float | None, l1: float | None, k: int) -> FilterResult:
     """:func:`_pack_closed` for ``m = 2``: the point ``(x0, x1)``, the active code, the multipliers
     ``l0`` (and ``l1`` for ``k = 2``; ``l0`` None: all zero); ``method`` and ``retries`` are the
-    class defaults ``"closed_form"`` and 0. The arrays ``u``, ``active`` and ``multipliers`` are
-    built when first read (:class:`_Built`): the same values, without the cost of three small
-    arrays per call when a caller reads only ``u`` or ``ok``."""
+    class defaults ``"closed_form"`` and 0. The arrays ``active`` and ``multipliers`` are built
+    when first read (:class:`_Built`): the same values, without the cost of two small arrays
+    per call when a caller reads only ``u`` or ``ok``."""
     r = _new_result(FilterResult)
     d = r.__dict__
+    u = d["u"] = _empty(2)                        # (two item stores: faster than np.array of a list)
+    u[0] = x0
+    u[1] = x1
     d["status"] = OPTIMAL
-    d["_lazy"] = (x0, x1, code, l0, l1, k)        # floats only (a tuple the GC then untracks)
+    d["_lazy"] = (code, l0, l1, k)                # floats only (a tuple the GC then untracks)
     return r
 
 
@@ -836,7 +838,7 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
         return None
     lam = lam.tolist()[-k:] if k else []
     # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
-    return u, [max(-l, 0.0) * s / n for l, n in zip(lam, nrm)], active
+    return u, _row_multipliers(lam, nrm, s), active
 
 
 def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None,
@@ -911,16 +913,24 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + (ax0 if ax0 >= au0 else au0)))
                            or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + (ax1 if ax1 >= au1 else au1)))):
         return None
-    lam = lam.tolist()[-k:] if k else []
     res = _new_result(FilterResult)
     d = res.__dict__
-    d["u"] = _array([x0, x1])
+    u = d["u"] = _empty(2)
+    u[0] = x0
+    u[1] = x1
     d["status"] = OPTIMAL
     d["active"] = _array(active, bool)
-    # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
-    d["multipliers"] = _array([max(-l, 0.0) * s / n for l, n in zip(lam, nrm)])
+    d["multipliers"] = _array(_row_multipliers(lam.tolist()[-k:] if k else [], nrm, s))
     d["method"] = "daqp"
     return res
+
+
+def _row_multipliers(lam: list, nrm: list, s: float) -> list:
+    """The CBF rows' multipliers in original units from DAQP's on the normalised problem (unit
+    rows ``a_i / n_i``, ``u = s w``; DAQP: ``H w + f + A^T lam = 0`` with ``lam <= 0`` at a lower
+    bound): ``max(-lam_i, 0) s / n_i``, with ``max``'s zeros (``-0.0`` for ``lam_i = 0``) and NaN
+    but without its call per row."""
+    return [(-l * s / n if not l > 0.0 else 0.0) for l, n in zip(lam, nrm)]
 
 
 def _rows_ok_active(u: list, A: list, b: list, uref: list, rtol: float, lo: list | None,
@@ -1236,7 +1246,7 @@ def _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts):
             or b.shape[0] != A.shape[0] or not u_ref.shape[0]):
         return None
     ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
-    t = sum(ul) + sum(bl) + sum([sum(r) for r in Al])
+    t = sum(ul) + sum(bl) + sum(map(sum, Al))
     if t - t != 0.0:                      # NaN or inf (or an overflowing sum): full validation
         return None
     m, k = len(ul), len(Al)

@@ -554,13 +554,41 @@ def test_fused_filter_path_has_the_bits_of_the_float_rows_and_closed_form(nb):
                 assert _bits(r2) == _bits(ref)
 
 
+@pytest.mark.parametrize("nb", [1, 2])
+def test_disk_filter_path_equals_the_general_fused_path(nb):
+    """Disks on the single integrator take the fused path without the products by E's and G's
+    exact zeros and ones: the same values (== on floats, so up to the sign of a zero) as the
+    general fused path with those constants."""
+    from cbfkit import filters
+
+    for dbar in (0.0, 0.3):
+        filt = make_safety_filter(single_integrator(2), BARS[:nb], 1.3, disturbance_bound=dbar)
+        fn, c = filt._plan[6]
+        assert fn is filters._fused_disks
+        general = (None, 1.0, 0.0, 0.0, 1.0, 1.3, dbar, filt._quad)
+        rng = np.random.default_rng(10 + nb)
+        n_active = 0
+        for x, u in zip(rng.uniform(-4, 4, (400, 2)), rng.normal(size=(400, 2)) * 3):
+            r, h = filt(x, u)
+            ref = filters._fused_m2(general, x.tolist(), u.tolist())
+            if ref is None:
+                assert fn(c, x.tolist(), u.tolist()) is None
+                continue
+            r2, h2 = ref
+            assert (r.status, r.method, r.u.tolist(), r.active.tolist(), r.multipliers.tolist(), h.tolist()) == \
+                (r2.status, r2.method, r2.u.tolist(), r2.active.tolist(), r2.multipliers.tolist(), h2.tolist())
+            n_active += bool(r.active.any())
+        assert n_active > 50
+
+
 def test_lazily_built_results_behave_as_results():
     from dataclasses import asdict
     import pickle
 
     r = cbf_qp(np.array([1.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([0.5]))
-    assert "u" not in vars(r)                                 # built on first read
-    assert r.u.tolist() == [-0.5, 0.0] and "u" in vars(r) and r.u is r.u
+    assert "active" not in vars(r) and "multipliers" not in vars(r)   # built on first read
+    assert r.active.tolist() == [True] and "active" in vars(r) and r.active is r.active
+    assert r.u.tolist() == [-0.5, 0.0] and r.u is r.u
     s = pickle.loads(pickle.dumps(cbf_qp(np.array([1.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([0.5]))))
     assert asdict(s)["multipliers"].tolist() == [1.5] and s.active.tolist() == [True]
     assert replace(s, retries=2).retries == 2 and replace(s, retries=2).u.tolist() == [-0.5, 0.0]

@@ -9,7 +9,9 @@ the median over the steps after the first (the first builds the pattern) is repo
 Safety is checked at every sample, untimed: every barrier (all pairs, every robot and
 obstacle) has ``h >= -1e-6`` relative to its scale (``D^2`` for pairs, ``rho_j^2`` for
 obstacles), every step is ``"optimal"``, and, for N <= ``--full-rows-max`` (default 200), the
-answer satisfies every row of the *unpruned* QP to 1e-9 (:func:`cbfkit.qp.row_violation`).
+answer satisfies every row of the *unpruned* QP to 1e-9 (:func:`cbfkit.qp.row_violation`), checked
+after the loop on the stored states and answers (between two timed steps its 8 MB matrix at
+N = 100 evicted the solver's data from the cache: 1.9 -> 2.6 ms per step).
 
 Baseline, measured in the same run: the Robotarium simulator's
 ``create_single_integrator_barrier_certificate`` (package ``robotarium-python-simulator`` from
@@ -72,7 +74,7 @@ def measure_ours(n: int, steps: int, solver: str = "auto", full_rows_max: int = 
     x = np.asarray(sc.starts, float).ravel()
     uni = unicycles(n)
     cpu, wall, used, kept_rows, statuses = [], [], {}, [], set()
-    min_rel_h, max_row_viol, points, n_viol = np.inf, 0.0, [], 0
+    min_rel_h, max_row_viol, points, n_viol, checks = np.inf, 0.0, [], 0, []
     for k in range(steps):
         S = x.reshape(n, 3)
         up = _nominal(sc, lookahead_point(S, a))
@@ -89,12 +91,14 @@ def measure_ours(n: int, steps: int, solver: str = "auto", full_rows_max: int = 
             points.append((lookahead_point(S, a).T.tolist(), up.T.tolist()))
         if st.status != OPTIMAL:
             break
-        if full is not None:
-            rv = float(np.max(full.row_violations(S, st.u_p), initial=0.0))
-            max_row_viol = max(max_row_viol, rv)
-            n_viol += int(rv > ROWS_TOL)
+        if full is not None:             # checked after the loop (module docstring)
+            checks.append((S.copy(), st.u_p.copy()))
         for _ in range(4):
             x = _rk4(uni, x, st.vw.ravel(), sc.dt / 4)
+    for S, u_p in checks:
+        rv = float(np.max(full.row_violations(S, u_p), initial=0.0))
+        max_row_viol = max(max_row_viol, rv)
+        n_viol += int(rv > ROWS_TOL)
     rel = float(np.min(qp.barrier_values(x.reshape(n, 3)) / scale, initial=np.inf))
     min_rel_h = min(min_rel_h, rel)
     n_viol += int(rel < -REL_H_TOL)

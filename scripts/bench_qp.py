@@ -2,7 +2,9 @@
 """Benchmark: the CBF-QP safety filter per call, with bounds / more rows, and batched (issue 12).
 
 Every figure is timed in this run against its baseline, in process CPU time, methods rotated
-every round, median over rounds:
+every round, the least time over the rounds (as ``_benchlib.cpu_time`` and Python's ``timeit``:
+on this shared machine interference from other processes only adds time, and a figure of a few
+microseconds moved by up to 2x between runs with the median):
 
 * "vs today's path": the previous ``cbfkit/qp.py`` (commit ``BASELINE_COMMIT``, loaded from git,
   numpy validation per call, cvxpy for bounds and more than two rows); the speedup;
@@ -72,7 +74,7 @@ def scene(n_states: int, n_disks: int, seed: int = 0):
 
 
 def timed(methods: dict, rounds: int) -> dict:
-    """Median over ``rounds`` of the process CPU time (s) of each zero-argument callable;
+    """The least over ``rounds`` of the process CPU time (s) of each zero-argument callable;
     the order of the methods rotates every round."""
     names, out = list(methods), {m: [] for m in methods}
     for r in range(rounds):
@@ -80,7 +82,7 @@ def timed(methods: dict, rounds: int) -> dict:
             t0 = time.process_time()
             methods[m]()
             out[m].append(time.process_time() - t0)
-    return {m: float(np.median(v)) for m, v in out.items()}
+    return {m: float(min(v)) for m, v in out.items()}
 
 
 def row(name, ours, baseline, unit, target):
@@ -136,8 +138,8 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--out", default=str(ROOT / "_build" / "bench" / "qp.json"))
     a = ap.parse_args(argv)
-    rounds = a.rounds or (2 if a.quick else 5)
-    n_call, n_cvx, n_batch = (100, 3, 10_000) if a.quick else (2000, 40, 10_000)
+    rounds = a.rounds or (2 if a.quick else 9)
+    n_call, n_cvx, n_batch = (100, 3, 10_000) if a.quick else (1000, 40, 10_000)
     old = baseline_module("qp")
     si = single_integrator(2)
     rows = []
@@ -237,7 +239,7 @@ def main(argv=None) -> list[dict]:
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(rows, indent=1) + "\n")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"CBF-QP filter (process CPU, median of {rounds} rounds; load average {load:.1f})")
+    print(f"CBF-QP filter (process CPU, least of {rounds} rounds; load average {load:.1f})")
     for r in rows:
         print(f"  {r['name']:<72} {r['ours']:9.3g} {r['unit']:<3} baseline {r['baseline'] or float('nan'):9.3g} "
               f"ratio {r['ratio'] or float('nan'):7.3g}  target {r['target']}  met {r['met']}")

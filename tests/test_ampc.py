@@ -92,3 +92,44 @@ def test_direct_clarabel_assembly_matches_the_cvxpy_formulation():
         runs[be] = simulate(unicycle(), AdaptiveMPC((2.5, 0.0), bars, P), np.array([-2.5, 0.0, 0.0]), 4.0, 0.1)
     np.testing.assert_allclose(runs["direct"].u, runs["cvxpy"].u, atol=2e-4)
     np.testing.assert_allclose(runs["direct"].x, runs["cvxpy"].x, atol=2e-5)
+
+
+@pytest.mark.parametrize("backend", ["direct", "cvxpy"])
+def test_an_almost_solved_step_is_reported_inaccurate_not_optimal(backend, monkeypatch):
+    """Clarabel's AlmostSolved (cvxpy's optimal_inaccurate) was reported "optimal"; the step
+    is now "optimal_inaccurate", its message names the back end's verdict, and simulate ends
+    the run there (solver_error) instead of running on."""
+    bars = [disk((0.0, 0.3), 0.6).inflate(0.35)]
+    goal = np.array([2.5, 0.0])
+    x0 = np.array([-2.0, 0.0, 0.0])
+    params = AMPCParams(backend=backend)
+    if backend == "direct":
+        import clarabel
+
+        real = clarabel.DefaultSolver
+
+        class Almost:
+            def __init__(self, *a):
+                self._s = real(*a)
+
+            def solve(self):
+                sol = self._s.solve()
+                return type("Sol", (), {"status": "AlmostSolved", "x": sol.x})()
+
+        monkeypatch.setattr(clarabel, "DefaultSolver", Almost)
+    else:
+        import cbfkit.qp as qpmod
+
+        real = qpmod.cvxpy_solve
+
+        def almost(prob, solver=None, **opts):
+            real(prob, solver, **opts)
+            return "optimal_inaccurate", f"cvxpy {solver}: optimal_inaccurate"
+
+        monkeypatch.setattr(qpmod, "cvxpy_solve", almost)
+    ctrl = AdaptiveMPC(goal, bars, params)
+    step = ctrl(0.0, x0)
+    assert step.status == "optimal_inaccurate" and step.u is not None and np.all(np.isfinite(step.u))
+    assert "AlmostSolved" in ctrl.messages[-1] or "optimal_inaccurate" in ctrl.messages[-1]
+    run = simulate(unicycle(), AdaptiveMPC(goal, bars, params), x0, 1.0, params.dt, on_failure="stop")
+    assert run.status == "solver_error" and run.step_status[-1] == "optimal_inaccurate" and run.steps == 1

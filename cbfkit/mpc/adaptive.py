@@ -44,7 +44,7 @@ import numpy as np
 
 from ..errors import CbfkitError, as_array, check_int, check_positive
 from ..sim import ControlStep
-from ..status import INFEASIBLE, OPTIMAL, SOLVER_ERROR
+from ..status import INACCURATE, INFEASIBLE, OPTIMAL, SOLVER_ERROR
 
 
 @dataclass(frozen=True)
@@ -185,8 +185,11 @@ class AdaptiveMPC:
     Stateful (previous input, previous prediction, warm start): build one per closed loop.
     After a run, ``self.solve_ms`` holds the wall time of every call (ms) and
     ``self.max_slack`` the largest obstacle slack of every solve (m), ``self.messages`` the
-    back end's own verdict of every failed solve (``"clarabel MaxIterations"``, ``"cvxpy OSQP:
-    solver_error"``; the step's status is one of :mod:`cbfkit.status`).
+    back end's own verdict of every failed or inaccurate solve (``"clarabel MaxIterations"``,
+    ``"clarabel AlmostSolved"``, ``"cvxpy OSQP: solver_error"``; the step's status is one of
+    :mod:`cbfkit.status`). A solve the back end calls only almost solved (Clarabel's
+    ``AlmostSolved``, cvxpy's ``optimal_inaccurate``) is reported ``"optimal_inaccurate"``, not
+    ``"optimal"``: its input is returned, and :func:`cbfkit.sim.simulate` ends the run there.
     """
 
     def __init__(self, goal, barriers: Sequence, params: AMPCParams = AMPCParams()):
@@ -265,7 +268,7 @@ class AdaptiveMPC:
         else:
             status, msg, u0, e_xy, slack = self._solve_cvxpy(Ad, Bd, C, grel, normals, rhs)
         h = self._h(x[:2])
-        if status != OPTIMAL:
+        if status != OPTIMAL and status != INACCURATE:
             self.messages.append(msg)
             self.solve_ms.append(1e3 * (time.perf_counter() - t0))
             return ControlStep(None, np.zeros(2), h, status)
@@ -275,7 +278,10 @@ class AdaptiveMPC:
         self._pred = x[:2] + e_xy
         self.max_slack.append(slack)
         self.solve_ms.append(1e3 * (time.perf_counter() - t0))
-        return ControlStep(u0, u0.copy(), h, OPTIMAL)
+        if status == INACCURATE:
+            self.messages.append(msg)
+        # an inaccurate solve is reported as such (cbfkit.sim.simulate then ends the run)
+        return ControlStep(u0, u0.copy(), h, status)
 
     def _solve_direct(self, Ad, Bd, C, grel, normals, rhs):
         """Clarabel on :func:`assemble_qp`'s matrices: ``(status, message, u0, e_xy, slack)``
@@ -292,11 +298,12 @@ class AdaptiveMPC:
         st = str(sol.status)
         if st not in ("Solved", "AlmostSolved"):
             return INFEASIBLE if "PrimalInfeasible" in st else SOLVER_ERROR, f"clarabel {st}", None, None, None
+        status, msg = (OPTIMAL, "") if st == "Solved" else (INACCURATE, f"clarabel {st}")
         z = np.asarray(sol.x)
         e = z[:3 * N].reshape(N, 3)
         u0 = z[3 * N:3 * N + 2]
         slack = float(z[5 * N:].max()) if J else 0.0
-        return OPTIMAL, "", u0, e[:, :2], max(slack, 0.0)
+        return status, msg, u0, e[:, :2], max(slack, 0.0)
 
     def _solve_cvxpy(self, Ad, Bd, C, grel, normals, rhs):
         from ..qp import cvxpy_solve
@@ -308,9 +315,8 @@ class AdaptiveMPC:
             self.nx[j].value, self.ny[j].value = normals[j, :, 0], normals[j, :, 1]
             self.rhs[j].value = rhs[j]
         status, msg = cvxpy_solve(self.prob, P.solver, **({"warm_start": True} if P.solver == "OSQP" else {}))
-        # (an inaccurate solve is used as before: the obstacle rows are soft, through the slacks)
         if status in (INFEASIBLE, SOLVER_ERROR) or self.u.value is None:
             return status if status == INFEASIBLE else SOLVER_ERROR, msg, None, None, None
         slack = float(self.slack.value.max()) if self.slack is not None else 0.0
-        return (OPTIMAL, msg, np.asarray(self.u.value[:, 0], float),
+        return (status, msg, np.asarray(self.u.value[:, 0], float),
                 np.asarray(self.e.value[:2, 1:], float).T, slack)

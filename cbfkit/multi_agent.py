@@ -398,16 +398,28 @@ class CentralizedCbfQp:
         from scipy.spatial.distance import pdist
 
         p = lookahead_point(states, self.robot.lookahead)
-        if len(self.barriers):
+        N, M = self.n, len(self.barriers)
+        out = np.empty(N * M + N * (N - 1) // 2)
+        if M:
+            # w0 (E00 w0 + E01 w1) + w1 (E10 w0 + E11 w1) - rho^2 per (agent, obstacle), in place
+            # in the same order of operations (the same bits as the expression, fewer (N, M) arrays)
+            E = self._Es
             w0 = p[:, 0, None] - self._centers[None, :, 0]         # (N, M)
             w1 = p[:, 1, None] - self._centers[None, :, 1]
-            E = self._Es
-            h_obs = (w0 * (E[:, 0, 0] * w0 + E[:, 0, 1] * w1) + w1 * (E[:, 1, 0] * w0 + E[:, 1, 1] * w1)
-                     - self._rho2).reshape(-1)
-        else:
-            h_obs = np.zeros(0)
-        h_pair = pdist(p, "sqeuclidean") - self.D ** 2 if self.n > 1 else np.zeros(0)
-        return np.concatenate([h_obs, h_pair])
+            h = out[:N * M].reshape(N, M)
+            t = np.multiply(E[:, 0, 1], w1)
+            np.multiply(E[:, 0, 0], w0, out=h)
+            h += t
+            h *= w0
+            np.multiply(E[:, 1, 0], w0, out=w0)
+            np.multiply(E[:, 1, 1], w1, out=t)
+            w0 += t
+            w0 *= w1
+            h += w0
+            h -= self._rho2
+        if N > 1:
+            np.subtract(pdist(p, "sqeuclidean"), self.D ** 2, out=out[N * M:])
+        return out
 
     def rows(self, states: np.ndarray):
         """COO values ``(nnz,)``, bounds ``l, u`` ``(m_rows,)`` of the kept rows, and the

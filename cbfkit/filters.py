@@ -21,6 +21,7 @@ from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _a
                  _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
                  _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
                  cbf_rows)
+from .status import SOLVER_ERROR
 
 
 def _planar_position(x):
@@ -71,6 +72,7 @@ class SafetyFilter:
     def __post_init__(self):
         from .barriers import QuadraticBarrier
 
+        _check_parameters(self)
         kinds = _barrier_kinds(self)
         if any(kind != (False, 1, False) for kind in kinds):
             object.__setattr__(self, "_kinds", kinds)
@@ -207,6 +209,20 @@ class SafetyFilter:
         A, b, h = self.rows(x)
         return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
 
+    def _validated_call(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+        """The checked path of :meth:`__call__` (what it does when the float path declines):
+        ``x`` and ``u_ref`` checked and named, the rows of :meth:`rows`, then :func:`cbf_qp`. Rows
+        that are not finite at ``x`` (a barrier's value or derivatives NaN or inf there, or an
+        overflow) give the result ``"solver_error"`` with ``u = None``: a reported failure, not
+        a CbfkitError about ``A`` or ``b``, which the caller did not pass."""
+        x = self.system.check_state(x)
+        as_array("u_ref", u_ref, (self.system.m,))          # named; cbf_qp takes u_ref as given
+        A, b, h = self.rows(x)
+        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
+            k = len(self.barriers)
+            return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan)), h
+        return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
+
     def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`rows` at each of ``X (N, n)``: ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
 
@@ -333,6 +349,56 @@ def _linear_form(system) -> tuple[np.ndarray, np.ndarray] | None:
     return F, G
 
 
+def _check_parameters(filt) -> None:
+    """The checks of a filter's parameters (:func:`make_safety_filter`'s arguments), run by
+    :meth:`SafetyFilter.__post_init__`: a filter built directly, or by ``dataclasses.replace``, is
+    checked as one built by the factory. Stores the normalised values (``barriers`` a tuple,
+    ``alpha`` a callable, the bounds ``(m,)`` float arrays, the gains floats); raises
+    :class:`CbfkitError` naming the parameter."""
+    def put(name, value):
+        object.__setattr__(filt, name, value)
+
+    system = filt.system
+    n, m = getattr(system, "n", None), getattr(system, "m", None)
+    if (isinstance(n, bool) or isinstance(m, bool) or not isinstance(n, (int, np.integer))
+            or not isinstance(m, (int, np.integer)) or n < 1 or m < 1
+            or not (callable(getattr(system, "f", None)) and callable(getattr(system, "g", None)))):
+        raise CbfkitError(f"system must be a control-affine system with integer n, m >= 1 and callables f, g "
+                          f"(cbfkit.dynamics.ControlAffine), got {system!r}")
+    put("disturbance_bound", check_positive("disturbance_bound", filt.disturbance_bound, allow_zero=True))
+    put("alpha1", check_positive("alpha1", filt.alpha1))
+    barriers = filt.barriers
+    if not isinstance(barriers, (list, tuple)):
+        raise CbfkitError(f"barriers must be a list or tuple of barriers (e.g. [disk(...)]), got "
+                          f"{type(barriers).__name__}")
+    if len(barriers) == 0:
+        raise CbfkitError("barriers must contain at least one barrier")
+    put("barriers", tuple(barriers))
+    alpha = filt.alpha
+    if isinstance(alpha, LinearAlpha):
+        check_positive("alpha gain", alpha.gain)
+    elif not callable(alpha):
+        put("alpha", as_alpha(alpha))               # a gain: "alpha gain must be ..." if not > 0
+    if filt.method not in _METHODS:
+        raise CbfkitError(f"method must be one of {_METHODS}, got {filt.method!r}")
+    for name in ("position", "position_jacobian"):
+        if not callable(getattr(filt, name)):
+            raise CbfkitError(f"{name} must be a callable of the state x (position: x -> (2,), "
+                              f"position_jacobian: x -> (2, n)), got {getattr(filt, name)!r}")
+    u_min, u_max = _as_bound("u_min", filt.u_min, m), _as_bound("u_max", filt.u_max, m)
+    if u_min is not None and u_max is not None and np.any(u_min > u_max):
+        raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
+    put("u_min", u_min)
+    put("u_max", u_max)
+    bounded, k = u_min is not None or u_max is not None, len(barriers)
+    if filt.method == "closed_form" and (bounded or k > 2):
+        raise CbfkitError("method='closed_form' handles at most 2 barriers and no input bounds; got "
+                          f"{k} barriers and bounds={bounded}")
+    if filt.method == "enumerate" and not ((m == 1 and k <= 1) or (m == 2 and not bounded)):
+        raise CbfkitError("method='enumerate' handles m = 1 with at most one barrier (bounds allowed) or "
+                          f"m = 2 without input bounds; got m = {m}, {k} barriers and bounds={bounded}")
+
+
 def _barrier_kinds(filt) -> tuple:
     """Per barrier ``(on_state, relative_degree, uses_lie2)``, checked against the
     :class:`cbfkit.barriers.Barrier` protocol (missing ``output`` / ``relative_degree``: the
@@ -385,39 +451,118 @@ def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
     return float(gx @ f), float(dLf @ f), dLf @ g
 
 
+class _Unevaluable(Exception):
+    """A barrier's method raised, or returned a non-finite value, at a probe state (the state may
+    lie outside its domain): that probe is skipped for the barrier."""
+
+
+def _probe_call(j: int, name: str, fn, arg):
+    """``fn(arg)``, a barrier's method ``name``; its own exception becomes :class:`_Unevaluable`."""
+    try:
+        return fn(arg)
+    except CbfkitError:
+        raise
+    except Exception as e:       # noqa: BLE001  (perhaps a probe outside the barrier's domain)
+        raise _Unevaluable(f"barriers[{j}].{name} raised {type(e).__name__}: {e}") from e
+
+
+def _probe_array(j: int, name: str, value, shape: tuple, what: str) -> np.ndarray:
+    """A barrier method's return value as a float array of ``shape`` (else a :class:`CbfkitError`
+    naming ``barriers[j].name``, the shape expected and the value got); non-finite entries:
+    :class:`_Unevaluable`."""
+    try:
+        a = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        a = None
+    if a is None or a.shape != shape or value is None or isinstance(value, (str, bytes)):
+        bad_type = a is None or value is None or isinstance(value, (str, bytes))
+        got = f"{type(value).__name__} {value!r}"[:120] if bad_type else f"shape {a.shape}"
+        raise CbfkitError(f"barriers[{j}].{name} must return {what} {shape}, got {got}")
+    if not np.all(np.isfinite(a)):
+        raise _Unevaluable(f"barriers[{j}].{name} returned non-finite values {a.tolist()}")
+    return a
+
+
+def _probe_barrier(j: int, bar, kind: tuple, x, pos, f, g, system):
+    """Barrier ``j`` at the probe state ``x`` (``pos``: the position and its Jacobian there), every
+    method the filter will call checked for the shape and type of its result: ``(dh/dx, L_g h,
+    L_g L_f h or None)``. A wrong shape or type is a :class:`CbfkitError` naming the method; an
+    exception raised by the method or a non-finite result is :class:`_Unevaluable`."""
+    st, rd, lie2 = kind
+    m = system.m
+    y = x if st else pos[0]
+    out = "state" if st else "position"
+    _probe_array(j, "value", _probe_call(j, "value", bar.value, y), (), f"h(y) (y the {out}) as a real number, shape")
+    gy = _probe_array(j, "grad", _probe_call(j, "grad", bar.grad, y), np.shape(y),
+                      f"the shape of its output ({out})")
+    gx = gy if st else gy @ pos[1]
+    second = None
+    if rd == 2 and lie2:
+        r = _probe_call(j, "lie2", bar.lie2, x)
+        if not isinstance(r, (tuple, list)) or len(r) != 3:
+            raise CbfkitError(f"barriers[{j}].lie2 must return the 3-tuple (L_f h, L_f^2 h, L_g L_f h of shape "
+                              f"({m},)), got {type(r).__name__} {r!r}"[:300])
+        _probe_array(j, "lie2 (its L_f h)", r[0], (), "a real number, shape")
+        _probe_array(j, "lie2 (its L_f^2 h)", r[1], (), "a real number, shape")
+        second = _probe_array(j, "lie2 (its L_g L_f h)", r[2], (m,), "an array of shape")
+    elif rd == 2:
+        d = np.shape(y)[0]
+        _probe_array(j, "hess", _probe_call(j, "hess", bar.hess, y), (d, d), f"d^2h/dy^2 (y the {out}) of shape")
+        p, J = (None, None) if pos is None else pos
+        second = _second_order(bar, st, lie2, x, p, J, f, g, gx, system)[2]
+    return gx, gx @ g, second
+
+
 #: seeds of the random probe states of the build-time relative-degree check (besides a fixed one)
 _PROBE_SEEDS = (1, 2)
 
 
 def _check_relative_degrees(filt, kinds) -> None:
-    """At three probe states: a barrier of relative degree 1 must not have ``L_g h = 0`` at all of
-    them (the input would not enter its row), one of relative degree 2 must have ``L_g h = 0``
-    (to round-off) at each and ``L_g L_f h != 0`` at some. Probes at which a barrier or the
-    system cannot be evaluated (an exception or a non-finite value) are skipped."""
+    """The barriers checked at three probe states, where the system and the position can be
+    evaluated.
+
+    * Every method a filter calls (``value``, ``grad``, ``hess`` or ``lie2``, and the filter's
+      ``position_jacobian``) must return the right type and shape: else a :class:`CbfkitError`
+      naming ``barriers[j].<method>`` (or ``position_jacobian``), the shape expected and got.
+    * A method may raise or return non-finite values at some probes (outside its domain): those
+      probes are skipped for that barrier; at all of them, a :class:`CbfkitError` naming the method.
+    * A barrier of relative degree 1 must not have ``L_g h = 0`` at all of them (the input would
+      not enter its row), one of relative degree 2 must have ``L_g h = 0`` (to round-off) at each
+      and ``L_g L_f h != 0`` at some.
+    """
     sysm, n = filt.system, filt.system.n
     probes = [np.linspace(0.5, 1.5, n)] + [np.random.default_rng(s).uniform(-2.0, 2.0, n) for s in _PROBE_SEEDS]
     seen = [[False, False, False] for _ in kinds]      # some probe: Lg h != 0, Lg h == 0 (grad != 0), LgLf h != 0
+    failed = [None] * len(kinds)                       # why barrier j could not be evaluated (a probe)
+    evaluated = [False] * len(kinds)
+    usable = False
     for x in probes:
         try:
             f, g = np.asarray(sysm.f(x), float), np.asarray(sysm.g(x), float)
-            pos = filt.position(x), np.asarray(filt.position_jacobian(x), float)
+            pos = (filt.position(x), filt.position_jacobian(x)) if not all(st for st, _, _ in kinds) else None
         except Exception:        # noqa: BLE001  (a probe outside the system's domain)
             continue
+        if pos is not None:
+            p = np.asarray(pos[0], dtype=float)
+            try:
+                J = np.asarray(pos[1], dtype=float)
+            except (TypeError, ValueError):
+                J = np.zeros(0)
+            if p.ndim != 1 or J.shape != (p.size, n):
+                raise CbfkitError(f"position_jacobian must return d position / dx of shape ({p.size}, {n}) for a "
+                                  f"position of shape {p.shape}, got shape {J.shape}")
+            if not (np.all(np.isfinite(p)) and np.all(np.isfinite(J))):
+                continue
+            pos = pos[0], J
+        usable = True
         gnorm = float(np.linalg.norm(g))
         for j, (bar, (st, rd, lie2)) in enumerate(zip(filt.barriers, kinds)):
             try:
-                y = x if st else pos[0]
-                gy = np.asarray(bar.grad(y), dtype=float)
-                if gy.shape != np.shape(y):
-                    raise CbfkitError(f"barriers[{j}].grad must return the shape of its output "
-                                      f"({'state' if st else 'position'}) {np.shape(y)}, got {gy.shape}")
-                gx = gy if st else gy @ pos[1]
-                Lgh = gx @ g
-                second = _second_order(bar, st, lie2, x, pos[0], pos[1], f, g, gx, sysm)[2] if rd == 2 else None
-            except CbfkitError:
-                raise
-            except Exception:    # noqa: BLE001
+                gx, Lgh, second = _probe_barrier(j, bar, (st, rd, lie2), x, pos, f, g, sysm)
+            except _Unevaluable as e:
+                failed[j] = failed[j] or f"{e} at x = {np.round(x, 3).tolist()}"
                 continue
+            evaluated[j] = True
             gn = float(np.linalg.norm(gx))
             if not (np.all(np.isfinite(Lgh)) and np.isfinite(gn)) or gn == 0.0:
                 continue
@@ -432,6 +577,9 @@ def _check_relative_degrees(filt, kinds) -> None:
             if second is not None and np.all(np.isfinite(second)) and np.any(second != 0.0):
                 seen[j][2] = True
     for j, (_, rd, _) in enumerate(kinds):
+        if usable and not evaluated[j]:
+            raise CbfkitError(f"barriers[{j}] cannot be evaluated at any of the {len(probes)} probe states (its "
+                              f"methods must return finite values): {failed[j]}")
         if rd == 1 and seen[j][1] and not seen[j][0]:
             raise CbfkitError(
                 f"barriers[{j}] has relative_degree 1 but L_g h = 0 at every probe state (the input does not "
@@ -493,26 +641,9 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     >>> res.status, res.u.tolist(), h.tolist()
     ('optimal', [-0.25, 0.0], [0.75])
     """
-    disturbance_bound = check_positive("disturbance_bound", disturbance_bound, allow_zero=True)
-    alpha1 = check_positive("alpha1", alpha1)
-    if not isinstance(barriers, (list, tuple)):
-        raise CbfkitError(f"barriers must be a list or tuple of barriers (e.g. [disk(...)]), got "
-                          f"{type(barriers).__name__}")
-    if len(barriers) == 0:
-        raise CbfkitError("barriers must contain at least one barrier")
-    if method not in _METHODS:
-        raise CbfkitError(f"method must be one of {_METHODS}, got {method!r}")
     if position is None:
-        position, position_jacobian = _planar_position, _PlanarSelector(system.n)
+        position, position_jacobian = _planar_position, _PlanarSelector(getattr(system, "n", 0))
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
-    m = system.m
-    u_min, u_max = _as_bound("u_min", u_min, m), _as_bound("u_max", u_max, m)     # once, here
-    if u_min is not None and u_max is not None and np.any(u_min > u_max):
-        raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
-    bounded = u_min is not None or u_max is not None
-    if method == "closed_form" and (bounded or len(barriers) > 2):
-        raise CbfkitError("method='closed_form' handles at most 2 barriers and no input bounds; got "
-                          f"{len(barriers)} barriers and bounds={bounded}")
-    return SafetyFilter(system, tuple(barriers), as_alpha(alpha), position, position_jacobian,
+    return SafetyFilter(system, barriers, alpha, position, position_jacobian,         # checked there
                         u_min, u_max, method, disturbance_bound, alpha1)

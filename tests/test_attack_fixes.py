@@ -104,3 +104,121 @@ def test_make_safety_filter_checks_method_and_barriers_when_built():
         make_safety_filter(si, (disk((1, 0), r) for r in (0.5,)))
     res, _ = make_safety_filter(si, [disk((1, 0), 0.5)], method="enumerate")(np.zeros(2), np.array([1.0, 0]))
     assert res.status == "optimal"
+
+
+# --------------------------------------------------------------------- session 5 (helper "clean")
+from dataclasses import replace  # noqa: E402
+
+from cbfkit import CbfkitError, FunctionBarrier, double_integrator  # noqa: E402
+from cbfkit.filters import SafetyFilter, _planar_position, _PlanarSelector  # noqa: E402
+from cbfkit.qp import LinearAlpha  # noqa: E402
+
+_X4 = np.array([0.0, 0.0, 0.5, 0.0])
+
+
+def _pos_barrier(**kw):
+    """``x0^2 - 1`` on the double integrator's state (relative degree 2), with the given hess / lie2."""
+    return FunctionBarrier(lambda x: x[0] ** 2 - 1.0, lambda x: np.array([2 * x[0], 0.0, 0.0, 0.0]),
+                           relative_degree=2, **kw)
+
+
+def _speed_barrier(value=None, grad=None):
+    """``1 - vx^2 - vy^2`` (relative degree 1 on the double integrator), value / grad replaceable."""
+    return FunctionBarrier(value or (lambda x: 1.0 - x[2] ** 2 - x[3] ** 2),
+                           grad or (lambda x: np.array([0.0, 0.0, -2 * x[2], -2 * x[3]])))
+
+
+@pytest.mark.parametrize("bar,kw,match", [
+    # each built a filter whose first call raised a numpy ValueError / TypeError
+    (_pos_barrier(lie2=lambda x: (1.0, 2.0, np.zeros(3))), {}, r"barriers\[0\]\.lie2 \(its L_g L_f h\).*\(2,\), got shape \(3,\)"),
+    (_pos_barrier(lie2=lambda x: (1.0, 2.0)), {}, r"barriers\[0\]\.lie2 must return the 3-tuple"),
+    (_pos_barrier(lie2=lambda x: np.zeros(3)), {}, r"barriers\[0\]\.lie2 must return the 3-tuple"),
+    (_pos_barrier(hess=lambda x: np.eye(3)), {}, r"barriers\[0\]\.hess .*\(4, 4\), got shape \(3, 3\)"),
+    (_pos_barrier(hess=lambda x: 2.0), {}, r"barriers\[0\]\.hess .*\(4, 4\), got shape \(\)"),
+    (FunctionBarrier(lambda p: p[0] ** 2 - 1, lambda p: np.array([2 * p[0], 0.0]), relative_degree=2,
+                     output="position", hess=lambda p: np.eye(3)), {}, r"barriers\[0\]\.hess .*\(2, 2\)"),
+    (_speed_barrier(value=lambda x: np.array([1.0, 2.0])), {}, r"barriers\[0\]\.value .*got shape \(2,\)"),
+    (_speed_barrier(value=lambda x: None), {}, r"barriers\[0\]\.value .*got NoneType"),
+    (_speed_barrier(value=lambda x: "1.0"), {}, r"barriers\[0\]\.value .*got str"),
+    (_speed_barrier(grad=lambda x: [[0.0], [1.0, 2.0]]), {}, r"barriers\[0\]\.grad must return"),
+    # non-finite at every probe: never usable
+    (_speed_barrier(value=lambda x: np.nan), {}, r"barriers\[0\] cannot be evaluated.*barriers\[0\]\.value"),
+    (_pos_barrier(lie2=lambda x: (np.nan, 2.0, np.ones(2))), {}, r"barriers\[0\] cannot be evaluated.*lie2"),
+    (_speed_barrier(grad=lambda x: 1 / 0), {}, r"barriers\[0\] cannot be evaluated.*grad raised ZeroDivisionError"),
+    (disk((3.0, 0.0), 1.0), {"position": lambda x: x[:2], "position_jacobian": lambda x: np.eye(3)},
+     r"position_jacobian must return .*\(2, 4\).*got shape \(3, 3\)"),
+])
+def test_probe_checks_every_barrier_method(bar, kw, match):
+    with pytest.raises(CbfkitError, match=match):
+        make_safety_filter(double_integrator(), [bar], **kw)
+
+
+def test_probe_skips_states_outside_a_barriers_domain():
+    """A barrier that is NaN (or raises) at some probes but not all still builds, as before."""
+    def value(x):
+        if x[2] < 0:
+            raise ValueError("outside the domain")
+        return 1.0 - x[2] ** 2 - x[3] ** 2
+    filt = make_safety_filter(double_integrator(), [_speed_barrier(value=value)])
+    res, h = filt(_X4, np.zeros(2))
+    assert res.status == "optimal" and h.tolist() == [0.75]
+
+
+def test_non_finite_rows_at_call_time_are_a_reported_failure():
+    """A barrier finite at the probes but NaN at the state: status solver_error, u None (the
+    checked path of __call__; it raised "A must be finite" about an argument the caller never passed)."""
+    grad = lambda x: np.array([0.0, 0.0, -2 * x[2], -2 * x[3]]) if x[2] != 0.5 else np.full(4, np.nan)  # noqa: E731
+    value = lambda x: 1.0 - x[2] ** 2 if x[2] != 0.25 else np.inf      # noqa: E731
+    filt = make_safety_filter(double_integrator(), [_speed_barrier(value, grad)])
+    for x in (_X4, np.array([0.0, 0.0, 0.25, 0.0])):
+        res, _ = filt._validated_call(x, np.zeros(2))
+        assert res.status == "solver_error" and res.u is None and not res.ok
+    res, _ = filt._validated_call(np.array([0.0, 0.0, 0.1, 0.0]), np.zeros(2))
+    assert res.status == "optimal"
+    with pytest.raises(CbfkitError, match="u_ref must have shape"):
+        filt._validated_call(_X4, np.zeros(3))
+
+
+def _direct(**kw):
+    args = dict(system=single_integrator(), barriers=(disk((3.0, 0.0), 1.0),), alpha=LinearAlpha(1.0),
+                position=_planar_position, position_jacobian=_PlanarSelector(2))
+    args.update(kw)
+    return SafetyFilter(**args)
+
+
+@pytest.mark.parametrize("kw,match", [
+    ({"alpha1": -1.0}, r"alpha1 must be finite and in \(0, inf\), got -1"),
+    ({"disturbance_bound": np.nan}, r"disturbance_bound must be finite"),
+    ({"u_min": np.ones(2), "u_max": -np.ones(2)}, r"u_min must be <= u_max"),
+    ({"u_min": np.ones(3)}, r"u_min must be a scalar or have shape \(2,\)"),
+    ({"method": "bogus"}, r"method must be one of"),
+    ({"method": "closed_form", "u_max": 1.0}, r"method='closed_form' handles"),
+    ({"method": "enumerate", "u_max": 1.0}, r"method='enumerate' handles"),
+    ({"barriers": ()}, r"barriers must contain at least one"),
+    ({"barriers": disk((3.0, 0.0), 1.0)}, r"barriers must be a list or tuple"),
+    ({"alpha": LinearAlpha(-1.0)}, r"alpha gain must be finite"),
+    ({"alpha": "fast"}, r"alpha gain must be a real number"),
+    ({"position": None}, r"position must be a callable"),
+    ({"system": object()}, r"system must be a control-affine system"),
+])
+def test_safety_filter_built_directly_is_checked(kw, match):
+    """SafetyFilter(...) built directly skipped every check of make_safety_filter (alpha1=-1,
+    disturbance_bound=nan, u_min > u_max were accepted)."""
+    with pytest.raises(CbfkitError, match=match):
+        _direct(**kw)
+
+
+def test_direct_and_replaced_filters_equal_the_factorys():
+    made = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)], 1.0, u_min=-1, u_max=1)
+    direct = _direct(alpha=1.0, barriers=[disk((3.0, 0.0), 1.0)], u_min=-1, u_max=[1, 1])
+    assert direct.barriers == made.barriers and isinstance(direct.alpha, LinearAlpha)
+    assert direct.u_min.tolist() == made.u_min.tolist() == [-1.0, -1.0] and direct.u_max.tolist() == [1.0, 1.0]
+    x, u = np.array([1.0, 0.5]), np.array([2.0, -0.3])
+    assert direct(x, u)[0].u.tolist() == made(x, u)[0].u.tolist()
+    wider = replace(made, u_max=np.full(2, 3.0))
+    same = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)], 1.0, u_min=-1, u_max=3)
+    assert wider._plan is not None and wider(x, u)[0].u.tolist() == same(x, u)[0].u.tolist()
+    with pytest.raises(CbfkitError, match="u_min must be <= u_max"):
+        replace(made, u_max=np.full(2, -3.0))
+    with pytest.raises(CbfkitError, match="method='enumerate' handles"):
+        make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)], method="enumerate", u_min=-1)

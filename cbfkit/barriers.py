@@ -96,11 +96,14 @@ class QuadraticBarrier:
             raise CbfkitError(f"E must be symmetric, got {E.tolist()}")
         if np.linalg.eigvalsh(E).min() <= 0:
             raise CbfkitError(f"E must be positive definite (eigenvalues > 0), got {E.tolist()}")
-        check_positive("rho", self.rho)
-        check_relative_degree(self.relative_degree)
+        rho = check_positive("rho", self.rho)
+        if not np.isfinite(rho * rho):
+            raise CbfkitError(f"rho (a disk's radius) must be below 1e154 (h uses rho^2, which must be finite), "
+                              f"got {self.rho!r}")
+        object.__setattr__(self, "relative_degree", check_relative_degree(self.relative_degree))
         object.__setattr__(self, "center", tuple(map(float, c)))
         object.__setattr__(self, "E", tuple(map(tuple, E.tolist())))
-        object.__setattr__(self, "rho", float(self.rho))
+        object.__setattr__(self, "rho", rho)
 
     @property
     def c(self) -> np.ndarray:
@@ -167,9 +170,12 @@ class QuadraticBarrier:
 
 
 def check_relative_degree(value, name: str = "relative_degree") -> int:
-    """``value`` if it is the integer 1 or 2 (the relative degrees a filter builds rows for)."""
-    if isinstance(value, bool) or value not in (1, 2):
-        raise CbfkitError(f"{name} must be 1 or 2, got {value!r}")
+    """``value`` as an int if it is the integer 1 or 2 (the relative degrees a filter builds rows
+    for); a float such as ``2.0`` is refused like a bool."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value not in (1, 2):
+        integer = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+        raise CbfkitError(f"{name} must be 1 or 2, got {value!r}"
+                          + ("" if integer else f" (a {type(value).__name__}, not an integer)"))
     return int(value)
 
 
@@ -221,7 +227,7 @@ class FunctionBarrier:
             v = getattr(self, name)
             if v is not None and not callable(v):
                 raise CbfkitError(f"{name} must be a callable or None, got {v!r}")
-        check_relative_degree(self.relative_degree)
+        object.__setattr__(self, "relative_degree", check_relative_degree(self.relative_degree))
         if self.output not in OUTPUTS:
             raise CbfkitError(f"output must be one of {OUTPUTS}, got {self.output!r}")
         if self.relative_degree == 2 and self.hess is None and self.lie2 is None:

@@ -1286,8 +1286,9 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
         return fast
     u_ref = as_array("u_ref", u_ref, (None,))
     m = u_ref.size
-    A = as_array("A", np.atleast_2d(A) if np.size(A) else np.zeros((0, m)), (None, m))
-    b = as_array("b", np.atleast_1d(b), (A.shape[0],))
+    A = as_array("A", A)                                      # a ragged A: named, not numpy's error
+    A = as_array("A", np.atleast_2d(A) if A.size else np.zeros((0, m)), (None, m))
+    b = as_array("b", np.atleast_1d(as_array("b", b)), (A.shape[0],))
     u_min, u_max = (_as_bound(name, v, m) for name, v in (("u_min", u_min), ("u_max", u_max)))
     if u_min is not None and u_max is not None and np.any(u_min > u_max):
         raise CbfkitError(f"u_min must be <= u_max elementwise, got {u_min} and {u_max}")
@@ -1316,7 +1317,7 @@ class FilterBatch:
         (``"optimal_inaccurate"`` keeps its point), never read those without the status
     status : ``(n,)`` str  the statuses of :class:`FilterResult`
     active : ``(n, k)`` bool, multipliers : ``(n, k)``
-    method : ``(n,)`` str  ``"closed_form" | "daqp" | "cvxpy"``
+    method : ``(n,)`` str  ``"closed_form" | "daqp" | "cvxpy" | "enumerate"``
     retries : ``(n,)`` int
     """
 
@@ -1361,15 +1362,18 @@ def cbf_qp_batch(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto") -
     """
     U = as_array("u_ref", u_ref, (None, None))
     n, m = U.shape
-    A = np.asarray(A, dtype=float) if np.size(A) else np.zeros((n, 0, m))
+    A = as_array("A", A)                                      # a ragged A: named, not numpy's error
+    A = A if A.size else np.zeros((n, 0, m))
     if A.ndim == 2:
         A = np.broadcast_to(A, (n,) + A.shape)
     A = as_array("A", A, (n, None, m))
     k = A.shape[1]
-    b = np.asarray(b, dtype=float)
+    b = as_array("b", b)
+    if b.ndim == 1 and b.shape != (k,):
+        raise CbfkitError(f"b must have shape ({k},) or ({n}, {k}), got {b.shape}")
     b = as_array("b", np.broadcast_to(b, (n, k)) if b.ndim == 1 else b, (n, k))
     if method not in _METHODS:
-        raise CbfkitError(f"method must be 'auto', 'closed_form', 'daqp' or 'cvxpy', got {method!r}")
+        raise CbfkitError(f"method must be one of {_METHODS}, got {method!r}")
     bounded = u_min is not None or u_max is not None
     if method == "closed_form" and (bounded or k > 2):
         raise CbfkitError("method='closed_form' handles at most 2 CBF rows and no input bounds; "

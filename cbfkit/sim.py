@@ -89,6 +89,15 @@ class Trajectory:
     def __post_init__(self):
         if self.status not in RUN_STATUSES:
             raise CbfkitError(f"status must be one of {RUN_STATUSES}, got {self.status!r}")
+        if not isinstance(self.info, Mapping) or not all(isinstance(k, str) for k in self.info):
+            raise CbfkitError(f"info must be a mapping with str keys (run-specific entries), got {self.info!r}"[:300])
+        for name in ("t", "x", "u", "u_ref", "h"):
+            v = getattr(self, name)
+            if not isinstance(v, np.ndarray):
+                try:
+                    object.__setattr__(self, name, np.asarray(v, dtype=float))
+                except (TypeError, ValueError):
+                    raise CbfkitError(f"{name} must be a numeric array, got {type(v).__name__}") from None
         shadowed = sorted(k for k in self.info if hasattr(type(self), k) or k in self.__dataclass_fields__)
         if shadowed:
             raise CbfkitError(f"info keys {shadowed} are names of Trajectory attributes; rename them")
@@ -102,6 +111,9 @@ class Trajectory:
 
     def __getattr__(self, name: str):
         # only called when normal lookup fails: the info entries read as attributes
+        prop = getattr(type(self), name, None)
+        if isinstance(prop, property):
+            return prop.fget(self)      # the property raised an AttributeError: raise that one again
         if not name.startswith("__") and name != "info":
             info = self.__dict__.get("info", {})
             if name in info:
@@ -208,7 +220,7 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
     dt = check_positive("dt", dt)
     substeps = check_int("substeps", substeps, 1)
     if on_failure not in ("raise", "stop"):
-        raise ValueError(f"on_failure must be 'raise' or 'stop', got {on_failure!r}")
+        raise CbfkitError(f"on_failure must be 'raise' or 'stop', got {on_failure!r}")
     max_steps = check_int("max_steps", max_steps, 1)
     n_steps = round(t_final / dt)
     if n_steps < 1:
@@ -225,6 +237,9 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         t = k * dt
         step = controller(t, x)
         hs.append(_barrier_row(step.h, t))
+        if len(hs[-1]) != len(hs[0]):
+            raise CbfkitError(f"the controller's h (barrier values) has {len(hs[-1])} entries at t = {t:.3f} s "
+                              f"(step {k}) and {len(hs[0])} at t = 0: a run's barriers must not change")
         if k == 0 and np.any(hs[0] < 0):
             warnings.warn(f"x0 = {np.round(x, 6).tolist()} starts outside the safe set: h(x0) = "
                           f"{np.round(hs[0], 6).tolist()} (barriers with h < 0: "
@@ -251,10 +266,21 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
         stats.append(step.status)
         if not np.all(np.isfinite(x)):
             raise SolverError(f"state became non-finite at t = {t + dt:.3f} s")
-        if stop is not None and stop(t + dt, x):
-            break
+        if stop is not None:
+            done = stop(t + dt, x)
+            if not isinstance(done, (bool, np.bool_)):
+                raise CbfkitError(f"stop must return a bool (True ends the run), got {type(done).__name__} "
+                                  f"{done!r} at t = {t + dt:.3f} s"[:300])
+            if done:
+                break
     if status == COMPLETED:
-        hs.append(_barrier_row(barrier_values(x), t_final) if barrier_values is not None else hs[-1])
+        if barrier_values is not None:
+            hs.append(_barrier_row(barrier_values(x), t_final))
+            if len(hs[-1]) != len(hs[0]):
+                raise CbfkitError(f"barrier_values(x) returned {len(hs[-1])} values and the controller's h "
+                                  f"{len(hs[0])}: they must have the same length")
+        else:
+            hs.append(hs[-1])
     m = system.m
     return Trajectory(np.array(ts), np.array(xs), np.array(us).reshape(-1, m),
                       np.array(urefs).reshape(-1, m), np.array(hs), status, tuple(stats), message)

@@ -222,3 +222,50 @@ def test_direct_and_replaced_filters_equal_the_factorys():
         replace(made, u_max=np.full(2, -3.0))
     with pytest.raises(CbfkitError, match="method='enumerate' handles"):
         make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)], method="enumerate", u_min=-1)
+
+
+def test_tracebacks_became_named_errors():
+    """attack item 7: each was a plain TypeError / ValueError / OverflowError from numpy or Python."""
+    from cbfkit import ControlStep, Trajectory, simulate
+
+    with pytest.raises(CbfkitError, match="A must be a numeric array"):
+        cbf_qp(np.zeros(2), [[1, 2], [3]], [0, 0])
+    with pytest.raises(CbfkitError, match="A must be a numeric array"):
+        cbf_qp_batch(np.zeros((2, 2)), [[1, 2], [3]], [0, 0])
+    with pytest.raises(CbfkitError, match=r"b must have shape \(1,\) or \(2, 1\), got \(3,\)"):
+        cbf_qp_batch(np.zeros((2, 2)), np.ones((1, 2)), np.zeros(3))
+    with pytest.raises(CbfkitError, match="method must be one of .*'enumerate'"):
+        cbf_qp_batch(np.zeros((2, 2)), np.ones((1, 2)), np.zeros(1), method="x")
+    si = single_integrator()
+    ok = lambda t, x: ControlStep(np.zeros(2), np.zeros(2), np.ones(1))      # noqa: E731
+    with pytest.raises(CbfkitError, match="on_failure must be 'raise' or 'stop'"):
+        simulate(si, ok, [0, 0], 1.0, 0.1, on_failure="x")
+    calls = []
+
+    def growing(t, x):
+        calls.append(t)
+        return ControlStep(np.zeros(2), np.zeros(2), np.ones(1 + (len(calls) > 1)))
+    with pytest.raises(CbfkitError, match=r"h \(barrier values\) has 2 entries at t = 0.100 s"):
+        simulate(si, growing, [0, 0], 1.0, 0.1)
+    assert len(calls) == 2                                       # at once, not after the run
+    with pytest.raises(CbfkitError, match="barrier_values"):
+        simulate(si, ok, [0, 0], 1.0, 0.1, barrier_values=lambda x: np.ones(3))
+    with pytest.raises(CbfkitError, match="stop must return a bool"):
+        simulate(si, ok, [0, 0], 1.0, 0.1, stop=lambda t, x: x)
+    assert simulate(si, ok, [0, 0], 1.0, 0.1, stop=lambda t, x: np.bool_(t > 0.25)).steps == 3
+    t, x, u = np.array([0.0, 1.0]), np.zeros((2, 2)), np.zeros((1, 2))
+    for info in (None, {1: 2}, [("a", 1)]):
+        with pytest.raises(CbfkitError, match="info must be a mapping with str keys"):
+            Trajectory(t, x, u, u, np.zeros((2, 0)), "completed", ("optimal",), info=info)
+    tr = Trajectory(t.tolist(), x.tolist(), u.tolist(), u.tolist(), [[1.0], [0.5]], "completed", ("optimal",))
+    assert tr.min_h == 0.5 and isinstance(tr.h, np.ndarray)     # list fields: "no attribute ... 'min_h'"
+    object.__setattr__(tr, "h", [[1.0]])                         # a property's own AttributeError shows
+    with pytest.raises(AttributeError, match="'list' object has no attribute"):
+        tr.min_h
+    with pytest.raises(AttributeError, match="no attribute or info entry 'nothing'"):
+        tr.nothing
+    with pytest.raises(CbfkitError, match="rho .* must be below 1e154"):
+        disk((0, 0), 1e200)
+    with pytest.raises(CbfkitError, match=r"relative_degree must be 1 or 2, got 2.0 \(a float, not an integer\)"):
+        disk((0, 0), 1.0, relative_degree=2.0)
+    assert type(disk((0, 0), 1.0, relative_degree=np.int64(2)).relative_degree) is int

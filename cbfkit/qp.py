@@ -999,6 +999,15 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
     lower bound) when optimal, else None; ``message`` the back end's own verdict ("" when
     optimal).
     """
+    try:                  # DAQP reads past the arrays it is given: check the layout (a few lengths)
+        n, nb = len(f), len(bupper)
+        layout = (H.shape == (n, n) and A.shape[1] == n and len(blower) == nb and 0 <= nb - len(A) <= n
+                  and (sense is None or len(sense) == nb))
+    except (AttributeError, IndexError, TypeError):     # not arrays (lists, scalars)
+        layout = False
+    if not layout:
+        H, f, A, bupper, blower, sense = _daqp_arrays(H, f, A, bupper, blower, sense)
+        _check_daqp_layout(H, f, A, bupper, blower, sense)
     daqp = _DAQP[0] if _DAQP else _daqp_module()
     if daqp is None:
         return SOLVER_ERROR, None, None, "daqp is not installed"
@@ -1010,12 +1019,76 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
             x, _, flag, info = (daqp.solve(H, f, A, bupper, blower, sense) if opts is None
                                 else daqp.solve(H, f, A, bupper, blower, sense, **opts))
     except Exception as e:       # noqa: BLE001  (a crash of the back end is a failed solve)
+        typed = _daqp_typed(H, f, A, bupper, blower, sense)
+        args = (H, f, A, bupper, blower, sense) if typed else _daqp_arrays(H, f, A, bupper, blower, sense)
+        _check_daqp_layout(*args)            # bad input (e.g. a 2-d f) is a CbfkitError, not a failed solve
+        if not typed:                        # e.g. int arrays: solved once converted
+            return daqp_solve(*args[:5], args[5], check=check, u_ref=u_ref, rtol=rtol, opts=opts)
         return SOLVER_ERROR, None, None, f"daqp raised {type(e).__name__}: {e}"
     if flag != 1 and flag != 2:          # 1 optimal, 2 optimal with soft rows relaxed
+        _check_daqp_bounds(bupper, blower)   # (only here: not on the solved path)
         return (INFEASIBLE if flag == -1 else SOLVER_ERROR), None, None, f"daqp exit flag {flag}"
     if check and not _daqp_point_ok(x, A, bupper, blower, u_ref, rtol):
+        _check_daqp_bounds(bupper, blower)
         return SOLVER_ERROR, None, None, "daqp point violates a row beyond tolerance"
     return OPTIMAL, x, info["lam"], ""
+
+
+_INTC = np.dtype(np.intc)
+
+
+def _daqp_arrays(H, f, A, bupper, blower, sense):
+    """:func:`daqp_solve`'s arguments as the arrays DAQP takes (float64; ``sense`` intc), or a
+    :class:`CbfkitError` naming the one that is not numeric (NaN / inf are left to DAQP)."""
+    out = []
+    for name, v in (("H", H), ("f", f), ("A", A), ("bupper", bupper), ("blower", blower)):
+        try:
+            out.append(np.ascontiguousarray(v, dtype=float))
+        except (TypeError, ValueError):
+            raise CbfkitError(f"daqp_solve: {name} must be a numeric array, got {v!r}"[:300]) from None
+    if sense is not None:
+        try:
+            sense = np.ascontiguousarray(sense, dtype=_INTC)
+        except (TypeError, ValueError, OverflowError):
+            raise CbfkitError(f"daqp_solve: sense must be an array of DAQP's int flags, got {sense!r}"[:300]) from None
+    return (*out, sense)
+
+
+def _daqp_typed(H, f, A, bupper, blower, sense) -> bool:
+    """True if :func:`daqp_solve`'s arguments are float64 arrays (``sense`` intc or None)."""
+    return (all(type(v) is _ND and v.dtype is _F64 for v in (H, f, A, bupper, blower))
+            and (sense is None or (type(sense) is _ND and sense.dtype == _INTC)))
+
+
+def _check_daqp_layout(H, f, A, bupper, blower, sense) -> None:
+    """A :class:`CbfkitError` naming the first argument of :func:`daqp_solve` (arrays) that does
+    not fit DAQP's layout (``H (n, n)``, ``f (n,)``, ``A (k, n)``, bounds ``(ms + k,)`` with
+    ``0 <= ms <= n``, ``sense`` like the bounds)."""
+    if H.ndim != 2 or H.shape[0] != H.shape[1]:
+        raise CbfkitError(f"daqp_solve: H must have shape (n, n), got {H.shape}")
+    n = H.shape[0]
+    if f.shape != (n,):
+        raise CbfkitError(f"daqp_solve: f must have shape ({n},) for H of shape ({n}, {n}), got {f.shape}")
+    if A.ndim != 2 or A.shape[1] != n:
+        raise CbfkitError(f"daqp_solve: A must have shape (k, {n}) for H of shape ({n}, {n}), got {A.shape}")
+    k = A.shape[0]
+    if bupper.ndim != 1 or not k <= bupper.shape[0] <= k + n:
+        raise CbfkitError(f"daqp_solve: bupper must have shape (ms + k,) with 0 <= ms <= n (k = {k} rows of A, "
+                          f"n = {n}), got {bupper.shape}")
+    if blower.shape != bupper.shape:
+        raise CbfkitError(f"daqp_solve: blower must have the shape of bupper {bupper.shape}, got {blower.shape}")
+    if sense is not None and sense.shape != bupper.shape:
+        raise CbfkitError(f"daqp_solve: sense must have the shape of bupper {bupper.shape}, got {sense.shape}")
+
+
+def _check_daqp_bounds(bupper, blower) -> None:
+    """``blower <= bupper`` entrywise, else a :class:`CbfkitError` naming the first crossed entry
+    (crossed bounds are a caller's error, not an infeasible problem)."""
+    bad = np.flatnonzero(blower > bupper)
+    if bad.size:
+        i = int(bad[0])
+        raise CbfkitError(f"daqp_solve: blower must be <= bupper entrywise, got blower[{i}] = {float(blower[i])!r} > "
+                          f"bupper[{i}] = {float(bupper[i])!r} ({bad.size} entries)")
 
 
 def _daqp_point_ok(x, A, bupper, blower, u_ref, rtol: float) -> bool:

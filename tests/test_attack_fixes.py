@@ -269,3 +269,34 @@ def test_tracebacks_became_named_errors():
     with pytest.raises(CbfkitError, match=r"relative_degree must be 1 or 2, got 2.0 \(a float, not an integer\)"):
         disk((0, 0), 1.0, relative_degree=2.0)
     assert type(disk((0, 0), 1.0, relative_degree=np.int64(2)).relative_degree) is int
+
+
+def test_daqp_solve_checks_its_layout():
+    """attack item 8: a wrong-length f / bounds / sense was truncated (or read past its end) and
+    solved as 'optimal'; crossed bounds were a 'solver_error'; lists or int arrays a 'solver_error'."""
+    from cbfkit.qp import daqp_solve
+
+    pytest.importorskip("daqp")
+    I2, up, lo = np.eye(2), np.full(2, 1e30), np.zeros(2)
+    cases = [((I2, np.zeros(3), I2, up, lo), r"f must have shape \(2,\) for H of shape \(2, 2\), got \(3,\)"),
+             ((np.eye(3), np.zeros(2), I2, up, lo), r"f must have shape \(3,\)"),
+             ((np.eye(2, 3), np.zeros(2), I2, up, lo), r"H must have shape \(n, n\), got \(2, 3\)"),
+             ((I2, np.zeros(2), np.eye(2, 3), up, lo), r"A must have shape \(k, 2\)"),
+             ((I2, np.zeros(2), np.ones(2), up, lo), r"A must have shape \(k, 2\)"),
+             ((I2, np.zeros((2, 1)), I2, up, lo), r"f must have shape \(2,\)"),
+             ((I2, np.zeros(2), I2, up[:1], lo[:1]), r"bupper must have shape \(ms \+ k,\)"),
+             ((I2, np.zeros(2), I2, np.full(5, 1e30), np.zeros(5)), r"bupper must have shape \(ms \+ k,\)"),
+             ((I2, np.zeros(2), I2, np.full(3, 1e30), lo), r"blower must have the shape of bupper \(3,\)"),
+             ((I2, np.zeros(2), I2, up, lo, np.zeros(3, np.intc)), r"sense must have the shape of bupper"),
+             ((I2, np.zeros(2), I2, np.zeros(2), np.ones(2)), r"blower must be <= bupper .*blower\[0\] = 1.0"),
+             ((I2, ["a", "b"], I2, up, lo), r"f must be a numeric array")]
+    for args, match in cases:
+        with pytest.raises(CbfkitError, match="daqp_solve: " + match):
+            daqp_solve(*args)
+    ref = daqp_solve(I2, np.array([-1.0, 0.5]), np.array([[1.0, 1.0]]), np.array([1e30]), np.array([2.0]))
+    assert ref[0] == "optimal"
+    for args in (([[1, 0], [0, 1]], [-1, 0.5], [[1, 1]], [1e30], [2]),
+                 (np.eye(2, dtype=int), np.array([-1.0, 0.5]), np.array([[1, 1]]), np.array([1e30]), np.array([2]))):
+        st, x, lam, _ = daqp_solve(*args)
+        assert st == "optimal" and x.tolist() == ref[1].tolist() and lam.tolist() == ref[2].tolist()
+    assert daqp_solve(I2, np.zeros(2), np.array([[1.0, 0.0], [-1.0, 0.0]]), up, np.array([1.0, 0.0]))[0] == "infeasible"

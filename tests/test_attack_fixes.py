@@ -300,3 +300,19 @@ def test_daqp_solve_checks_its_layout():
         st, x, lam, _ = daqp_solve(*args)
         assert st == "optimal" and x.tolist() == ref[1].tolist() and lam.tolist() == ref[2].tolist()
     assert daqp_solve(I2, np.zeros(2), np.array([[1.0, 0.0], [-1.0, 0.0]]), up, np.array([1.0, 0.0]))[0] == "infeasible"
+
+
+def test_run_dcbf_mpc_refuses_contradictory_arguments():
+    """solver='rt' (or 'sqp') with fast=False silently ran the slow IPOPT path; fast='no' counted as True."""
+    from cbfkit.mpc.dcbf import run_dcbf_mpc
+    from cbfkit.papers.lian2024.scenario import CASE1
+
+    for solver in ("rt", "sqp"):
+        with pytest.raises(CbfkitError, match=rf"solver='{solver}' needs fast=True .* got fast=False"):
+            run_dcbf_mpc(CASE1, fast=False, solver=solver)
+    with pytest.raises(CbfkitError, match="fast must be True or False, got 'no'"):
+        run_dcbf_mpc(CASE1, fast="no")
+    with pytest.raises(CbfkitError, match="warm_start must be True or False, got 1"):
+        run_dcbf_mpc(CASE1, warm_start=1)
+    with pytest.raises(CbfkitError, match="solver must be one of"):
+        run_dcbf_mpc(CASE1, solver="osqp")

@@ -87,7 +87,20 @@ def barrier_value(p, c, rsum, barrier: str = "squared"):
 
 
 # ----------------------------------------------------------------------------- problem
-def _check(N, gamma, barrier, terminal="none"):
+def _check(N, gamma, barrier, terminal="none", *, fast: bool = True, warm_start: bool = True,
+           solver: str = "ipopt"):
+    """:func:`run_dcbf_mpc`'s arguments checked (a :class:`CbfkitError` naming the argument):
+    returns ``(N, gamma)``. ``solver`` chooses the fast path's solver, so a solver other than
+    ``"ipopt"`` with ``fast=False`` (the slow path, a new IPOPT solver each step) is refused."""
+    for name, flag in (("fast", fast), ("warm_start", warm_start)):
+        if not isinstance(flag, (bool, np.bool_)):
+            raise CbfkitError(f"{name} must be True or False, got {flag!r}")
+    if solver not in SOLVERS:
+        raise CbfkitError(f"solver must be one of {SOLVERS}, got {solver!r}")
+    if not fast and solver != "ipopt":
+        raise CbfkitError(f"solver={solver!r} needs fast=True (the solver is chosen for the fast path; "
+                          f"fast=False builds a new IPOPT solver each step), got fast=False: "
+                          f"pass fast=True, or solver='ipopt' for the slow path")
     N = check_int("N (prediction horizon)", N, 1)
     try:
         gamma = check_interval("gamma (DCBF decay rate)", gamma, 0.0, 1.0, lo_open=True)
@@ -659,7 +672,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     fast : build one parametric solver (cached) instead of a new one each step
     warm_start : initial guess = previous solution shifted (else zeros, as paper B)
     max_steps : int  stop with status ``"max_steps"`` after this many solves
-    solver : fast path only: ``"ipopt"`` (default) or ``"sqp"`` (CasADi ``sqpmethod`` + qpOASES,
+    solver : fast path only (with ``fast=False`` only ``"ipopt"``, else a CbfkitError): ``"ipopt"`` (default) or ``"sqp"`` (CasADi ``sqpmethod`` + qpOASES,
         convexified Hessian; a step where it does not converge is re-solved by IPOPT, which then
         decides the status; the run's ``message`` counts these fallbacks) or ``"rt"`` (the real-time
         path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
@@ -695,7 +708,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     infeasible by that much; ``message`` counts these steps.
     """
     check_disk_scene(scn)
-    N, gamma = _check(N, gamma, barrier, terminal)
+    N, gamma = _check(N, gamma, barrier, terminal, fast=fast, warm_start=warm_start, solver=solver)
     max_steps = check_int("max_steps", max_steps, 1)
     A, B = _plant(scn.dt)
     radii = obstacle_radii(scn)
@@ -711,8 +724,6 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
                           "it must be outside")
     built = None
     build_ms = 0.0
-    if solver not in SOLVERS:
-        raise CbfkitError(f"solver must be one of {SOLVERS}, got {solver!r}")
     sqp = rt = None
     fallbacks = 0
     retries = 0          # failed solves that a retry (cold start, SQP) solved

@@ -1360,7 +1360,10 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     u_ref = as_array("u_ref", u_ref, (None,))
     m = u_ref.size
     A = as_array("A", A)                                      # a ragged A: named, not numpy's error
-    A = as_array("A", np.atleast_2d(A) if A.size else np.zeros((0, m)), (None, m))
+    A = np.atleast_2d(A) if A.size else np.zeros((0, m))
+    if A.ndim != 2 or A.shape[1] != m:
+        raise CbfkitError(f"A must have shape (k, {m}) for u_ref of shape ({m},) (one column per input), "
+                          f"got {A.shape}")
     b = as_array("b", np.atleast_1d(as_array("b", b)), (A.shape[0],))
     u_min, u_max = (_as_bound(name, v, m) for name, v in (("u_min", u_min), ("u_max", u_max)))
     if u_min is not None and u_max is not None and np.any(u_min > u_max):

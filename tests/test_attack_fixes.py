@@ -316,3 +316,12 @@ def test_run_dcbf_mpc_refuses_contradictory_arguments():
         run_dcbf_mpc(CASE1, warm_start=1)
     with pytest.raises(CbfkitError, match="solver must be one of"):
         run_dcbf_mpc(CASE1, solver="osqp")
+
+
+def test_messages_name_the_callers_argument():
+    """attack item 9: filt(x, u_ref of shape (3,)) said 'A must have shape (any, 3), got (1, 2)'."""
+    filt = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)])
+    with pytest.raises(CbfkitError, match=r"A must have shape \(k, 3\) for u_ref of shape \(3,\)"):
+        filt(np.zeros(2), np.zeros(3))
+    with pytest.raises(CbfkitError, match=r"u_ref must have shape \(2,\)"):
+        filt._validated_call(np.zeros(2), np.zeros(3))

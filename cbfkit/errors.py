@@ -88,7 +88,7 @@ def as_array(name: str, value, shape: Sequence[int | None] | None = None) -> np.
     if shape is not None:
         ok = a.ndim == len(shape) and all(s is None or s == d for s, d in zip(shape, a.shape))
         if not ok:
-            want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+            want = "(" + ", ".join("any" if s is None else str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
             raise CbfkitError(f"{name} must have shape {want}, got {a.shape}")
     if not np.all(np.isfinite(a)):
         raise CbfkitError(f"{name} must be finite (no NaN or inf), got {a!r}")

@@ -325,3 +325,23 @@ def test_messages_name_the_callers_argument():
         filt(np.zeros(2), np.zeros(3))
     with pytest.raises(CbfkitError, match=r"u_ref must have shape \(2,\)"):
         filt._validated_call(np.zeros(2), np.zeros(3))
+
+
+def test_validated_call_is_the_slow_path_of_call():
+    """SafetyFilter._validated_call returns what __call__'s checked path returns (the same bits) for
+    finite rows, so __call__ can hand that path to it; an overflow at a huge state is a status."""
+    di = double_integrator()
+    filters = [make_safety_filter(di, [_speed_barrier(), disk((2.0, 0.0), 0.5, relative_degree=2)], 1.5,
+                                  u_min=-2.0, u_max=2.0),
+               make_safety_filter(di, [_speed_barrier()], 1.0, method="cvxpy")]
+    rng = np.random.default_rng(5)
+    for filt in filters:
+        assert filt._plan is None                         # __call__ takes the checked path
+        for _ in range(8):
+            x, u = rng.uniform(-1, 1, 4) * [3, 3, 0.9, 0.3], rng.normal(size=2) * 2
+            (r1, h1), (r2, h2) = filt(x, u), filt._validated_call(x, u)
+            assert r1.status == r2.status and h1.tolist() == h2.tolist()
+            assert (r1.u is None and r2.u is None) or r1.u.tolist() == r2.u.tolist()
+    si_filt = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)])
+    res, _ = si_filt._validated_call(np.array([1e160, 0.0]), np.zeros(2))
+    assert res.status == "solver_error" and res.u is None

@@ -333,7 +333,7 @@ def test_validated_call_is_the_slow_path_of_call():
     di = double_integrator()
     filters = [make_safety_filter(di, [_speed_barrier(), disk((2.0, 0.0), 0.5, relative_degree=2)], 1.5,
                                   u_min=-2.0, u_max=2.0),
-               make_safety_filter(di, [_speed_barrier()], 1.0, method="cvxpy")]
+               make_safety_filter(di, [_speed_barrier()], 1.0, method="enumerate")]
     rng = np.random.default_rng(5)
     for filt in filters:
         assert filt._plan is None                         # __call__ takes the checked path

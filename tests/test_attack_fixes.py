@@ -130,7 +130,8 @@ def _speed_barrier(value=None, grad=None):
 
 @pytest.mark.parametrize("bar,kw,match", [
     # each built a filter whose first call raised a numpy ValueError / TypeError
-    (_pos_barrier(lie2=lambda x: (1.0, 2.0, np.zeros(3))), {}, r"barriers\[0\]\.lie2 \(its L_g L_f h\).*\(2,\), got shape \(3,\)"),
+    (_pos_barrier(lie2=lambda x: (1.0, 2.0, np.zeros(3))), {},
+     r"barriers\[0\]\.lie2 \(its L_g L_f h\).*\(2,\), got shape \(3,\)"),
     (_pos_barrier(lie2=lambda x: (1.0, 2.0)), {}, r"barriers\[0\]\.lie2 must return the 3-tuple"),
     (_pos_barrier(lie2=lambda x: np.zeros(3)), {}, r"barriers\[0\]\.lie2 must return the 3-tuple"),
     (_pos_barrier(hess=lambda x: np.eye(3)), {}, r"barriers\[0\]\.hess .*\(4, 4\), got shape \(3, 3\)"),

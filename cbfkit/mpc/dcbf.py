@@ -669,10 +669,11 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     barrier : ``"squared"`` (m^2, paper B's h) or ``"distance"`` (m)
     terminal : ``"none"`` (paper B's problem) or ``"stop"`` (add ``v(X_N) = 0``: the robot must be
         able to stop inside the horizon; this makes the MPC recursively feasible for static obstacles)
-    fast : build one parametric solver (cached) instead of a new one each step
+    fast : build one parametric solver (cached) instead of a new one each step (``False``: a new
+        IPOPT solver each step; ``solver`` must then be ``"ipopt"``, else a CbfkitError)
     warm_start : initial guess = previous solution shifted (else zeros, as paper B)
     max_steps : int  stop with status ``"max_steps"`` after this many solves
-    solver : fast path only (with ``fast=False`` only ``"ipopt"``, else a CbfkitError): ``"ipopt"`` (default) or ``"sqp"`` (CasADi ``sqpmethod`` + qpOASES,
+    solver : fast path only: ``"ipopt"`` (default) or ``"sqp"`` (CasADi ``sqpmethod`` + qpOASES,
         convexified Hessian; a step where it does not converge is re-solved by IPOPT, which then
         decides the status; the run's ``message`` counts these fallbacks) or ``"rt"`` (the real-time
         path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
@@ -724,6 +725,8 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
                           "it must be outside")
     built = None
     build_ms = 0.0
+    if solver not in SOLVERS:
+        raise CbfkitError(f"solver must be one of {SOLVERS}, got {solver!r}")
     sqp = rt = None
     fallbacks = 0
     retries = 0          # failed solves that a retry (cold start, SQP) solved

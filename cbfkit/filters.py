@@ -45,7 +45,8 @@ class SafetyFilter:
     """A CBF-QP safety filter for any :class:`cbfkit.barriers.Barrier`: barriers on a position
     output ``p = pi(x)`` or on the full state, of relative degree 1 or 2.
 
-    Built by :func:`make_safety_filter`; call it as ``filt(x, u_ref) -> (FilterResult, h)``
+    Built by :func:`make_safety_filter` (built directly or by ``dataclasses.replace`` it runs
+    the same checks); call it as ``filt(x, u_ref) -> (FilterResult, h)``
     where ``h`` is the ``(k,)`` vector of barrier values at ``x``, or over many states with
     :meth:`batch`. Row ``j`` is ``L_f h_j + L_g h_j u >= -alpha(h_j)`` for a barrier of
     relative degree 1 and, for relative degree 2 (``L_g h_j = 0``), the high-order CBF row
@@ -615,7 +616,8 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     system : :class:`cbfkit.dynamics.ControlAffine`
     barriers : sequence of :class:`cbfkit.barriers.Barrier` (e.g. :func:`~cbfkit.barriers.disk`,
         already inflated, or :class:`~cbfkit.barriers.FunctionBarrier`); each is checked against
-        ``system`` here (a declared relative degree the system does not have is an error)
+        ``system`` here, at probe states (a declared relative degree the system does not have is
+        an error, and so is a method returning the wrong shape or type, or one finite at no probe)
     alpha : float or callable  class-K function of the last row (a float means
         ``alpha(h) = alpha * h``, 1/s): applied to ``h`` (relative degree 1) or ``psi_1``
     alpha1 : float > 0  gain (1/s) of ``psi_1 = L_f h + alpha1 h`` for relative degree 2

@@ -207,18 +207,17 @@ class SafetyFilter:
                     if r is not None:
                         return r, _array(h)
                 m, lo, hi = len(ul), plan[2], plan[3]
-                if math.isfinite(sum(b) + sum([sum(a) for a in A])):
-                    if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
-                        return _closed_or_general(ul, A, b, self.method), _array(h)
-                    if self.method in ("auto", "daqp") and (lo is None or hi is None
-                                                            or all(x <= y for x, y in zip(lo, hi))):
-                        r = _daqp_m2(ul[0], ul[1], A, b, lo, hi, self.method == "auto") if m == 2 else None
-                        return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
+                if not math.isfinite(sum(b) + sum([sum(a) for a in A])):
+                    return self._validated_call(x, u_ref)          # rows not finite: reported
+                if len(A) <= 2 and lo is None and hi is None and self.method in ("auto", "closed_form"):
+                    return _closed_or_general(ul, A, b, self.method), _array(h)
+                if self.method in ("auto", "daqp") and (lo is None or hi is None
+                                                        or all(x <= y for x, y in zip(lo, hi))):
+                    r = _daqp_m2(ul[0], ul[1], A, b, lo, hi, self.method == "auto") if m == 2 else None
+                    return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
                 return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)
-        x = self.system.check_state(x)
-        A, b, h = self.rows(x)
-        return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
+        return self._validated_call(x, u_ref)
 
     def _validated_call(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
         """The checked path of :meth:`__call__` (what it does when the float path declines):

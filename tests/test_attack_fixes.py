@@ -322,10 +322,14 @@ def test_run_dcbf_mpc_refuses_contradictory_arguments():
 def test_messages_name_the_callers_argument():
     """attack item 9: filt(x, u_ref of shape (3,)) said 'A must have shape (any, 3), got (1, 2)'."""
     filt = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)])
-    with pytest.raises(CbfkitError, match=r"A must have shape \(k, 3\) for u_ref of shape \(3,\)"):
+    with pytest.raises(CbfkitError, match=r"u_ref must have shape \(2,\)"):
         filt(np.zeros(2), np.zeros(3))
     with pytest.raises(CbfkitError, match=r"u_ref must have shape \(2,\)"):
         filt._validated_call(np.zeros(2), np.zeros(3))
+    from cbfkit.qp import cbf_qp
+
+    with pytest.raises(CbfkitError, match=r"A must have shape \(k, 3\) for u_ref of shape \(3,\)"):
+        cbf_qp(np.zeros(3), np.zeros((1, 2)), np.zeros(1))
 
 
 def test_validated_call_is_the_slow_path_of_call():
@@ -346,3 +350,21 @@ def test_validated_call_is_the_slow_path_of_call():
     si_filt = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)])
     res, _ = si_filt._validated_call(np.array([1e160, 0.0]), np.zeros(2))
     assert res.status == "solver_error" and res.u is None
+
+
+def test_call_reports_rows_that_are_not_finite_as_a_status():
+    """__call__ hands rows that are not finite at x to _validated_call: an overflow at a huge
+    state (the float path) and a barrier that is NaN there (the checked path) come back as
+    'solver_error' with u = None. Before, the first raised 'b must be finite' (an argument the
+    caller never passed) and the second 'A must be finite'."""
+    si_filt = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)])
+    res, h = si_filt(np.array([1e160, 0.0]), np.zeros(2))
+    assert res.status == "solver_error" and res.u is None and not res.ok
+    from cbfkit.barriers import FunctionBarrier
+
+    nan_far = FunctionBarrier(lambda p: float(p @ p - 1.0) if p[0] < 5 else float("nan"),
+                              lambda p: 2.0 * p if p[0] < 5 else np.full(2, np.nan), output="position")
+    filt = make_safety_filter(single_integrator(), [nan_far])
+    res, _ = filt(np.array([6.0, 0.0]), np.zeros(2))
+    assert res.status == "solver_error" and res.u is None
+    assert filt(np.array([2.0, 0.0]), np.zeros(2))[0].ok

@@ -563,16 +563,6 @@ def _working_set(sense: np.ndarray, lam: np.ndarray) -> np.ndarray:
     return ws
 
 
-@lru_cache(maxsize=8)
-def _syevr_lwork(n: int) -> int:
-    """The workspace ``scipy.linalg.eigh`` gives ``dsyevr`` for an ``n x n`` matrix (its
-    blocking, hence its bits)."""
-    from scipy.linalg.lapack import dsyevr_lwork
-
-    lwork, _liwork, info = dsyevr_lwork(n)
-    return int(lwork) if info == 0 else 26 * n
-
-
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:
     """``H + sigma (J_act' J_act + diag(at_bound))`` for the smallest ``sigma`` in a short
     ladder that makes it positive definite (eigenvalue clipping if none does), and whether
@@ -582,11 +572,15 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
     On the rows active in the previous QP (held as equalities by the linearisation) the added
     term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
     kept; the exact Lagrangian Hessian is often indefinite off that null space. The clipping
-    uses LAPACK's ``dsyevr`` (what ``scipy.linalg.eigh`` calls, without its 20 us of argument
-    checks): numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker thread at N = 20
-    (40 x 40), which then spins for about 50 ms of CPU (measured).
+    uses LAPACK's ``dsyev`` (the QR algorithm) through scipy, without scipy's argument checks:
+    numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker thread at N = 20 (40 x 40),
+    which then spins for about 50 ms of CPU, and ``dsyevr`` (what ``scipy.linalg.eigh`` calls)
+    took 0.6-1.2 ms of CPU on the N = 20 row's clipped Hessians against 0.1-0.16 ms for
+    ``dsyev`` (measured; the same decomposition to round-off). Only the clipped eigenpairs are
+    added back (``H + V_c (floor - ev_c) V_c'``), so no 40 x 40 x 40 product wakes OpenBLAS's
+    threads either.
     """
-    from scipy.linalg.lapack import dpotrf, dsyevr   # dpotrf: a quarter of np.linalg.cholesky's cost
+    from scipy.linalg.lapack import dpotrf, dsyev    # dpotrf: a quarter of np.linalg.cholesky's cost
 
     if dpotrf(H, lower=1, clean=0)[1] == 0:         # info 0: positive definite (sigma = 0)
         return H, True
@@ -598,10 +592,14 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
         Hs = H + (sigma * scale) * K
         if dpotrf(Hs, lower=1, clean=0)[1] == 0:
             return Hs, True
-    ev, V, _, _, info = dsyevr(H, compute_v=1, lower=1, lwork=_syevr_lwork(len(H)))
+    ev, V, info = dsyev(H, compute_v=1, lower=1)
     if info != 0:
-        raise np.linalg.LinAlgError(f"dsyevr info {info}")
-    return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T, False
+        raise np.linalg.LinAlgError(f"dsyev info {info}")
+    # V max(ev, floor) V' = H + V_c (floor - ev_c) V_c' over the clipped eigenpairs alone (a
+    # few): a 40 x k product instead of a 40 x 40 x 40 one, which wakes OpenBLAS's threads
+    lift = np.maximum(ev, 1e-6 * float(ev.max())) - ev
+    Vc = V[:, lift > 0.0]
+    return H + (Vc * lift[lift > 0.0]) @ Vc.T, False
 
 
 @lru_cache(maxsize=8)

@@ -373,12 +373,13 @@ class _Condensed:
         if M2d is None and self.barrier == "squared":
             M2d = self._M2d[gamma] = (self.M2[1:] - (1.0 - gamma) * self.M2[:-1]).reshape(N, nu * nu)
         it = 0
+        rows = None          # _rows at the current U (c, J in Jm, D, s) when already evaluated
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
             H0, dH0 = self.H0[pf], self.dH0[pf]
             prev = np.inf
             for k_phase in range(_RT_MAX_ITER):
                 it += 1
-                c, _, D, s = self._rows(U, X0, C, rs, gamma, out=Jm)
+                c, _, D, s = rows if rows is not None else self._rows(U, X0, C, rs, gamma, out=Jm)
                 lb[nu:nu + m] = Jm @ U - c.ravel()
                 if self.Eq is not None:
                     beq = self.Eq @ U - (self.Eq @ U + veq)
@@ -411,6 +412,7 @@ class _Condensed:
                 ws = _working_set(self.sense, info["lam"])      # the next QP starts from this one's
                 step = float(abs(Un - U).max())
                 U = Un
+                rows = None
                 # With no multiplier before or after, this QP was the exact problem with the
                 # rows dropped (cost Hessian, the damping decoupled or constant on the
                 # equalities): if its solution satisfies the rows it is a KKT point, and the
@@ -425,10 +427,13 @@ class _Condensed:
                 # (case I, gamma 0.2), while here the clipping keeps a ~1e-8 drift going for
                 # all the remaining iterations (a first-order KKT point, as IPOPT accepts).
                 stalled = pf == _RT_PROX_PHASES[-1] and k_phase >= 2 and step <= _RT_STALL * prev
-                if step <= _RT_TOL or (exact_qp and not lam.any()) or (
-                        step <= _RT_KKT_STEP and (second_order or stalled)
-                        and self._stationary(U, info["lam"], X0, C, rs, gamma, g0)):
-                    c = self._rows(U, X0, C, rs, gamma)[0]
+                done = step <= _RT_TOL or (exact_qp and not lam.any())
+                if done or (step <= _RT_KKT_STEP and (second_order or stalled)):
+                    # the rows at the new U, once: for the tests here and the next iteration's QP
+                    rows = self._rows(U, X0, C, rs, gamma, out=Jm)
+                    done = done or self._stationary(U, info["lam"], Jm, g0)
+                if done:
+                    c = rows[0]
                     viol = float(np.max(-c, initial=0.0))
                     if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
                         if step > _RT_TOL:                       # a row the linearisation missed
@@ -443,13 +448,13 @@ class _Condensed:
                 prev = step
         return None, self._failed(it, "sqp did not converge", X0, x0, C, rs, gamma)
 
-    def _stationary(self, U, lam_qp, X0, C, rs, gamma, g0) -> bool:
+    def _stationary(self, U, lam_qp, J, g0) -> bool:
         """Whether ``U`` with the QP's multipliers ``lam_qp`` (DAQP's sign convention: inputs,
         rows, equalities) satisfies the stationarity of the unmodified problem to
-        ``_RT_KKT_RTOL * (1 + max|grad f|)``: ``grad f(U) + [I; J(U); E]' lam = 0``."""
+        ``_RT_KKT_RTOL * (1 + max|grad f|)``: ``grad f(U) + [I; J(U); E]' lam = 0`` (``J``
+        the rows' Jacobian at ``U``, ``(n_obs * N, 2N)``)."""
         nu, m = 2 * self.N, self.n_obs * self.N
         grad = self.Hf @ U + g0
-        J = self._rows(U, X0, C, rs, gamma)[1].reshape(m, nu)
         r = grad + lam_qp[:nu] + J.T @ lam_qp[nu:nu + m]
         if self.Eq is not None:
             r += self.Eq.T @ lam_qp[nu + m:]

@@ -318,6 +318,9 @@ class _Condensed:
         self.sense = np.zeros(nu + n_obs * N + (2 if self.Eq is not None else 0), np.int32)
         self.sense[nu + n_obs * N:] = 5                              # the equalities v(X_N) = 0
         self.ub = np.concatenate([np.full(nu, self.u_max), np.full(len(self.sense) - nu, 1e30)])
+        self.free = self.sense == 0                                  # DAQP's inequalities
+        self.u_bound = self.u_max * (1.0 - 1e-12)                    # an input at its bound
+        self.Wd = np.einsum("kaa->ka", W).copy()                     # W_k = diag(Wd_k): Q, H diagonal
         self.H0 = {pf: self.Hf + pf * self.prox for pf in _RT_PROX_PHASES}   # positive definite
         self.dH0 = {pf: -pf * self.prox for pf in _RT_PROX_PHASES}            # Hf - H0
         self._M2d: dict = {}                                          # per gamma, see solve
@@ -344,7 +347,7 @@ class _Condensed:
     def _cost(self, X, U):
         """Paper B's objective."""
         e = X[:self.N] - self.xg
-        return float(np.einsum("ka,kab,kb->", e, self.W, e) + U @ (self.Rb @ U))
+        return float(np.sum(self.Wd * e * e) + U @ (self.Rb @ U))
 
     def solve(self, w0, x0, C, rs, gamma):
         """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
@@ -354,10 +357,9 @@ class _Condensed:
         m = n_obs * N
         U = np.minimum(np.maximum(np.asarray(w0[4 * (N + 1):], float), -self.u_max), self.u_max)
         lam = np.zeros(m)
-        at = np.zeros(len(self.sense))                          # the guess's inputs at a bound
-        at[:nu][U >= self.u_max] = 1.0
-        at[:nu][U <= -self.u_max] = -1.0
-        ws = _working_set(self.sense, at)
+        ws = self.sense.copy()                                  # DAQP warm start (_working_set):
+        ws[:nu][U >= self.u_max] = 1                            # the guess's inputs at a bound
+        ws[:nu][U <= -self.u_max] = 3
         X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
         g0 = self.Gg @ (X0[:N] - self.xg).ravel()               # cost gradient at U = 0
         lb = np.empty(len(self.sense))
@@ -401,15 +403,14 @@ class _Condensed:
                     # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
                     # the rows held active: the (DCBF) rows with a multiplier and v(X_N) = 0
                     act = A[np.concatenate([lam > 0, eq_rows])] if self.Eq is not None else Jm[lam > 0]
-                    Hq, second_order = _convexified(HL, act, np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                    Hq, second_order = _convexified(HL, act, np.abs(U) >= self.u_bound)
                     st, Un, lam_qp, msg = daqp_solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, ws, check=False)
                 else:                                            # the cost's Hessian: positive definite
                     st, Un, lam_qp, msg = daqp_solve(H0, dH0 @ U + g0, A, ub, lb, ws, check=False)
                 if st != OPTIMAL:
                     return None, self._failed(it, msg, X0, x0, C, rs, gamma)
-                info = {"lam": lam_qp}
-                lam = np.maximum(-info["lam"][nu:nu + m], 0.0)
-                ws = _working_set(self.sense, info["lam"])      # the next QP starts from this one's
+                lam = np.maximum(-lam_qp[nu:nu + m], 0.0)
+                ws = _working_set(self.sense, lam_qp, self.free)  # the next QP starts from this one's
                 step = float(abs(Un - U).max())
                 U = Un
                 rows = None
@@ -431,7 +432,7 @@ class _Condensed:
                 if done or (step <= _RT_KKT_STEP and (second_order or stalled)):
                     # the rows at the new U, once: for the tests here and the next iteration's QP
                     rows = self._rows(U, X0, C, rs, gamma, out=Jm)
-                    done = done or self._stationary(U, info["lam"], Jm, g0)
+                    done = done or self._stationary(U, lam_qp, Jm, g0)
                 if done:
                     c = rows[0]
                     viol = float(np.max(-c, initial=0.0))
@@ -554,18 +555,16 @@ def _row_max(D: np.ndarray, G: np.ndarray, beta: float) -> np.ndarray:
     return edge.max(-1).sum(-1)
 
 
-def _working_set(sense: np.ndarray, lam: np.ndarray) -> np.ndarray:
+def _working_set(sense: np.ndarray, lam: np.ndarray, free: np.ndarray | None = None) -> np.ndarray:
     """DAQP's ``sense`` with a warm start: each inequality (``sense`` 0) with ``lam > 0`` marked
     active at its upper bound (1), with ``lam < 0`` at its lower bound (1 + 2), the rest as
     given. DAQP then begins from that working set instead of an empty one: from the previous
     SQP iteration's active set (or, first, the inputs at their bounds) a QP with 34 of 40
     inputs at a bound (N = 20) takes a few active-set iterations instead of 36 (2.3x less DAQP
     time on the N = 20 row); the QP and its solution are the same (to DAQP's tolerances)."""
-    ws = sense.copy()
-    free = sense == 0
-    ws[free & (lam > 0.0)] = 1
-    ws[free & (lam < 0.0)] = 3
-    return ws
+    if free is None:
+        free = sense == 0
+    return np.where(free, (lam > 0.0) + 3 * (lam < 0.0), sense).astype(sense.dtype)
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:

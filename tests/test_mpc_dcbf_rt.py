@@ -254,3 +254,44 @@ def test_rt_benchmark_rows_solve_every_step_without_ipopt(case, N, gamma, termin
     m = re.search(r"(\d+) step\(s\) re-solved by IPOPT", rt.message)
     assert (int(m.group(1)) if m else 0) in (0, 1, 2)
     assert not rt.message.startswith("IPOPT returned")
+
+
+def test_rt_kkt_acceptance_is_a_fixed_point():
+    """A step the SQP accepts by its least-squares KKT test (``_Condensed._kkt``: before the
+    step size falls to ``_RT_KKT_STEP``) is a KKT point of the problem: the convex QP linearised
+    there has the zero step as its solution, so re-solving from the accepted inputs returns them
+    (to 1e-7 m/s^2); and ``_kkt`` rejects the same point with one input pushed off its bound."""
+    from cbfkit.mpc import dcbf as M
+
+    calls, accepted = [], []
+    orig_solve, orig_kkt = M._Condensed.solve, M._Condensed._kkt
+
+    def kkt(self, U, lam_qp, J, c, g0):
+        ok = orig_kkt(self, U, lam_qp, J, c, g0)
+        if ok:
+            accepted.append((U.copy(), lam_qp.copy(), J.copy(), c.copy(), g0.copy()))
+        return ok
+
+    def solve(self, w0, x0, C, rs, gamma):
+        n = len(accepted)
+        sol, st = orig_solve(self, w0, x0, C, rs, gamma)
+        if len(accepted) > n and st["success"]:
+            calls.append((self, x0.copy(), C.copy(), rs, gamma, sol["x"].copy()))
+        return sol, st
+
+    M._Condensed._kkt, M._Condensed.solve = kkt, solve
+    try:
+        run_dcbf_mpc(CASE2, 20, 0.5, solver="rt")
+    finally:
+        M._Condensed._kkt, M._Condensed.solve = orig_kkt, orig_solve
+    assert len(calls) >= 5
+    for self, x0, C, rs, gamma, w in calls:
+        sol, st = self.solve(w, x0, C, rs, gamma)
+        nU = 2 * self.N
+        assert st["success"] and np.abs(sol["x"][-nU:] - w[-nU:]).max() < 1e-7
+    self = calls[0][0]
+    U, lam_qp, J, c, g0 = accepted[-1]
+    i = int(np.flatnonzero(lam_qp[:len(U)] != 0.0)[0])             # an input held at a bound
+    V = U.copy()
+    V[i] *= 0.5
+    assert not orig_kkt(self, V, lam_qp, J, c, g0)

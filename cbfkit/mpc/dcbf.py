@@ -242,6 +242,7 @@ _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal we
 _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
 _RT_KKT_STEP = 1e-6      # below this step, a point that is stationary to _RT_KKT_RTOL is accepted
 _RT_KKT_RTOL = 1e-9
+_RT_KKT_GATE = 1e-3      # below this step, a KKT point to _RT_KKT_RTOL with multipliers fitted at it is accepted
 _RT_CREEP = 0.9         # a phase whose steps shrink by less than this factor hands over early
 _RT_STALL = 1.5         # last phase: steps growing by less than this factor are a stall, not an escape
 _RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
@@ -275,7 +276,13 @@ class _Condensed:
     ``_RT_KKT_STEP`` is accepted if the point is stationary to ``_RT_KKT_RTOL`` with the QP's
     multipliers and either the Lagrangian Hessian needed no eigenvalue clipping (the last
     phase's creep along a flat direction) or, in the last phase, the steps have stalled (grow
-    by less than ``_RT_STALL`` per iteration; a saddle being left grows ~3x). Each QP starts
+    by less than ``_RT_STALL`` per iteration; a saddle being left grows ~3x). A step below
+    ``_RT_KKT_GATE`` (under the same second-order or stall condition) is also accepted when
+    :meth:`_kkt` finds the point a KKT point on the QP's active set with multipliers fitted at
+    the point itself (the QP's multipliers belong to the previous linearisation, which leaves
+    an O(step) residual): stationarity to ``_RT_KKT_RTOL``, the held rows active, the
+    multipliers of the right signs; this saves the confirming iteration of most steps (N = 20:
+    181 -> 162 SQP iterations). Each QP starts
     DAQP from the previous one's active set (:func:`_working_set`), which saves most of its
     active-set iterations when many inputs sit at a bound. A step whose QP fails or that does
     not converge is reported unsuccessful (the caller re-solves it with IPOPT), unless
@@ -429,10 +436,11 @@ class _Condensed:
                 # all the remaining iterations (a first-order KKT point, as IPOPT accepts).
                 stalled = pf == _RT_PROX_PHASES[-1] and k_phase >= 2 and step <= _RT_STALL * prev
                 done = step <= _RT_TOL or (exact_qp and not lam.any())
-                if done or (step <= _RT_KKT_STEP and (second_order or stalled)):
+                if done or (step <= _RT_KKT_GATE and (second_order or stalled)):
                     # the rows at the new U, once: for the tests here and the next iteration's QP
                     rows = self._rows(U, X0, C, rs, gamma, out=Jm)
-                    done = done or self._stationary(U, lam_qp, Jm, g0)
+                    done = done or (step <= _RT_KKT_STEP and self._stationary(U, lam_qp, Jm, g0)) \
+                        or self._kkt(U, lam_qp, Jm, rows[0], g0)
                 if done:
                     c = rows[0]
                     viol = float(np.max(-c, initial=0.0))
@@ -460,6 +468,45 @@ class _Condensed:
         if self.Eq is not None:
             r += self.Eq.T @ lam_qp[nu + m:]
         return float(abs(r).max()) <= _RT_KKT_RTOL * (1.0 + float(abs(grad).max()))
+
+    def _kkt(self, U, lam_qp, J, c, g0) -> bool:
+        """Whether ``U`` is a KKT point of the unmodified problem on the QP's active set, with
+        multipliers fitted at ``U`` itself (least squares) rather than the QP's, which belong
+        to the previous iterate's linearisation: every (DCBF) row the QP held active is active
+        at ``U`` (``|c_j| <= 1e-9 (1 + max|c|)``, the feasibility tolerance), its multiplier is
+        >= 0, every input the QP held at a bound is at it with a multiplier of the bound's
+        sign, and the stationarity residual on the free inputs is <= ``_RT_KKT_RTOL * (1 +
+        max|grad f|)`` (the meaning of :meth:`_stationary`'s test). ``J`` ``(n_obs * N, 2N)``
+        and ``c`` are the rows' Jacobian and values at ``U``; the caller checks feasibility."""
+        nu, m = 2 * self.N, self.n_obs * self.N
+        grad = self.Hf @ U + g0
+        act = lam_qp[nu:nu + m] != 0.0                  # DAQP: < 0 at the rows' lower bound
+        cv = c.ravel()
+        if np.any(np.abs(cv[act]) > 1e-9 * (1.0 + float(np.max(np.abs(cv), initial=0.0)))):
+            return False
+        G = J[act] if self.Eq is None else np.vstack([J[act], self.Eq])
+        at = lam_qp[:nu] != 0.0                          # inputs held at a bound
+        fr = ~at
+        mu = np.zeros(G.shape[0])
+        if G.shape[0] and fr.any():                      # least squares by the normal equations
+            Gf = G[:, fr]
+            Mf, rhs = Gf @ Gf.T, -(Gf @ grad[fr])
+            if len(Mf) == 1:
+                if not Mf[0, 0] > 0.0:
+                    return False
+                mu = rhs / Mf[0, 0]
+            else:
+                try:
+                    mu = np.linalg.solve(Mf, rhs)
+                except np.linalg.LinAlgError:            # dependent active rows: not decided here
+                    return False
+        if np.any(mu[:int(act.sum())] > 0.0):            # DAQP's sign: <= 0 at a lower bound
+            return False
+        r = grad + G.T @ mu
+        if float(np.max(np.abs(r[fr]), initial=0.0)) > _RT_KKT_RTOL * (1.0 + float(abs(grad).max())):
+            return False
+        Ub, lb_ = U[at], -r[at]                          # the bounds' multipliers, > 0 at u_max
+        return bool(np.all(((Ub >= self.u_bound) & (lb_ >= 0.0)) | ((Ub <= -self.u_bound) & (lb_ <= 0.0))))
 
     def _failed(self, it, why, X0, x0, C, rs, gamma):
         """Stats of a failed SQP: ``certified`` (the caller reports the step infeasible without

@@ -123,8 +123,8 @@ def test_rt_certificate_is_sound_on_solved_steps():
     calls = []
     orig = M._Condensed.solve
 
-    def spy(self, w0, x0, C, rs, gamma):
-        sol, st = orig(self, w0, x0, C, rs, gamma)
+    def spy(self, w0, x0, C, rs, gamma, *active):
+        sol, st = orig(self, w0, x0, C, rs, gamma, *active)
         calls.append((self, x0.copy(), C.copy(), rs, gamma, st))
         return sol, st
 
@@ -272,9 +272,9 @@ def test_rt_kkt_acceptance_is_a_fixed_point():
             accepted.append((U.copy(), lam_qp.copy(), J.copy(), c.copy(), g0.copy()))
         return ok
 
-    def solve(self, w0, x0, C, rs, gamma):
+    def solve(self, w0, x0, C, rs, gamma, *active):
         n = len(accepted)
-        sol, st = orig_solve(self, w0, x0, C, rs, gamma)
+        sol, st = orig_solve(self, w0, x0, C, rs, gamma, *active)
         if len(accepted) > n and st["success"]:
             calls.append((self, x0.copy(), C.copy(), rs, gamma, sol["x"].copy()))
         return sol, st

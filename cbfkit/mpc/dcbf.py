@@ -356,8 +356,12 @@ class _Condensed:
         e = X[:self.N] - self.xg
         return float(np.sum(self.Wd * e * e) + U @ (self.Rb @ U))
 
-    def solve(self, w0, x0, C, rs, gamma):
-        """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
+    def solve(self, w0, x0, C, rs, gamma, active=None):
+        """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's.
+
+        ``active`` (optional, ``(n_obs * N,)`` bool): (DCBF) rows the first QP's DAQP starts
+        from as active (the caller passes the previous step's ``stats["active"]`` shifted by
+        one stage); a warm start of DAQP only, the QP and its solution are the same."""
         from ..qp import OPTIMAL, daqp_solve
 
         N, nu, n_obs = self.N, 2 * self.N, self.n_obs
@@ -367,6 +371,8 @@ class _Condensed:
         ws = self.sense.copy()                                  # DAQP warm start (_working_set):
         ws[:nu][U >= self.u_max] = 1                            # the guess's inputs at a bound
         ws[:nu][U <= -self.u_max] = 3
+        if active is not None:                                  # and the rows active one step ago
+            ws[nu:nu + m][active] = 3
         X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
         g0 = self.Gg @ (X0[:N] - self.xg).ravel()               # cost gradient at U = 0
         lb = np.empty(len(self.sense))
@@ -451,7 +457,8 @@ class _Condensed:
                     X = X0 + (self.Gam2 @ U).reshape(X0.shape)
                     w = np.concatenate([X.ravel(), U])
                     return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
-                                                             "return_status": "Solve_Succeeded"}
+                                                             "return_status": "Solve_Succeeded",
+                                                             "active": lam_qp[nu:nu + m] != 0.0}
                 if pf != _RT_PROX_PHASES[-1] and k_phase >= 2 and step > _RT_CREEP * prev:
                     break                    # creeping (linear rate > _RT_CREEP): on to the next phase
                 prev = step
@@ -778,6 +785,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     xs, us, times, iters, cpu, solves = [x.copy()], [], [], [], [], []
     total_cost, status, message = 0.0, MAX_STEPS, ""
     w0 = np.zeros(4 * (N + 1) + 2 * N)
+    rt_active = None
     for j in range(max_steps):
         C = obstacle_centers(scn, j, N + 1)                      # (n_obs, N+1, 2): m(j+k)
         # the parametric solvers' parameters (the real-time path needs them only if it fails)
@@ -788,7 +796,11 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         if fast:
             stats = {}
             if rt is not None:                                   # real-time path, IPOPT if it fails
-                sol, stats = rt.solve(w0, x, C, radii, gamma)
+                sol, stats = rt.solve(w0, x, C, radii, gamma, rt_active)
+                rt_active = None
+                if stats.get("active") is not None:       # the rows active at the end, one step on
+                    a_ = stats["active"].reshape(n_obs, N)
+                    rt_active = np.concatenate([a_[:, 1:], np.zeros((n_obs, 1), bool)], axis=1).ravel()
                 if not stats["success"] and not stats.get("certified"):
                     fallbacks += 1
             if p is None and not stats.get("success") and not stats.get("certified"):

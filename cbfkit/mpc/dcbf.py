@@ -351,6 +351,13 @@ class _Condensed:
         J = np.subtract(Jh[:, 1:], J, out=J)
         return c, J, D, s
 
+    def _row_values(self, U, X0, C, rs, gamma):
+        """The row values of :meth:`_rows` alone (the same arithmetic), ``(n_obs, N)``."""
+        D = (X0[:, :2] + (self.Gp2 @ U).reshape(self.N + 1, 2)) - C
+        s = np.einsum("jka,jka->jk", D, D)
+        h = s - (rs * rs)[:, None] if self.barrier == "squared" else np.sqrt(s) - rs[:, None]
+        return h[:, 1:] - (1.0 - gamma) * h[:, :-1]
+
     def _cost(self, X, U):
         """Paper B's objective."""
         e = X[:self.N] - self.xg
@@ -442,13 +449,15 @@ class _Condensed:
                 # all the remaining iterations (a first-order KKT point, as IPOPT accepts).
                 stalled = pf == _RT_PROX_PHASES[-1] and k_phase >= 2 and step <= _RT_STALL * prev
                 done = step <= _RT_TOL or (exact_qp and not lam.any())
-                if done or (step <= _RT_KKT_GATE and (second_order or stalled)):
+                if done:                     # the rows' values suffice (feasibility, below)
+                    c = self._row_values(U, X0, C, rs, gamma)
+                elif step <= _RT_KKT_GATE and (second_order or stalled):
                     # the rows at the new U, once: for the tests here and the next iteration's QP
                     rows = self._rows(U, X0, C, rs, gamma, out=Jm)
-                    done = done or (step <= _RT_KKT_STEP and self._stationary(U, lam_qp, Jm, g0)) \
-                        or self._kkt(U, lam_qp, Jm, rows[0], g0)
-                if done:
                     c = rows[0]
+                    done = (step <= _RT_KKT_STEP and self._stationary(U, lam_qp, Jm, g0)) \
+                        or self._kkt(U, lam_qp, Jm, c, g0)
+                if done:
                     viol = float(np.max(-c, initial=0.0))
                     if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
                         if step > _RT_TOL:                       # a row the linearisation missed
@@ -616,9 +625,12 @@ def _working_set(sense: np.ndarray, lam: np.ndarray, free: np.ndarray | None = N
     SQP iteration's active set (or, first, the inputs at their bounds) a QP with 34 of 40
     inputs at a bound (N = 20) takes a few active-set iterations instead of 36 (2.3x less DAQP
     time on the N = 20 row); the QP and its solution are the same (to DAQP's tolerances)."""
+    ws = sense.copy()
     if free is None:
         free = sense == 0
-    return np.where(free, (lam > 0.0) + 3 * (lam < 0.0), sense).astype(sense.dtype)
+    ws[free & (lam > 0.0)] = 1
+    ws[free & (lam < 0.0)] = 3
+    return ws
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -644,7 +656,7 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
         return H, True
     K = J_act.T @ J_act
     K.flat[::len(K) + 1] += at_bound
-    kmax = float(abs(K).max(initial=0.0))
+    kmax = float(K.diagonal().max(initial=0.0))     # K is positive semidefinite: its largest entry
     scale = max(float(abs(H).max()), 1.0) / max(kmax, 1e-300)
     for sigma in ((1.0, 1e2, 1e4) if kmax > 0.0 else ()):          # K = 0: every rung is H
         Hs = H + (sigma * scale) * K

@@ -652,13 +652,18 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
     """
     from scipy.linalg.lapack import dpotrf, dsyev    # dpotrf: a quarter of np.linalg.cholesky's cost
 
-    if dpotrf(H, lower=1, clean=0)[1] == 0:         # info 0: positive definite (sigma = 0)
+    # (a matrix with a diagonal entry <= 0 is not positive definite: no factorisation needed)
+    d = H.diagonal()
+    if d.min() > 0.0 and dpotrf(H, lower=1, clean=0)[1] == 0:     # info 0: positive definite (sigma = 0)
         return H, True
     K = J_act.T @ J_act
     K.flat[::len(K) + 1] += at_bound
-    kmax = float(K.diagonal().max(initial=0.0))     # K is positive semidefinite: its largest entry
+    kd = K.diagonal()
+    kmax = float(kd.max(initial=0.0))               # K is positive semidefinite: its largest entry
     scale = max(float(abs(H).max()), 1.0) / max(kmax, 1e-300)
     for sigma in ((1.0, 1e2, 1e4) if kmax > 0.0 else ()):          # K = 0: every rung is H
+        if (d + (sigma * scale) * kd).min() <= 0.0:
+            continue
         Hs = H + (sigma * scale) * K
         if dpotrf(Hs, lower=1, clean=0)[1] == 0:
             return Hs, True

@@ -255,6 +255,7 @@ _RT_PROX = 1.0           # U_{N-1} carries no cost (paper B's cost): proximal we
 _RT_PROX_PHASES = (1.0, 1e-2)   # factors on _RT_PROX; the second phase continues a drift the first damps
 _RT_KKT_STEP = 1e-6      # below this step, a point that is stationary to _RT_KKT_RTOL is accepted
 _RT_KKT_RTOL = 1e-9
+_RT_KKT_GATE = 1e-3      # below this step, a KKT point to _RT_KKT_RTOL with multipliers fitted at it is accepted
 _RT_CREEP = 0.9         # a phase whose steps shrink by less than this factor hands over early
 _RT_STALL = 1.5         # last phase: steps growing by less than this factor are a stall, not an escape
 _RT_CERT_SLACK = 1e-2   # per (DCBF) row, units of h: IPOPT's acceptable_constr_viol_tol (default)
@@ -288,7 +289,13 @@ class _Condensed:
     ``_RT_KKT_STEP`` is accepted if the point is stationary to ``_RT_KKT_RTOL`` with the QP's
     multipliers and either the Lagrangian Hessian needed no eigenvalue clipping (the last
     phase's creep along a flat direction) or, in the last phase, the steps have stalled (grow
-    by less than ``_RT_STALL`` per iteration; a saddle being left grows ~3x). Each QP starts
+    by less than ``_RT_STALL`` per iteration; a saddle being left grows ~3x). A step below
+    ``_RT_KKT_GATE`` (under the same second-order or stall condition) is also accepted when
+    :meth:`_kkt` finds the point a KKT point on the QP's active set with multipliers fitted at
+    the point itself (the QP's multipliers belong to the previous linearisation, which leaves
+    an O(step) residual): stationarity to ``_RT_KKT_RTOL``, the held rows active, the
+    multipliers of the right signs; this saves the confirming iteration of most steps (N = 20:
+    181 -> 162 SQP iterations). Each QP starts
     DAQP from the previous one's active set (:func:`_working_set`), which saves most of its
     active-set iterations when many inputs sit at a bound. A step whose QP fails or that does
     not converge is reported unsuccessful (the caller re-solves it with IPOPT), unless
@@ -331,6 +338,9 @@ class _Condensed:
         self.sense = np.zeros(nu + n_obs * N + (2 if self.Eq is not None else 0), np.int32)
         self.sense[nu + n_obs * N:] = 5                              # the equalities v(X_N) = 0
         self.ub = np.concatenate([np.full(nu, self.u_max), np.full(len(self.sense) - nu, 1e30)])
+        self.free = self.sense == 0                                  # DAQP's inequalities
+        self.u_bound = self.u_max * (1.0 - 1e-12)                    # an input at its bound
+        self.Wd = np.einsum("kaa->ka", W).copy()                     # W_k = diag(Wd_k): Q, H diagonal
         self.H0 = {pf: self.Hf + pf * self.prox for pf in _RT_PROX_PHASES}   # positive definite
         self.dH0 = {pf: -pf * self.prox for pf in _RT_PROX_PHASES}            # Hf - H0
         self._M2d: dict = {}                                          # per gamma, see solve
@@ -354,23 +364,35 @@ class _Condensed:
         J = np.subtract(Jh[:, 1:], J, out=J)
         return c, J, D, s
 
+    def _row_values(self, U, X0, C, rs, gamma):
+        """The row values of :meth:`_rows` alone (the same arithmetic), ``(n_obs, N)``."""
+        D = (X0[:, :2] + (self.Gp2 @ U).reshape(self.N + 1, 2)) - C
+        s = np.einsum("jka,jka->jk", D, D)
+        h = s - (rs * rs)[:, None] if self.barrier == "squared" else np.sqrt(s) - rs[:, None]
+        return h[:, 1:] - (1.0 - gamma) * h[:, :-1]
+
     def _cost(self, X, U):
         """Paper B's objective."""
         e = X[:self.N] - self.xg
-        return float(np.einsum("ka,kab,kb->", e, self.W, e) + U @ (self.Rb @ U))
+        return float(np.sum(self.Wd * e * e) + U @ (self.Rb @ U))
 
-    def solve(self, w0, x0, C, rs, gamma):
-        """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's."""
+    def solve(self, w0, x0, C, rs, gamma, active=None):
+        """SQP from the guess ``w0 = [X, U]``: ``(sol, stats)`` shaped like casadi's.
+
+        ``active`` (optional, ``(n_obs * N,)`` bool): (DCBF) rows the first QP's DAQP starts
+        from as active (the caller passes the previous step's ``stats["active"]`` shifted by
+        one stage); a warm start of DAQP only, the QP and its solution are the same."""
         from ..qp import OPTIMAL, daqp_solve
 
         N, nu, n_obs = self.N, 2 * self.N, self.n_obs
         m = n_obs * N
         U = np.minimum(np.maximum(np.asarray(w0[4 * (N + 1):], float), -self.u_max), self.u_max)
         lam = np.zeros(m)
-        at = np.zeros(len(self.sense))                          # the guess's inputs at a bound
-        at[:nu][U >= self.u_max] = 1.0
-        at[:nu][U <= -self.u_max] = -1.0
-        ws = _working_set(self.sense, at)
+        ws = self.sense.copy()                                  # DAQP warm start (_working_set):
+        ws[:nu][U >= self.u_max] = 1                            # the guess's inputs at a bound
+        ws[:nu][U <= -self.u_max] = 3
+        if active is not None:                                  # and the rows active one step ago
+            ws[nu:nu + m][active] = 3
         X0 = self.Phi @ x0                                      # free response Phi x_0, (N+1, 4)
         g0 = self.Gg @ (X0[:N] - self.xg).ravel()               # cost gradient at U = 0
         lb = np.empty(len(self.sense))
@@ -386,12 +408,13 @@ class _Condensed:
         if M2d is None and self.barrier == "squared":
             M2d = self._M2d[gamma] = (self.M2[1:] - (1.0 - gamma) * self.M2[:-1]).reshape(N, nu * nu)
         it = 0
+        rows = None          # _rows at the current U (c, J in Jm, D, s) when already evaluated
         for pf in _RT_PROX_PHASES:       # a phase that does not converge hands its iterate to the next
             H0, dH0 = self.H0[pf], self.dH0[pf]
             prev = np.inf
             for k_phase in range(_RT_MAX_ITER):
                 it += 1
-                c, _, D, s = self._rows(U, X0, C, rs, gamma, out=Jm)
+                c, _, D, s = rows if rows is not None else self._rows(U, X0, C, rs, gamma, out=Jm)
                 lb[nu:nu + m] = Jm @ U - c.ravel()
                 if self.Eq is not None:
                     beq = self.Eq @ U - (self.Eq @ U + veq)
@@ -413,17 +436,17 @@ class _Condensed:
                     # (DAQP is no test of convexity: it returns exit 1 on some indefinite HL)
                     # the rows held active: the (DCBF) rows with a multiplier and v(X_N) = 0
                     act = A[np.concatenate([lam > 0, eq_rows])] if self.Eq is not None else Jm[lam > 0]
-                    Hq, second_order = _convexified(HL, act, np.abs(U) >= self.u_max * (1.0 - 1e-12))
+                    Hq, second_order = _convexified(HL, act, np.abs(U) >= self.u_bound)
                     st, Un, lam_qp, msg = daqp_solve(Hq, (self.Hf - Hq) @ U + g0, A, ub, lb, ws, check=False)
                 else:                                            # the cost's Hessian: positive definite
                     st, Un, lam_qp, msg = daqp_solve(H0, dH0 @ U + g0, A, ub, lb, ws, check=False)
                 if st != OPTIMAL:
                     return None, self._failed(it, msg, X0, x0, C, rs, gamma)
-                info = {"lam": lam_qp}
-                lam = np.maximum(-info["lam"][nu:nu + m], 0.0)
-                ws = _working_set(self.sense, info["lam"])      # the next QP starts from this one's
+                lam = np.maximum(-lam_qp[nu:nu + m], 0.0)
+                ws = _working_set(self.sense, lam_qp, self.free)  # the next QP starts from this one's
                 step = float(abs(Un - U).max())
                 U = Un
+                rows = None
                 # With no multiplier before or after, this QP was the exact problem with the
                 # rows dropped (cost Hessian, the damping decoupled or constant on the
                 # equalities): if its solution satisfies the rows it is a KKT point, and the
@@ -438,10 +461,16 @@ class _Condensed:
                 # (case I, gamma 0.2), while here the clipping keeps a ~1e-8 drift going for
                 # all the remaining iterations (a first-order KKT point, as IPOPT accepts).
                 stalled = pf == _RT_PROX_PHASES[-1] and k_phase >= 2 and step <= _RT_STALL * prev
-                if step <= _RT_TOL or (exact_qp and not lam.any()) or (
-                        step <= _RT_KKT_STEP and (second_order or stalled)
-                        and self._stationary(U, info["lam"], X0, C, rs, gamma, g0)):
-                    c = self._rows(U, X0, C, rs, gamma)[0]
+                done = step <= _RT_TOL or (exact_qp and not lam.any())
+                if done:                     # the rows' values suffice (feasibility, below)
+                    c = self._row_values(U, X0, C, rs, gamma)
+                elif step <= _RT_KKT_GATE and (second_order or stalled):
+                    # the rows at the new U, once: for the tests here and the next iteration's QP
+                    rows = self._rows(U, X0, C, rs, gamma, out=Jm)
+                    c = rows[0]
+                    done = (step <= _RT_KKT_STEP and self._stationary(U, lam_qp, Jm, g0)) \
+                        or self._kkt(U, lam_qp, Jm, c, g0)
+                if done:
                     viol = float(np.max(-c, initial=0.0))
                     if viol > 1e-9 * (1.0 + float(np.max(np.abs(c), initial=0.0))):
                         if step > _RT_TOL:                       # a row the linearisation missed
@@ -450,23 +479,63 @@ class _Condensed:
                     X = X0 + (self.Gam2 @ U).reshape(X0.shape)
                     w = np.concatenate([X.ravel(), U])
                     return {"x": w, "f": self._cost(X, U)}, {"success": True, "iter_count": it,
-                                                             "return_status": "Solve_Succeeded"}
+                                                             "return_status": "Solve_Succeeded",
+                                                             "active": lam_qp[nu:nu + m] != 0.0}
                 if pf != _RT_PROX_PHASES[-1] and k_phase >= 2 and step > _RT_CREEP * prev:
                     break                    # creeping (linear rate > _RT_CREEP): on to the next phase
                 prev = step
         return None, self._failed(it, "sqp did not converge", X0, x0, C, rs, gamma)
 
-    def _stationary(self, U, lam_qp, X0, C, rs, gamma, g0) -> bool:
+    def _stationary(self, U, lam_qp, J, g0) -> bool:
         """Whether ``U`` with the QP's multipliers ``lam_qp`` (DAQP's sign convention: inputs,
         rows, equalities) satisfies the stationarity of the unmodified problem to
-        ``_RT_KKT_RTOL * (1 + max|grad f|)``: ``grad f(U) + [I; J(U); E]' lam = 0``."""
+        ``_RT_KKT_RTOL * (1 + max|grad f|)``: ``grad f(U) + [I; J(U); E]' lam = 0`` (``J``
+        the rows' Jacobian at ``U``, ``(n_obs * N, 2N)``)."""
         nu, m = 2 * self.N, self.n_obs * self.N
         grad = self.Hf @ U + g0
-        J = self._rows(U, X0, C, rs, gamma)[1].reshape(m, nu)
         r = grad + lam_qp[:nu] + J.T @ lam_qp[nu:nu + m]
         if self.Eq is not None:
             r += self.Eq.T @ lam_qp[nu + m:]
         return float(abs(r).max()) <= _RT_KKT_RTOL * (1.0 + float(abs(grad).max()))
+
+    def _kkt(self, U, lam_qp, J, c, g0) -> bool:
+        """Whether ``U`` is a KKT point of the unmodified problem on the QP's active set, with
+        multipliers fitted at ``U`` itself (least squares) rather than the QP's, which belong
+        to the previous iterate's linearisation: every (DCBF) row the QP held active is active
+        at ``U`` (``|c_j| <= 1e-9 (1 + max|c|)``, the feasibility tolerance), its multiplier is
+        >= 0, every input the QP held at a bound is at it with a multiplier of the bound's
+        sign, and the stationarity residual on the free inputs is <= ``_RT_KKT_RTOL * (1 +
+        max|grad f|)`` (the meaning of :meth:`_stationary`'s test). ``J`` ``(n_obs * N, 2N)``
+        and ``c`` are the rows' Jacobian and values at ``U``; the caller checks feasibility."""
+        nu, m = 2 * self.N, self.n_obs * self.N
+        grad = self.Hf @ U + g0
+        act = lam_qp[nu:nu + m] != 0.0                  # DAQP: < 0 at the rows' lower bound
+        cv = c.ravel()
+        if np.any(np.abs(cv[act]) > 1e-9 * (1.0 + float(np.max(np.abs(cv), initial=0.0)))):
+            return False
+        G = J[act] if self.Eq is None else np.vstack([J[act], self.Eq])
+        at = lam_qp[:nu] != 0.0                          # inputs held at a bound
+        fr = ~at
+        mu = np.zeros(G.shape[0])
+        if G.shape[0] and fr.any():                      # least squares by the normal equations
+            Gf = G[:, fr]
+            Mf, rhs = Gf @ Gf.T, -(Gf @ grad[fr])
+            if len(Mf) == 1:
+                if not Mf[0, 0] > 0.0:
+                    return False
+                mu = rhs / Mf[0, 0]
+            else:
+                try:
+                    mu = np.linalg.solve(Mf, rhs)
+                except np.linalg.LinAlgError:            # dependent active rows: not decided here
+                    return False
+        if np.any(mu[:int(act.sum())] > 0.0):            # DAQP's sign: <= 0 at a lower bound
+            return False
+        r = grad + G.T @ mu
+        if float(np.max(np.abs(r[fr]), initial=0.0)) > _RT_KKT_RTOL * (1.0 + float(abs(grad).max())):
+            return False
+        Ub, lb_ = U[at], -r[at]                          # the bounds' multipliers, > 0 at u_max
+        return bool(np.all(((Ub >= self.u_bound) & (lb_ >= 0.0)) | ((Ub <= -self.u_bound) & (lb_ <= 0.0))))
 
     def _failed(self, it, why, X0, x0, C, rs, gamma):
         """Stats of a failed SQP: ``certified`` (the caller reports the step infeasible without
@@ -562,7 +631,7 @@ def _row_max(D: np.ndarray, G: np.ndarray, beta: float) -> np.ndarray:
     return edge.max(-1).sum(-1)
 
 
-def _working_set(sense: np.ndarray, lam: np.ndarray) -> np.ndarray:
+def _working_set(sense: np.ndarray, lam: np.ndarray, free: np.ndarray | None = None) -> np.ndarray:
     """DAQP's ``sense`` with a warm start: each inequality (``sense`` 0) with ``lam > 0`` marked
     active at its upper bound (1), with ``lam < 0`` at its lower bound (1 + 2), the rest as
     given. DAQP then begins from that working set instead of an empty one: from the previous
@@ -570,20 +639,11 @@ def _working_set(sense: np.ndarray, lam: np.ndarray) -> np.ndarray:
     inputs at a bound (N = 20) takes a few active-set iterations instead of 36 (2.3x less DAQP
     time on the N = 20 row); the QP and its solution are the same (to DAQP's tolerances)."""
     ws = sense.copy()
-    free = sense == 0
+    if free is None:
+        free = sense == 0
     ws[free & (lam > 0.0)] = 1
     ws[free & (lam < 0.0)] = 3
     return ws
-
-
-@lru_cache(maxsize=8)
-def _syevr_lwork(n: int) -> int:
-    """The workspace ``scipy.linalg.eigh`` gives ``dsyevr`` for an ``n x n`` matrix (its
-    blocking, hence its bits)."""
-    from scipy.linalg.lapack import dsyevr_lwork
-
-    lwork, _liwork, info = dsyevr_lwork(n)
-    return int(lwork) if info == 0 else 26 * n
 
 
 def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tuple[np.ndarray, bool]:
@@ -595,26 +655,39 @@ def _convexified(H: np.ndarray, J_act: np.ndarray, at_bound: np.ndarray) -> tupl
     On the rows active in the previous QP (held as equalities by the linearisation) the added
     term is constant, so the SQP step is that of the exact Hessian and Newton's convergence is
     kept; the exact Lagrangian Hessian is often indefinite off that null space. The clipping
-    uses LAPACK's ``dsyevr`` (what ``scipy.linalg.eigh`` calls, without its 20 us of argument
-    checks): numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker thread at N = 20
-    (40 x 40), which then spins for about 50 ms of CPU (measured).
+    uses LAPACK's ``dsyev`` (the QR algorithm) through scipy, without scipy's argument checks:
+    numpy's ``eigh`` with eigenvectors wakes its OpenBLAS worker thread at N = 20 (40 x 40),
+    which then spins for about 50 ms of CPU, and ``dsyevr`` (what ``scipy.linalg.eigh`` calls)
+    took 0.6-1.2 ms of CPU on the N = 20 row's clipped Hessians against 0.1-0.16 ms for
+    ``dsyev`` (measured; the same decomposition to round-off). Only the clipped eigenpairs are
+    added back (``H + V_c (floor - ev_c) V_c'``), so no 40 x 40 x 40 product wakes OpenBLAS's
+    threads either.
     """
-    from scipy.linalg.lapack import dpotrf, dsyevr   # dpotrf: a quarter of np.linalg.cholesky's cost
+    from scipy.linalg.lapack import dpotrf, dsyev    # dpotrf: a quarter of np.linalg.cholesky's cost
 
-    if dpotrf(H, lower=1, clean=0)[1] == 0:         # info 0: positive definite (sigma = 0)
+    # (a matrix with a diagonal entry <= 0 is not positive definite: no factorisation needed)
+    d = H.diagonal()
+    if d.min() > 0.0 and dpotrf(H, lower=1, clean=0)[1] == 0:     # info 0: positive definite (sigma = 0)
         return H, True
     K = J_act.T @ J_act
     K.flat[::len(K) + 1] += at_bound
-    kmax = float(abs(K).max(initial=0.0))
+    kd = K.diagonal()
+    kmax = float(kd.max(initial=0.0))               # K is positive semidefinite: its largest entry
     scale = max(float(abs(H).max()), 1.0) / max(kmax, 1e-300)
     for sigma in ((1.0, 1e2, 1e4) if kmax > 0.0 else ()):          # K = 0: every rung is H
+        if (d + (sigma * scale) * kd).min() <= 0.0:
+            continue
         Hs = H + (sigma * scale) * K
         if dpotrf(Hs, lower=1, clean=0)[1] == 0:
             return Hs, True
-    ev, V, _, _, info = dsyevr(H, compute_v=1, lower=1, lwork=_syevr_lwork(len(H)))
+    ev, V, info = dsyev(H, compute_v=1, lower=1)
     if info != 0:
-        raise np.linalg.LinAlgError(f"dsyevr info {info}")
-    return (V * np.maximum(ev, 1e-6 * float(ev.max()))) @ V.T, False
+        raise np.linalg.LinAlgError(f"dsyev info {info}")
+    # V max(ev, floor) V' = H + V_c (floor - ev_c) V_c' over the clipped eigenpairs alone (a
+    # few): a 40 x k product instead of a 40 x 40 x 40 one, which wakes OpenBLAS's threads
+    lift = np.maximum(ev, 1e-6 * float(ev.max())) - ev
+    Vc = V[:, lift > 0.0]
+    return H + (Vc * lift[lift > 0.0]) @ Vc.T, False
 
 
 @lru_cache(maxsize=8)
@@ -743,6 +816,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     xs, us, times, iters, cpu, solves = [x.copy()], [], [], [], [], []
     total_cost, status, message = 0.0, MAX_STEPS, ""
     w0 = np.zeros(4 * (N + 1) + 2 * N)
+    rt_active = None
     for j in range(max_steps):
         C = obstacle_centers(scn, j, N + 1)                      # (n_obs, N+1, 2): m(j+k)
         # the parametric solvers' parameters (the real-time path needs them only if it fails)
@@ -753,7 +827,11 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         if fast:
             stats = {}
             if rt is not None:                                   # real-time path, IPOPT if it fails
-                sol, stats = rt.solve(w0, x, C, radii, gamma)
+                sol, stats = rt.solve(w0, x, C, radii, gamma, rt_active)
+                rt_active = None
+                if stats.get("active") is not None:       # the rows active at the end, one step on
+                    a_ = stats["active"].reshape(n_obs, N)
+                    rt_active = np.concatenate([a_[:, 1:], np.zeros((n_obs, 1), bool)], axis=1).ravel()
                 if not stats["success"] and not stats.get("certified"):
                     fallbacks += 1
             if p is None and not stats.get("success") and not stats.get("certified"):

@@ -798,8 +798,6 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
                           "it must be outside")
     built = None
     build_ms = 0.0
-    if solver not in SOLVERS:
-        raise CbfkitError(f"solver must be one of {SOLVERS}, got {solver!r}")
     sqp = rt = None
     fallbacks = 0
     retries = 0          # failed solves that a retry (cold start, SQP) solved

@@ -2,9 +2,11 @@
 """Benchmark: the CBF-QP safety filter per call, with bounds / more rows, and batched (issue 12).
 
 Every figure is timed in this run against its baseline, in process CPU time, methods rotated
-every round, the least time over the rounds (as ``_benchlib.cpu_time`` and Python's ``timeit``:
-on this shared machine interference from other processes only adds time, and a figure of a few
-microseconds moved by up to 2x between runs with the median):
+every round, the least time over 25 rounds after a warm-up round (as ``_benchlib.cpu_time`` and
+Python's ``timeit``: interference only adds time). This shared machine runs a fixed loop up to
+1.7x slower for seconds at a time (``time.process_time`` per 0.1 s over 40 s); the least of 30
+samples spread over 2 s was within 1.07x of the fastest in 19 of 20 windows, while the median of
+5 rounds moved figures of a few microseconds by up to 2x between runs:
 
 * "vs today's path": the previous ``cbfkit/qp.py`` (commit ``BASELINE_COMMIT``, loaded from git,
   numpy validation per call, cvxpy for bounds and more than two rows); the speedup;
@@ -16,7 +18,7 @@ r = 0.8`` (and three more for the five-row case), ``alpha = 1``, states drawn ou
 ``u_ref ~ N(0, 4 I)``. The new paths must agree with the baseline (closed form: 1e-12; DAQP vs
 cvxpy: 1e-6) or the script fails. Writes ``_build/bench/qp.json``.
 
-    .venv/bin/python scripts/bench_qp.py [--quick] [--rounds 5]
+    .venv/bin/python scripts/bench_qp.py [--quick] [--rounds 25]
 """
 from __future__ import annotations
 
@@ -74,9 +76,12 @@ def scene(n_states: int, n_disks: int, seed: int = 0):
 
 
 def timed(methods: dict, rounds: int) -> dict:
-    """The least over ``rounds`` of the process CPU time (s) of each zero-argument callable;
-    the order of the methods rotates every round."""
+    """The least over ``rounds`` of the process CPU time (s) of each zero-argument callable,
+    after one untimed warm-up round (the first round of a process ran up to 1.5x slower: cold
+    caches, first calls); the order of the methods rotates every round."""
     names, out = list(methods), {m: [] for m in methods}
+    for m in names:
+        methods[m]()
     for r in range(rounds):
         for m in names[r % len(names):] + names[:r % len(names)]:
             t0 = time.process_time()
@@ -138,7 +143,7 @@ def main(argv=None) -> list[dict]:
     ap.add_argument("--rounds", type=int, default=None)
     ap.add_argument("--out", default=str(ROOT / "_build" / "bench" / "qp.json"))
     a = ap.parse_args(argv)
-    rounds = a.rounds or (2 if a.quick else 9)
+    rounds = a.rounds or (2 if a.quick else 25)
     n_call, n_cvx, n_batch = (100, 3, 10_000) if a.quick else (1000, 40, 10_000)
     old = baseline_module("qp")
     si = single_integrator(2)
@@ -178,9 +183,9 @@ def main(argv=None) -> list[dict]:
         scale = 10_000 / n_batch
         bmeth = {"ours": lambda: new_f.batch(X, U), "minimal": minimal_numpy(X, U, nd)}
         nl = n_batch if not a.quick else 200
-        if old is not None:
-            bmeth["old_loop"] = lambda: [old_f(X[i], U[i]) for i in range(nl)]
-        tb = timed(bmeth, max(2, rounds - 2))
+        tb = timed(bmeth, rounds)
+        if old is not None:           # (1 s per round: fewer rounds)
+            tb.update(timed({"old_loop": lambda: [old_f(X[i], U[i]) for i in range(nl)]}, min(rounds, 3)))
         ours_ms = tb["ours"] * 1e3 * scale
         out, _ = new_f.batch(X, U)
         ref = minimal_numpy(X, U, nd)()

@@ -97,13 +97,19 @@ lab: $(STAMP)
 	$(BIN)/jupyter lab notebooks
 
 # Every scripts/bench_*.py (each writes _build/bench/<topic>.json, ratios against a baseline
-# measured in the same run), then one table and _build/bench.json. make bench BENCH_ARGS=--quick: seconds each.
+# measured in the same run), BENCH_PASSES times (kept in _build/bench/pass<p>/), then one table
+# and _build/bench.json, each figure from its quietest pass (scripts/bench_report.py).
+# make bench BENCH_ARGS=--quick BENCH_PASSES=1: seconds each.
 BENCH_ARGS ?=
+BENCH_PASSES ?= 3
 bench: $(STAMP)
 	@rm -rf _build/bench; mkdir -p _build/bench; fail=""; \
-	for f in scripts/bench_*.py; do \
-	  case $$f in scripts/bench_report.py) continue;; esac; \
-	  echo "== $$f $(BENCH_ARGS)"; nice -n 10 $(BIN)/python $$f $(BENCH_ARGS) || fail="$$fail $$f"; \
+	for p in $$(seq 1 $(BENCH_PASSES)); do \
+	  for f in scripts/bench_*.py; do \
+	    case $$f in scripts/bench_report.py) continue;; esac; \
+	    echo "== pass $$p: $$f $(BENCH_ARGS)"; nice -n 10 $(BIN)/python $$f $(BENCH_ARGS) || fail="$$fail $$f"; \
+	  done; \
+	  mkdir -p _build/bench/pass$$p; mv _build/bench/*.json _build/bench/pass$$p/ 2>/dev/null; \
 	done; \
 	$(BIN)/python scripts/bench_report.py || fail="$$fail scripts/bench_report.py"; \
 	if [ -n "$$fail" ]; then echo "bench: failed:$$fail"; exit 1; fi

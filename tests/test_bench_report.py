@@ -35,3 +35,21 @@ def test_malformed_file_is_one_line_error(tmp_path):
     assert p.returncode == 2 and "bad.json" in p.stderr and "Traceback" not in p.stderr
     with pytest.raises(ValueError, match="bad.json"):
         bench_report.load(d)
+
+
+def test_passes_take_each_figure_from_its_least_pass(tmp_path):
+    """make bench's passes: a figure comes from the pass with the least ours (with that pass's
+    baseline and ratio); a violation in any pass makes the target not met."""
+    d = tmp_path / "bench"
+    rows = {1: [{**ROW, "ours": 3.5, "baseline": 7.0, "ratio": 0.5, "met": False},
+                {**ROW, "name": "robots", "ours": 2.0, "met": True, "violations": 0}],
+            2: [{**ROW, "ours": 2.5, "baseline": 4.5, "ratio": 2.5 / 4.5, "met": True},
+                {**ROW, "name": "robots", "ours": 1.0, "met": True, "violations": 1}]}
+    for p, r in rows.items():
+        (d / f"pass{p}").mkdir(parents=True)
+        (d / f"pass{p}" / "qp.json").write_text(json.dumps(r))
+    out = tmp_path / "bench.json"
+    assert bench_report.main(["--dir", str(d), "--out", str(out)]) == 0
+    a, b = json.loads(out.read_text())
+    assert (a["ours"], a["baseline"], a["met"], a["ours_passes"]) == (2.5, 4.5, True, [3.5, 2.5])
+    assert (b["ours"], b["met"]) == (1.0, False)

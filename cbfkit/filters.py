@@ -21,7 +21,7 @@ from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _a
                  _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
                  _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
                  cbf_rows)
-from .status import SOLVER_ERROR
+from .status import INACCURATE, SOLVER_ERROR
 
 _empty = np.empty
 
@@ -260,24 +260,35 @@ class SafetyFilter:
 
     def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
         """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
-        ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``)."""
+        ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``; where the rows
+        are not finite at a state, that instance is ``"solver_error"`` with ``u`` NaN)."""
         plan = self._plan
         if plan is not None and plan[5] and plan[4] is not None:
             # linear system, m = 2, <= 2 rows, no bounds: rows and QP in component form
             X = as_array("X", X, (None, self.system.n))
             U = as_array("U_ref", U_ref, (X.shape[0], 2))
-            rows, h = self._component_rows(X)
-            if not all(np.all(np.isfinite(a0)) and np.all(np.isfinite(a1)) and np.all(np.isfinite(bi))
-                       for a0, a1, bi in rows):
-                raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
-            res = _closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(), rows)
-            return _closed_batch_result(*res, U, lambda i: ([[float(a0[i]), float(a1[i])] for a0, a1, _ in rows],
-                                                            [float(bi[i]) for _, _, bi in rows]), self.method), h
-        A, b, h = self.batch_rows(X)
+            with np.errstate(over="ignore", invalid="ignore"):    # rows not finite: reported below
+                rows, h = self._component_rows(X)
+            if all(np.all(np.isfinite(a0)) and np.all(np.isfinite(a1)) and np.all(np.isfinite(bi))
+                   for a0, a1, bi in rows):
+                return self._component_batch(rows, U), h
+            ok = np.logical_and.reduce([np.isfinite(v) for r in rows for v in r])
+            sub = self._component_batch([tuple(v[ok] for v in r) for r in rows], U[ok]) if ok.any() else None
+            return _with_failed_rows(sub, ok, len(rows), 2), h
+        with np.errstate(over="ignore", invalid="ignore"):
+            A, b, h = self.batch_rows(X)
         U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
-        if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
-            raise CbfkitError("the CBF rows overflow to inf at some states (rescale the problem)")
-        return _batch(U, A, b, self.u_min, self.u_max, self.method), h
+        if np.all(np.isfinite(A)) and np.all(np.isfinite(b)):
+            return _batch(U, A, b, self.u_min, self.u_max, self.method), h
+        ok = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(b).all(axis=1)
+        sub = _batch(U[ok], A[ok], b[ok], self.u_min, self.u_max, self.method) if ok.any() else None
+        return _with_failed_rows(sub, ok, A.shape[1], self.system.m), h
+
+    def _component_batch(self, rows: list, U: np.ndarray) -> FilterBatch:
+        """The batched closed form on :meth:`_component_rows`' finite rows (``U (N, 2)``)."""
+        res = _closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(), rows)
+        return _closed_batch_result(*res, U, lambda i: ([[float(a0[i]), float(a1[i])] for a0, a1, _ in rows],
+                                                        [float(bi[i]) for _, _, bi in rows]), self.method)
 
     def _component_rows(self, X: np.ndarray):
         """:meth:`batch_rows` of a linear system with ``m = 2`` as component arrays: a list of
@@ -339,6 +350,21 @@ def _fused_m2(c: tuple, xl: list, ul: list):
         b1 += math.hypot(gx, gy) * dbar
     r = _cf2(u0, u1, a0, a1, b0, gx * g00 + gy * g10, gx * g01 + gy * g11, b1)
     return None if r is None else (r, _array([h0, h1]))
+
+
+def _with_failed_rows(sub: FilterBatch | None, ok: np.ndarray, k: int, m: int) -> FilterBatch:
+    """The :class:`FilterBatch` of all ``N = len(ok)`` instances: ``sub``'s (solved on the
+    instances ``ok``) and, where the CBF rows are not finite (a barrier NaN or inf at the state,
+    or an overflow), ``"solver_error"`` with ``u`` and ``multipliers`` NaN, as the per-call
+    filter reports them."""
+    n = ok.shape[0]
+    u, mult = np.full((n, m), np.nan), np.full((n, k), np.nan)
+    status = np.full(n, SOLVER_ERROR, dtype=f"<U{len(INACCURATE)}")
+    act, meth, retries = np.zeros((n, k), bool), np.full(n, "closed_form", dtype="<U11"), np.zeros(n, int)
+    if sub is not None:
+        u[ok], mult[ok], status[ok], act[ok], meth[ok], retries[ok] = (
+            sub.u, sub.multipliers, sub.status, sub.active, sub.method, sub.retries)
+    return FilterBatch(u, status, act, mult, meth, retries)
 
 
 def _fused_disks(c: tuple, xl: list, ul: list):

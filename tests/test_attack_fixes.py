@@ -368,3 +368,29 @@ def test_call_reports_rows_that_are_not_finite_as_a_status():
     res, _ = filt(np.array([6.0, 0.0]), np.zeros(2))
     assert res.status == "solver_error" and res.u is None
     assert filt(np.array([2.0, 0.0]), np.zeros(2))[0].ok
+
+
+def test_batch_reports_rows_that_are_not_finite_per_instance():
+    """SafetyFilter.batch raised 'the CBF rows overflow to inf at some states' for the whole batch
+    when one state's rows were not finite; now that instance is 'solver_error' (u and multipliers
+    NaN), as filt(X[i], U_ref[i]) reports it, and every other instance is solved as before."""
+    from cbfkit.barriers import FunctionBarrier
+
+    si_filt = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0), disk((0.0, 3.0), 0.5)])
+    nan_far = FunctionBarrier(lambda p: float(p @ p - 1.0) if p[0] < 5 else float("nan"),
+                              lambda p: 2.0 * p if p[0] < 5 else np.full(2, np.nan), output="position")
+    gen_filt = make_safety_filter(single_integrator(), [nan_far])
+    rng = np.random.default_rng(3)
+    for filt, bad_x in ((si_filt, [1e160, 0.0]), (gen_filt, [6.0, 0.0])):
+        X = np.vstack([rng.uniform(1.5, 4, (5, 2)), [bad_x], rng.uniform(1.5, 4, (3, 2))])
+        U = rng.normal(size=(9, 2)) * 2
+        res, h = filt.batch(X, U)
+        assert h.shape == (9, len(filt.barriers))
+        for i in range(9):
+            r, _ = filt(X[i], U[i])
+            assert res.status[i] == r.status and res.method[i] == r.method
+            if r.ok:
+                assert res.u[i].tolist() == r.u.tolist() and res.active[i].tolist() == r.active.tolist()
+        assert res.status[5] == "solver_error" and np.all(np.isnan(res.u[5])) and res.ok.sum() == 8
+    res, _ = si_filt.batch(np.array([[1e160, 0.0]]), np.zeros((1, 2)))      # every instance
+    assert res.status.tolist() == ["solver_error"]

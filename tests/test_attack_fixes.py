@@ -394,3 +394,12 @@ def test_batch_reports_rows_that_are_not_finite_per_instance():
         assert res.status[5] == "solver_error" and np.all(np.isnan(res.u[5])) and res.ok.sum() == 8
     res, _ = si_filt.batch(np.array([[1e160, 0.0]]), np.zeros((1, 2)))      # every instance
     assert res.status.tolist() == ["solver_error"]
+
+
+def test_corrected_run_spec_names_the_allowed_methods():
+    """papers.lian2024.corrected.run_spec raised a plain ValueError('unknown method ...')."""
+    from cbfkit.papers.lian2024.corrected import run_spec
+    from cbfkit.papers.lian2024.scenario import CASE1
+
+    with pytest.raises(CbfkitError, match="method must be 'dcbf_mpc', 'dcbf_mpc_stop' or 'hocbf_qp', got 'mpc'"):
+        run_spec(CASE1, "mpc", {})

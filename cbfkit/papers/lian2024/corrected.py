@@ -21,6 +21,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from ...errors import CbfkitError
 from ...hocbf import run_hocbf_qp
 from ...metrics import disk_clearance, verdict
 from ...mpc.dcbf import run_dcbf_mpc
@@ -75,7 +76,7 @@ def run_spec(scn: LianScenario, method: str, params: dict):
         return run_dcbf_mpc(scn, params["N"], params["gamma"], terminal="stop")
     if method == "hocbf_qp":
         return run_hocbf_qp(offset_start(scn, params.get("offset", 0.0)), params["a1"], params["a2"])
-    raise ValueError(f"unknown method {method!r}")
+    raise CbfkitError(f"method must be 'dcbf_mpc', 'dcbf_mpc_stop' or 'hocbf_qp', got {method!r}")
 
 
 def run_all() -> list[tuple]:

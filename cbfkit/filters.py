@@ -230,7 +230,9 @@ class SafetyFilter:
         A, b, h = self.rows(x)
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
             k = len(self.barriers)
-            return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan)), h
+            return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan),
+                                message="the CBF rows are not finite at x (a barrier's value or derivatives "
+                                        "NaN or inf there, or an overflow)"), h
         return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
 
     def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -53,6 +53,8 @@ class FilterResult:
     method : ``"closed_form" | "daqp" | "cvxpy" | "enumerate"``
     retries : number of solver attempts after the first (0 when the first was accepted; a
         rejected DAQP attempt counts as one; see :func:`_general` and :func:`_cvxpy`)
+    message : why a result is not ``"optimal"`` (the back ends' own verdicts, or which test
+        failed); ``""`` for an optimal result
 
     A result of the per-call closed form for two inputs builds its arrays ``active`` and
     ``multipliers`` when they are first read (the same values; then plain attributes).
@@ -64,6 +66,7 @@ class FilterResult:
     multipliers: np.ndarray = field(default_factory=lambda: np.zeros(0))
     method: str = "closed_form"
     retries: int = 0
+    message: str = ""
 
     @property
     def ok(self) -> bool:
@@ -423,6 +426,8 @@ _ACTIVE = {key: np.array(v, bool) for key, v in {
     (1, -1): (False,), (1, 0): (True,), (2, -1): (False, False), (2, 0): (True, False),
     (2, 1): (False, True), (2, 2): (True, True), (0, -1): ()}.items()}   # templates, copied per result
 _new_result = object.__new__
+_CERTIFIED = ("closed form: certified infeasible (a zero row with b > 0, or two anti-parallel rows whose "
+              "half-spaces do not meet)")
 
 
 def _pack_closed(sol, k: int) -> FilterResult:
@@ -431,7 +436,7 @@ def _pack_closed(sol, k: int) -> FilterResult:
     r = _new_result(FilterResult)
     if sol is None:
         r.__dict__.update(u=None, status=INFEASIBLE, active=np.zeros(k, bool), multipliers=np.full(k, np.nan),
-                          method="closed_form", retries=0)
+                          method="closed_form", retries=0, message=_CERTIFIED)
     else:
         r.__dict__.update(u=np.array(sol[0]), status=OPTIMAL, active=_ACTIVE[k, sol[1]].copy(),
                           multipliers=np.array(sol[2]), method="closed_form", retries=0)
@@ -497,7 +502,9 @@ def _closed_or_general(u_ref: list, A: list, b: list, method: str) -> FilterResu
     if method == "auto":
         return _general(u_ref, A, b, None, None, len(u_ref), "daqp", None, None)
     k = len(A)
-    return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan), "closed_form")
+    return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan), "closed_form",
+                        message="closed form: no candidate passes the row test and no infeasibility certificate "
+                                "applies (method='auto' hands such a QP to DAQP and cvxpy)")
 
 
 def _closed_form(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray, method: str = "auto") -> FilterResult:
@@ -767,7 +774,7 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
     other = "CLARABEL" if primary == "OSQP" else "OSQP"
     attempts = [(primary, dict(solver_opts or {}), False), (primary, dict(solver_opts or {}), True),
                 (other, _FALLBACK_OPTS[other], True)]
-    seen, inaccurate = [], None
+    seen, inaccurate, notes = [], None, []
     for n_try, (slv, opts, scaled) in enumerate(attempts):
         try:
             status, uv, mult, msg = _cvxpy_attempt(u_ref, A, b, u_min, u_max, slv, opts, scaled)
@@ -778,6 +785,7 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
             raise CbfkitError(f"solver_opts {solver_opts!r} are not accepted by solver {primary!r}: "
                               f"{msg.removeprefix('TypeError: ')}") from None
         seen.append(status)
+        notes.append(f"{msg}{' (normalised)' if scaled else ''}")
         if uv is not None and satisfies_rows(uv, A, b, u_min, u_max, u_ref=u_ref,
                                              rtol=SOLVER_RTOL, atol=SOLVER_ATOL):
             if status == OPTIMAL:
@@ -785,13 +793,14 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
                 return FilterResult(uv, OPTIMAL, active, mult, "cvxpy", n_try)
             inaccurate = inaccurate or (uv, mult, n_try)
     nan_k = np.full(k, np.nan)
+    why = "; ".join(notes)                   # every attempt's verdict (a rejected point: its solver's status)
     if INFEASIBLE in seen:
-        return FilterResult(None, INFEASIBLE, np.zeros(k, bool), nan_k, "cvxpy", len(attempts) - 1)
+        return FilterResult(None, INFEASIBLE, np.zeros(k, bool), nan_k, "cvxpy", len(attempts) - 1, why)
     if inaccurate is not None:
         # an inaccurate solve keeps its point but is not "optimal": callers must decide
         uv, mult, _ = inaccurate
-        return FilterResult(uv, INACCURATE, np.zeros(k, bool), mult, "cvxpy", len(attempts) - 1)
-    return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), nan_k, "cvxpy", len(attempts) - 1)
+        return FilterResult(uv, INACCURATE, np.zeros(k, bool), mult, "cvxpy", len(attempts) - 1, why)
+    return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), nan_k, "cvxpy", len(attempts) - 1, why)
 
 
 #: relative tolerance (:func:`row_violation`) at which a DAQP point is accepted: DAQP is an
@@ -1202,7 +1211,8 @@ def _enumerate(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray, u_min, u_max) ->
         a, bb = (float(A[0, 0]), float(b[0])) if k else (0.0, -math.inf)
         u = _enumerate_scalar(float(u_ref[0]), a, bb, lo, hi)
         if u is None:
-            return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate")
+            return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate",
+                                message="enumeration: no candidate satisfies every row and bound")
         act = abs(a * u - bb) <= 1e-6 * (1 + abs(bb)) if k else False
         lam = max((u - float(u_ref[0])) / a, 0.0) if k and act and a != 0.0 else 0.0
         return FilterResult(np.array([u]), OPTIMAL, np.array([act] * k, bool), np.full(k, lam), "enumerate")
@@ -1261,7 +1271,8 @@ def _enumerate_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray,
     C = np.array(cands)
     feas = np.all(row_violation(C, A, b, u_ref=u_ref) <= tol, axis=1) if k else np.ones(len(C), bool)
     if not feas.any():
-        return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate")
+        return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate",
+                                message="enumeration: no candidate satisfies every row and bound")
     cost = np.einsum("ij,ij->i", C - u_ref, C - u_ref)
     cost[~feas] = np.inf
     best = int(np.argmin(cost))

@@ -403,3 +403,21 @@ def test_corrected_run_spec_names_the_allowed_methods():
 
     with pytest.raises(CbfkitError, match="method must be 'dcbf_mpc', 'dcbf_mpc_stop' or 'hocbf_qp', got 'mpc'"):
         run_spec(CASE1, "mpc", {})
+
+
+def test_failed_results_say_why_in_message():
+    """FilterResult had no message: a 'solver_error' or 'infeasible' result carried no detail.
+    Now message names the test or the back ends' verdicts; optimal results keep ''."""
+    from cbfkit.qp import cbf_qp
+
+    ok = cbf_qp(np.array([1.0, 0.0]), np.array([[-1.0, 0.0]]), np.array([0.5]))
+    assert ok.ok and ok.message == ""
+    zero_row = cbf_qp(np.zeros(2), np.zeros((1, 2)), np.array([1.0]))
+    assert zero_row.status == "infeasible" and "certified infeasible" in zero_row.message
+    boxed = cbf_qp(np.zeros(2), np.array([[1.0, 0.0]]), np.array([5.0]), -1.0, 1.0, method="cvxpy")
+    assert boxed.status == "infeasible" and "cvxpy" in boxed.message and "infeasible" in boxed.message
+    si_filt = make_safety_filter(single_integrator(), [disk((3.0, 0.0), 1.0)])
+    res, _ = si_filt(np.array([1e160, 0.0]), np.zeros(2))
+    assert res.status == "solver_error" and "not finite" in res.message
+    enum = cbf_qp(np.zeros(2), np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([1.0, 1.0]), method="enumerate")
+    assert enum.status == "infeasible" and "enumeration" in enum.message

@@ -59,24 +59,62 @@ def _one_line(e: BaseException) -> str:
     return msg if isinstance(e, CbfkitError) else f"{type(e).__name__}: {msg}"
 
 
+#: seconds the parent waits for the child to exit once its result has arrived, before
+#: terminating it (the child has nothing left to do then but end its worker processes)
+CHILD_EXIT_GRACE = 2.0
+
+
+def _end_worker_pools() -> None:
+    """Shut down joblib's reusable loky executor, if this process started one.
+
+    Its idle workers are kept alive for reuse (for 300 s); a forked ``multiprocessing`` child
+    joins its non-daemon children when it exits, so a child that ran a joblib campaign would
+    wait for them (reliability audit 3, finding 1: ``certify`` hung after its work in 4 of 8
+    runs)."""
+    mod = sys.modules.get("joblib.externals.loky.reusable_executor")
+    executor = getattr(mod, "_executor", None)
+    if executor is not None:
+        try:   # joblib's MemmappingExecutor.terminate also removes its temporary folder
+            getattr(executor, "terminate", executor.shutdown)(kill_workers=True)
+        except Exception:      # noqa: BLE001 - the child exits with os._exit right after
+            pass
+
+
 def _child(conn, job, args) -> None:
-    """Run ``job(*args)`` in the child; send ``("ok", result)`` or ``("error", message)``."""
+    """Run ``job(*args)`` in the child; send ``("ok", result)`` or ``("error", message)``, end
+    the worker pools the job started, and leave with ``os._exit`` (no exit handlers: the
+    result is out, and ``multiprocessing``'s handler would join worker processes)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # the parent handles Ctrl-C
+    code = 0
     try:
-        out = ("ok", job(*args))
-    except BaseException as e:                         # noqa: BLE001 - reported as one line
-        out = ("error", _one_line(e))
-    try:
-        conn.send(out)
+        try:
+            out = ("ok", job(*args))
+        except BaseException as e:                         # noqa: BLE001 - reported as one line
+            out = ("error", _one_line(e))
+        try:
+            conn.send(out)
+        except BaseException:                              # noqa: BLE001 - the parent sees EOF
+            code = 1
+        finally:
+            conn.close()
+        _end_worker_pools()
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                if stream is not None:
+                    stream.flush()
+            except (OSError, ValueError):
+                pass
     finally:
-        conn.close()
+        os._exit(code)
 
 
 def run_isolated(job, *args):
     """``job(*args)`` in a forked child process (see the module docstring).
 
-    Returns the job's result; raises :class:`_Failure` if it raised or died, and lets the
-    parent's ``KeyboardInterrupt`` through after terminating the child.
+    Returns the job's result as soon as it has arrived and the child has exited, or
+    :data:`CHILD_EXIT_GRACE` seconds later (the child is then terminated); raises
+    :class:`_Failure` if it raised or died, and lets the parent's ``KeyboardInterrupt``
+    through after terminating the child.
     """
     ctx = mp.get_context("fork")
     reader, writer = ctx.Pipe(duplex=False)
@@ -89,21 +127,28 @@ def run_isolated(job, *args):
         except EOFError:
             proc.join()
             raise _Failure(f"the computation died (exit code {proc.exitcode})") from None
-        proc.join()
+        proc.join(CHILD_EXIT_GRACE)
+        if proc.is_alive():                # the result is in: do not wait for the child's exit
+            _stop(proc)
     except BaseException:
         signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C must not break cleanup
-        if proc.is_alive():
-            proc.terminate()
-            proc.join(5.0)
-            if proc.is_alive():
-                proc.kill()
-                proc.join()
+        _stop(proc)
         raise
     finally:
         reader.close()
     if status != "ok":
         raise _Failure(value)
     return value
+
+
+def _stop(proc) -> None:
+    """Terminate ``proc`` (SIGTERM, then SIGKILL after 5 s) if it is still alive, and reap it."""
+    if proc.is_alive():
+        proc.terminate()
+        proc.join(5.0)
+        if proc.is_alive():
+            proc.kill()
+            proc.join()
 
 
 def _reproduce_job(name: str, tdir):

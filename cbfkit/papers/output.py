@@ -33,6 +33,13 @@ def _check_name(name: str) -> str:
     return name
 
 
+def _umask() -> int:
+    """The process's umask (read by setting it and restoring it at once)."""
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
 def write_text_atomic(path: str, text: str, *, force: bool = False) -> None:
     """Write ``text`` to ``path`` atomically: a temporary file in the same folder, then a hard
     link (no overwrite) or, with ``force``, ``os.replace``. A symlink at ``path`` is never
@@ -54,6 +61,7 @@ def write_text_atomic(path: str, text: str, *, force: bool = False) -> None:
         raise CbfkitError(f"{path} exists; pass --force to overwrite it")
     fd, tmp = tempfile.mkstemp(dir=folder, prefix="." + os.path.basename(path) + ".", suffix=".tmp")
     try:
+        os.fchmod(fd, 0o666 & ~_umask())     # mkstemp creates 0600; a file gets the umask's mode
         with os.fdopen(fd, "w") as f:
             f.write(text)
             f.flush()

@@ -38,3 +38,30 @@ def quiet_stdout():
     finally:
         os.dup2(saved, 1)
         os.close(saved)
+
+
+def fields_equal(a, b):
+    """``a == b`` for dataclasses holding arrays (``FilterResult``, ``FilterBatch``): the same type
+    and, field by field, equal values, arrays compared by shape and value with NaN equal to NaN
+    (so a result equals its pickled copy); ``NotImplemented`` for another type. The dataclass
+    ``==`` compares tuples of fields and raises on arrays ("truth value ... is ambiguous")."""
+    import dataclasses
+
+    import numpy as np
+
+    if type(a) is not type(b):
+        return NotImplemented
+    for f in dataclasses.fields(a):
+        if not f.compare:
+            continue
+        x, y = getattr(a, f.name), getattr(b, f.name)
+        if isinstance(x, np.ndarray) or isinstance(y, np.ndarray):
+            if x is None or y is None:
+                return False
+            x, y = np.asarray(x), np.asarray(y)
+            nan_ok = x.dtype.kind in "fc" and y.dtype.kind in "fc"
+            if x.shape != y.shape or not np.array_equal(x, y, equal_nan=nan_ok):
+                return False
+        elif x != y:
+            return False
+    return True

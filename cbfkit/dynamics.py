@@ -66,19 +66,59 @@ class ControlAffine:
         return as_array(name, x, (self.n,))
 
 
+@dataclass(frozen=True)
+class ZeroDrift:
+    """``f(x) = 0`` in R^n: ``(n,) -> (n,)``, a batch ``(..., n) -> (..., n)`` (a module-level
+    callable, so that systems and filters pickle)."""
+
+    n: int
+
+    def __call__(self, x) -> np.ndarray:
+        return np.zeros(self.n) if np.ndim(x) == 1 else np.zeros(np.shape(x))
+
+
+@dataclass(frozen=True)
+class IdentityInput:
+    """``g(x) = I_n``: ``(n,) -> (n, n)`` (a fresh array), a batch ``(..., n) -> (..., n, n)`` (a
+    read-only broadcast view)."""
+
+    n: int
+    _eye: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        eye = np.eye(self.n)
+        eye.flags.writeable = False
+        object.__setattr__(self, "_eye", eye)
+
+    def __call__(self, x) -> np.ndarray:
+        return self._eye.copy() if np.ndim(x) == 1 else np.broadcast_to(self._eye, np.shape(x)[:-1] + (self.n, self.n))
+
+
+@dataclass(frozen=True, eq=False)
+class LinearDrift:
+    """``f(x) = F x`` for a constant ``F (n, n)``."""
+
+    F: np.ndarray
+
+    def __call__(self, x) -> np.ndarray:
+        return self.F @ x
+
+
+@dataclass(frozen=True, eq=False)
+class ConstantInput:
+    """``g(x) = G`` (a fresh copy of the constant ``(n, m)`` matrix)."""
+
+    G: np.ndarray
+
+    def __call__(self, x) -> np.ndarray:
+        return self.G.copy()
+
+
 def single_integrator(n: int = 2) -> ControlAffine:
     """Single integrator ``p' = u`` in R^n (paper A eq. 2), ``n >= 1`` an integer."""
     n = check_int("n", n, 1)
-    eye = np.eye(n)
-    zeros = np.zeros(n)
-
-    def f(x):
-        return zeros.copy() if np.ndim(x) == 1 else np.zeros(np.shape(x))
-
-    def g(x):
-        return eye.copy() if np.ndim(x) == 1 else np.broadcast_to(eye, np.shape(x)[:-1] + (n, n))   # read-only view
-
-    return ControlAffine(f"single_integrator_{n}d", n, n, f, g, batched=True, linear=(np.zeros((n, n)), np.eye(n)))
+    return ControlAffine(f"single_integrator_{n}d", n, n, ZeroDrift(n), IdentityInput(n), batched=True,
+                         linear=(np.zeros((n, n)), np.eye(n)))
 
 
 def double_integrator_matrices() -> tuple[np.ndarray, np.ndarray]:
@@ -96,7 +136,7 @@ def double_integrator_matrices() -> tuple[np.ndarray, np.ndarray]:
 def double_integrator() -> ControlAffine:
     """The 2-D double integrator as a :class:`ControlAffine` system."""
     A, B = double_integrator_matrices()
-    return ControlAffine("double_integrator_2d", 4, 2, lambda x: A @ x, lambda x: B.copy(), linear=(A.copy(), B.copy()))
+    return ControlAffine("double_integrator_2d", 4, 2, LinearDrift(A), ConstantInput(B), linear=(A.copy(), B.copy()))
 
 
 def double_integrator_discrete(dt: float) -> tuple[np.ndarray, np.ndarray]:
@@ -144,11 +184,13 @@ def unicycle() -> ControlAffine:
 
     ``X' = v cos(theta)``, ``Y' = v sin(theta)``, ``theta' = omega``.
     """
-    def g(x: np.ndarray) -> np.ndarray:
-        c, s = np.cos(x[2]), np.sin(x[2])
-        return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
+    return ControlAffine("unicycle", 3, 2, ZeroDrift(3), unicycle_input_matrix)
 
-    return ControlAffine("unicycle", 3, 2, lambda x: np.zeros(3), g)
+
+def unicycle_input_matrix(x: np.ndarray) -> np.ndarray:
+    """``g(x)`` of the unicycle, ``[[cos theta, 0], [sin theta, 0], [0, 1]]`` ``(3, 2)``."""
+    c, s = np.cos(x[2]), np.sin(x[2])
+    return np.array([[c, 0.0], [s, 0.0], [0.0, 1.0]])
 
 
 def lookahead_point(state: np.ndarray, a: float) -> np.ndarray:

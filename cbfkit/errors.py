@@ -10,6 +10,9 @@ from typing import Sequence
 import numpy as np
 
 
+_F64 = np.dtype(float)
+
+
 class CbfkitError(ValueError):
     """Bad input to a cbfkit function (names the parameter and the allowed range)."""
 
@@ -79,11 +82,18 @@ def as_array(name: str, value, shape: Sequence[int | None] | None = None) -> np.
     Raises
     ------
     CbfkitError
-        If the array contains NaN/inf or its shape does not match.
+        If the value is complex (never silently made real) or not numeric, the array contains
+        NaN/inf or its shape does not match.
     """
     try:
-        a = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+        a = np.asarray(value)
+        if a.dtype.kind == "c":
+            raise CbfkitError(f"{name} must be real, got a complex array {a!r}"[:300])
+        if a.dtype is not _F64:
+            a = a.astype(float)
+    except (TypeError, ValueError) as e:
+        if isinstance(e, CbfkitError):
+            raise
         raise CbfkitError(f"{name} must be a numeric array, got {value!r}") from None
     if shape is not None:
         ok = a.ndim == len(shape) and all(s is None or s == d for s, d in zip(shape, a.shape))
@@ -93,3 +103,15 @@ def as_array(name: str, value, shape: Sequence[int | None] | None = None) -> np.
     if not np.all(np.isfinite(a)):
         raise CbfkitError(f"{name} must be finite (no NaN or inf), got {a!r}")
     return a
+
+
+def is_complex(value) -> bool:
+    """True if ``value`` is (or converts to) a complex array; False for anything else, including
+    values that do not convert at all (those get their own error where they are converted)."""
+    dt = getattr(value, "dtype", None)
+    if not isinstance(dt, np.dtype):
+        try:
+            dt = np.asarray(value).dtype
+        except (TypeError, ValueError, OverflowError):
+            return False
+    return dt.kind == "c"

@@ -16,7 +16,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .errors import CbfkitError, as_array, check_positive
+from .errors import CbfkitError, as_array, check_positive, is_complex
 from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound,
                  _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
                  _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
@@ -455,6 +455,8 @@ def _check_parameters(filt) -> None:
         check_positive("alpha gain", alpha.gain)
     elif not callable(alpha):
         put("alpha", as_alpha(alpha))               # a gain: "alpha gain must be ..." if not > 0
+    else:
+        _check_class_k(alpha)
     if filt.method not in _METHODS:
         raise CbfkitError(f"method must be one of {_METHODS}, got {filt.method!r}")
     for name in ("position", "position_jacobian"):
@@ -546,6 +548,8 @@ def _probe_array(j: int, name: str, value, shape: tuple, what: str) -> np.ndarra
     """A barrier method's return value as a float array of ``shape`` (else a :class:`CbfkitError`
     naming ``barriers[j].name``, the shape expected and the value got); non-finite entries:
     :class:`_Unevaluable`."""
+    if is_complex(value):
+        raise CbfkitError(f"barriers[{j}].{name} must return real values, got complex {value!r}"[:300])
     try:
         a = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -568,9 +572,10 @@ def _probe_barrier(j: int, bar, kind: tuple, x, pos, f, g, system):
     m = system.m
     y = x if st else pos[0]
     out = "state" if st else "position"
-    _probe_array(j, "value", _probe_call(j, "value", bar.value, y), (), f"h(y) (y the {out}) as a real number, shape")
+    hy = _probe_array(j, "value", _probe_call(j, "value", bar.value, y), (), f"h(y) (y the {out}) as a real number, shape")
     gy = _probe_array(j, "grad", _probe_call(j, "grad", bar.grad, y), np.shape(y),
                       f"the shape of its output ({out})")
+    _check_gradient(j, bar, np.asarray(y, dtype=float), float(hy), gy, out)
     gx = gy if st else gy @ pos[1]
     second = None
     if rd == 2 and lie2:
@@ -587,6 +592,80 @@ def _probe_barrier(j: int, bar, kind: tuple, x, pos, f, g, system):
         p, J = (None, None) if pos is None else pos
         second = _second_order(bar, st, lie2, x, p, J, f, g, gx, system)[2]
     return gx, gx @ g, second
+
+
+#: central-difference step, relative to ``max(1, ||y||)``: about eps^(1/3), which balances the
+#: truncation error (step^2 times the third derivative) against the rounding error (eps |h| / step)
+_FD_STEP = 6e-6
+#: relative disagreement of ``grad`` with the central difference that makes it an error: far above
+#: the difference's own error for a smooth barrier (~1e-10), far below a wrong sign or factor
+_FD_RTOL = 1e-3
+
+
+def _fd_directions(d: int) -> np.ndarray:
+    """Unit directions of the gradient check: the coordinate axes (``d <= 8``), else 4 seeded
+    random directions (each check costs two ``value`` calls per direction)."""
+    if d <= 8:
+        return np.eye(d)
+    v = np.random.default_rng(0).normal(size=(4, d))
+    return v / np.linalg.norm(v, axis=1, keepdims=True)
+
+
+def _check_gradient(j: int, bar, y: np.ndarray, hy: float, gy: np.ndarray, out: str) -> None:
+    """``barriers[j].grad`` at the probe ``y`` against central differences of ``barriers[j].value``
+    (audit 3, finding 8: a gradient of the wrong sign was accepted, and the filter then let the
+    robot into the obstacle). Along each direction ``v`` of :func:`_fd_directions`, with
+    ``s = _FD_STEP max(1, ||y||)``: ``|grad . v - (h(y + s v) - h(y - s v)) / (2 s)|`` must not
+    exceed ``_FD_RTOL (||grad|| + |difference|)`` plus the difference's rounding error
+    ``64 eps max|h| / s``. A :class:`CbfkitError` names ``barriers[j].grad``, the state and the
+    two values; a probe where ``value`` cannot be evaluated nearby is skipped."""
+    if y.ndim != 1 or y.size == 0:
+        return
+    s = _FD_STEP * max(1.0, float(np.linalg.norm(y)))
+    gn = float(np.linalg.norm(gy))
+    for v in _fd_directions(y.size):
+        try:
+            hp = float(_probe_array(j, "value", _probe_call(j, "value", bar.value, y + s * v), (), "a real number, shape"))
+            hm = float(_probe_array(j, "value", _probe_call(j, "value", bar.value, y - s * v), (), "a real number, shape"))
+        except _Unevaluable:
+            return
+        fd, an = (hp - hm) / (2.0 * s), float(gy @ v)
+        tol = _FD_RTOL * (gn + abs(fd)) + 64 * np.finfo(float).eps * max(abs(hy), abs(hp), abs(hm)) / s
+        if not abs(an - fd) <= tol:
+            raise CbfkitError(
+                f"barriers[{j}].grad does not match barriers[{j}].value at the probe {out} y = "
+                f"{np.round(y, 6).tolist()}: along {np.round(v, 3).tolist()} grad gives {an:.6g}, the central "
+                f"difference of value {fd:.6g} (step {s:.1e}; discrepancy {abs(an - fd):.3g} > tolerance "
+                f"{tol:.3g}); grad must return dh/dy")
+
+
+#: probe values of h at which a callable alpha is checked to be (extended) class K
+_ALPHA_PROBES = np.array([-10.0, -1.0, -0.1, -1e-3, 0.0, 1e-3, 0.1, 1.0, 10.0])
+
+
+def _check_class_k(alpha) -> None:
+    """A callable ``alpha`` evaluated at :data:`_ALPHA_PROBES` (as one array, the way the filter
+    calls it): it must return real values of the same shape with ``alpha(0) = 0`` and be
+    strictly increasing there (so ``alpha(h) > 0`` for ``h > 0``): an extended class-K function
+    (audit 3, finding 8: ``lambda h: -h`` was accepted). Else a :class:`CbfkitError` naming alpha."""
+    z = _ALPHA_PROBES.copy()
+    try:
+        a = alpha(z.copy())
+        bad = is_complex(a)
+        a = np.asarray(a, dtype=float)
+    except Exception as e:       # noqa: BLE001 - reported with the function's own error
+        raise CbfkitError(f"alpha (class-K function) must map an array of barrier values h to an array of the "
+                          f"same shape; alpha({z.tolist()}) raised {type(e).__name__}: {e}"[:400]) from None
+    if bad or a.shape != z.shape:
+        raise CbfkitError(f"alpha (class-K function) must return a real array of the shape of h; alpha({z.tolist()}) "
+                          f"returned {'a complex array' if bad else f'shape {a.shape}'}")
+    if not np.all(np.isfinite(a)):
+        raise CbfkitError(f"alpha (class-K function) must be finite for every real h (h < 0 outside the safe set); "
+                          f"alpha({z.tolist()}) = {a.tolist()}")
+    zero = int(np.flatnonzero(z == 0.0)[0])
+    if abs(a[zero]) > 1e-12 * float(np.max(np.abs(a))) or not np.all(np.diff(a) > 0):
+        raise CbfkitError(f"alpha must be an extended class-K function (alpha(0) = 0, strictly increasing, so "
+                          f"alpha(h) > 0 for h > 0); at h = {z.tolist()} it gives {a.tolist()}")
 
 
 #: seeds of the random probe states of the build-time relative-degree check (besides a fixed one)

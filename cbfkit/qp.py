@@ -35,6 +35,7 @@ from typing import Callable
 
 import numpy as np
 
+from ._util import fields_equal
 from .errors import CbfkitError, as_array, check_positive
 from .status import INACCURATE, INFEASIBLE, OPTIMAL, SOLVER_ERROR
 
@@ -71,6 +72,8 @@ class FilterResult:
     @property
     def ok(self) -> bool:
         return self.status == OPTIMAL
+
+    __eq__ = fields_equal        # field-wise, arrays by value (NaN == NaN); audit 3 finding 10
 
 
 class _Built:
@@ -1429,6 +1432,8 @@ class FilterBatch:
     def ok(self) -> np.ndarray:
         """``(n,)`` bool: status ``"optimal"``."""
         return self.status == OPTIMAL
+
+    __eq__ = fields_equal        # field-wise, arrays by value (NaN == NaN); audit 3 finding 10
 
     def __len__(self) -> int:
         return self.u.shape[0]

@@ -13,7 +13,7 @@ from typing import Any, Callable, Mapping, NamedTuple
 
 import numpy as np
 
-from .errors import CbfkitError, CbfkitWarning, SolverError, as_array, check_int, check_positive
+from .errors import CbfkitError, CbfkitWarning, SolverError, as_array, check_int, check_positive, is_complex
 from .status import COMPLETED, INFEASIBLE, OPTIMAL, RUN_STATUSES, SOLVE_STATUSES, SOLVER_ERROR
 
 #: default cap on the number of control periods of one :func:`simulate` call
@@ -56,7 +56,9 @@ class Trajectory:
         Nominal input before filtering (an MPC, which has no separate nominal law, stores
         ``u`` itself).
     h : ``(T+1, k)``
-        Barrier values at the sample times (one column per barrier).
+        Barrier values at the sample times (one column per barrier), finite; only in a run
+        that a failed solve ended may the last row (the state where it stopped) hold NaN or
+        inf, a barrier that could not be evaluated there (:attr:`min_h` skips those).
     status : str
         How the run ended, one of :data:`cbfkit.status.RUN_STATUSES`: ``"completed"`` (reached
         its end condition: the horizon, or the goal of a goal-seeking run), ``"max_steps"``
@@ -93,7 +95,9 @@ class Trajectory:
             raise CbfkitError(f"info must be a mapping with str keys (run-specific entries), got {self.info!r}"[:300])
         for name in ("t", "x", "u", "u_ref", "h"):
             v = getattr(self, name)
-            if not isinstance(v, np.ndarray):
+            if is_complex(v):
+                raise CbfkitError(f"{name} must be real, got a complex array")
+            if not isinstance(v, np.ndarray) or v.dtype.kind != "f":
                 try:
                     object.__setattr__(self, name, np.asarray(v, dtype=float))
                 except (TypeError, ValueError):
@@ -108,6 +112,7 @@ class Trajectory:
         if bad:
             raise CbfkitError(f"step_status entries must be in {SOLVE_STATUSES} (cbfkit.status), got {', '.join(bad)}")
         object.__setattr__(self, "info", MappingProxyType(dict(self.info)))
+        _check_run_arrays(self)
 
     def __getattr__(self, name: str):
         # only called when normal lookup fails: the info entries read as attributes
@@ -144,7 +149,10 @@ class Trajectory:
     @property
     def min_h(self) -> float:
         """Smallest barrier value over the run (``nan`` without barriers)."""
-        return float(np.min(self.h)) if self.h.size else float("nan")
+        h = self.h
+        if h.size:
+            h = h[np.isfinite(h)]            # a failed run's last row may hold NaN (see h)
+        return float(np.min(h)) if h.size else float("nan")
 
     @property
     def start_safe(self) -> bool:
@@ -165,6 +173,36 @@ class Trajectory:
         n_ref = float(np.linalg.norm(ur))
         scale = float(np.max(np.linalg.norm(self.u_ref, axis=1)))
         return n_ref > 1e-9 * (1.0 + scale) and float(np.linalg.norm(u - ur)) >= STALL_FRACTION * n_ref
+
+
+def _check_run_arrays(run: Trajectory) -> None:
+    """The shapes and values of a :class:`Trajectory`'s arrays, ``T = len(u)`` (audit 3, finding
+    6): ``t (T+1,)`` finite and increasing, ``x (T+1, n)``, ``u`` and ``u_ref (T, m)``,
+    ``h (T+1, k)`` finite (but for its last row when a failed solve ended the run: the barrier
+    may not be evaluable where the run stopped), and ``T`` statuses (``T+1`` when a failed solve
+    ended the run: status ``"infeasible"`` or ``"solver_error"``). A :class:`CbfkitError` names
+    the array."""
+    t, x, u, u_ref, h = run.t, run.x, run.u, run.u_ref, run.h
+    if u.ndim != 2:
+        raise CbfkitError(f"u must have shape (T, m) (T inputs applied), got {u.shape}")
+    T = u.shape[0]
+    want = {"t": (t, (T + 1,)), "x": (x, (T + 1, None)), "u_ref": (u_ref, u.shape), "h": (h, (T + 1, None))}
+    for name, (a, shape) in want.items():
+        if a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape)):
+            txt = "(" + ", ".join("any" if s is None else str(s) for s in shape) + (",)" if len(shape) == 1 else ")")
+            raise CbfkitError(f"{name} must have shape {txt} for T = {T} inputs (u {u.shape}), got {a.shape}")
+    failed_last = run.status in (INFEASIBLE, SOLVER_ERROR) and len(run.step_status) == T + 1
+    for name, a in (("t", t), ("x", x), ("u", u), ("u_ref", u_ref), ("h", h[:-1] if failed_last else h)):
+        if not np.all(np.isfinite(a)):
+            raise CbfkitError(f"{name} must be finite (no NaN or inf), got {np.count_nonzero(~np.isfinite(a))} "
+                              f"non-finite entries")
+    if T and not np.all(np.diff(t) > 0):
+        raise CbfkitError("t (sample times) must be increasing")
+    allowed = (T, T + 1) if run.status in (INFEASIBLE, SOLVER_ERROR) else (T,)
+    if len(run.step_status) not in allowed:
+        raise CbfkitError(f"step_status must have {' or '.join(map(str, allowed))} entries for T = {T} inputs and "
+                          f"status {run.status!r} (one per input, plus the failed solve that ended the run), got "
+                          f"{len(run.step_status)}")
 
 
 STALL_FRACTION = 0.99
@@ -236,7 +274,9 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
     for k in range(n_steps):
         t = k * dt
         step = controller(t, x)
-        hs.append(_barrier_row(step.h, t))
+        # a failed solve may come with barrier values that are not finite (the filter reports
+        # "solver_error" for rows that are not finite): the failure is handled below
+        hs.append(_barrier_row(step.h, t, finite=step.status == OPTIMAL))
         if len(hs[-1]) != len(hs[0]):
             raise CbfkitError(f"the controller's h (barrier values) has {len(hs[-1])} entries at t = {t:.3f} s "
                               f"(step {k}) and {len(hs[0])} at t = 0: a run's barriers must not change")
@@ -286,10 +326,13 @@ def simulate(system, controller: Callable[[float, np.ndarray], ControlStep], x0,
                       np.array(urefs).reshape(-1, m), np.array(hs), status, tuple(stats), message)
 
 
-def _barrier_row(h, t: float) -> np.ndarray:
-    """Barrier values of one sample as a finite ``(k,)`` array (named error otherwise)."""
+def _barrier_row(h, t: float, finite: bool = True) -> np.ndarray:
+    """Barrier values of one sample as a real ``(k,)`` array, finite unless ``finite`` is False
+    (named error otherwise)."""
+    if is_complex(h):
+        raise CbfkitError(f"h (barrier values) at t = {t:.3f} s must be real, got {h!r}"[:300])
     h = np.atleast_1d(np.asarray(h, dtype=float))
-    if not np.all(np.isfinite(h)):
+    if finite and not np.all(np.isfinite(h)):
         raise CbfkitError(f"h (barrier values) at t = {t:.3f} s must be finite (no NaN or inf), got {h!r}")
     return h
 
@@ -338,7 +381,11 @@ def rk4_unicycle(x: np.ndarray, u: np.ndarray, h: float, d: np.ndarray | None = 
 def filtered_controller(safety_filter, nominal: Callable[[float, np.ndarray], np.ndarray]):
     """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`."""
     def ctrl(t: float, x: np.ndarray) -> ControlStep:
-        u_ref = np.asarray(nominal(t, x), dtype=float)
+        u_ref = nominal(t, x)
+        if is_complex(u_ref):
+            raise CbfkitError(f"the nominal law returned a complex input {u_ref!r} at t = {t:.3f} s; "
+                              "it must return a real (m,) array"[:300])
+        u_ref = np.asarray(u_ref, dtype=float)
         res, h = safety_filter(x, u_ref)
         return ControlStep(res.u, u_ref, h, res.status)
     return ctrl

@@ -169,7 +169,7 @@ def test_non_finite_rows_at_call_time_are_a_reported_failure():
     """A barrier finite at the probes but NaN at the state: status solver_error, u None (the
     checked path of __call__; it raised "A must be finite" about an argument the caller never passed)."""
     grad = lambda x: np.array([0.0, 0.0, -2 * x[2], -2 * x[3]]) if x[2] != 0.5 else np.full(4, np.nan)  # noqa: E731
-    value = lambda x: 1.0 - x[2] ** 2 if x[2] != 0.25 else np.inf      # noqa: E731
+    value = lambda x: 1.0 - x[2] ** 2 - x[3] ** 2 if x[2] != 0.25 else np.inf      # noqa: E731
     filt = make_safety_filter(double_integrator(), [_speed_barrier(value, grad)])
     for x in (_X4, np.array([0.0, 0.0, 0.25, 0.0])):
         res, _ = filt._validated_call(x, np.zeros(2))

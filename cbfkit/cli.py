@@ -5,8 +5,13 @@ experiment; ``python -m cbfkit certify CONTROLLER --scenarios N --seed S [--sche
 [--json]`` runs the randomized safety campaign of :mod:`cbfkit.certify`.
 
 Failures are one line on stderr: exit code 2 for a user error (bad argument, unusable output
-folder, existing file without ``--force``), 1 for a failure during the run (solver error, file
-system error, output not writable), 130 when interrupted (Ctrl-C). The output folder is checked
+folder, existing file without ``--force``, a Dask scheduler that cannot be reached within
+:data:`SCHEDULER_TIMEOUT`), 1 for a failure during the run (solver error, file system error,
+output not writable: a full disk, a closed stdout, a file size limit; the partial output is
+then removed from a regular file), 130 when interrupted (Ctrl-C). ``certify --scenarios`` is at
+most :data:`MAX_SCENARIOS`; ``--scheduler`` is a ``tcp://HOST[:PORT]`` address (``tls://`` needs
+a security configuration that the command line does not take: pass a ``distributed.Client`` to
+:func:`cbfkit.certify.run_campaign` instead). The output folder is checked
 before anything is computed, and files are written only after the computation, atomically
 (:mod:`cbfkit.papers.output`).
 
@@ -21,17 +26,23 @@ parent, which terminates the child, discards the staged files and exits with 130
 from __future__ import annotations
 
 import argparse
+import contextlib
 import io
 import json
 import multiprocessing as mp
 import os
 import signal
+import stat
 import sys
 
 from . import __version__, tables
 from .errors import CbfkitError
 
 EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
+#: the largest ``certify --scenarios`` (a campaign of 10^6 scenarios runs for hours; more is a typo)
+MAX_SCENARIOS = 1_000_000
+#: seconds ``certify --scheduler`` waits for the scheduler before failing with exit code 2
+SCHEDULER_TIMEOUT = 10
 
 
 def _json_default(o):
@@ -52,6 +63,11 @@ class _Failure(Exception):
     def __init__(self, message: str, code: int = EXIT_FAILURE):
         super().__init__(" ".join(str(message).split()))
         self.code = code
+
+
+class _UsageError(Exception):
+    """Raised in the child for a user error found only there (an unreachable scheduler): the
+    parent exits with :data:`EXIT_USAGE`."""
 
 
 def _one_line(e: BaseException) -> str:
@@ -89,6 +105,8 @@ def _child(conn, job, args) -> None:
     try:
         try:
             out = ("ok", job(*args))
+        except _UsageError as e:
+            out = ("usage", _one_line(e.__cause__ or e) if not str(e) else str(e))
         except BaseException as e:                         # noqa: BLE001 - reported as one line
             out = ("error", _one_line(e))
         try:
@@ -137,7 +155,7 @@ def run_isolated(job, *args):
     finally:
         reader.close()
     if status != "ok":
-        raise _Failure(value)
+        raise _Failure(value, EXIT_USAGE if status == "usage" else EXIT_FAILURE)
     return value
 
 
@@ -161,22 +179,74 @@ def _reproduce_job(name: str, tdir):
 def _certify_job(controller: str, n: int, seed: int, scheduler: str | None, jobs: int):
     from .certify import run_campaign
 
-    return run_campaign(controller, n, seed, scheduler=scheduler, n_jobs=jobs).as_dict()
+    if scheduler is None:
+        return run_campaign(controller, n, seed, n_jobs=jobs).as_dict()
+    from distributed import Client
+
+    try:         # connecting is the user's address at stake: exit code 2 if it fails
+        client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+    except (OSError, TimeoutError, ValueError, TypeError) as e:
+        raise _UsageError(f"--scheduler {scheduler}: cannot connect to a Dask scheduler there within "
+                          f"{SCHEDULER_TIMEOUT} s ({_one_line(e)})") from None
+    try:
+        return run_campaign(controller, n, seed, scheduler=client).as_dict()
+    finally:
+        client.close()
 
 
 def _emit(text: str) -> None:
-    """Write ``text`` to stdout; a failed write (full disk, closed pipe) is a failure."""
+    """Write ``text`` to stdout; a failed write (full disk, closed pipe or stdout, a file size
+    limit) is a failure, and a regular file gets back the size it had before (no truncated
+    output is left).
+
+    The bytes go to the file descriptor with ``os.write`` until all are written: the text
+    layer's buffered write drops the error of a short write (``ulimit -f``: 1024 bytes written,
+    exit code 0). A stdout without a descriptor (a test's capture) is written as text."""
+    out = sys.stdout
+    if out is None:
+        raise _Failure("cannot write the output: stdout is closed")
     try:
-        sys.stdout.write(text)
-        sys.stdout.flush()
+        fd = out.fileno()
+    except (OSError, ValueError, io.UnsupportedOperation, AttributeError):
+        fd = None
+    if fd is None:
+        try:
+            out.write(text)
+            out.flush()
+        except OSError as e:
+            raise _Failure(f"cannot write the output to stdout ({e.strerror or type(e).__name__})") from None
+        return
+    encoding = getattr(out, "encoding", None) or "utf-8"
+    try:
+        data = text.encode(encoding, getattr(out, "errors", None) or "strict")
+    except UnicodeEncodeError as e:
+        raise _Failure(f"cannot write the output in stdout's encoding {encoding} ({e.reason} at character "
+                       f"{text[e.start]!r}); set PYTHONIOENCODING=utf-8") from None
+    start = None
+    try:
+        out.flush()
+        if stat.S_ISREG(os.fstat(fd).st_mode):
+            start = os.fstat(fd).st_size if _appending(fd) else os.lseek(fd, 0, os.SEEK_CUR)
+        view = memoryview(data)
+        while view:
+            view = view[os.write(fd, view):]
     except OSError as e:
-        try:   # keep the interpreter's final flush quiet
+        try:   # remove the partial output, and keep the interpreter's final flush quiet
+            if start is not None:
+                os.ftruncate(fd, start)
             devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
+            os.dup2(devnull, fd)
             os.close(devnull)
         except (OSError, ValueError):
             pass
         raise _Failure(f"cannot write the output to stdout ({e.strerror or type(e).__name__})") from None
+
+
+def _appending(fd: int) -> bool:
+    """True if ``fd`` was opened with O_APPEND (``>>``)."""
+    import fcntl
+
+    return bool(fcntl.fcntl(fd, fcntl.F_GETFL) & os.O_APPEND)
 
 
 def _rows_text(rows: list[dict], as_json: bool) -> str:
@@ -189,26 +259,51 @@ def _rows_text(rows: list[dict], as_json: bool) -> str:
     return buf.getvalue()
 
 
-def _int_at_least(lo: int):
-    """An argparse type: an integer >= ``lo`` (one line from argparse otherwise)."""
+def _int_at_least(lo: int, hi: int | None = None, cap: str = ""):
+    """An argparse type: an integer >= ``lo`` (and <= ``hi``; ``cap`` names that limit), one line
+    from argparse otherwise."""
     def parse(s: str) -> int:
         try:
             v = int(s)
         except ValueError:
             v = None
-        if v is None or v < lo:
-            raise argparse.ArgumentTypeError(f"must be an integer >= {lo}, got {s!r}")
+        if v is None or v < lo or (hi is not None and v > hi):
+            want = f">= {lo}" if hi is None else f"in [{lo}, {hi}]{cap}"
+            raise argparse.ArgumentTypeError(f"must be an integer {want}, got {s!r}")
         return v
     return parse
 
 
 _positive_int, _seed = _int_at_least(1), _int_at_least(0)
+_scenarios = _int_at_least(1, MAX_SCENARIOS, " (cbfkit.cli.MAX_SCENARIOS)")
 
 
 def _scheduler(s: str) -> str:
-    if not s.startswith(("tcp://", "tls://")) or len(s) <= len("tcp://"):
+    """An argparse type: a Dask scheduler address ``tcp://HOST[:PORT]``."""
+    from urllib.parse import urlsplit
+
+    if s.startswith("tls://"):
+        raise argparse.ArgumentTypeError(
+            f"tls:// schedulers need a security configuration that the command line does not take; "
+            f"give a tcp://HOST:PORT address, or pass a distributed.Client to cbfkit.certify.run_campaign "
+            f"(got {s!r})")
+    try:
+        parts = urlsplit(s)
+        ok = parts.scheme == "tcp" and bool(parts.hostname) and parts.port is not None and 0 < parts.port < 65536 \
+            and parts.path in ("", "/") and not parts.query and not parts.fragment
+    except ValueError:
+        ok = False
+    if not ok:
         raise argparse.ArgumentTypeError(f"must be a Dask scheduler address tcp://HOST:PORT, got {s!r}")
     return s
+
+
+class _Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (``prog: error: ...``, exit code 2), without
+    the usage block that argparse prints first (``--help`` shows it)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {' '.join(message.split())} (--help for usage)\n")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -216,7 +311,7 @@ def _parser() -> argparse.ArgumentParser:
     from .papers import claims
     from .papers.registry import REGISTRY, TRAJECTORIES
 
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="python -m cbfkit",
         description="cbfkit: reproduce the experiments of cbfkit-book (CBF-QP, MPC-CBF).")
     parser.add_argument("--version", action="version", version=f"cbfkit {__version__}")
@@ -233,7 +328,8 @@ def _parser() -> argparse.ArgumentParser:
                          description="Randomized safety campaign (cbfkit.certify): N scenarios, each "
                                      "a pure function of its seed, run with joblib or on a Dask cluster.")
     cer.add_argument("controller", choices=CONTROLLERS)
-    cer.add_argument("--scenarios", type=_positive_int, required=True, metavar="N", help="number of scenarios")
+    cer.add_argument("--scenarios", type=_scenarios, required=True, metavar="N",
+                     help=f"number of scenarios (1 .. {MAX_SCENARIOS})")
     cer.add_argument("--seed", type=_seed, required=True, metavar="S", help="first seed (seeds S .. S+N-1)")
     cer.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDR",
                      help="Dask distributed scheduler address tcp://HOST:PORT (default: joblib processes)")
@@ -249,7 +345,11 @@ def _main(args) -> int:
 
     if args.command == "claims":
         from .papers import claims
-        return claims.run(args)
+        buf = io.StringIO()
+        with contextlib.redirect_stdout(buf):        # its text goes out through _emit
+            code = claims.run(args)
+        _emit(buf.getvalue())
+        return code
     if args.command == "list":
         _emit("".join(f"{k:16s} {desc}\n" for k, (_, desc) in sorted(REGISTRY.items())))
         return 0

@@ -8,7 +8,9 @@ Failures are one line on stderr: exit code 2 for a user error (bad argument, unu
 folder, existing file without ``--force``, a Dask scheduler that cannot be reached within
 :data:`SCHEDULER_TIMEOUT`), 1 for a failure during the run (solver error, file system error,
 output not writable: a full disk, a closed stdout, a file size limit; the partial output is
-then removed from a regular file), 130 when interrupted (Ctrl-C). ``certify --scenarios`` is at
+then removed from a regular file), 130 when interrupted (Ctrl-C), 143 when terminated (SIGTERM
+to the command's process: its computing child is stopped and staged files are discarded, as
+for Ctrl-C). ``certify --scenarios`` is at
 most :data:`MAX_SCENARIOS`; ``--scheduler`` is a ``tcp://HOST[:PORT]`` address (``tls://`` needs
 a security configuration that the command line does not take: pass a ``distributed.Client`` to
 :func:`cbfkit.certify.run_campaign` instead). The output folder is checked
@@ -38,7 +40,7 @@ import sys
 from . import __version__, tables
 from .errors import CbfkitError
 
-EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT = 1, 2, 130
+EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT, EXIT_TERMINATED = 1, 2, 130, 143
 #: the largest ``certify --scenarios`` (a campaign of 10^6 scenarios runs for hours; more is a typo)
 MAX_SCENARIOS = 1_000_000
 #: seconds ``certify --scheduler`` waits for the scheduler before failing with exit code 2
@@ -63,6 +65,14 @@ class _Failure(Exception):
     def __init__(self, message: str, code: int = EXIT_FAILURE):
         super().__init__(" ".join(str(message).split()))
         self.code = code
+
+
+class _Terminated(BaseException):
+    """SIGTERM received by the parent (``kill PID``, a batch system): handled like Ctrl-C."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
 
 
 class _UsageError(Exception):
@@ -101,6 +111,7 @@ def _child(conn, job, args) -> None:
     the worker pools the job started, and leave with ``os._exit`` (no exit handlers: the
     result is out, and ``multiprocessing``'s handler would join worker processes)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # the parent handles Ctrl-C
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)     # the parent's terminate() ends the child
     code = 0
     try:
         try:
@@ -116,6 +127,13 @@ def _child(conn, job, args) -> None:
         finally:
             conn.close()
         _end_worker_pools()
+        try:   # the finalizers multiprocessing's exit handler runs (semaphores unlinked), not its join
+            from multiprocessing import util as mp_util
+
+            mp_util._run_finalizers(0)
+            mp_util._run_finalizers()
+        except Exception:      # noqa: BLE001
+            pass
         for stream in (sys.stdout, sys.stderr):
             try:
                 if stream is not None:
@@ -393,6 +411,10 @@ def _main(args) -> int:
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (see the module docstring)."""
     args = _parser().parse_args(argv)
+    import threading
+
+    main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     try:
         return _main(args)
     except _Failure as e:
@@ -401,6 +423,12 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("cbfkit: interrupted", file=sys.stderr)
         return EXIT_INTERRUPT
+    except _Terminated:
+        print("cbfkit: terminated", file=sys.stderr)
+        return EXIT_TERMINATED
+    finally:
+        if main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -71,6 +71,50 @@ def test_certify_cli_with_joblib_workers_returns():
         assert p.stderr == "", p.stderr
 
 
+def test_sigterm_to_the_parent_stops_the_computation(tmp_path):
+    """``kill PID`` on the command (audit 3's CLI battery, not covered there): on 9b3cf7a the
+    parent died at once and its forked child computed on, orphaned (and a created output folder
+    was left); now the parent stops the child, removes what it created, exit 143, one line."""
+    out = tmp_path / "runs" / "sub"
+    for args in (["certify", "single-integrator", "--scenarios", "400", "--seed", "0", "--jobs", "1", "--json"],
+                 ["reproduce", "basics", "--save-trajectories", str(out)]):
+        p = subprocess.Popen([PY, "-m", "cbfkit", *args], cwd=ROOT, env=ENV, stdout=subprocess.PIPE,
+                             stderr=subprocess.PIPE, text=True)
+        try:
+            children = []
+            for _ in range(300):                      # until the computing child exists
+                time.sleep(0.02)
+                try:
+                    with open(f"/proc/{p.pid}/task/{p.pid}/children") as f:
+                        children = [int(c) for c in f.read().split()]
+                except OSError:
+                    break
+                if children:
+                    break
+            assert children, "no computing child appeared"
+            time.sleep(0.3)
+            p.send_signal(signal.SIGTERM)
+            so, se = p.communicate(timeout=30)
+        finally:
+            if p.poll() is None:
+                p.kill()
+                p.communicate()
+        if p.returncode == 0:                         # finished before the signal: nothing to test
+            continue
+        assert p.returncode == 143, se
+        assert _one_line_msg(se) == "cbfkit: terminated"
+        time.sleep(0.2)
+        for c in children:
+            assert not os.path.exists(f"/proc/{c}") or open(f"/proc/{c}/stat").read().split()[2] == "Z", c
+        assert not out.exists() and not out.parent.exists()
+
+
+def _one_line_msg(err: str) -> str:
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    return lines[0]
+
+
 # ----------------------------------------------------------------------------- finding 5
 def test_closed_stdout_is_one_line_and_exit_1():
     """Finding 5: with stdout closed (``>&-``) 9b3cf7a gave a traceback (``'NoneType' object has

@@ -53,6 +53,13 @@ Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log
     U([2, 4.5]^2) m, radius U(0.3, 1.5) m, start U([0, 2]^2) at rest, start and goal outside the
     disk grown by the robot radius 0.5 m, N in {8, 10}, gamma U(0.1, 1), at most 80 steps. Claim (chapter 3): ``h(x_j) >= 0`` at the samples.
     No documented limitation.
+``unicycle-physics``, ``unicycle-physics-kinematic``
+    :func:`cbfkit.physics.sim.run`: chapter 7's filter driving a differential-drive robot in
+    MuJoCo over random terrain (friction, slope, bumps, payload, delay 0-2 periods), with the
+    robust margin of chapter 11 or chapter 7's kinematic margin; scenes
+    :func:`cbfkit.physics.campaign.draw_scene`. A violation is a MuJoCo contact between robot
+    and obstacle or a negative body clearance at any physics step; ``worst_h`` is the smallest
+    body clearance (m). Needs the extra ``physics`` (MuJoCo).
 
 Outcomes: ``violations`` (some h below ``-1e-6``), ``violations_outside_limits`` (a violation
 not covered by the controller's documented limitation), ``raised`` (an exception other than a
@@ -71,10 +78,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
+__all__ = ["CONTROLLERS", "PHYSICS_CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
            "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene"]
 
 CONTROLLERS = ("single-integrator", "unicycle", "multi-robot", "dcbf-mpc")
+#: chapter 11's MuJoCo robot (cbfkit.physics, the extra "physics"): certified on the command line,
+#: kept out of CONTROLLERS so that chapter 10's and test_certify's campaigns do not run it
+PHYSICS_CONTROLLERS = ("unicycle-physics", "unicycle-physics-kinematic")
 TOL = 1e-6          # a barrier below -TOL is a violation
 BETA = 1e-3         # confidence 1 - BETA of the scenario-approach bound
 DCBF_GOAL = (6.0, 6.0)  # fixed, so the parametric DCBF solver is built once per horizon
@@ -317,8 +327,14 @@ def _dcbf_mpc(seed: int) -> Outcome:
                    else (f"min h {h:.3g}" if viol else ""))
 
 
+def _unicycle_physics(seed: int, filter: str = "robust") -> Outcome:
+    from .physics.campaign import certify_outcome     # MuJoCo robot, chapter 11 (cbfkit.physics.campaign)
+    return certify_outcome(seed, filter)
+
+
 _SCENARIOS = {"single-integrator": _single_integrator, "unicycle": _unicycle,
-              "multi-robot": _multi_robot, "dcbf-mpc": _dcbf_mpc}
+              "multi-robot": _multi_robot, "dcbf-mpc": _dcbf_mpc, "unicycle-physics": _unicycle_physics,
+              "unicycle-physics-kinematic": lambda seed: _unicycle_physics(seed, "kinematic")}
 
 
 def scenario_outcome(controller: str, seed: int) -> Outcome:
@@ -400,8 +416,8 @@ def run_campaign(controller: str, n: int, seed: int = 0, *, scheduler=None, n_jo
     """
     from .errors import CbfkitError, check_int
 
-    if controller not in CONTROLLERS:
-        raise CbfkitError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+    if controller not in CONTROLLERS + PHYSICS_CONTROLLERS:
+        raise CbfkitError(f"controller must be one of {CONTROLLERS + PHYSICS_CONTROLLERS}, got {controller!r}")
     n = check_int("n (number of scenarios)", n, 1)
     seed = check_int("seed", seed, 0)
     seeds = list(range(seed, seed + n))

@@ -167,7 +167,7 @@ def _scheduler(s: str) -> str:
 
 
 def _parser() -> argparse.ArgumentParser:
-    from .certify import CONTROLLERS
+    from .certify import CONTROLLERS, PHYSICS_CONTROLLERS
     from .papers import claims
     from .papers.registry import REGISTRY, TRAJECTORIES
 
@@ -187,7 +187,7 @@ def _parser() -> argparse.ArgumentParser:
     cer = sub.add_parser("certify", help="randomized safety campaign of one controller",
                          description="Randomized safety campaign (cbfkit.certify): N scenarios, each "
                                      "a pure function of its seed, run with joblib or on a Dask cluster.")
-    cer.add_argument("controller", choices=CONTROLLERS)
+    cer.add_argument("controller", choices=CONTROLLERS + PHYSICS_CONTROLLERS)
     cer.add_argument("--scenarios", type=_positive_int, required=True, metavar="N", help="number of scenarios")
     cer.add_argument("--seed", type=_seed, required=True, metavar="S", help="first seed (seeds S .. S+N-1)")
     cer.add_argument("--scheduler", type=_scheduler, default=None, metavar="ADDR",

@@ -28,6 +28,7 @@ parts:
     numbered: true
     chapters:
       - file: notebooks/10_robustness
+      - file: notebooks/11_physics
   - caption: Back matter
     chapters:
       - file: book/claims

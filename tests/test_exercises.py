@@ -15,7 +15,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from exercises import (ch01_two_rows, ch02_zoh, ch03_hocbf, ch04_braking,  # noqa: E402
                        ch05_enumerate, ch06_far_tip, ch07_lookahead, ch08_prune, ch09_step,
-                       ch10_penetration)
+                       ch10_penetration, ch11_margin)
 
 ROOT = Path(__file__).resolve().parents[1]
 CHAPTERS = sorted((ROOT / "notebooks").glob("[0-9][0-9]_*.ipynb"))
@@ -176,6 +176,19 @@ def test_ch10_radial_penetration_reaches_the_issf_bound(d_bar, a, r):
     assert 0 < depth <= bound + 1e-9
     assert depth == pytest.approx(bound, rel=1e-6)
     assert ch10_penetration.radial_penetration(0.0, a, r) == pytest.approx(0.0, abs=1e-9)
+
+
+@pytest.mark.parametrize("rho,d_bar,alpha,dt", [(0.8, 0.36, 0.7, 0.05), (0.5, 0.1, 3.0, 0.05), (1.2, 0.3, 1.0, 0.2)])
+def test_ch11_worst_distance_stays_above_the_robust_margin(rho, d_bar, alpha, dt):
+    pytest.importorskip("mujoco")
+    from cbfkit.physics import robust_margin
+    from cbfkit.scenes import WmrScene
+    scene = WmrScene("x", (0.0, 0.0, 0.0), (1.0, 0.0), (), alpha=alpha, dt=dt, margin=0.05)
+    delta = robust_margin(scene, d_bar) - scene.margin          # d_bar / alpha
+    worst = ch11_margin.worst_distance(rho, d_bar, alpha, dt)
+    assert rho - delta - 1e-12 <= worst < rho                    # the proposition's floor holds
+    assert worst <= rho - 0.5 * delta                            # and is not loose by more than 2x
+    assert ch11_margin.worst_distance(rho, 0.0, alpha, dt) == rho
 
 
 def _markdown(path):

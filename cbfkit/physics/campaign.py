@@ -23,6 +23,7 @@ import math
 
 import numpy as np
 
+from .. import wmr
 from ..errors import CbfkitError
 from ..scenes import WmrScene
 from .model import ROBOT, Terrain
@@ -82,7 +83,10 @@ def outcome(seed: int, filter: str = "robust", dbar: float = DISTURBANCE_BOUND) 
     not reached), ``reachable`` (the goal lies outside every obstacle), and the proposition's
     hypotheses as measured: ``dev_near`` (m/s, largest mean point-velocity error of a period
     within BAND), ``step`` (m, largest point displacement in a period), ``hypotheses`` (both
-    within ``dbar`` and BAND)."""
+    within ``dbar`` and BAND), ``certificate`` (m: the smallest ``D - (rho - delta)`` of the
+    point against the floor its filter's proof states, ``delta`` chapter 7's ``delta_s`` for the
+    kinematic filter and ``dbar / alpha`` for the robust one; negative: that proof's hypotheses
+    failed on the physics)."""
     scene, terrain = draw_scene(seed)
     res = run(scene, terrain, filter=filter, dbar=dbar)
     finite = bool(np.all(np.isfinite(res.x)))
@@ -91,10 +95,18 @@ def outcome(seed: int, filter: str = "robust", dbar: float = DISTURBANCE_BOUND) 
     goal = np.asarray(scene.goal)
     reachable = all(np.linalg.norm(goal - np.array(o[:2])) > o[2] for o in scene.obstacles)
     dev_near = float(np.max(dev[near], initial=0.0))
+    # the filter's own certificate: the point stays outside rho - delta (delta = chapter 7's
+    # delta_s for the kinematic filter, dbar / alpha for the robust one)
+    delta = wmr.sampling_penetration(res.scene) if filter == "kinematic" else dbar / scene.alpha
+    obs = np.array(scene.obstacles, float).reshape(-1, 3)
+    a = scene.robot.lookahead
+    P = res.x[:, :2] + a * np.column_stack([np.cos(res.x[:, 2]), np.sin(res.x[:, 2])])
+    floor = (float(np.min(np.hypot(P[:, :1] - obs[:, 0], P[:, 1:2] - obs[:, 1]) - (obs[:, 2] + res.scene.inflation - delta)))
+             if obs.size and finite else math.inf)
     return {"seed": int(seed), "filter": filter, "contact": res.contact, "depth": depth, "clearance": clr,
             "violation": bool(res.contact or clr < 0.0), "finite": finite, "failures": int(res.failures),
             "time_to_goal": res.reached, "reachable": reachable, "dev_near": dev_near,
-            "step": float(np.max(step)), "hypotheses": bool(dev_near <= dbar and np.max(step) <= BAND),
+            "certificate": floor, "step": float(np.max(step)), "hypotheses": bool(dev_near <= dbar and np.max(step) <= BAND),
             "delay": terrain.delay, "friction": terrain.friction}
 
 

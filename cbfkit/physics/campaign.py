@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from .. import wmr
+from ..dynamics import lookahead_point
 from ..errors import CbfkitError
 from ..scenes import WmrScene
 from .model import ROBOT, Terrain
@@ -99,8 +100,7 @@ def outcome(seed: int, filter: str = "robust", dbar: float = DISTURBANCE_BOUND) 
     # delta_s for the kinematic filter, dbar / alpha for the robust one)
     delta = wmr.sampling_penetration(res.scene) if filter == "kinematic" else dbar / scene.alpha
     obs = np.array(scene.obstacles, float).reshape(-1, 3)
-    a = scene.robot.lookahead
-    P = res.x[:, :2] + a * np.column_stack([np.cos(res.x[:, 2]), np.sin(res.x[:, 2])])
+    P = lookahead_point(res.x, scene.robot.lookahead)
     floor = (float(np.min(np.hypot(P[:, :1] - obs[:, 0], P[:, 1:2] - obs[:, 1]) - (obs[:, 2] + res.scene.inflation - delta)))
              if obs.size and finite else math.inf)
     return {"seed": int(seed), "filter": filter, "contact": res.contact, "depth": depth, "clearance": clr,

@@ -28,7 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from .. import wmr
-from ..dynamics import point_velocity_from_unicycle_input
+from ..dynamics import lookahead_point, point_velocity_from_unicycle_input
 from ..errors import CbfkitError, check_positive
 from ..scenes import WmrScene
 from ..status import OPTIMAL
@@ -181,15 +181,10 @@ def run(scene: WmrScene, terrain: Terrain, *, filter: str = "robust", dbar: floa
     clr = (np.min(np.hypot(X[:, :1] - obs[:, 0], X[:, 1:2] - obs[:, 1]) - reach, axis=1)
            if obs.size else np.full(S + 1, np.inf))
     t = np.arange(S + 1) * PHYSICS_DT
-    dist = np.linalg.norm(X[:, :2] + a * np.column_stack([np.cos(X[:, 2]), np.sin(X[:, 2])]) - goal, axis=1)
+    dist = np.linalg.norm(lookahead_point(X, a) - goal, axis=1)
     out = np.nonzero(dist > scene.goal_tol)[0]
     reached = float(t[0]) if out.size == 0 else (float(t[out[-1] + 1]) if out[-1] + 1 < len(t) else math.nan)
     return PhysicsRun(fs, terrain, t, X, U, UA, clr, depth, failures, reached)
-
-
-def _points(res: PhysicsRun) -> np.ndarray:
-    a = res.scene.robot.lookahead
-    return res.x[:, :2] + a * np.column_stack([np.cos(res.x[:, 2]), np.sin(res.x[:, 2])])
 
 
 def deviations(res: PhysicsRun) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -198,7 +193,7 @@ def deviations(res: PhysicsRun) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ``max_s ||p(t_k + s) - p_k||`` (m), and whether the period starts within :data:`BAND` of an
     inflated disc of the filter. Shapes ``(K,)``."""
     n, K = res.substeps, len(res.u)
-    P = _points(res)
+    P = lookahead_point(res.x, res.scene.robot.lookahead)
     up = point_velocity_from_unicycle_input(res.x[: K * n : n], res.u, res.scene.robot.lookahead)   # (K, 2)
     idx = np.arange(K)[:, None] * n + np.arange(1, n + 1)[None, :]                                    # (K, n)
     s = np.arange(1, n + 1) * PHYSICS_DT

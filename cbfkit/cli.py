@@ -325,7 +325,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def _parser() -> argparse.ArgumentParser:
-    from .certify import CONTROLLERS
+    from .certify import CONTROLLERS, PHYSICS_CONTROLLERS
     from .papers import claims
     from .papers.registry import REGISTRY, TRAJECTORIES
 
@@ -345,7 +345,7 @@ def _parser() -> argparse.ArgumentParser:
     cer = sub.add_parser("certify", help="randomized safety campaign of one controller",
                          description="Randomized safety campaign (cbfkit.certify): N scenarios, each "
                                      "a pure function of its seed, run with joblib or on a Dask cluster.")
-    cer.add_argument("controller", choices=CONTROLLERS)
+    cer.add_argument("controller", choices=CONTROLLERS + PHYSICS_CONTROLLERS)
     cer.add_argument("--scenarios", type=_scenarios, required=True, metavar="N",
                      help=f"number of scenarios (1 .. {MAX_SCENARIOS})")
     cer.add_argument("--seed", type=_seed, required=True, metavar="S", help="first seed (seeds S .. S+N-1)")

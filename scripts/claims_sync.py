@@ -22,6 +22,14 @@ ROOT = Path(__file__).resolve().parents[1]
 PREFIX = "**Claims ledger**"
 
 
+def repo_blob(root: Path) -> str:
+    """``<repository url>/blob/<branch>`` from ``_config.yml``: where the page links test sources."""
+    import yaml
+
+    repo = yaml.safe_load((root / "_config.yml").read_text(encoding="utf-8")).get("repository", {})
+    return f"{repo.get('url', '').rstrip('/')}/blob/{repo.get('branch', 'main')}" if repo.get("url") else C.REPO_BLOB
+
+
 def box_with_citations(source: str, ledger: list[C.Claim], chapter: str) -> str:
     """``source`` of a box cell with its ledger line replaced by the current one."""
     lines = [ln for ln in source.split("\n") if not ln.startswith(PREFIX)]
@@ -43,10 +51,11 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="only report what is out of date")
     args = ap.parse_args(argv)
-    ledger = C.load()
+    full = C.load_ledger()
+    ledger = list(full.claims)
     stale = []
     page = ROOT / "book" / "claims.md"
-    text = C.to_markdown(ledger) + "\n"
+    text = C.to_markdown(full, repo_blob(ROOT)) + "\n"
     if page.read_text(encoding="utf-8") != text:
         stale.append(page)
         if not args.check:

@@ -16,7 +16,9 @@ from cbfkit.cli import main
 from cbfkit.errors import CbfkitError
 
 ROOT = Path(__file__).resolve().parents[1]
-RAW = yaml.safe_load((ROOT / "cbfkit" / "papers" / "claims.yaml").read_text(encoding="utf-8"))["claims"]
+DATA = yaml.safe_load((ROOT / "cbfkit" / "papers" / "claims.yaml").read_text(encoding="utf-8"))
+RAW = DATA["claims"]
+SECTIONS = DATA["sections"]
 
 
 @pytest.fixture(scope="module")
@@ -25,7 +27,7 @@ def ledger():
 
 
 def test_ledger_covers_both_papers_with_known_verdicts(ledger):
-    assert 30 <= len(ledger) <= 60
+    assert len(C.select(ledger, "A")) >= 60 and len(C.select(ledger, "B")) >= 25
     assert {c.paper for c in ledger} == {"A", "B"}
     assert all(c.verdict in C.VERDICTS for c in ledger)
     assert len({c.id for c in ledger}) == len(ledger)
@@ -58,11 +60,32 @@ def _mutate(k: int, **change):
     ({"numbers": ["12345.6"]}, "does not occur in the reason"),
     ({"numbers": []}, "needs the number that decides it"),
     ({"reason": ""}, "missing 'reason'"),
+    ({"section": "Section 9"}, "is not one of paper A's sections"),
+    ({"kind": "opinion"}, "unknown kind"),
+    ({"correction": "typo fixed"}, "'correction' belongs only to"),
+    ({"verdict": "supported with corrections"}, "needs 'correction', one of"),
+    ({"numbers": ["5"], "reason": "gain 5"}, "deciding number '5' is a bare single digit"),
+    ({"numbers": ["-0"], "reason": "h = -0"}, "bare single digit"),
 ])
 def test_validate_rejects_defective_entries(change, message):
-    k = next(i for i, e in enumerate(RAW) if e["verdict"] == "refuted")
+    k = next(i for i, e in enumerate(RAW) if e["verdict"] == "refuted" and e["paper"] == "A")
     with pytest.raises(CbfkitError, match=message):
-        C.validate(_mutate(k, **change))
+        C.validate(_mutate(k, **change), SECTIONS)
+
+
+def test_validate_accepts_a_digit_with_its_words_and_untestable_without_evidence():
+    k = next(i for i, e in enumerate(RAW) if e["verdict"] == "refuted")
+    C.validate(_mutate(k, numbers=["6 violated"], reason="it lists 6 violated conditions"), SECTIONS)
+    u = next(i for i, e in enumerate(RAW) if e["verdict"] == "not testable as stated")
+    C.validate(_mutate(u, evidence=None, numbers=[]), SECTIONS)
+    with pytest.raises(CbfkitError, match="missing 'evidence'"):
+        C.validate(_mutate(k, evidence=None), SECTIONS)
+
+
+def test_every_correction_names_its_kind_and_every_entry_its_section(ledger):
+    for c in ledger:
+        assert (c.correction in C.CORRECTIONS) == (c.verdict == "supported with corrections"), c.id
+        assert c.section in SECTIONS[c.paper] and c.kind in C.KINDS, c.id
 
 
 def test_validate_rejects_duplicate_ids():
@@ -93,9 +116,40 @@ def test_check_evidence_finds_missing_chapter_label_test_and_number(ledger):
     assert any("test_none.py does not exist" in p for p in probs)
     probs = C.check_evidence(_with(ledger, c.id, numbers=("31415.9265",),
                                    reason=c.reason + " 31415.9265"), ROOT)
-    assert any("'31415.9265' occurs in no stored output" in p for p in probs)
+    assert any(p.startswith(f"{c.id}: deciding number '31415.9265' is not in the output of the cells "
+                            f"after {c.check} in {c.chapter}") for p in probs), probs
     probs = C.check_evidence(_with(ledger, c.id, reason=c.reason + " (27182.818 m)"), ROOT)
-    assert any("'27182.818' occurs in no stored output" in p for p in probs)
+    assert any("'27182.818' of the reason occurs in no stored output" in p for p in probs)
+
+
+def test_a_deciding_number_must_be_in_the_linked_cells_own_output(ledger):
+    """A number printed elsewhere in the chapter does not decide: the message names the entry,
+    the number, the label and the cells searched."""
+    c = next(c for c in ledger if c.id == "A32")
+    moved = dataclasses.replace(c, numbers=("92.86",), reason=c.reason + " 92.86")  # ch. 9 arithmetic cell
+    probs = C.check_evidence([moved], ROOT)
+    assert any(p.startswith("A32: deciding number '92.86' is not in the output of the cells after "
+                            "check-ch09-claims in notebooks/09_baselines (cells ") for p in probs), probs
+    # a number that is only part of a longer one does not count either
+    assert C.occurs("0.287", "min 0.287 m") and not C.occurs("0.287", "10.2875")
+    assert C.occurs("-6.2", "change -6.2 %") and C.occurs("6.2", "change -6.2 %")
+    assert not C.occurs("6.2", "16.2") and C.occurs("6 violated", "lists 6 violated conditions")
+
+
+def test_a_deciding_number_of_a_test_must_be_in_that_test_function(ledger):
+    c = next(c for c in ledger if c.test == "tests/test_claims_evidence.py::"
+             "test_a29_worst_disturbance_penetrates_within_the_issf_bound")
+    probs = C.check_evidence([dataclasses.replace(c, numbers=("0.2500",), reason=c.reason + " 0.2500")], ROOT)
+    assert any("A29: deciding number '0.2500' is not in the source of tests/test_claims_evidence.py::"
+               "test_a29" in p for p in probs), probs
+
+
+def test_outputs_of_nbval_ignored_cells_do_not_count():
+    nb = _nb([("markdown", "(check-demo)=\nText."), ("code", "assert True")])
+    nb["cells"][1]["outputs"] = [{"output_type": "stream", "name": "stdout", "text": ["time 12.5 ms\n"]}]
+    assert "12.5" in C.check_block(nb, "check-demo")[1]
+    nb["cells"][1]["metadata"]["tags"] = ["nbval-ignore-output"]
+    assert "12.5" not in C.check_block(nb, "check-demo")[1]
 
 
 def _nb(cells):
@@ -110,9 +164,10 @@ def test_label_without_assert_and_contradicting_box_are_found(tmp_path):
               ("code", "assert x == 1"),
               ("markdown", "```{admonition} Reproduced / differs, and why\n[Z01: x] [A01: supported]\n```")])
     (tmp_path / "notebooks" / "01_demo.ipynb").write_text(json.dumps(nb))
-    claim = C.Claim("A01", "A", "Abstract", "c", "refuted", "r 1", ("1",), "notebooks/01_demo", "check-demo")
-    other = C.Claim("A02", "A", "Abstract", "c", "refuted", "r 1", ("1",), "notebooks/01_demo",
-                    None, "tests/test_x.py::test_y")
+    claim = C.Claim("A01", "A", "Abstract", "result", "Abstract", "c", "refuted", "r 12", ("12",),
+                    "notebooks/01_demo", "check-demo")
+    other = C.Claim("A02", "A", "Abstract", "result", "Abstract", "c", "refuted", "r 12", ("12",),
+                    "notebooks/01_demo", None, "tests/test_x.py::test_y")
     probs = C.check_evidence([claim, other], tmp_path)
     assert "A01: the code after check-demo in notebooks/01_demo has no assert" in probs
     assert "notebooks/01_demo: box says [A01: supported], the ledger says 'refuted'" in probs
@@ -133,13 +188,43 @@ def test_boxes_cite_their_claims_with_the_ledger_verdict(ledger):
         assert all(by_id[cid].verdict == v for cid, v in cited), p.name
 
 
-def test_committed_page_is_the_generated_one(ledger):
+def test_committed_page_is_the_generated_one():
+    full = C.load_ledger()
     page = (ROOT / "book" / "claims.md").read_text(encoding="utf-8")
-    assert page == C.to_markdown(ledger) + "\n", "regenerate: python scripts/claims_sync.py"
-    for c in ledger:
-        assert f"| {c.id} |" in page
+    assert page == C.to_markdown(full) + "\n", "regenerate: python scripts/claims_sync.py"
+    for c in full.claims:
+        assert f"({C.anchor(c.id)})=\n**{c.id}**" in page
         if c.check:
-            assert f"<{c.check}>`" in page
+            assert f"{{ref}}`{C.check_title(c.check)} <{c.check}>`" in page
+        if c.test:  # linked to its source, shown by function name (no path to wrap mid-word)
+            f, fn = c.test.split("::")
+            assert f"test [`{fn}`]({C.REPO_BLOB}/{f})" in page
+
+
+def test_page_states_its_scope_from_the_data_and_has_the_rubric_and_an_index():
+    full = C.load_ledger()
+    page = (ROOT / "book" / "claims.md").read_text(encoding="utf-8")
+    first = page.split("-->\n\n")[1].split("\n")[0]
+    n = {p: sum(c.paper == p for c in full.claims) for p in C.PAPERS}
+    left = {p: sum(o.paper == p for o in full.omitted) for p in C.PAPERS}
+    assert f"{n['A']} entries for paper A and {n['B']} for paper B" in first
+    assert f"It leaves out {left['A']} sentences of paper A" in first and f"and {left['B']} of paper B" in first
+    assert "lists every claim" not in page
+    rubric = page.split("## How a verdict is decided")[1].split("\n## ")[0]
+    for v in C.VERDICTS:
+        assert f"| **{v}** |" in rubric
+    for k in C.CORRECTIONS:
+        assert f"*{k}*" in rubric
+    index = page.split("## Index by verdict")[1].split("\n## ")[0]
+    assert all(f"<{C.anchor(c.id)}>`" in index for c in full.claims)
+    for p in C.PAPERS:  # one subheading per paper section that has entries, in the paper's order
+        heads = [s for s in full.sections[p] if any(c.section == s and c.paper == p for c in full.claims)]
+        body = page.split(f"## {C.PAPER_NAMES[p]}")[1].split("\n## ")[0]
+        pos = [body.index(f"\n### {s}\n") for s in heads]
+        assert pos == sorted(pos) and len(heads) >= 6
+    assert "{ref}`S1 <claims-term-scenes>`" in page and "(claims-term-scenes)=" in page
+    assert "{ref}`FIELD8 <claims-term-field8>`" in page
+    assert ">=" not in page.split("## Paper A")[1] and "m^2" not in page
 
 
 def test_page_is_in_the_toc_and_linked_from_the_status_table():
@@ -160,11 +245,15 @@ def test_cli_lists_claims_as_text_and_json(ledger, capsys):
     assert main(["claims"]) == 0
     out = capsys.readouterr().out.splitlines()
     assert len(out) == 1 + len(ledger) and out[1].startswith("A01")
+    assert main(["claims", "--paper", "A", "--verdict", "refuted", "--json"]) == 0
+    ids = [json.loads(line)["id"] for line in capsys.readouterr().out.splitlines()]
+    assert ids == [c.id for c in ledger if c.paper == "A" and c.verdict == "refuted"]
     assert main(["claims", "--json", "--paper", "B", "--verdict", "refuted"]) == 0
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
     assert rows and all(r["paper"] == "B" and r["verdict"] == "refuted" for r in rows)
     assert len(rows) == len(C.select(ledger, "B", "refuted"))
-    assert set(rows[0]) == {"id", "paper", "where", "claim", "verdict", "reason", "numbers", "evidence"}
+    assert set(rows[0]) == {"id", "paper", "section", "kind", "where", "claim", "verdict", "reason",
+                            "numbers", "evidence"}
     assert rows[0]["evidence"]["chapter"].startswith("notebooks/")
 
 

@@ -30,7 +30,31 @@ VERDICTS = ("supported", "supported with corrections", "refuted", "not testable 
 PAPERS = ("A", "B")
 PAPER_NAMES = {"A": "Paper A (Amertet and Gebresenbet 2025, CBF-QP for wheeled robots)",
                "B": "Paper B (Lian 2024, MPC-DC versus MPC-CBF)"}
-FIELDS = ("id", "paper", "where", "claim", "verdict", "reason", "numbers", "evidence")
+FIELDS = ("id", "paper", "section", "kind", "where", "claim", "verdict", "reason", "numbers", "evidence")
+OPTIONAL = ("correction", "evidence")
+CORRECTIONS = ("typo fixed", "partly true", "reinterpreted")
+KINDS = ("method", "math", "result", "comparison", "scope", "benefit", "figure", "provenance")
+OMITTED_KINDS = ("background", "motivation", "organisation", "definition", "future work")
+RUBRIC = {
+    "supported": "the claim, read as the paper writes it, holds in the linked check, and the"
+                 " reason quotes the number that decides it.",
+    "supported with corrections": "the claim holds only after a stated correction, of one of"
+                                  " three kinds: *typo fixed* (a misprinted symbol, sign, index"
+                                  " or digit, the intended statement being unambiguous), *partly"
+                                  " true* (one part or one reading holds, another does not), or"
+                                  " *reinterpreted* (the statement as written is ill-posed or"
+                                  " misattributed and we test the nearest well-posed reading,"
+                                  " which the reason names); the reason quotes the deciding number.",
+    "refuted": "the claim as written, or its central part, fails in the linked check; the reason"
+               " quotes the counterexample or the number that contradicts it.",
+    "not testable as stated": "the paper gives no scene, gains, metric, definition or"
+                              " experiment against which the sentence could fail (a benefit"
+                              " never measured, a figure whose data are not given, a formula"
+                              " that cannot be evaluated as printed); the reason says what is"
+                              " missing and, where one exists, what the book measures instead."
+                              " No deciding number is required.",
+}
+_SINGLE_DIGIT = re.compile(r"^-?\d%?$")
 BOX_TITLE = "Reproduced / differs, and why"
 CITATION = re.compile(r"\[([AB]\d{2}): ([^\]]+)\]")
 _LABEL = re.compile(r"^\((check-[a-z0-9-]+)\)=\s*$")
@@ -45,25 +69,52 @@ class Claim:
 
     id: str
     paper: str
+    section: str
+    kind: str
     where: str
     claim: str
     verdict: str
     reason: str
     numbers: tuple[str, ...]
-    chapter: str
+    chapter: str | None = None
     check: str | None = None
     test: str | None = None
+    correction: str | None = None
 
     def as_dict(self) -> dict:
         d = asdict(self)
         d["numbers"] = list(self.numbers)
         ev = {k: d.pop(k) for k in ("chapter", "check", "test")}
         d["evidence"] = {k: v for k, v in ev.items() if v is not None}
+        if d["correction"] is None:
+            d.pop("correction")
         return d
 
 
-def _problems(raw: object) -> list[str]:
-    """Every defect of the raw YAML data (a list of entries), as readable strings."""
+@dataclass(frozen=True)
+class Omitted:
+    """A sentence of a paper that the ledger leaves out on purpose, with the kind of sentence."""
+
+    paper: str
+    where: str
+    kind: str
+    opening: str
+
+
+@dataclass(frozen=True)
+class Ledger:
+    """The whole ledger: the entries, the sentences left out, and each paper's section order."""
+
+    claims: tuple[Claim, ...]
+    omitted: tuple[Omitted, ...]
+    sections: dict
+
+
+def _problems(raw: object, sections: dict | None = None) -> list[str]:
+    """Every defect of the raw YAML entries (a list of mappings), as readable strings.
+
+    ``sections`` maps each paper to its allowed section headings (``None``: not checked).
+    """
     if not isinstance(raw, list) or not raw:
         return ["the ledger must be a non-empty list under 'claims'"]
     out, seen = [], set()
@@ -72,10 +123,12 @@ def _problems(raw: object) -> list[str]:
         if not isinstance(e, dict):
             out.append(f"{name}: not a mapping")
             continue
+        untestable = e.get("verdict") == VERDICTS[3]
         missing = [f for f in FIELDS if f not in e or e[f] in (None, "")]
-        missing = [f for f in missing if not (f == "numbers" and e.get(f) == [])]
+        missing = [f for f in missing if not (f == "numbers" and e.get(f) == [])
+                   and not (f == "evidence" and untestable and "evidence" not in e)]
         out += [f"{name}: missing '{f}'" for f in missing]
-        extra = sorted(set(e) - set(FIELDS))
+        extra = sorted(set(e) - set(FIELDS) - set(OPTIONAL))
         if extra:
             out.append(f"{name}: unknown field(s) {extra}")
         if not re.fullmatch(r"[AB]\d{2}", str(e.get("id", ""))):
@@ -85,53 +138,88 @@ def _problems(raw: object) -> list[str]:
         seen.add(name)
         if e.get("paper") not in PAPERS or not str(e.get("id", "")).startswith(str(e.get("paper"))):
             out.append(f"{name}: paper must be 'A' or 'B' and match the id, got {e.get('paper')!r}")
+        elif sections is not None and e.get("section") not in sections.get(e["paper"], ()):
+            out.append(f"{name}: section {e.get('section')!r} is not one of paper {e['paper']}'s "
+                       f"sections {list(sections.get(e['paper'], ()))}")
+        if "kind" in e and e["kind"] not in KINDS:
+            out.append(f"{name}: unknown kind {e['kind']!r}, allowed {list(KINDS)}")
         if "verdict" in e and e["verdict"] not in VERDICTS:
             out.append(f"{name}: unknown verdict {e['verdict']!r}, allowed {list(VERDICTS)}")
+        if e.get("verdict") == VERDICTS[1] and e.get("correction") not in CORRECTIONS:
+            out.append(f"{name}: a 'supported with corrections' verdict needs 'correction', one of "
+                       f"{list(CORRECTIONS)}, got {e.get('correction')!r}")
+        if e.get("verdict") != VERDICTS[1] and "correction" in e:
+            out.append(f"{name}: 'correction' belongs only to 'supported with corrections'")
         nums = e.get("numbers", [])
         if not isinstance(nums, list) or not all(isinstance(n, str) and n for n in nums):
             out.append(f"{name}: 'numbers' must be a list of strings")
             nums = []
         reason = str(e.get("reason", ""))
         out += [f"{name}: number {n!r} does not occur in the reason" for n in nums if n not in reason]
+        out += [f"{name}: deciding number {n!r} is a bare single digit, which matches almost any "
+                f"output; quote it with the words the output prints next to it (e.g. '{n} violated')"
+                for n in nums if _SINGLE_DIGIT.match(n)]
         if not nums and e.get("verdict") in VERDICTS[:3]:
             out.append(f"{name}: a '{e['verdict']}' verdict needs the number that decides it")
         ev = e.get("evidence")
-        if "evidence" in e and not isinstance(ev, dict):
+        if ev is None:
+            continue
+        if not isinstance(ev, dict):
             out.append(f"{name}: 'evidence' must be a mapping with chapter and check and/or test")
-        elif isinstance(ev, dict):
-            if set(ev) - {"chapter", "check", "test"}:
-                out.append(f"{name}: unknown evidence field(s) {sorted(set(ev) - {'chapter', 'check', 'test'})}")
-            if not re.fullmatch(r"notebooks/\d\d_[a-z0-9_]+", str(ev.get("chapter", ""))):
-                out.append(f"{name}: evidence needs a chapter 'notebooks/NN_name', got {ev.get('chapter')!r}")
-            if not ev.get("check") and not ev.get("test"):
-                out.append(f"{name}: evidence needs a check label or a test node id")
-            if ev.get("check") and not re.fullmatch(r"check-[a-z0-9-]+", str(ev["check"])):
-                out.append(f"{name}: check label must look like 'check-...', got {ev['check']!r}")
-            if ev.get("test") and not _TEST.match(str(ev["test"])):
-                out.append(f"{name}: test must be 'tests/test_x.py::test_y', got {ev['test']!r}")
+            continue
+        if set(ev) - {"chapter", "check", "test"}:
+            out.append(f"{name}: unknown evidence field(s) {sorted(set(ev) - {'chapter', 'check', 'test'})}")
+        if (ev.get("check") or "chapter" in ev) and not re.fullmatch(
+                r"notebooks/\d\d_[a-z0-9_]+", str(ev.get("chapter", ""))):
+            out.append(f"{name}: evidence needs a chapter 'notebooks/NN_name' (the notebook whose box "
+                       f"cites it; optional only for a test alone), got {ev.get('chapter')!r}")
+        if not ev.get("check") and not ev.get("test"):
+            out.append(f"{name}: evidence needs a check label or a test node id")
+        if ev.get("check") and not re.fullmatch(r"check-[a-z0-9-]+", str(ev["check"])):
+            out.append(f"{name}: check label must look like 'check-...', got {ev['check']!r}")
+        if ev.get("test") and not _TEST.match(str(ev["test"])):
+            out.append(f"{name}: test must be 'tests/test_x.py::test_y', got {ev['test']!r}")
     return out
 
 
-def validate(raw: object) -> list[Claim]:
-    """Check the raw ledger data and return the entries as :class:`Claim` objects.
+def _omitted_problems(raw: object) -> list[str]:
+    if not isinstance(raw, list):
+        return ["'omitted' must be a list of {paper, where, kind, opening}"]
+    out = []
+    for k, e in enumerate(raw):
+        if not isinstance(e, dict) or set(e) != {"paper", "where", "kind", "opening"}:
+            out.append(f"omitted entry {k}: needs exactly paper, where, kind, opening")
+        elif e["paper"] not in PAPERS or e["kind"] not in OMITTED_KINDS or not e["opening"]:
+            out.append(f"omitted entry {k} ({e.get('opening')!r}): paper must be A or B and kind one "
+                       f"of {list(OMITTED_KINDS)}")
+    return out
+
+
+def validate(raw: object, sections: dict | None = None) -> list[Claim]:
+    """Check the raw ledger entries and return them as :class:`Claim` objects.
 
     Raises
     ------
     CbfkitError
-        Listing every defect: a missing field, an unknown verdict or paper, a bad or duplicate
-        id, a deciding number absent from the reason, evidence without a check or test.
+        Listing every defect: a missing field, an unknown verdict, kind, section or paper, a
+        bad or duplicate id, a deciding number absent from the reason or a bare single digit,
+        a correction kind missing, evidence without a check or test.
     """
-    bad = _problems(raw)
+    bad = _problems(raw, sections)
     if bad:
         raise CbfkitError(f"claims ledger has {len(bad)} problem(s):\n  - " + "\n  - ".join(bad))
-    return [Claim(id=e["id"], paper=e["paper"], where=e["where"], claim=e["claim"],
-                  verdict=e["verdict"], reason=e["reason"], numbers=tuple(e["numbers"]),
-                  chapter=e["evidence"]["chapter"], check=e["evidence"].get("check"),
-                  test=e["evidence"].get("test")) for e in raw]
+    out = []
+    for e in raw:
+        ev = e.get("evidence") or {}
+        out.append(Claim(id=e["id"], paper=e["paper"], section=e["section"], kind=e["kind"],
+                         where=e["where"], claim=e["claim"], verdict=e["verdict"],
+                         reason=e["reason"], numbers=tuple(e["numbers"]),
+                         chapter=ev.get("chapter"), check=ev.get("check"), test=ev.get("test"),
+                         correction=e.get("correction")))
+    return out
 
 
-def load(path: str | Path | None = None) -> list[Claim]:
-    """Load and validate the ledger (default: the ``claims.yaml`` shipped with cbfkit)."""
+def _read(path: str | Path | None) -> dict:
     import yaml
 
     text = (Path(path).read_text(encoding="utf-8") if path is not None
@@ -140,7 +228,26 @@ def load(path: str | Path | None = None) -> list[Claim]:
         data = yaml.safe_load(text)
     except yaml.YAMLError as err:
         raise CbfkitError(f"claims ledger is not valid YAML: {err}") from None
-    return validate(data.get("claims") if isinstance(data, dict) else data)
+    return data if isinstance(data, dict) else {"claims": data}
+
+
+def load_ledger(path: str | Path | None = None) -> Ledger:
+    """The whole ledger: entries, omitted sentences and section order, validated."""
+    data = _read(path)
+    sections = data.get("sections")
+    if not isinstance(sections, dict) or set(sections) != set(PAPERS):
+        raise CbfkitError("claims ledger needs 'sections' with the section headings of A and B")
+    claims = validate(data.get("claims"), sections)
+    bad = _omitted_problems(data.get("omitted", []))
+    if bad:
+        raise CbfkitError(f"claims ledger has {len(bad)} problem(s):\n  - " + "\n  - ".join(bad))
+    omitted = tuple(Omitted(**e) for e in data.get("omitted", []))
+    return Ledger(tuple(claims), omitted, {p: tuple(sections[p]) for p in PAPERS})
+
+
+def load(path: str | Path | None = None) -> list[Claim]:
+    """Load and validate the ledger's entries (default: the ``claims.yaml`` shipped with cbfkit)."""
+    return list(load_ledger(path).claims)
 
 
 def select(claims: list[Claim], paper: str | None = None, verdict: str | None = None) -> list[Claim]:
@@ -199,14 +306,67 @@ def box_citations(nb: dict) -> list[tuple[str, str]]:
     return out
 
 
+def _cell_text(c: dict) -> str:
+    """The stored text outputs of one code cell (stream text, plain text and markdown)."""
+    parts = []
+    for o in c.get("outputs", []):
+        data = o.get("data", {})
+        t = o.get("text") or data.get("text/markdown") or data.get("text/plain") or ""
+        parts.append("".join(t))
+    return "\n".join(parts)
+
+
+def check_block(nb: dict, label: str) -> tuple[list[int], str] | None:
+    """The code cells after the markdown cell labelled ``label`` (up to the next markdown
+    cell) and their stored outputs, outputs of ``nbval-ignore-output`` cells excluded (nbval
+    does not compare them, so a number there is not checked when the book is tested).
+    ``None`` if the label is absent."""
+    cells = nb["cells"]
+    for i, c in enumerate(cells):
+        src = "".join(c["source"]).splitlines()
+        m = _LABEL.match(src[0]) if c["cell_type"] == "markdown" and src else None
+        if not m or m.group(1) != label:
+            continue
+        j, idx, text = i + 1, [], []
+        while j < len(cells) and cells[j]["cell_type"] == "code":
+            idx.append(j)
+            if "nbval-ignore-output" not in cells[j].get("metadata", {}).get("tags", []):
+                text.append(_cell_text(cells[j]))
+            j += 1
+        return idx, "\n".join(text)
+    return None
+
+
+def test_source(root: Path, test: str) -> str | None:
+    """The source of the test function ``tests/test_x.py::test_y`` (``None`` if absent)."""
+    m = _TEST.match(test)
+    f = root / m.group(1)
+    if not f.exists():
+        return None
+    src = f.read_text(encoding="utf-8")
+    for n in ast.parse(src).body:
+        if isinstance(n, ast.FunctionDef) and n.name == m.group(2):
+            return ast.get_source_segment(src, n)
+    return None
+
+
+def occurs(number: str, text: str) -> bool:
+    """Whether ``number`` occurs in ``text`` as a whole number: not as part of a longer one
+    (``0.287`` is not found in ``10.2875``), with or without a leading minus."""
+    core = re.escape(number.lstrip("-"))
+    return re.search(r"(?<![\d.])-?" + core + r"(?![\d])", text) is not None
+
+
 def check_evidence(claims: list[Claim], root: str | Path) -> list[str]:
     """Resolve every entry's evidence in a source checkout ``root``; return the problems.
 
     Checked: the chapter notebook exists; the check label exists in that chapter, exactly
     once in the book, and its code block holds an assert; the test function exists; every
-    number written in the reason, and every deciding number (with or without a leading minus),
-    occurs in the chapter's stored outputs or assert cells, or in the test file; every chapter box cites the claims of its chapter
-    with the ledger's verdict and cites no claim with another verdict.
+    *deciding* number occurs in the stored output of the check's own code cells or in the
+    source of the test function (where the test asserts it); every other number written in
+    the reason occurs somewhere in the chapter's outputs or assert cells or in the test file;
+    every chapter box cites the claims of its chapter with the ledger's verdict and cites no
+    claim with another verdict. Each problem names the entry, and the number or label.
     """
     root = Path(root)
     out, nbs, labels = [], {}, {}
@@ -217,32 +377,45 @@ def check_evidence(claims: list[Claim], root: str | Path) -> list[str]:
     out += [f"label {lab} defined in {where}" for lab, where in labels.items() if len(where) > 1]
     by_id = {c.id: c for c in claims}
     for c in claims:
+        if c.chapter is None:
+            continue
         nb = nbs.get(c.chapter)
         if nb is None:
             out.append(f"{c.id}: chapter {c.chapter} does not exist")
             continue
-        text = _evidence_text(nb)
+        text, own, where = _evidence_text(nb), "", []
         if c.check:
             checks = notebook_checks(nb)
             if c.check not in checks:
                 out.append(f"{c.id}: label {c.check} not found in {c.chapter}")
             elif not checks[c.check]:
                 out.append(f"{c.id}: the code after {c.check} in {c.chapter} has no assert")
+            blk = check_block(nb, c.check)
+            if blk is not None:
+                own += blk[1]
+                where.append(f"the output of the cells after {c.check} in {c.chapter} "
+                             f"(cells {blk[0][0]}-{blk[0][-1]})" if blk[0] else f"{c.check} (no code cell)")
         if c.test:
             m = _TEST.match(c.test)
             f = root / m.group(1)
             if not f.exists():
                 out.append(f"{c.id}: test file {m.group(1)} does not exist")
             else:
-                src = f.read_text(encoding="utf-8")
-                names = {n.name for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)}
-                if m.group(2) not in names:
+                fn = test_source(root, c.test)
+                if fn is None:
                     out.append(f"{c.id}: test {c.test} does not exist")
-                text += "\n" + src
-        written = dict.fromkeys([*c.numbers, *_NUMBER.findall(c.reason)])
-        out += [f"{c.id}: number {n!r} occurs in no stored output or assert of {c.chapter}"
+                else:
+                    own += "\n" + fn
+                    where.append(f"the source of {c.test}")
+                text += "\n" + f.read_text(encoding="utf-8")
+        for n in c.numbers:
+            if where and not occurs(n, own):
+                out.append(f"{c.id}: deciding number {n!r} is not in " + " nor in ".join(where)
+                           + " (outputs of nbval-ignore-output cells do not count)")
+        rest = [n for n in dict.fromkeys(_NUMBER.findall(c.reason)) if not any(n in d for d in c.numbers)]
+        out += [f"{c.id}: number {n!r} of the reason occurs in no stored output or assert of {c.chapter}"
                 + (f" nor in {c.test}" if c.test else "")
-                for n in written if n not in text and n.lstrip("-") not in text and "-" + n not in text]
+                for n in rest if n not in text and n.lstrip("-") not in text]
     for chapter, nb in nbs.items():
         cited = box_citations(nb)
         for cid, verdict in cited:
@@ -257,44 +430,145 @@ def check_evidence(claims: list[Claim], root: str | Path) -> list[str]:
 
 
 # ----------------------------------------------------------------------------- output
-def _cell(s: str) -> str:
-    return s.replace("|", "\\|").replace("\n", " ")
+REPO_BLOB = "https://github.com/cbfkit/cbfkit-book/blob/main"
+TERMS = {
+    "S0": ("claims-term-scenes", "S0, S1, S2",
+           "the single-unicycle scenes of {doc}`chapter 7 <../notebooks/07_unicycle>` (table"
+           " *tab-ch07-runs*): S0 has one obstacle centred exactly on the straight line from start to"
+           " goal, S1 one obstacle beside it, S2 two obstacles; chapter 9 runs the baselines on the same"
+           " scenes."),
+    "FIELD8": ("claims-term-field8", "FIELD8",
+               "the multi-robot scene of {doc}`chapter 8 <../notebooks/08_multi_robot>`: eight"
+               " unicycles crossing a square field between five ellipses."),
+    "sampled-data margin": ("claims-term-margin", "sampled-data margin",
+                            "the inflation of an obstacle by the distance a robot can travel"
+                            " inside one control period, which makes a CBF designed in"
+                            " continuous time safe under a held (zero-order-hold) input"
+                            " ({doc}`chapter 7 <../notebooks/07_unicycle>`)."),
+    "viability kernel": ("claims-term-kernel", "viability kernel",
+                         "the set of states from which some admissible control keeps the"
+                         " system safe forever, the largest control-invariant subset of the"
+                         " safe set ({doc}`chapter 4 <../notebooks/04_hj_reachability>`)."),
+}
+_TERM_RE = re.compile(r"(?<![\w{`<-])(S0|S1|S2|FIELD8|sampled-data margin|viability kernel)(?![\w>`])")
 
 
-def _evidence_md(c: Claim) -> str:
-    chap = int(c.chapter.split("/")[1][:2])
-    parts = [f"{{ref}}`chapter {chap} <{c.check}>`" if c.check
-             else f"{{doc}}`chapter {chap} <../{c.chapter}>`"]
+def _link_terms(s: str) -> str:
+    def sub(m):
+        key = m.group(1) if m.group(1) in TERMS else "S0"
+        return f"{{ref}}`{m.group(1)} <{TERMS[key][0]}>`"
+    parts = re.split(r"(\$[^$]*\$)", s)          # never inside math
+    return "".join(p if p.startswith("$") else _TERM_RE.sub(sub, p) for p in parts)
+
+
+def anchor(cid: str) -> str:
+    """The page target of an entry, e.g. ``claim-a07``."""
+    return f"claim-{cid.lower()}"
+
+
+def check_title(label: str) -> str:
+    """Link text naming a check: ``check-ch09-ranking`` -> ``ch. 9, ranking check``."""
+    m = re.fullmatch(r"check-ch(\d\d)-(.+)", label)
+    if not m:
+        return label
+    return f"ch. {int(m.group(1))}, {m.group(2).replace('-', ' ')} check"
+
+
+def _evidence_md(c: Claim, repo: str) -> str:
+    parts = []
+    if c.check:
+        parts.append(f"{{ref}}`{check_title(c.check)} <{c.check}>`")
     if c.test:
-        parts.append(f"`{c.test}`")
-    return ", ".join(parts)
+        f, fn = c.test.split("::")
+        parts.append(f"test [`{fn}`]({repo}/{f}) in `{f}`")
+    if not parts and c.chapter:
+        parts.append(f"{{doc}}`chapter {int(c.chapter.split('/')[1][:2])} <../{c.chapter}>`")
+    return " and ".join(parts) if parts else "none (nothing in the book can decide it)"
 
 
-def to_markdown(claims: list[Claim]) -> str:
-    """The book page ``book/claims.md``: a table per paper, each row linked to its check."""
+def _verdict_md(c: Claim) -> str:
+    return f"**{c.verdict}**" + (f" ({c.correction})" if c.correction else "")
+
+
+def scope_sentence(ledger: Ledger) -> str:
+    """The page's opening sentence, with every count taken from the ledger's data."""
+    cl, om = ledger.claims, ledger.omitted
+    per = {p: sum(c.paper == p for c in cl) for p in PAPERS}
+    left = {p: [o for o in om if o.paper == p] for p in PAPERS}
+
+    def kinds(rows):
+        ks = [(k, sum(r.kind == k for r in rows)) for k in OMITTED_KINDS]
+        return ", ".join(f"{n} {k}" for k, n in ks if n)
+
+    return (f"This page records, one entry per claim, every sentence, equation and figure of the two"
+            f" papers that asserts something about the method, the results, the comparisons, the"
+            f" scope or the benefits: {per['A']} entries for paper A and {per['B']} for paper B,"
+            f" from a section-by-section pass over both papers. It leaves out {len(left['A'])}"
+            f" sentences of paper A ({kinds(left['A'])}) and {len(left['B'])} of paper B"
+            f" ({kinds(left['B'])}), listed at the end of the page: background that cites other"
+            f" work or states textbook facts, motivation, the papers' descriptions of their own"
+            f" organisation, definitions that assert nothing, and future work that proposes"
+            f" rather than claims.")
+
+
+def to_markdown(ledger: Ledger | list[Claim], repo: str = REPO_BLOB) -> str:
+    """The book page ``book/claims.md``: scope, rubric, index, terms, entries by paper section."""
+    if not isinstance(ledger, Ledger):
+        secs = {p: tuple(dict.fromkeys(c.section for c in ledger if c.paper == p)) for p in PAPERS}
+        ledger = Ledger(tuple(ledger), (), secs)
+    cl = ledger.claims
     lines = [
         "# What the papers claim, and what we found", "",
-        "<!-- Generated from cbfkit/papers/claims.yaml by `python -m cbfkit claims --markdown`;"
+        "<!-- Generated from cbfkit/papers/claims.yaml by `python scripts/claims_sync.py`;"
         " do not edit by hand (tests/test_claims.py compares). -->", "",
-        "This page lists every claim of the two papers (abstracts, methods, results, discussions"
-        " and conclusions) with our verdict and the check that decides it. The verdicts are"
-        " " + ", ".join(f"*{v}*" for v in VERDICTS) + "; the last one is used where the paper"
-        " gives no scene, gains or definitions to test against. Each reason quotes the number"
-        " that decides it, computed when the book is built: the link in the last column goes to"
-        " the cells whose `assert` checks it (or names the unit test that does). Each chapter's"
-        " box *Reproduced / differs, and why* cites the claims it decides as `[A07: refuted]`,"
-        " and a test keeps the two in agreement. The same list comes out of"
+        scope_sentence(ledger), "",
+        "Each entry quotes the claim (paraphrased), gives our verdict and the reason, and links the"
+        " check that decides it: a labelled notebook cell whose `assert` checks the deciding"
+        " numbers and whose stored output prints them, or a unit test that computes and asserts"
+        " them. `tests/test_claims.py` refuses an entry whose deciding number is missing from"
+        " the linked cell's own output (or the linked test's source), so every number below is"
+        " recomputed whenever the book is tested. Each chapter's box *Reproduced / differs, and"
+        " why* cites the claims it decides as `[A07: refuted]`. The same list comes out of"
         " `python -m cbfkit claims` (`--json`, `--paper A|B`, `--verdict V`).", "",
+        "(claims-rubric)=",
+        "## How a verdict is decided", "",
+        "| Verdict | What it requires |", "|---|---|",
     ]
+    lines += [f"| **{v}** | {RUBRIC[v]} |" for v in VERDICTS]
+    lines += ["", "Timings are asserted only as bounds with a stated margin (for instance ten times"
+              " below a control period), never as values, so that they hold on any machine.", ""]
+    lines += ["## Index by verdict", "", "| Verdict | Paper A | Paper B |", "|---|---|---|"]
+    for v in VERDICTS:
+        cells = [", ".join(f"{{ref}}`{c.id} <{anchor(c.id)}>`" for c in cl
+                           if c.paper == p and c.verdict == v) or "none" for p in PAPERS]
+        lines.append(f"| {v} ({sum(c.verdict == v for c in cl)}) | {cells[0]} | {cells[1]} |")
+    lines += ["", "## Terms used in the reasons", ""]
+    for key, (lab, name, text) in TERMS.items():
+        lines += [f"({lab})=", f"**{name}**: {text}", ""]
     for paper in PAPERS:
-        sel = select(claims, paper)
+        sel = select(list(cl), paper)
         counts = ", ".join(f"{sum(c.verdict == v for c in sel)} {v}" for v in VERDICTS)
-        lines += [f"## {PAPER_NAMES[paper]}", "", f"{len(sel)} claims: {counts}.", "",
-                  "| Id | Where | Claim | Verdict | Why | Check |", "|---|---|---|---|---|---|"]
-        lines += [f"| {c.id} | {_cell(c.where)} | {_cell(c.claim)} | **{c.verdict}** | "
-                  f"{_cell(c.reason)} | {_evidence_md(c)} |" for c in sel]
-        lines.append("")
+        lines += [f"## {PAPER_NAMES[paper]}", "", f"{len(sel)} entries: {counts}.", ""]
+        for sec in ledger.sections[paper]:
+            rows = [c for c in sel if c.section == sec]
+            if not rows:
+                continue
+            lines += [f"### {sec}", ""]
+            for c in rows:
+                lines += [f"({anchor(c.id)})=",
+                          f"**{c.id}** · {c.where} · *{c.kind}* · {_verdict_md(c)}", "",
+                          f"> {c.claim}", "",
+                          f"{_link_terms(c.reason)}", "",
+                          f"Check: {_evidence_md(c, repo)}.", ""]
+    lines += ["## Sentences left out", "",
+              "| Paper | Where | Kind | Sentence (opening words) |", "|---|---|---|---|"]
+    lines += [f"| {o.paper} | {_cell(o.where)} | {o.kind} | {_cell(o.opening)} … |" for o in ledger.omitted]
+    lines.append("")
     return "\n".join(lines)
+
+
+def _cell(s: str) -> str:
+    return s.replace("|", "\\|").replace("\n", " ")
 
 
 def format_table(claims: list[Claim]) -> str:
@@ -316,9 +590,10 @@ def add_parser(subparsers) -> None:
 
 def run(args) -> int:
     """Execute the ``claims`` command for parsed ``args``; returns the exit status."""
-    claims = load()
+    ledger = load_ledger()
+    claims = list(ledger.claims)
     if args.markdown:
-        print(to_markdown(claims))
+        print(to_markdown(ledger))
         return 0
     sel = select(claims, args.paper, args.verdict)
     if args.json:

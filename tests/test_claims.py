@@ -263,3 +263,26 @@ def test_cli_bad_option_is_an_argparse_error(args):
                        text=True, cwd=ROOT)
     assert r.returncode == 2 and r.stdout == ""
     assert "error:" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_the_nine_disputed_verdicts_are_revisited_with_reasons():
+    full = C.load_ledger()
+    revs = {r["id"]: r for r in full.revisions}
+    assert set(revs) == {"A01", "A14", "B07", "A27", "A08", "A12", "A21", "A20", "B16"}
+    by = {c.id: c for c in full.claims}
+    assert all(len(r["why"]) > 80 and r["was"] in C.VERDICTS for r in revs.values())
+    # B07 and B03 are the same contact profile: judged alike, both rest on the same check
+    assert by["B07"].check == by["B03"].check == "check-ch02-contact"
+    assert by["B07"].verdict != "refuted" and by["B03"].verdict != "refuted"
+    bad = copy.deepcopy(DATA)
+    bad["revisions"][0]["id"] = "A99"
+    with pytest.raises(CbfkitError, match="revision 'A99'"):
+        C.load_ledger(_dump(bad))
+
+
+def _dump(data):
+    import tempfile
+    f = tempfile.NamedTemporaryFile("w", suffix=".yaml", delete=False, encoding="utf-8")
+    yaml.safe_dump(data, f, allow_unicode=True)
+    f.close()
+    return f.name

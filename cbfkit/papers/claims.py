@@ -108,6 +108,7 @@ class Ledger:
     claims: tuple[Claim, ...]
     omitted: tuple[Omitted, ...]
     sections: dict
+    revisions: tuple[dict, ...] = ()
 
 
 def _problems(raw: object, sections: dict | None = None) -> list[str]:
@@ -242,7 +243,14 @@ def load_ledger(path: str | Path | None = None) -> Ledger:
     if bad:
         raise CbfkitError(f"claims ledger has {len(bad)} problem(s):\n  - " + "\n  - ".join(bad))
     omitted = tuple(Omitted(**e) for e in data.get("omitted", []))
-    return Ledger(tuple(claims), omitted, {p: tuple(sections[p]) for p in PAPERS})
+    revisions = data.get("revisions", [])
+    ids = {c.id for c in claims}
+    bad = [f"revision {r.get('id')!r}: needs id (of an entry), was (a verdict) and why"
+           for r in revisions if not isinstance(r, dict) or set(r) != {"id", "was", "why"}
+           or r["id"] not in ids or r["was"] not in VERDICTS or not r["why"]]
+    if bad:
+        raise CbfkitError(f"claims ledger has {len(bad)} problem(s):\n  - " + "\n  - ".join(bad))
+    return Ledger(tuple(claims), omitted, {p: tuple(sections[p]) for p in PAPERS}, tuple(revisions))
 
 
 def load(path: str | Path | None = None) -> list[Claim]:
@@ -537,6 +545,15 @@ def to_markdown(ledger: Ledger | list[Claim], repo: str = REPO_BLOB) -> str:
     lines += [f"| **{v}** | {RUBRIC[v]} |" for v in VERDICTS]
     lines += ["", "Timings are asserted only as bounds with a stated margin (for instance ten times"
               " below a control period), never as values, so that they hold on any machine.", ""]
+    if ledger.revisions:
+        by = {c.id: c for c in cl}
+        lines += ["## Verdicts revisited", "",
+                  "An independent review of an earlier version of this ledger disputed these verdicts;"
+                  " each was decided again against the rubric, with the reasoning below.", "",
+                  "| Entry | Was | Now | Why |", "|---|---|---|---|"]
+        lines += [f"| {{ref}}`{r['id']} <{anchor(r['id'])}>` | {r['was']} | {_verdict_md(by[r['id']])} | "
+                  f"{_cell(r['why'])} |" for r in ledger.revisions]
+        lines.append("")
     lines += ["## Index by verdict", "", "| Verdict | Paper A | Paper B |", "|---|---|---|"]
     for v in VERDICTS:
         cells = [", ".join(f"{{ref}}`{c.id} <{anchor(c.id)}>`" for c in cl

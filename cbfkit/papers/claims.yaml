@@ -191,7 +191,7 @@ claims:
   claim: 'The Lagrangian of the CLF-CBF QP and its KKT conditions.'
   verdict: 'supported with corrections'
   correction: 'typo fixed'
-  reason: 'With L_fh in place of the printed L_fV in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to < 1e-12 (relative) on every case.'
+  reason: 'With $L_fh$ in place of the printed $L_fV$ in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to < 1e-12 (relative) on every case.'
   numbers: ["1e-12"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-sympy}
 - id: A14
@@ -199,7 +199,7 @@ claims:
   section: '3.3 Validation: equilibria and KKT (eqs. 29-51)'
   kind: 'math'
   where: 'Section 3.3, case 1'
-  claim: 'Case 1 (both constraints inactive) is never applicable, since gamma(V) < 0.'
+  claim: 'Case 1 (both constraints inactive) is never applicable, since $\gamma(V) < 0$.'
   verdict: 'supported with corrections'
   correction: 'partly true'
   reason: 'The conclusion holds for the paper''s equilibrium analysis: with $u = 0$ an equilibrium needs $f = 0$, so $L_fV = 0$, and inactivity then forces $\gamma(V) \le 0$, i.e. the goal (chapter 6 proves case 1 holds no other equilibrium of a driftless plant). The stated reason is wrong: $\gamma$ is class $\mathcal K$, so $\gamma(V) \ge 0$, and away from equilibria case 1 holds in 1259 of 10,000 random instances with drift.'
@@ -220,7 +220,7 @@ claims:
   section: '3.3 Validation: equilibria and KKT (eqs. 29-51)'
   kind: 'math'
   where: 'Section 3.3, eq. 47, case (i) after it and the text after eq. 49'
-  claim: 'The determinant Delta may be zero or positive, with separate solutions for those cases.'
+  claim: 'The determinant $\Delta$ may be zero or positive, with separate solutions for those cases.'
   verdict: 'refuted'
   reason: '$\Delta \le -\lVert L_gh\rVert^2/p < 0$ unless $L_gh = 0$ (case (i)''s rank loss, whose "solution $L_gh + \alpha(h) = 0$" should read $L_fh$); the largest value of $\Delta + \lVert L_gh\rVert^2/p$ over 10,000 instances is -2.17e-10, so "$\Delta > 0$" never happens.'
   numbers: ["-2.17e-10", "10,000"]
@@ -232,7 +232,7 @@ claims:
   where: 'Section 3.3, eqs. 32, 33 and 50'
   claim: 'The printed regions where the CLF only, or both constraints, are active.'
   verdict: 'refuted'
-  reason: 'As printed, eq. 32 misses 95 of the 3767 CLF-only instances, and eq. 50 misses 474 of the 3414 both-active instances and wrongly includes 1146 others (it divides by L_fV + gamma(V), which can be negative).'
+  reason: 'As printed, eq. 32 misses 95 of the 3767 CLF-only instances, and eq. 50 misses 474 of the 3414 both-active instances and wrongly includes 1146 others (it divides by $L_fV + \gamma(V)$, which can be negative).'
   numbers: ["95", "3767", "474", "3414", "1146"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-regions}
 - id: A18
@@ -250,7 +250,7 @@ claims:
   section: '3.3 Validation: equilibria and KKT (eqs. 29-51)'
   kind: 'math'
   where: 'Section 3.3, eqs. 40-42'
-  claim: 'Interior equilibria satisfy f = p gamma(V) G grad V.'
+  claim: 'Interior equilibria satisfy $f = p\gamma(V)\,G\nabla V$.'
   verdict: 'supported with corrections'
   correction: 'reinterpreted'
   reason: 'Read as a scalar condition (eq. 41 is not the control law), it predicts the wind example''s equilibrium at 0.3684 m from the goal, where the simulated paths end.'
@@ -794,9 +794,9 @@ claims:
   section: 'IV Discussion, case I (Tables I-II)'
   kind: 'result'
   where: 'Section IV, case I, Fig. 2'
-  claim: 'The smaller gamma, the further the robot stays from the obstacle.'
+  claim: 'The smaller $\gamma$, the further the robot stays from the obstacle.'
   verdict: 'supported'
-  reason: 'The minimum clearance falls from 1.87 m (gamma = 0.2) through 1.61 m and 1.53 m to 1.34 m (gamma = 0.9).'
+  reason: 'The minimum clearance falls from 1.87 m ($\gamma$ = 0.2) through 1.61 m and 1.53 m to 1.34 m ($\gamma$ = 0.9).'
   numbers: ["1.87", "1.61", "1.53", "1.34"]
   evidence: {chapter: notebooks/02_lian_reproduction, check: check-ch02-contact}
 - id: B07
@@ -836,10 +836,10 @@ claims:
   section: 'IV Discussion, case II (Tables III-IV)'
   kind: 'result'
   where: 'Section IV, case II, Table IV'
-  claim: 'Smaller gamma gives a longer travel time and a higher total cost.'
+  claim: 'Smaller $\gamma$ gives a longer travel time and a higher total cost.'
   verdict: 'supported with corrections'
   correction: 'partly true'
-  reason: 'Cost falls monotonically from 2405130 (gamma = 0.2) to 1190030 (gamma = 0.9), but the time is not monotone, 8.7 s at gamma = 0.7 against 8.8 s at 0.9.'
+  reason: 'Cost falls monotonically from 2405130 ($\gamma$ = 0.2) to 1190030 ($\gamma$ = 0.9), but the time is not monotone, 8.7 s at $\gamma$ = 0.7 against 8.8 s at 0.9.'
   numbers: ["2405130", "1190030", "8.7", "8.8"]
   evidence: {chapter: notebooks/02_lian_reproduction, check: check-ch02-tables}
 - id: B11
@@ -847,9 +847,9 @@ claims:
   section: 'IV Discussion, case II (Tables III-IV)'
   kind: 'result'
   where: 'Section IV, case II, Table IV'
-  claim: 'MPC-CBF with gamma = 0.2 and 0.5 collides with the moving obstacle; gamma = 0.7 and 0.9 avoid it.'
+  claim: 'MPC-CBF with $\gamma$ = 0.2 and 0.5 collides with the moving obstacle; $\gamma$ = 0.7 and 0.9 avoid it.'
   verdict: 'refuted'
-  reason: 'The verdicts are inverted against the simulated obstacle, gamma = 0.2 clears it by 0.444 m while gamma = 0.7 drives 0.556 m deep into it; the printed column follows the animation''s 2 m/s obstacle (8/8 agreement).'
+  reason: 'The verdicts are inverted against the simulated obstacle, $\gamma$ = 0.2 clears it by 0.444 m while $\gamma$ = 0.7 drives 0.556 m deep into it; the printed column follows the animation''s 2 m/s obstacle (8/8 agreement).'
   numbers: ["0.444", "0.556", "8/8"]
   evidence: {chapter: notebooks/02_lian_reproduction, check: check-ch02-verdicts}
 - id: B12
@@ -908,7 +908,7 @@ claims:
   section: 'V Conclusion'
   kind: 'comparison'
   where: 'Section V (Conclusion)'
-  claim: 'MPC-DC is easier to formulate and implement; MPC-CBF needs a CBF and tuning of gamma.'
+  claim: 'MPC-DC is easier to formulate and implement; MPC-CBF needs a CBF and tuning of $\gamma$.'
   verdict: 'not testable as stated'
   reason: 'Ease of use is not measured; what the book measures is that the corrected CBF formulations need $\gamma$, N and the gains chosen for feasibility: 9 of their 32 rows end infeasible (the output reads 9 ended infeasible).'
   numbers: ["9 ended infeasible"]
@@ -1178,3 +1178,16 @@ omitted:
 - {paper: B, where: 'Section III (MPC-CBF)', kind: definition, opening: 'L_f h(x_k) is the Lie derivative of function h(x) along the vector field f'}
 - {paper: B, where: 'Section III (MPC-CBF)', kind: definition, opening: 'Q, R and H are the same weight matrices as defined in the MPC-DC algorithm'}
 - {paper: B, where: 'Section V', kind: organisation, opening: 'In conclusion, this project studied both the concept of MPC and CBF'}
+# ------------------------------------------------------------------ verdicts revisited
+# The nine verdicts an independent review disputed (three strongly: A01, A14, B07), each
+# re-decided against the rubric; 'was' is the verdict before, the ledger holds the new one.
+revisions:
+- {id: A01, was: refuted, why: 'The 93 % is a real cell of Table 1 (92.86 %), so the abstract misattributes and cherry-picks rather than invents; and refuting one instance of the steady-state claim while A33 calls the general claim untestable was inconsistent. Now the table reading is supported with a reinterpretation and the improvement itself points to A33.'}
+- {id: A14, was: refuted, why: 'Section 3.3 is an equilibrium analysis, and its conclusion (case 1 holds no equilibrium but the goal) is right for the paper''s driftless robots; only the stated reason, $\gamma(V) < 0$, is wrong. The random QPs with arbitrary drift tested a reading the paper does not make, so they now decide only the wrong reason.'}
+- {id: B07, was: refuted, why: 'Case II has the same profile as case I (sampled contact at -2e-09 m, sub-millimetre dips between samples), which B03 accepts as the paper''s "glancing collision"; judged alike, case II''s "fails to avoid collision" is the same contact. The animation explains the moving-obstacle verdicts (B11), not whether MPC-DC touches the static disc.'}
+- {id: A27, was: not testable as stated, why: 'Chapter 9 measures the controller time per step; asserted as a bound that holds on any machine (below a tenth of the control period, with the AMPC slower), it decides the real-time claim, which the paper makes without numbers.'}
+- {id: A08, was: supported, why: '"Scalable" is a claim about computation, and no check asserts how the computation scales; only the collision-free half is decided, so the verdict is partly true, consistent with A27 being decided only once its timing is asserted.'}
+- {id: A12, was: supported, why: 'The evidence shows only the "hard" half (the hand-made set is too large); it does not show that a subset CBF is the practical route, and chapter 4''s value-function CBF recovers the whole kernel.'}
+- {id: A21, was: refuted, why: 'The wording is partly right: chapter 5''s wind example has a safe, attracting interior equilibrium. What is wrong is the boundary half: boundary equilibria are on $h = 0$ (safe) and undesired, not at risk.'}
+- {id: A20, was: supported, why: 'The decomposition holds only after correcting eq. 31 (columns, not rows) and dropping eq. 51(i)''s "for all x", and chapter 6 derives the sets without the region conditions of eqs. 30-33, so "supported" needed the typo-fixed qualifier.'}
+- {id: B16, was: supported, why: 'The paper attaches the range [0, 1] to the continuous-time condition (8), where it does not fit; the ledger had silently rewritten the claim as a discrete-time CBF. The rewrite is now named as a reinterpretation.'}

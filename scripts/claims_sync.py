@@ -5,7 +5,10 @@ Rewrites ``book/claims.md`` from the ledger and, in every chapter notebook, the 
 why" box, citing the claims whose evidence is in that chapter with their verdicts. Only
 markdown cell sources change; code cells and stored outputs are written back untouched (the
 notebooks are re-serialised exactly as nbformat writes them: indent 1, UTF-8). With
-``--check`` nothing is written and the exit status is 1 if anything is out of date.
+``--check`` nothing is written; the script also resolves every entry's evidence
+(``cbfkit.papers.claims.check_evidence``: labels, tests, each deciding number in the linked
+check's own output or test function) and prints one line per problem, naming the entry and
+the number; the exit status is 1 if anything is out of date or unresolved.
 
     .venv/bin/python scripts/claims_sync.py [--check]
 """
@@ -74,7 +77,10 @@ def main(argv: list[str] | None = None) -> int:
                 path.write_text(out, encoding="utf-8")
     for p in stale:
         print(("out of date: " if args.check else "updated: ") + str(p.relative_to(ROOT)))
-    return 1 if args.check and stale else 0
+    problems = C.check_evidence(ledger, ROOT) if args.check else []
+    for p in problems:
+        print("evidence: " + p)
+    return 1 if args.check and (stale or problems) else 0
 
 
 if __name__ == "__main__":

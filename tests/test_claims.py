@@ -286,3 +286,12 @@ def _dump(data):
     yaml.safe_dump(data, f, allow_unicode=True)
     f.close()
     return f.name
+
+
+def test_sync_check_reports_nothing_on_a_clean_tree(capsys):
+    """scripts/claims_sync.py --check: the one command the integrator runs after merging."""
+    import importlib.util
+    spec = importlib.util.spec_from_file_location("claims_sync", ROOT / "scripts" / "claims_sync.py")
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.main(["--check"]) == 0, capsys.readouterr().out

@@ -921,7 +921,7 @@ claims:
   claim: 'A CBF-QP with a nominal controller can be explored as another CBF-based method.'
   verdict: 'supported with corrections'
   correction: 'partly true'
-  reason: 'The double integrator needs a higher-order CBF (relative degree two); the resulting CBF-QP never collides (no row of the 32 does) but deadlocks on the symmetric case I and becomes infeasible with large gains under the input bounds.'
+  reason: 'The double integrator needs a higher-order CBF (relative degree two); the resulting CBF-QP never collides (no row of the 32 does, asserted), but it is no drop-in alternative: chapter 3 shows it deadlocking on the symmetric case I and becoming infeasible with large gains under the input bounds, which its check prints but does not assert.'
   numbers: ["32"]
   evidence: {chapter: notebooks/03_lian_corrected, check: check-ch03-corrected}
 - id: B19

@@ -25,14 +25,6 @@ ROOT = Path(__file__).resolve().parents[1]
 PREFIX = "**Claims ledger**"
 
 
-def repo_blob(root: Path) -> str:
-    """``<repository url>/blob/<branch>`` from ``_config.yml``: where the page links test sources."""
-    import yaml
-
-    repo = yaml.safe_load((root / "_config.yml").read_text(encoding="utf-8")).get("repository", {})
-    return f"{repo.get('url', '').rstrip('/')}/blob/{repo.get('branch', 'main')}" if repo.get("url") else C.REPO_BLOB
-
-
 def box_with_citations(source: str, ledger: list[C.Claim], chapter: str) -> str:
     """``source`` of a box cell with its ledger line replaced by the current one."""
     lines = [ln for ln in source.split("\n") if not ln.startswith(PREFIX)]
@@ -58,7 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     ledger = list(full.claims)
     stale = []
     page = ROOT / "book" / "claims.md"
-    text = C.to_markdown(full, repo_blob(ROOT)) + "\n"
+    text = C.to_markdown(full) + "\n"
     if page.read_text(encoding="utf-8") != text:
         stale.append(page)
         if not args.check:

@@ -198,7 +198,7 @@ def test_committed_page_is_the_generated_one():
             assert f"{{ref}}`{C.check_title(c.check)} <{c.check}>`" in page
         if c.test:  # linked to its source, shown by function name (no path to wrap mid-word)
             f, fn = c.test.split("::")
-            assert f"test [`{fn}`]({C.REPO_BLOB}/{f})" in page
+            assert f"test {{download}}`{fn} <../{f}>`" in page
 
 
 def test_page_states_its_scope_from_the_data_and_has_the_rubric_and_an_index():

@@ -438,7 +438,6 @@ def check_evidence(claims: list[Claim], root: str | Path) -> list[str]:
 
 
 # ----------------------------------------------------------------------------- output
-REPO_BLOB = "https://github.com/cbfkit/cbfkit-book/blob/main"
 TERMS = {
     "S0": ("claims-term-scenes", "S0, S1, S2",
            "the single-unicycle scenes of {doc}`chapter 7 <../notebooks/07_unicycle>` (table"
@@ -482,13 +481,13 @@ def check_title(label: str) -> str:
     return f"ch. {int(m.group(1))}, {m.group(2).replace('-', ' ')} check"
 
 
-def _evidence_md(c: Claim, repo: str) -> str:
+def _evidence_md(c: Claim) -> str:
     parts = []
     if c.check:
         parts.append(f"{{ref}}`{check_title(c.check)} <{c.check}>`")
     if c.test:
         f, fn = c.test.split("::")
-        parts.append(f"test [`{fn}`]({repo}/{f}) in `{f}`")
+        parts.append(f"test {{download}}`{fn} <../{f}>` in `{f}`")  # the source, shipped with the book
     if not parts and c.chapter:
         parts.append(f"{{doc}}`chapter {int(c.chapter.split('/')[1][:2])} <../{c.chapter}>`")
     return " and ".join(parts) if parts else "none (nothing in the book can decide it)"
@@ -519,7 +518,7 @@ def scope_sentence(ledger: Ledger) -> str:
             f" rather than claims.")
 
 
-def to_markdown(ledger: Ledger | list[Claim], repo: str = REPO_BLOB) -> str:
+def to_markdown(ledger: Ledger | list[Claim]) -> str:
     """The book page ``book/claims.md``: scope, rubric, index, terms, entries by paper section."""
     if not isinstance(ledger, Ledger):
         secs = {p: tuple(dict.fromkeys(c.section for c in ledger if c.paper == p)) for p in PAPERS}
@@ -576,7 +575,7 @@ def to_markdown(ledger: Ledger | list[Claim], repo: str = REPO_BLOB) -> str:
                           f"**{c.id}** · {c.where} · *{c.kind}* · {_verdict_md(c)}", "",
                           f"> {c.claim}", "",
                           f"{_link_terms(c.reason)}", "",
-                          f"Check: {_evidence_md(c, repo)}.", ""]
+                          f"Check: {_evidence_md(c)}.", ""]
     lines += ["## Sentences left out", "",
               "| Paper | Where | Kind | Sentence (opening words) |", "|---|---|---|---|"]
     lines += [f"| {o.paper} | {_cell(o.where)} | {o.kind} | {_cell(o.opening)} … |" for o in ledger.omitted]

@@ -486,7 +486,7 @@ class CentralizedCbfQp:
             return True
         # satisfies_rows on the rows neg, by products with |A| and A∘A over all rows (no row
         # slicing of the sparse matrix): violation / (|b| + |A| w + tol ||a_i||) <= tol
-        w = np.maximum(np.abs(x), np.abs(up_ref.ravel()))
+        w = np.abs(x)                        # (u_ref not in the scale: issue 25, finding 2)
         A.data = np.abs(d)
         aw = (A @ w)[neg]
         A.data = d * d

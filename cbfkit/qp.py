@@ -29,6 +29,7 @@ infeasible, extreme scales) to the validated general path.
 from __future__ import annotations
 
 import math
+from fractions import Fraction
 from dataclasses import dataclass, field, replace
 from operator import le, mul
 from typing import Callable
@@ -155,8 +156,10 @@ def row_violation(u, A, b, u_min=None, u_max=None, *, u_ref=None, atol: float = 
     to that row alone.
 
     For row ``i`` the violation ``max(b_i - a_i . u, 0)`` is divided by the row's own
-    scale ``|b_i| + sum_j |a_ij| w_j + atol ||a_i||``, with ``w_j = max(|u_j|, |u_ref_j|)``:
-    the size of the terms that make up the row (its componentwise backward error). The
+    scale ``|b_i| + sum_j |a_ij| |u_j| + atol ||a_i||``: the size of the terms that make up the
+    row at the point ``u`` (its componentwise backward error); a bound's violation by
+    ``|lim| + |u_j| + atol`` (units of the bound). The nominal input is not in the scale (issue
+    25: a large ``u_ref`` must not loosen the test); the keyword ``u_ref`` is accepted and ignored. The
     measure is invariant to multiplying a row by a positive constant, so one large or far
     row does not loosen the test of another. A zero row (``a_i = 0``) reads ``0 >= b_i``: its
     violation is 1 if ``b_i > 0``, else 0. ``atol`` (units of ``u``) is an absolute floor for
@@ -166,7 +169,7 @@ def row_violation(u, A, b, u_min=None, u_max=None, *, u_ref=None, atol: float = 
     ----------
     u : ``(m,)`` candidate, or ``(n, m)`` candidates (dense ``A`` only)
     A : ``(k, m)`` (dense or scipy.sparse), b : ``(k,)``; u_min, u_max : ``(m,)`` or None
-    u_ref : ``(m,)`` optional nominal input (its size enters ``w``)
+    u_ref : ignored (kept for callers that pass it; see above)
 
     Returns
     -------
@@ -174,7 +177,7 @@ def row_violation(u, A, b, u_min=None, u_max=None, *, u_ref=None, atol: float = 
     """
     u = np.asarray(u, dtype=float)
     m = u.shape[-1]
-    w = np.abs(u) if u_ref is None else np.maximum(np.abs(u), np.abs(np.asarray(u_ref, dtype=float)))
+    w = np.abs(u)
     b = np.asarray(b, dtype=float).reshape(-1)
     if _issparse(A):
         parts = [(np.asarray(A @ u).reshape(-1) - b,
@@ -226,8 +229,8 @@ def _row_norms(A: np.ndarray) -> np.ndarray:
 def _rows_ok(u: list, A: list, b: list, uref: list, rtol: float = EXACT_RTOL,
              lo: list | None = None, hi: list | None = None) -> bool:
     """:func:`satisfies_rows` (``atol = 0``) on Python floats: the same relative measure of
-    :func:`row_violation` per row ``a . u >= b`` and per bound, with ``w = max(|u|, |u_ref|)``
-    componentwise; also requires ``u`` finite. (The per-call paths use it because a numpy
+    :func:`row_violation` per row ``a . u >= b`` and per bound, with ``w = |u|`` (``uref`` is
+    not in the scale; the argument is kept for the callers); also requires ``u`` finite. (The per-call paths use it because a numpy
     evaluation on 1-5 rows costs more than the whole QP; ``tests/test_qp_fast.py`` checks it
     against :func:`satisfies_rows`.)"""
     t = sum(u)
@@ -241,30 +244,192 @@ def _rows_ok(u: list, A: list, b: list, uref: list, rtol: float = EXACT_RTOL,
         if slack != slack or slack == -math.inf:
             return False
         if w is None:
-            w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
+            w = [abs(x) for x in u]
         if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
             return False
     return lo is None and hi is None or _bounds_ok(u, uref, rtol, lo, hi)
 
 
 def _bounds_ok(u: list, uref: list, rtol: float, lo: list | None, hi: list | None) -> bool:
-    """``lo <= u <= hi`` componentwise to ``rtol`` relative to ``max(|lim|, |u|, |u_ref|)``
-    (a bound of None is absent); the bound half of :func:`_rows_ok` and :func:`_rows_ok_active`."""
+    """``lo <= u <= hi`` componentwise to ``rtol`` relative to ``|lim| + |u|`` (units of the
+    bound; a bound of None is absent); the bound half of :func:`_rows_ok` and
+    :func:`_rows_ok_active` (``uref`` unused)."""
     for lim, sign in ((lo, 1.0), (hi, -1.0)):
         if lim is None:
             continue
-        for x, y, r in zip(u, lim, uref):
+        for x, y in zip(u, lim):
             slack = sign * (x - y)
-            if slack < 0.0 and not -slack <= rtol * (abs(y) + max(abs(x), abs(r))):
+            if slack < 0.0 and not -slack <= rtol * (abs(y) + abs(x)):
                 return False
     return True
 
 
-def _candidates(u_ref: list, A: list, viol: list):
+# --------------------------------------------------------------------------- exact small QPs
+# For m = 1 and m = 2 the QP has a finite candidate set (u_ref, the projection on each
+# constraint's line, each vertex of two lines): solved here in rational arithmetic
+# (fractions.Fraction, exact on float data), the arbiter of every path where floating point
+# cannot decide (nearly parallel or anti-parallel rows, the wedge tip, a point that no float
+# candidate certifies, an infeasibility). Only those rare cases pay for it (~0.1-2 ms).
+
+#: rows whose angle has ``sin^2 <= NEAR_PARALLEL`` (``(a x c)^2 <= NEAR_PARALLEL |a|^2 |c|^2``)
+#: are "nearly parallel": where both hold with equality to round-off, round-off can hide that
+#: the exact feasible set is a thin wedge whose tip is far away (issue 25, finding 4); such a
+#: point is not accepted from floating point (a row within ``EXACT_RTOL`` moves a vertex of two
+#: lines at angle ``theta`` by ``EXACT_RTOL / sin(theta) <= 1e-9`` relative)
+NEAR_PARALLEL = 1e-8
+#: an ``"infeasible"`` verdict must survive loosening every row and bound by this much of
+#: itself (``b_i - CERT_RTOL |b_i|``, ``u_min - CERT_RTOL |u_min|``, ``u_max + CERT_RTOL |u_max|``)
+CERT_RTOL = 1e-9
+_EPS = 2.220446049250313e-16
+#: a two-rows vertex from the Gram matrix is refined once where ``det G < _REFINE G_00 G_11``
+#: (``sin^2`` of the rows' angle below 1e-4: there its error ``eps / sin^2`` would exceed 1e-12)
+_REFINE = 1e-4
+#: a row is "borderline" at a point where its slack is below this many of its own terms
+_BORDER = 8 * _EPS
+
+
+def _as_rows(A: list, b: list, lo: list | None, hi: list | None, m: int) -> list:
+    """The rows ``(a, b)`` and then the finite bounds as rows (``u_j >= lo_j``: ``e_j``;
+    ``u_j <= hi_j``: ``-e_j . u >= -hi_j``), Python floats."""
+    C = [(a, bi) for a, bi in zip(A, b)]
+    for lim, sg in ((lo, 1.0), (hi, -1.0)):
+        if lim is not None:
+            for j, v in enumerate(lim):
+                if -math.inf < v < math.inf:
+                    e = [0.0] * m
+                    e[j] = sg
+                    C.append((e, sg * v))
+    return C
+
+
+def _exact_kkt(u_ref: list, C: list, loosen: bool = False):
+    """The exact minimiser of ``||u - u_ref||^2`` s.t. ``a . u >= b`` for ``(a, b)`` in ``C``
+    (``m = 1`` or ``2``; rational arithmetic on the floats' exact values), or None if infeasible.
+
+    A candidate is returned as soon as it is feasible and its multipliers are >= 0 (the KKT
+    conditions, sufficient for this strictly convex QP): ``u_ref``; the projection on one line
+    (multiplier ``(b - a . u_ref) / |a|^2 > 0``); the vertex of two non-parallel lines (its two
+    multipliers by Cramer's rule). The optimum is always one of them (its active normals span a
+    cone that ``u* - u_ref`` lies in, which at most ``m`` independent normals of it also span).
+    ``loosen``: every ``b`` lowered by ``CERT_RTOL |b|`` (the certificate test).
+
+    Returns ``(u, S, lam)``: Fractions, the indices of the active set used, its multipliers.
+    """
+    Fr = Fraction
+    tol = Fr(CERT_RTOL) if loosen else 0
+    F = []
+    for a, bi in C:
+        fb = Fr(bi)
+        F.append(([Fr(x) for x in a], fb - tol * abs(fb) if loosen else fb))
+    ur = [Fr(x) for x in u_ref]
+
+    def feasible(u):
+        for a, bi in F:
+            if sum([x * y for x, y in zip(a, u)]) < bi:
+                return False
+        return True
+
+    if feasible(ur):
+        return ur, (), []
+    for i, (a, bi) in enumerate(F):
+        n2 = sum([x * x for x in a])
+        if n2:
+            lam = (bi - sum([x * y for x, y in zip(a, ur)])) / n2
+            if lam > 0:
+                u = [x + lam * y for x, y in zip(ur, a)]
+                if feasible(u):
+                    return u, (i,), [lam]
+    if len(ur) == 2:
+        for i in range(len(F)):
+            (p0, p1), bp = F[i]
+            for j in range(i + 1, len(F)):
+                (q0, q1), bq = F[j]
+                det = p0 * q1 - p1 * q0
+                if not det:
+                    continue
+                u = [(bp * q1 - p1 * bq) / det, (p0 * bq - q0 * bp) / det]
+                d0, d1 = u[0] - ur[0], u[1] - ur[1]          # [p q] (li, lj) = u - u_ref
+                li, lj = (d0 * q1 - q0 * d1) / det, (p0 * d1 - d0 * p1) / det
+                if li >= 0 and lj >= 0 and feasible(u):
+                    return u, (i, j), [li, lj]
+    return None
+
+
+def _exact_result(u_ref: list, A: list, b: list, lo: list | None, hi: list | None, method: str,
+                  retries: int = 0, why: str = "") -> FilterResult:
+    """:func:`_exact_kkt` on the CBF-QP (``m <= 2``) as a :class:`FilterResult`: ``"optimal"``
+    with the exact minimiser rounded to float64 (and its rows' multipliers); ``"infeasible"``
+    only when the rows and bounds loosened by :data:`CERT_RTOL` are still infeasible; else
+    (infeasible only by less than that) ``"optimal_inaccurate"`` with the loosened problem's
+    minimiser. ``why``: what sent the QP here (put in ``message`` of a non-optimal result)."""
+    m, k = len(u_ref), len(A)
+    C = _as_rows(A, b, lo, hi, m)
+    sol = _exact_kkt(u_ref, C)
+    status, note = OPTIMAL, ""
+    if sol is None:
+        sol = _exact_kkt(u_ref, C, loosen=True)
+        if sol is None:
+            return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), method, retries,
+                                (why + "; " if why else "") + "exact enumeration (rational arithmetic): "
+                                f"infeasible, also with every row and bound loosened by {CERT_RTOL:g} of itself")
+        status = INACCURATE
+        note = (f"exact enumeration: infeasible, but feasible with every row and bound loosened by {CERT_RTOL:g} "
+                "of itself: the point is that problem's minimiser")
+    u, S, lam = sol
+    try:
+        uf = [float(x) for x in u]
+    except OverflowError:
+        uf = [math.inf]
+    if not all(-math.inf < x < math.inf for x in uf):
+        return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan), method, retries,
+                            "exact enumeration: the minimiser overflows float64")
+    mult = [0.0] * k
+    for i, l in zip(S, lam):
+        if i < k:
+            mult[i] = float(l)
+    msg = "; ".join(x for x in (why, note) if x) if status != OPTIMAL else ""
+    return FilterResult(np.array(uf), status, np.array(_active_rows(uf, A, b), bool), np.array(mult, float),
+                        method, retries, msg)
+
+
+def _suspect(u: list, C: list, band: float) -> bool:
+    """True if two constraints of ``C`` that hold at ``u`` with a slack below ``band`` of
+    their own terms are nearly parallel (:data:`NEAR_PARALLEL`; ``m = 2``): there floating
+    point cannot tell the exact minimiser (a thin wedge; see :func:`_exact_kkt`)."""
+    if len(u) != 2:
+        return False
+    u0, u1 = u
+    near = []
+    for (a0, a1), bi in C:
+        s = (a0 * u0 + a1 * u1) - bi
+        if s <= band * (abs(bi) + abs(a0 * u0) + abs(a1 * u1)):
+            near.append((a0, a1))
+    for i in range(len(near)):
+        p0, p1 = near[i]
+        for q0, q1 in near[i + 1:]:
+            if _near_parallel(p0, p1, q0, q1):
+                return True
+    return False
+
+
+def _near_parallel(p0: float, p1: float, q0: float, q1: float) -> bool:
+    """``sin^2`` of the angle of two rows of ``m = 2`` at most :data:`NEAR_PARALLEL` (rows
+    scaled to their largest entry first: no overflow or underflow; a zero row is not parallel)."""
+    sp, sq = max(abs(p0), abs(p1)), max(abs(q0), abs(q1))
+    if not (0.0 < sp < math.inf and 0.0 < sq < math.inf):
+        return False
+    p0, p1, q0, q1 = p0 / sp, p1 / sp, q0 / sq, q1 / sq
+    cr = p0 * q1 - p1 * q0
+    return cr * cr <= NEAR_PARALLEL * (p0 * p0 + p1 * p1) * (q0 * q0 + q1 * q1)
+
+
+def _candidates(u_ref: list, A: list, viol: list, b: list, near: bool = False):
     """KKT candidates of ``min ||u - u_ref||^2 s.t. A u >= b`` for ``k <= 2`` rows (Python
     floats; ``viol = b - A u_ref``), in order: each violated row alone active (projection on its
-    line), then both rows active (``G lam = viol``, ``G = A A^T``). Returns a list of
-    ``(u, active, multipliers)`` with ``active`` -1 (none), ``i`` (row ``i`` alone) or 2 (both)."""
+    line), then both rows active (``G lam = viol``, ``G = A A^T``; not for ``near`` rows, see
+    :func:`_near2`; where ``det G < _REFINE G_00 G_11`` refined by one step ``G d = b - A u``,
+    which makes the vertex accurate to ``eps / sin(angle)``, not ``eps / sin^2``). Returns a list of ``(u, active, multipliers)`` with ``active`` -1 (none),
+    ``i`` (row ``i`` alone) or 2 (both)."""
     k = len(A)
     out = []
     G = [sum(map(mul, a, a)) for a in A]
@@ -275,7 +440,7 @@ def _candidates(u_ref: list, A: list, viol: list):
         lam = viol[i] / n2               # u = u_ref + lam_i a_i, lam_i = viol_i / ||a_i||^2
         out.append(([x + lam * y for x, y in zip(u_ref, A[i])], i,
                     [lam] if k == 1 else [lam, 0.0] if i == 0 else [0.0, lam]))
-    if k == 2:
+    if k == 2 and not near:
         g00, g11 = G
         g01 = sum(map(mul, A[0], A[1]))
         det = g00 * g11 - g01 * g01
@@ -283,7 +448,13 @@ def _candidates(u_ref: list, A: list, viol: list):
             l0 = (g11 * viol[0] - g01 * viol[1]) / det
             l1 = (g00 * viol[1] - g01 * viol[0]) / det
             if l0 >= 0 and l1 >= 0:
-                out.append(([x + l0 * y + l1 * z for x, y, z in zip(u_ref, A[0], A[1])], 2, [l0, l1]))
+                u = [x + l0 * y + l1 * z for x, y, z in zip(u_ref, A[0], A[1])]
+                if det < _REFINE * g00 * g11:    # one refinement step on the rows' residual
+                    r0, r1 = [bi - sum(map(mul, a, u)) for a, bi in zip(A, b)]
+                    d0, d1 = (g11 * r0 - g01 * r1) / det, (g00 * r1 - g01 * r0) / det
+                    u = [x + d0 * y + d1 * z for x, y, z in zip(u, A[0], A[1])]
+                    l0, l1 = l0 + d0, l1 + d1
+                out.append((u, 2, [l0, l1]))
     return out
 
 
@@ -292,38 +463,67 @@ def _row_norm(a: list) -> float:
     return math.hypot(*a)
 
 
+def _near2(A: list) -> bool:
+    """Two rows (any ``m``) nearly parallel or anti-parallel: ``sin^2`` of their angle at most
+    :data:`NEAR_PARALLEL` (:func:`_near_parallel` for ``m = 2``; always for ``m = 1``; the
+    Gram determinant of the rows scaled to their largest entry otherwise). A zero row is not."""
+    a, c = A
+    if len(a) == 2:
+        return _near_parallel(a[0], a[1], c[0], c[1])
+    sa, sc = max(map(abs, a)), max(map(abs, c))
+    if not (0.0 < sa < math.inf and 0.0 < sc < math.inf):
+        return False
+    if len(a) == 1:
+        return True
+    a, c = [x / sa for x in a], [x / sc for x in c]
+    g00, g11, g01 = sum(map(mul, a, a)), sum(map(mul, c, c)), sum(map(mul, a, c))
+    return g00 * g11 - g01 * g01 <= NEAR_PARALLEL * g00 * g11
+
+
+def _clear(u: list, a: list, bi: float) -> bool:
+    """Row ``a . u >= b`` holds at ``u`` with a slack of at least :data:`_BORDER` of its own
+    terms (so also in exact arithmetic)."""
+    return sum(map(mul, a, u)) - bi >= _BORDER * (abs(bi) + sum([abs(x * y) for x, y in zip(a, u)]))
+
+
 def _closed_form_floats(u_ref: list, A: list, b: list):
     """Active-set enumeration for at most two rows (the KKT conditions), on Python floats.
 
     Returns ``(u, active, multipliers)`` (``active``: -1 none, ``i`` row ``i`` alone, 2 both)
-    or ``None`` when the QP is infeasible. Every candidate is accepted only if it satisfies
-    each row to a tolerance relative to that row (:func:`_rows_ok`, the float form of
-    :func:`satisfies_rows`, with :data:`EXACT_RTOL`). The candidates are formed first from
-    the rows as given, then, if none passes (rows of extreme scale: overflow, underflow or
-    round-off), from the rows scaled to unit norm (same feasible set). A zero row
+    or ``None`` when no candidate is certified (the caller then decides exactly,
+    :func:`_exact_result`, or reports it). Every candidate is accepted only if it satisfies
+    each row to a tolerance relative to that row at the candidate (:func:`_rows_ok`, the float
+    form of :func:`satisfies_rows`, with :data:`EXACT_RTOL`). The candidates are formed first
+    from the rows as given, then, if none passes (rows of extreme scale: overflow, underflow or
+    round-off), from the rows scaled to unit norm (same feasible set). Two nearly parallel rows
+    (:func:`_near2`) give no two-rows candidate, and a candidate is accepted there only where
+    the row it does not project on holds clearly (:func:`_clear`; ``u_ref``: one of the two):
+    otherwise the tip of a thin wedge may be the minimiser (issue 25, finding 4). A zero row
     ``0 >= b_i`` with ``b_i > 0`` is infeasible.
     """
     # u_ref itself: the row check of _rows_ok with w = |u_ref| (u_ref is finite), computing
     # viol = b - A u_ref = -slack on the way (a zero row with b_i > 0 never passes: violation 1)
+    k = len(A)
     viol, feasible = [], True
     for a, bi in zip(A, b):
         v = bi - sum(map(mul, a, u_ref))
         viol.append(v)
         if (v > 0.0 or v != v) and feasible:
             feasible = v != math.inf and v <= EXACT_RTOL * (abs(bi) + sum(map(mul, map(abs, a), map(abs, u_ref))))
-    if feasible:
-        return u_ref, -1, [0.0] * len(A)
+    near = k == 2 and _near2(A)
+    if feasible and not (near and not _clear(u_ref, A[0], b[0]) and not _clear(u_ref, A[1], b[1])):
+        return u_ref, -1, [0.0] * k
     for a, bi in zip(A, b):
         if bi > 0 and not any(a):
             return None
-    for u, act, mu in _candidates(u_ref, A, viol):
-        if _rows_ok(u, A, b, u_ref):
+    for u, act, mu in _candidates(u_ref, A, viol, b, near):
+        if _rows_ok(u, A, b, u_ref) and not (near and act < 2 and not _clear(u, A[1 - act], b[1 - act])):
             return u, act, mu
     sc = [_row_norm(a) or 1.0 for a in A]
     As = [[x / s for x in a] for a, s in zip(A, sc)]
     bs = [bi / s for bi, s in zip(b, sc)]
-    for u, act, mu in _candidates(u_ref, As, [bi - sum(map(mul, a, u_ref)) for a, bi in zip(As, bs)]):
-        if _rows_ok(u, A, b, u_ref):
+    for u, act, mu in _candidates(u_ref, As, [bi - sum(map(mul, a, u_ref)) for a, bi in zip(As, bs)], bs, near):
+        if _rows_ok(u, A, b, u_ref) and not (near and act < 2 and not _clear(u, A[1 - act], b[1 - act])):
             return u, act, [x / s for x, s in zip(mu, sc)]
     return None
 
@@ -369,34 +569,47 @@ def _cf1(u0: float, u1: float, a0: float, a1: float, b0: float) -> FilterResult 
     if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
         return None
     s = (a0 * x0 + a1 * x1) - b0
-    w0, w1 = abs(x0), abs(x1)
-    if s >= 0.0 or _ok_row(s, b0, a0, a1, w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1):
+    if s >= 0.0 or _ok_row(s, b0, a0, a1, abs(x0), abs(x1)):
         return _pack_m2(x0, x1, 0, lam, None, 1)
     return None
 
 
 def _cf2(u0: float, u1: float, a0: float, a1: float, b0: float, c0: float, c1: float,
          b1: float) -> FilterResult | None:
-    """:func:`_closed_form_m2` for the two rows ``a . u >= b0``, ``c . u >= b1``."""
+    """:func:`_closed_form_m2` for the two rows ``a . u >= b0``, ``c . u >= b1`` (the decisions of
+    :func:`_closed_form_floats`, nearly parallel rows included, in the same order)."""
     au0, au1 = abs(u0), abs(u1)
     v0 = b0 - (a0 * u0 + a1 * u1)
     v1 = b1 - (c0 * u0 + c1 * u1)
     if not (-_INF < v0 < _INF and -_INF < v1 < _INF):
         return None
+    near = None                                 # _near_parallel of the rows, when first needed
     if ((v0 <= 0.0 or v0 <= EXACT_RTOL * (abs(b0) + (abs(a0) * au0 + abs(a1) * au1)))
             and (v1 <= 0.0 or v1 <= EXACT_RTOL * (abs(b1) + (abs(c0) * au0 + abs(c1) * au1)))):
-        return _pack_m2(u0, u1, -1, None, None, 2)
+        if (-v0 >= _BORDER * (abs(b0) + (abs(a0 * u0) + abs(a1 * u1)))
+                or -v1 >= _BORDER * (abs(b1) + (abs(c0 * u0) + abs(c1 * u1)))
+                or not _near_parallel(a0, a1, c0, c1)):
+            return _pack_m2(u0, u1, -1, None, None, 2)
+        near = True
     n0, n1 = a0 * a0 + a1 * a1, c0 * c0 + c1 * c1
     if v0 > 0 and 1e-300 < n0 < _INF:           # row 0 alone
         lam = v0 / n0
         x0, x1 = u0 + lam * a0, u1 + lam * a1
         if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-            return _pack_m2(x0, x1, 0, lam, 0.0, 2)
+            if ((c0 * x0 + c1 * x1) - b1 >= _BORDER * (abs(b1) + (abs(c0 * x0) + abs(c1 * x1)))
+                    or not (near if near is not None else _near_parallel(a0, a1, c0, c1))):
+                return _pack_m2(x0, x1, 0, lam, 0.0, 2)
+            near = True
     if v1 > 0 and 1e-300 < n1 < _INF:           # row 1 alone
         lam = v1 / n1
         x0, x1 = u0 + lam * c0, u1 + lam * c1
         if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
-            return _pack_m2(x0, x1, 1, 0.0, lam, 2)
+            if ((a0 * x0 + a1 * x1) - b0 >= _BORDER * (abs(b0) + (abs(a0 * x0) + abs(a1 * x1)))
+                    or not (near if near is not None else _near_parallel(a0, a1, c0, c1))):
+                return _pack_m2(x0, x1, 1, 0.0, lam, 2)
+            near = True
+    if near if near is not None else _near_parallel(a0, a1, c0, c1):
+        return None                             # no two-rows candidate: the exact path decides
     g01 = a0 * c0 + a1 * c1
     det = n0 * n1 - g01 * g01
     if -_INF < det < _INF and det > 1e-14 * n0 * n1:
@@ -404,6 +617,11 @@ def _cf2(u0: float, u1: float, a0: float, a1: float, b0: float, c0: float, c1: f
         l1 = (n0 * v1 - g01 * v0) / det
         if l0 >= 0 and l1 >= 0:
             x0, x1 = u0 + l0 * a0 + l1 * c0, u1 + l0 * a1 + l1 * c1
+            if det < _REFINE * n0 * n1:         # one refinement step (as _candidates)
+                r0, r1 = b0 - (a0 * x0 + a1 * x1), b1 - (c0 * x0 + c1 * x1)
+                d0, d1 = (n1 * r0 - g01 * r1) / det, (n0 * r1 - g01 * r0) / det
+                x0, x1 = x0 + d0 * a0 + d1 * c0, x1 + d0 * a1 + d1 * c1
+                l0, l1 = l0 + d0, l1 + d1
             if _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1):
                 return _pack_m2(x0, x1, 2, l0, l1, 2)
     return None
@@ -418,7 +636,6 @@ def _ok2(x0, x1, au0, au1, a0, a1, b0, c0, c1, b1) -> bool:
     if s0 >= 0.0 and s1 >= 0.0:
         return True
     w0, w1 = abs(x0), abs(x1)
-    w0, w1 = w0 if w0 >= au0 else au0, w1 if w1 >= au1 else au1
     return (s0 >= 0.0 or _ok_row(s0, b0, a0, a1, w0, w1)) and (s1 >= 0.0 or _ok_row(s1, b1, c0, c1, w0, w1))
 
 
@@ -488,16 +705,22 @@ def _certified_infeasible(A: list, b: list) -> bool:
 def _closed_or_general(u_ref: list, A: list, b: list, method: str) -> FilterResult:
     """The float closed form (at most two rows, no bounds), packed as a :class:`FilterResult`.
 
-    When no candidate passes the relative row test and no zero row certifies infeasibility, the
-    QP is NOT reported infeasible (:func:`_certified_infeasible` decides the exact cases): without
-    bounds, rows that are not exactly anti-parallel are always compatible, and the closed form fails there only because its two-rows candidate comes
-    from the Gram matrix ``A A^T``, whose condition number is the square of the rows' (two nearly
-    anti-parallel rows: a robot in a gap between two obstacles). ``method="auto"`` then hands the
-    QP to DAQP and cvxpy (:func:`_general`: a point that passes the row test, or a certified
-    infeasibility); ``method="closed_form"`` reports ``"solver_error"`` (no certificate either way).
+    When no float candidate is certified (:func:`_closed_form_floats`: an infeasible QP, nearly
+    parallel rows at a borderline point, extreme scales, a large ``u_ref`` whose projection
+    loses the row to cancellation), the QP is decided exactly for ``m <= 2``
+    (:func:`_exact_result`: the exact minimiser, or ``"infeasible"`` with a certificate that
+    survives loosening the rows by :data:`CERT_RTOL`). For ``m > 2`` a zero row with ``b > 0``
+    or two rows anti-parallel to round-off whose half-spaces do not meet certify
+    infeasibility (:func:`_certified_infeasible`); otherwise ``method="auto"`` hands the QP to
+    DAQP and cvxpy (:func:`_general`) and ``method="closed_form"`` reports ``"solver_error"``.
     """
     sol = _closed_form_floats(u_ref, A, b)
-    if sol is not None or _certified_infeasible(A, b):
+    if sol is not None:
+        return _pack_closed(sol, len(A))
+    if len(u_ref) <= 2:
+        return _exact_result(u_ref, A, b, None, None, "closed_form",
+                             why="closed form: no float candidate is certified")
+    if _certified_infeasible(A, b):
         return _pack_closed(sol, len(A))
     if method == "auto":
         return _general(u_ref, A, b, None, None, len(u_ref), "daqp", None, None)
@@ -526,7 +749,7 @@ def _accept_c(uc: list, aur: list, a: list, absa: list, bb: list) -> np.ndarray:
     ok = np.isfinite(uc[0])
     for x in uc[1:]:
         ok &= np.isfinite(x)
-    w = [np.maximum(np.abs(x), y) for x, y in zip(uc, aur)]
+    w = [np.abs(x) for x in uc]
     for ai, abi, bi in zip(a, absa, bb):
         slack = _dot_c(ai, uc) - bi
         ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (np.abs(bi) + _dot_c(abi, w))))
@@ -552,7 +775,32 @@ def _candidates_c(ur: list, a: list, bb: list):
         l0 = (G[1] * viol[0] - g01 * viol[1]) / d
         l1 = (G[0] * viol[1] - g01 * viol[0]) / d
         valid &= (l0 >= 0) & (l1 >= 0)
-        yield valid, [x + l0 * y + l1 * z for x, y, z in zip(ur, a[0], a[1])], 2, [l0, l1]
+        u = [x + l0 * y + l1 * z for x, y, z in zip(ur, a[0], a[1])]
+        ref = valid & (det < _REFINE * G[0] * G[1])
+        if ref.any():                     # one refinement step where _candidates takes it
+            r0, r1 = [bi - _dot_c(ai, u) for ai, bi in zip(a, bb)]
+            d0, d1 = (G[1] * r0 - g01 * r1) / d, (G[0] * r1 - g01 * r0) / d
+            u = [np.where(ref, x + d0 * y + d1 * z, x) for x, y, z in zip(u, a[0], a[1])]
+            l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
+        yield valid, u, 2, [l0, l1]
+
+
+def _near2_c(a: list, c: list) -> np.ndarray:
+    """:func:`_near2` per instance on component arrays (rows ``a``, ``c``: ``m`` arrays ``(n,)``
+    each), elementwise the same arithmetic (so the same decisions)."""
+    with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
+        sa, sc = np.abs(a[0]), np.abs(c[0])
+        for x, y in zip(a[1:], c[1:]):
+            sa, sc = np.maximum(sa, np.abs(x)), np.maximum(sc, np.abs(y))
+        valid = (sa > 0) & (sa < np.inf) & (sc > 0) & (sc < np.inf)
+        if len(a) == 1:
+            return valid
+        a, c = [x / sa for x in a], [x / sc for x in c]
+        if len(a) == 2:
+            cr = a[0] * c[1] - a[1] * c[0]
+            return valid & (cr * cr <= NEAR_PARALLEL * (a[0] * a[0] + a[1] * a[1]) * (c[0] * c[0] + c[1] * c[1]))
+        g00, g11, g01 = _dot_c(a, a), _dot_c(c, c), _dot_c(a, c)
+        return valid & (g00 * g11 - g01 * g01 <= NEAR_PARALLEL * g00 * g11)
 
 
 _ACT_ROWS = {1: {0: (True,)}, 2: {0: (True, False), 1: (False, True), 2: (True, True)}}
@@ -614,13 +862,17 @@ def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
                 mult[j] = np.stack([(x / s if scaled else x)[take] for x, s in zip(mu, sc if scaled else mu)], axis=1)
                 open_ &= ~take
             done[idx[~open_]] = True
+        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats)
+            near = _near2_c(a[0], a[1])
+            done &= ~near
+            U[near], act[near], mult[near] = np.nan, False, np.nan
     return done, U, act, mult
 
 
 def _accept_m2(x0, x1, au0, au1, rows) -> np.ndarray:
     """:func:`_accept_c` for ``m = 2``: rows ``(a0, a1, b, |a0|, |a1|, |b|)`` of ``(n,)`` arrays."""
     ok = np.isfinite(x0) & np.isfinite(x1)
-    w0, w1 = np.maximum(np.abs(x0), au0), np.maximum(np.abs(x1), au1)
+    w0, w1 = np.abs(x0), np.abs(x1)
     for a0, a1, bi, ab0, ab1, abi in rows:
         slack = (a0 * x0 + a1 * x1) - bi
         # (slack >= 0) | ((slack > -inf) & (-slack <= tol)) of _accept_c, with one test less: the
@@ -661,6 +913,12 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             feas = v <= t
             V.append(v)
             done = feas if done is None else done & feas
+        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats)
+            near = _near2_c([rows[0][0], rows[0][1]], [rows[1][0], rows[1][1]])
+            if near.any():
+                ok &= ~near
+                done |= near
+                U[near], mult[near] = np.nan, np.nan
         idx = np.flatnonzero(~done)
         if idx.size == 0:
             return ok, U, act, mult
@@ -686,7 +944,7 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             open_ &= ~take
         o = np.flatnonzero(open_) if k == 2 else ()
         if len(o):                    # both rows, on the instances still open (elementwise the same)
-            (a0, a1, _, _, _, _, v0, n0), (c0, c1, _, _, _, _, v1, n1) = [[x[o] for x in r] for r in R]
+            (a0, a1, b0, _, _, _, v0, n0), (c0, c1, b1, _, _, _, v1, n1) = [[x[o] for x in r] for r in R]
             g01 = a0 * c0 + a1 * c1
             det = n0 * n1 - g01 * g01
             valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
@@ -696,6 +954,12 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             valid &= (l0 >= 0) & (l1 >= 0)
             if valid.any():
                 x0, x1 = s0[o] + l0 * a0 + l1 * c0, s1[o] + l0 * a1 + l1 * c1
+                ref = valid & (det < _REFINE * n0 * n1)
+                if ref.any():             # one refinement step (as _cf2)
+                    r0, r1 = b0 - (a0 * x0 + a1 * x1), b1 - (c0 * x0 + c1 * x1)
+                    d0, d1 = (n1 * r0 - g01 * r1) / d, (n0 * r1 - g01 * r0) / d
+                    x0, x1 = np.where(ref, x0 + d0 * a0 + d1 * c0, x0), np.where(ref, x1 + d0 * a1 + d1 * c1, x1)
+                    l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
                 take = valid & _accept_m2(x0, x1, as0[o], as1[o], [[x[o] for x in r] for r in chk])
                 j = idx[o[take]]
                 U[j, 0], U[j, 1] = x0[take], x1[take]
@@ -709,6 +973,90 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             okr, Ur, actr, multr = _closed_form_batch(np.stack([u0[rest], u1[rest]], axis=1), A, B)
             ok[rest], U[rest], act[rest], mult[rest] = okr, Ur, actr, multr
     return ok, U, act, mult
+
+
+#: relative tolerance of the KKT test of a back end's point (:func:`_kkt_ok`): stationarity
+#: ``u - u_ref = sum_i lam_i c_i`` over the active rows and bounds ``c_i``, to this much of
+#: ``|u| + |u_ref| + sum_i |lam_i| |c_i|`` per component, and ``lam_i |c_i| >= -KKT_RTOL |u - u_ref|``
+KKT_RTOL = 1e-9
+
+
+def _kkt_ok(u, u_ref, M, lam) -> bool:
+    """The KKT conditions of the point ``u`` (``(m,)``) with multipliers ``lam`` (``(p,)``) on
+    the active constraint normals ``M`` (``(p, m)``), to :data:`KKT_RTOL` (see there)."""
+    step = u - u_ref
+    if not lam.size:
+        return bool(np.all(np.abs(step) <= KKT_RTOL * (np.abs(u) + np.abs(u_ref))))
+    nrm = _row_norms(M)
+    if np.any(lam * nrm < -KKT_RTOL * float(np.linalg.norm(step))):
+        return False
+    res = step - lam @ M
+    return bool(np.all(np.abs(res) <= KKT_RTOL * (np.abs(u) + np.abs(u_ref) + np.abs(lam) @ np.abs(M))))
+
+
+def _polish(u_ref, A, b, lo, hi, u):
+    """Active-set refinement of a back end's point ``u`` in the original scaling (issue 25).
+
+    Starts from the rows and bounds that hold at ``u`` to ``1e-6`` of their terms; on that set
+    solves ``min ||x - u_ref||^2`` s.t. the set's rows hold with equality (``x = u_ref + M^T lam``,
+    ``M M^T lam = r - M u_ref``, then one refinement step ``M M^T d = r - M x`` on the residual
+    of the rows, which removes the cancellation of a large ``u_ref``), adds the most violated
+    constraint or drops the most negative multiplier, and repeats (at most ``2 (k + 2m)``
+    times). Returns ``(x, multipliers of the rows (k,), active rows (k,) bool)`` when ``x``
+    passes :func:`satisfies_rows` at :data:`DAQP_RTOL` and :func:`_kkt_ok`, else None."""
+    u_ref = np.asarray(u_ref, float)
+    m, k = u_ref.size, len(b)
+    rows, rhs = [np.asarray(A, float).reshape(k, m)], [np.asarray(b, float)]
+    for lim, sg in ((lo, 1.0), (hi, -1.0)):
+        if lim is not None:
+            lim = np.broadcast_to(np.asarray(lim, float), (m,))
+            j = np.flatnonzero(np.isfinite(lim))
+            rows.append(sg * np.eye(m)[j]); rhs.append(sg * lim[j])
+    M, r = np.concatenate(rows), np.concatenate(rhs)
+    absM = np.abs(M)
+    x = np.asarray(u, float)
+    if not np.all(np.isfinite(x)):
+        return None
+
+    def rel_viol(x):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            sl = M @ x - r
+            sc = np.abs(r) + absM @ np.abs(x)
+            return np.where(sl < 0, -sl / np.where(sc > 0, sc, 1.0), 0.0), sl, sc
+
+    _, sl, sc = rel_viol(x)
+    S = [int(i) for i in np.flatnonzero(sl <= 1e-6 * sc)]
+    for _ in range(2 * len(r) + 2):
+        if S:
+            MS = M[S]
+            G = MS @ MS.T
+            lam = np.linalg.lstsq(G, r[S] - MS @ u_ref, rcond=None)[0]
+            x = u_ref + lam @ MS
+            d = np.linalg.lstsq(G, r[S] - MS @ x, rcond=None)[0]
+            x, lam = x + d @ MS, lam + d
+        else:
+            x, lam = u_ref.copy(), np.zeros(0)
+        if not np.all(np.isfinite(x)):
+            return None
+        v, _, _ = rel_viol(x)
+        worst = int(np.argmax(v)) if v.size else -1
+        if worst >= 0 and v[worst] > DAQP_RTOL:
+            if worst in S:
+                return None
+            S.append(worst)
+            continue
+        if lam.size and np.min(lam) < 0 and not _kkt_ok(x, u_ref, M[S], lam):
+            S.pop(int(np.argmin(lam)))
+            continue
+        if not _kkt_ok(x, u_ref, M[S], lam):
+            return None
+        mult = np.zeros(k)
+        for i, l in zip(S, lam):
+            if i < k:
+                mult[i] = max(float(l), 0.0)
+        return x, mult, np.array(_active_rows(x.tolist(), np.asarray(A, float).reshape(k, m).tolist(),
+                                               np.asarray(b, float).tolist()), bool)
+    return None
 
 
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
@@ -758,8 +1106,10 @@ def _cvxpy_attempt(u_ref, A, b, u_min, u_max, solver: str, solver_opts: dict, sc
 def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | None = None) -> FilterResult:
     """cvxpy path with retries.
 
-    Attempts, in order, until one returns a point that :func:`satisfies_rows` accepts
-    (tolerances :data:`SOLVER_RTOL`, :data:`SOLVER_ATOL`): (1) the rows as given with the
+    Attempts, in order, until one returns a point that, polished by an active-set refinement
+    in the original scaling (:func:`_polish`), satisfies every row and bound to
+    :data:`DAQP_RTOL` of its own terms and the KKT conditions (:func:`_kkt_ok`; the acceptance
+    rule of every back end): (1) the rows as given with the
     requested solver (default CLARABEL) and ``solver_opts``; (2) the same solver on the
     normalised problem (unit rows, ``u`` scaled to O(1)); (3) a second backend (OSQP at
     tolerance 1e-10 with polishing, or CLARABEL when OSQP was requested) on the normalised
@@ -767,7 +1117,9 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
     rejected by the check, or reported ``"infeasible"`` (confirmed before it is reported).
     ``FilterResult.retries`` counts them. A solve that no attempt accepts is reported as
     ``"infeasible"`` if some attempt certified infeasibility, else ``"optimal_inaccurate"``
-    (with its point) if some attempt was inaccurate, else ``"solver_error"``.
+    (with its point) if some attempt's unpolished point satisfies the rows to the solver's own
+    tolerance (:data:`SOLVER_RTOL`, :data:`SOLVER_ATOL`), else ``"solver_error"``; ``message``
+    gives every attempt's verdict. (For ``m <= 2`` :func:`_general` then decides exactly.)
     """
     k = A.shape[0]
     primary = (solver or "CLARABEL").upper()
@@ -786,12 +1138,13 @@ def _cvxpy(u_ref, A, b, u_min, u_max, solver: str | None, solver_opts: dict | No
                               f"{msg.removeprefix('TypeError: ')}") from None
         seen.append(status)
         notes.append(f"{msg}{' (normalised)' if scaled else ''}")
-        if uv is not None and satisfies_rows(uv, A, b, u_min, u_max, u_ref=u_ref,
-                                             rtol=SOLVER_RTOL, atol=SOLVER_ATOL):
-            if status == OPTIMAL:
-                active = np.abs(A @ uv - b) <= 1e-6 * (1 + np.abs(b)) if k else np.zeros(0, bool)
-                return FilterResult(uv, OPTIMAL, active, mult, "cvxpy", n_try)
-            inaccurate = inaccurate or (uv, mult, n_try)
+        if uv is not None:
+            pol = _polish(u_ref, A, b, u_min, u_max, uv)
+            if pol is not None:                  # certified: rows, bounds and KKT (the one rule)
+                return FilterResult(pol[0], OPTIMAL, pol[2], pol[1], "cvxpy", n_try)
+            notes[-1] += ", point not certified after polishing"
+            if satisfies_rows(uv, A, b, u_min, u_max, rtol=SOLVER_RTOL, atol=SOLVER_ATOL):
+                inaccurate = inaccurate or (uv, mult, n_try)
     nan_k = np.full(k, np.nan)
     why = "; ".join(notes)                   # every attempt's verdict (a rejected point: its solver's status)
     if INFEASIBLE in seen:
@@ -841,11 +1194,15 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
                                An, upper, _array(lower), check=False, opts=_DAQP_OPTS)
     if st is not OPTIMAL:
         return None
-    u = [v * s for v in w.tolist()]
+    wl = w.tolist()
+    u = [v * s for v in wl]
     active = _rows_ok_active(u, A, b, u_ref, DAQP_RTOL, lo, hi)
     if active is None:
         return None
-    lam = lam.tolist()[-k:] if k else []
+    lam = lam.tolist()
+    if not _daqp_kkt_ok(wl, [-v / s for v in u_ref], An.reshape(-1).tolist(), lam, len(lam) - k):
+        return None
+    lam = lam[-k:] if k else []
     # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
     return u, _row_multipliers(lam, nrm, s), active
 
@@ -865,11 +1222,15 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     k = len(A)
     if shortcut:
         rt = EXACT_RTOL
+        tight = False
         for (a0, a1), bi in zip(A, b):
             slack = (a0 * u0 + a1 * u1) - bi
             if not (slack >= 0.0 or (slack != -_INF and -slack <= rt * (abs(bi) + (abs(a0) * au0 + abs(a1) * au1)))):
                 break                       # (NaN, from an overflow, also ends here)
+            tight = tight or slack < 0.0
         else:
+            if tight and _suspect([u0, u1], _as_rows(A, b, lo, hi, 2), _BORDER):
+                return None                 # a thin wedge at u_ref: the general path decides
             if ((lo is None or ((u0 >= lo[0] or lo[0] - u0 <= rt * (abs(lo[0]) + au0))
                                 and (u1 >= lo[1] or lo[1] - u1 <= rt * (abs(lo[1]) + au1))))
                     and (hi is None or ((u0 <= hi[0] or u0 - hi[0] <= rt * (abs(hi[0]) + au0))
@@ -908,20 +1269,29 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
         return None
     rt = DAQP_RTOL
-    ax0, ax1 = abs(x0), abs(x1)
-    v0, v1 = (ax0 if ax0 >= au0 else au0), (ax1 if ax1 >= au1 else au1)
+    v0, v1 = abs(x0), abs(x1)
     active = []
     for (a0, a1), bi in zip(A, b):          # _rows_ok_active, m = 2
         slack = (a0 * x0 + a1 * x1) - bi
         active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
         if slack < 0.0 and not -slack <= rt * (abs(bi) + (abs(a0) * v0 + abs(a1) * v1)):
             return None
-    if lo is not None and ((x0 < lo[0] and not lo[0] - x0 <= rt * (abs(lo[0]) + (ax0 if ax0 >= au0 else au0)))
-                           or (x1 < lo[1] and not lo[1] - x1 <= rt * (abs(lo[1]) + (ax1 if ax1 >= au1 else au1)))):
+    if lo is not None and ((x0 < lo[0] and not lo[0] - x0 <= rt * (abs(lo[0]) + v0))
+                           or (x1 < lo[1] and not lo[1] - x1 <= rt * (abs(lo[1]) + v1))):
         return None
-    if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + (ax0 if ax0 >= au0 else au0)))
-                           or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + (ax1 if ax1 >= au1 else au1)))):
+    if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + v0))
+                           or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + v1))):
         return None
+    L = lam.tolist()
+    if not _daqp_kkt_ok([w0, w1], [-u0 / s, -u1 / s], An, L, len(L) - k):
+        return None
+    n_act = active.count(True)
+    if n_act and (n_act > 1 or (lo is not None and (abs(x0 - lo[0]) <= 1e-8 * (abs(lo[0]) + v0)
+                                                  or abs(x1 - lo[1]) <= 1e-8 * (abs(lo[1]) + v1)))
+                  or (hi is not None and (abs(x0 - hi[0]) <= 1e-8 * (abs(hi[0]) + v0)
+                                          or abs(x1 - hi[1]) <= 1e-8 * (abs(hi[1]) + v1)))):
+        if _suspect([x0, x1], _as_rows(A, b, lo, hi, 2), 1e-8):
+            return None                     # a thin wedge: the general path decides exactly
     res = _new_result(FilterResult)
     d = res.__dict__
     u = d["u"] = _empty(2)
@@ -929,9 +1299,33 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     u[1] = x1
     d["status"] = OPTIMAL
     d["active"] = _array(active, bool)
-    d["multipliers"] = _array(_row_multipliers(lam.tolist()[-k:] if k else [], nrm, s))
+    d["multipliers"] = _array(_row_multipliers(L[-k:] if k else [], nrm, s))
     d["method"] = "daqp"
     return res
+
+
+def _daqp_kkt_ok(w: list, f: list, An: list, lam: list, ms: int) -> bool:
+    """The KKT conditions of a DAQP point on the normalised problem (``H = I``; ``An`` the unit
+    rows, flat, ``k x m``; ``lam`` DAQP's multipliers, the ``ms`` simple bounds' first):
+    stationarity ``w + f + [I_ms 0; An]^T lam = 0`` per component to :data:`KKT_RTOL` of the
+    sum of the terms' magnitudes, and the rows' multipliers ``<= 0`` (DAQP's sign at an active
+    lower bound; the rows have no upper bound) to :data:`KKT_RTOL` of ``|w| + |f|``."""
+    m = len(w)
+    r = [x + y for x, y in zip(w, f)]
+    t = [abs(x) + abs(y) for x, y in zip(w, f)]
+    floor = KKT_RTOL * sum(t)
+    for j in range(ms):
+        r[j] += lam[j]
+        t[j] += abs(lam[j])
+    for i, li in enumerate(lam[ms:]):
+        if li > floor:
+            return False
+        if li:
+            for j in range(m):
+                e = li * An[i * m + j]
+                r[j] += e
+                t[j] += abs(e)
+    return all(abs(x) <= KKT_RTOL * y for x, y in zip(r, t))
 
 
 def _row_multipliers(lam: list, nrm: list, s: float) -> list:
@@ -958,7 +1352,7 @@ def _rows_ok_active(u: list, A: list, b: list, uref: list, rtol: float, lo: list
         if slack != slack or slack == -math.inf:
             return None
         if w is None:
-            w = [x if x >= y else y for x, y in zip(map(abs, u), map(abs, uref))]
+            w = [abs(x) for x in u]
         if not -slack <= rtol * (abs(bi) + sum(map(mul, map(abs, a), w))):
             return None
     if (lo is not None or hi is not None) and not _bounds_ok(u, uref, rtol, lo, hi):
@@ -995,7 +1389,9 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
                rtol: float = DAQP_RTOL, opts: dict | None = None):
     """One DAQP solve of ``min 1/2 x^T H x + f^T x`` s.t. ``blower <= (x_1..x_ms, A x) <= bupper``.
 
-    DAQP's own layout: the first ``ms = len(bupper) - A.shape[0]`` entries of the bounds are
+    Every argument is passed to DAQP as a C-contiguous float64 array (``sense``: intc), copied
+    when it is not one (DAQP reads the raw buffer: a strided, reversed or Fortran-order view
+    would be read wrongly). DAQP's own layout: the first ``ms = len(bupper) - A.shape[0]`` entries of the bounds are
     simple bounds on ``x_1..x_ms``, the rest belong to the rows of ``A``; ``|bound| >= 1e30``
     is no bound; ``sense`` (``(len(bupper),)`` ``np.intc``) marks equalities or a warm start
     (DAQP's flags; None: all inequalities, cold).
@@ -1018,10 +1414,13 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
     lower bound) when optimal, else None; ``message`` the back end's own verdict ("" when
     optimal).
     """
-    try:                  # DAQP reads past the arrays it is given: check the layout (a few lengths)
+    try:                  # DAQP reads the raw buffers: shapes, float64 and C order (issue 25, finding 3)
         n, nb = len(f), len(bupper)
         layout = (H.shape == (n, n) and A.shape[1] == n and len(blower) == nb and 0 <= nb - len(A) <= n
-                  and (sense is None or len(sense) == nb))
+                  and (sense is None or (len(sense) == nb and sense.dtype == _INTC and sense.flags.c_contiguous))
+                  and H.dtype is _F64 and f.dtype is _F64 and A.dtype is _F64 and bupper.dtype is _F64
+                  and blower.dtype is _F64 and H.flags.c_contiguous and f.flags.c_contiguous
+                  and A.flags.c_contiguous and bupper.flags.c_contiguous and blower.flags.c_contiguous)
     except (AttributeError, IndexError, TypeError):     # not arrays (lists, scalars)
         layout = False
     if not layout:
@@ -1173,17 +1572,28 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
     (``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
     retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
     confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
-    counts as one retry."""
+    counts as one retry.
+
+    For ``m <= 2`` floating point never has the last word (issue 25): a point at which two
+    nearly parallel constraints hold to round-off (:func:`_suspect`), a DAQP failure or
+    rejection (instead of cvxpy), and any cvxpy answer that is not a certified point go to the
+    exact enumeration (:func:`_exact_result`, ``method = "enumerate"``), which returns the
+    exact minimiser or a certified ``"infeasible"``."""
     if solver is not None or solver_opts is not None:
         solver, solver_opts = _check_solver(solver), _check_solver_opts(solver_opts)
     tried = 0
+    C = _as_rows(A, b, lo, hi, m) if m == 2 else None
     if method == "auto" and solver is None and not solver_opts:
-        if _rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi):   # u_ref satisfies every row and bound
+        if (_rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi)    # u_ref satisfies every row and bound
+                and not (C is not None and _suspect(u_ref, C, _BORDER))):
             s = max(map(abs, u_ref))
             u = [v / s * s for v in u_ref] if s else list(u_ref)   # as the DAQP path returns it
             return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
+    why = ""
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
         sol = _daqp_attempt(u_ref, A, b, lo, hi, A_arr)
+        if sol is not None and C is not None and _suspect(sol[0], C, 1e-8):
+            sol, why = None, "daqp: nearly parallel constraints hold at its point to round-off"
         if sol is not None:
             r = _new_result(FilterResult)
             d = r.__dict__
@@ -1194,9 +1604,14 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
             d["method"] = "daqp"
             return r
         tried = 1
+        if m <= 2:
+            return _exact_result(u_ref, A, b, lo, hi, "enumerate", 1, why or "daqp: no certified point")
     arr = lambda v: None if v is None else np.array(v, dtype=float)   # noqa: E731
     res = _cvxpy(np.array(u_ref), np.array(A, dtype=float).reshape(len(A), m), np.array(b, dtype=float),
                  arr(lo), arr(hi), solver, solver_opts)
+    if m <= 2 and (res.status != OPTIMAL or (C is not None and _suspect(res.u.tolist(), C, 1e-8))):
+        why = res.message or "cvxpy: nearly parallel constraints hold at its point to round-off"
+        return _exact_result(u_ref, A, b, lo, hi, "enumerate", res.retries + tried + 1, why)
     return replace(res, retries=res.retries + tried) if tried else res
 
 
@@ -1210,9 +1625,10 @@ def _enumerate(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray, u_min, u_max) ->
         hi = math.inf if u_max is None else float(u_max[0])
         a, bb = (float(A[0, 0]), float(b[0])) if k else (0.0, -math.inf)
         u = _enumerate_scalar(float(u_ref[0]), a, bb, lo, hi)
-        if u is None:
-            return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate",
-                                message="enumeration: no candidate satisfies every row and bound")
+        if u is None:                        # infeasible only with the exact certificate
+            return _exact_result(u_ref.tolist(), A.tolist(), b.tolist(), None if u_min is None else u_min.tolist(),
+                                 None if u_max is None else u_max.tolist(), "enumerate",
+                                 why="enumeration: no float candidate satisfies every row and bound")
         act = abs(a * u - bb) <= 1e-6 * (1 + abs(bb)) if k else False
         lam = max((u - float(u_ref[0])) / a, 0.0) if k and act and a != 0.0 else 0.0
         return FilterResult(np.array([u]), OPTIMAL, np.array([act] * k, bool), np.full(k, lam), "enumerate")
@@ -1269,10 +1685,11 @@ def _enumerate_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray,
             if abs(det) > 1e-12 * np.sqrt(n2[i] * n2[j]):
                 cands.append(np.linalg.solve(M, b[[i, j]])); sets.append((i, j))
     C = np.array(cands)
-    feas = np.all(row_violation(C, A, b, u_ref=u_ref) <= tol, axis=1) if k else np.ones(len(C), bool)
-    if not feas.any():
-        return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), "enumerate",
-                                message="enumeration: no candidate satisfies every row and bound")
+    feas = np.all(row_violation(C, A, b) <= tol, axis=1) if k else np.ones(len(C), bool)
+    exact = lambda why: _exact_result(u_ref.tolist(), A.tolist(), b.tolist(), None, None,  # noqa: E731
+                                      "enumerate", why=why)
+    if not feas.any():                      # infeasible only with the exact certificate
+        return exact("enumeration: no float candidate satisfies every row")
     cost = np.einsum("ij,ij->i", C - u_ref, C - u_ref)
     cost[~feas] = np.inf
     best = int(np.argmin(cost))
@@ -1281,15 +1698,19 @@ def _enumerate_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray,
     rows = sets[best]
     if len(rows) == 1:                      # u = u_ref + lam_i a_i
         i = rows[0]
-        act[i], lam[i] = True, max(float((b[i] - A[i] @ u_ref) / n2[i]), 0.0)
+        act[i], lam[i] = True, float((b[i] - A[i] @ u_ref) / n2[i])
     elif rows:                              # A_act^T lam = u - u_ref (2 x 2, Cramer)
         i, j = rows
         (p0, p1), (q0, q1) = A[i].tolist(), A[j].tolist()
         d0, d1 = (u - u_ref).tolist()
         det = p0 * q1 - q0 * p1
         act[[i, j]] = True
-        lam[i], lam[j] = max((d0 * q1 - q0 * d1) / det, 0.0), max((p0 * d1 - d0 * p1) / det, 0.0)
-    return FilterResult(u, OPTIMAL, act, lam, "enumerate")
+        lam[i], lam[j] = (d0 * q1 - q0 * d1) / det, (p0 * d1 - d0 * p1) / det
+    # the float answer is certified by the KKT conditions (feasible, multipliers >= 0) unless
+    # two nearly parallel rows hold to round-off there (a thin wedge): then decided exactly
+    if not np.all(lam >= 0.0) or _suspect(u.tolist(), list(zip(A.tolist(), b.tolist())), _BORDER):
+        return exact("")
+    return FilterResult(u, OPTIMAL, act, lam + 0.0, "enumerate")
 
 
 _METHODS = ("auto", "closed_form", "daqp", "cvxpy", "enumerate")

@@ -15,6 +15,7 @@ from cbfkit import qp
 from cbfkit.barriers import disk, ellipse
 from cbfkit.dynamics import ControlAffine, single_integrator, unicycle
 from cbfkit.errors import CbfkitError
+from cbfkit.analysis.qp_verification import judge
 from cbfkit.qp import EXACT_RTOL, FilterResult, cbf_qp, cbf_qp_batch, satisfies_rows
 from cbfkit.filters import make_safety_filter
 
@@ -107,22 +108,46 @@ def _same(new: FilterResult, old: FilterResult, A):
 
 
 
+def _exact_ok(r: FilterResult, u_ref, A, b, lo=None, hi=None) -> bool:
+    """The answer is right against the exact rational reference (qp_verification.judge, the
+    distance test of the exact paths included)."""
+    return judge(r.status, r.u, u_ref, A, b, lo, hi, exact_method=True) == "ok"
+
+
 @pytest.mark.parametrize("k,m,family", CASES)
 def test_float_path_equals_the_numpy_closed_form(k, m, family):
+    """The float closed form returns the oracle's answer, except (m <= 2) where the oracle's
+    float candidates cannot decide (nearly parallel rows at a borderline point, an infeasible
+    QP, a candidate that loses its row to cancellation, issue 25): there the answer is the exact
+    minimiser or a certified infeasibility (checked against the exact rational reference)."""
     statuses = set()
-    for u_ref, A, b in instances(300, k, m, 1000 * k + 10 * m + len(family), family):
+    n_exact = 0
+    data = instances(300, k, m, 1000 * k + 10 * m + len(family), family)
+    for u_ref, A, b in data:
         new, old = cbf_qp(u_ref, A, b), old_closed_form(u_ref, A, b)
-        if old.status == "infeasible" and new.method != "closed_form":
-            # the closed form declined without a certificate (ill-conditioned rows): handed to DAQP
-            assert not qp._certified_infeasible(A.tolist(), b.tolist())
-            assert not new.ok or satisfies_rows(new.u, A, b, u_ref=u_ref)
+        if new.method != "closed_form":
+            # m > 2: the closed form declined without a certificate (infeasible to it, or nearly
+            # parallel rows at a borderline point): handed to DAQP
+            assert m > 2 and not qp._certified_infeasible(A.tolist(), b.tolist())
+            assert not new.ok or satisfies_rows(new.u, A, b, rtol=qp.DAQP_RTOL)
+            if new.ok and old.ok:
+                np.testing.assert_allclose(new.u, old.u, atol=1e-6 * (1 + np.abs(old.u).max()))
             continue
-        _same(new, old, A)
         assert new.method == "closed_form"
+        try:
+            _same(new, old, A)
+        except AssertionError:
+            if m <= 2:
+                assert _exact_ok(new, u_ref, A, b), (u_ref, A, b, new, old)
+            else:                                # nearly parallel rows: the other single-row candidate
+                assert k == 2 and qp._near2(A.tolist()) and new.ok and old.ok
+                np.testing.assert_allclose(new.u, old.u, rtol=1e-9, atol=1e-9 * np.abs(old.u).max())
+            n_exact += 1
         if new.ok:
-            assert satisfies_rows(new.u, A, b, u_ref=u_ref, rtol=EXACT_RTOL)
+            assert satisfies_rows(new.u, A, b, rtol=EXACT_RTOL)
         statuses.add(new.status)
     assert "optimal" in statuses
+    assert n_exact <= (len(data) // 3 if family == "degenerate" else len(data) // 20)
 
 
 @pytest.mark.parametrize("k,m,family", [c for c in CASES if c[0] > 0])
@@ -132,11 +157,13 @@ def test_batch_equals_per_call(k, m, family):
     out = cbf_qp_batch(U, A, B)
     assert len(out) == len(data)
     for i, (u_ref, a, b) in enumerate(data):
-        r = out.result(i)
-        _same(r, old_closed_form(u_ref, a, b), a)
+        r, one = out.result(i), cbf_qp(u_ref, a, b)
+        assert (r.status, r.method) == (one.status, one.method)
+        if one.u is not None and r.status == "optimal":
+            assert r.u.tolist() == one.u.tolist() and r.active.tolist() == one.active.tolist()
         if r.ok:
-            assert satisfies_rows(r.u, a, b, u_ref=u_ref, rtol=EXACT_RTOL)
-        else:
+            assert satisfies_rows(r.u, a, b, rtol=EXACT_RTOL)
+        elif r.status != "optimal_inaccurate":
             assert np.all(np.isnan(out.u[i]))
 
 
@@ -213,18 +240,25 @@ def test_wrong_daqp_point_is_rejected_and_retried(monkeypatch):
         return x - 1e-6, f, flag, info
     monkeypatch.setattr(daqp, "solve", shifted)
     A, b = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]), np.array([1.0, 1.0, 3.0])
-    r = cbf_qp(np.zeros(2), A, b)
+    r = cbf_qp(np.zeros(2), A, b)               # m = 2: decided exactly (not cvxpy)
+    assert r.ok and r.method == "enumerate" and r.retries >= 1
+    np.testing.assert_allclose(r.u, [1.5, 1.5], rtol=1e-15)
+    A3, b3 = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]]), np.array([1.0, 1.0, 3.0])
+    r = cbf_qp(np.zeros(3), A3, b3)             # m = 3: cvxpy, polished
     assert r.ok and r.method == "cvxpy" and r.retries >= 1
-    assert satisfies_rows(r.u, A, b, rtol=1e-6, atol=1e-7)
+    assert satisfies_rows(r.u, A3, b3, rtol=qp.DAQP_RTOL)
 
 
 def test_daqp_trouble_uses_the_cvxpy_retries(monkeypatch):
     import daqp
     monkeypatch.setattr(daqp, "solve", lambda *a, **kw: (np.full(2, np.nan), 0.0, -3, {"lam": np.zeros(5)}))
-    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0)
+    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0)   # m <= 2: the exact enumeration decides
+    assert r.ok and r.method == "enumerate" and r.retries == 1 and r.u.tolist() == [1.0, 0.0]
+    r = cbf_qp([0.0], [[1.0]], [3.0], u_min=-2, u_max=2)     # infeasible: certified exactly
+    assert r.status == "infeasible" and r.u is None and r.method == "enumerate"
+    monkeypatch.setattr(daqp, "solve", lambda *a, **kw: (np.full(3, np.nan), 0.0, -3, {"lam": np.zeros(7)}))
+    r = cbf_qp([0.0, 0.0, 0.0], [[1.0, 0.0, 0.0]], [1.0], -2.0, 2.0)
     assert r.ok and r.method == "cvxpy" and r.retries == 1
-    r = cbf_qp([0.0], [[1.0]], [3.0], u_min=-2, u_max=2)     # infeasible: confirmed by cvxpy
-    assert r.status == "infeasible" and r.u is None and r.method == "cvxpy"
 
 
 def test_infeasible_bounded_is_reported():
@@ -375,9 +409,8 @@ def test_unrolled_m2_closed_form_is_the_generic_float_path(k, family):
         if got is None:
             n_declined += 1
             r = cbf_qp(u_ref, A, b)
-            if ref is None and not qp._certified_infeasible(Al, bl):
-                assert r.method in ("daqp", "cvxpy")      # handed over, never an uncertified infeasible
-                assert not r.ok or satisfies_rows(r.u, A, b, u_ref=u_ref)
+            if ref is None:                                # decided exactly (issue 25)
+                assert r.method == "closed_form" and _exact_ok(r, u_ref, A, b)
             else:
                 assert r.status == ("infeasible" if ref is None else "optimal")
             continue

@@ -351,3 +351,280 @@ def evaluate_symbolic_case(sym: dict, case: int, data: QPData, i: int = 0) -> di
         out[name] = float(sp.N(sol.get(s, s).subs(subs), 30))
     out["u"] = np.array([float(sp.N(sol.get(ui, ui).subs(subs), 30)) for ui in sym["u"]])
     return out
+
+
+# --------------------------------------------------------------------------- the CBF-QP, m <= 2
+# An exact reference for cbfkit.qp.cbf_qp with one or two inputs (issue 25): every candidate of
+# the finite candidate set, in rational arithmetic, and the judgement of a solver's answer.
+# Written independently of cbfkit.qp's exact path (which stops at the first KKT point): here
+# every candidate is formed and the feasible one of least exact cost wins.
+
+#: a reported ``"optimal"`` point may violate a row or bound by this much of its own terms
+HARNESS_VIOL = 1e-9
+#: ... and cost at most this much more (relative) than the exact optimum; the exact paths
+#: (closed form, enumeration) must also lie within this relative distance of it
+HARNESS_OPT = 1e-9
+
+
+def _fr_rows(u_ref, A, b, u_min, u_max, loosen: float = 0.0):
+    from fractions import Fraction as Fr
+    m = len(u_ref)
+    rows = []
+    for a, bi in zip(np.asarray(A, float).reshape(-1, m).tolist(), np.asarray(b, float).reshape(-1).tolist()):
+        fb = Fr(bi)
+        rows.append(([Fr(x) for x in a], fb - Fr(loosen) * abs(fb)))
+    for lim, sg in ((u_min, 1), (u_max, -1)):
+        if lim is None:
+            continue
+        for j, v in enumerate(np.broadcast_to(np.asarray(lim, float), (m,)).tolist()):
+            if np.isfinite(v):
+                fv = Fr(v)
+                e = [Fr(0)] * m
+                e[j] = Fr(sg)
+                rows.append((e, sg * fv - Fr(loosen) * abs(fv)))
+    return rows
+
+
+def exact_cbf_qp(u_ref, A, b, u_min=None, u_max=None, loosen: float = 0.0):
+    """The exact minimiser of ``||u - u_ref||^2`` s.t. ``A u >= b``, ``u_min <= u <= u_max``
+    (``m = 1`` or ``2``), over the floats' exact rational values.
+
+    ``loosen``: every row's ``b_i`` lowered by ``loosen |b_i|`` and every bound widened by
+    ``loosen |bound|`` (the problem an infeasibility certificate must survive).
+
+    Returns ``(u, J)`` as ``fractions.Fraction`` (``u`` a list), or ``(None, None)`` if the
+    problem is infeasible.
+    """
+    from fractions import Fraction as Fr
+    m = len(u_ref)
+    if m not in (1, 2):
+        raise CbfkitError(f"exact_cbf_qp handles m = 1 or 2 inputs, got m = {m}")
+    C = _fr_rows(u_ref, A, b, u_min, u_max, loosen)
+    ur = [Fr(x) for x in np.asarray(u_ref, float).tolist()]
+    cands = [ur]
+    for a, bi in C:
+        n2 = sum(x * x for x in a)
+        if n2:
+            t = (bi - sum(x * y for x, y in zip(a, ur))) / n2
+            cands.append([x + t * y for x, y in zip(ur, a)])
+    if m == 2:
+        for i, ((p0, p1), bp) in enumerate(C):
+            for (q0, q1), bq in C[i + 1:]:
+                det = p0 * q1 - p1 * q0
+                if det:
+                    cands.append([(bp * q1 - p1 * bq) / det, (p0 * bq - q0 * bp) / det])
+    best = None
+    for u in cands:
+        J = sum((x - y) ** 2 for x, y in zip(u, ur))
+        if best is not None and J >= best[1]:
+            continue
+        if all(sum(x * y for x, y in zip(a, u)) >= bi for a, bi in C):
+            best = (u, J)
+    return best if best is not None else (None, None)
+
+
+def exact_violation(u, A, b, u_min=None, u_max=None) -> float:
+    """Largest violation of a row or bound at the float point ``u``, exactly, relative to that
+    constraint's own terms at ``u`` (``|b_i| + sum_j |a_ij| |u_j|``; a bound: ``|lim| + |u_j|``)."""
+    from fractions import Fraction as Fr
+    uf = [Fr(x) for x in np.asarray(u, float).tolist()]
+    worst = Fr(0)
+    for a, bi in _fr_rows(uf, A, b, u_min, u_max):
+        s = sum(x * y for x, y in zip(a, uf)) - bi
+        if s < 0:
+            sc = abs(bi) + sum(abs(x * y) for x, y in zip(a, uf))
+            worst = max(worst, -s / sc if sc else Fr(1))
+    return float(worst)
+
+
+def judge(status: str, u, u_ref, A, b, u_min=None, u_max=None, *, exact_method: bool = False,
+          ref=None) -> str:
+    """Classify one answer of a CBF-QP solver (``m <= 2``) against :func:`exact_cbf_qp`.
+
+    Returns ``"ok"`` or one of ``"optimal_violating"`` (a row or bound broken by more than
+    :data:`HARNESS_VIOL` of its own terms), ``"optimal_suboptimal"`` (exact cost above
+    ``J* (1 + HARNESS_OPT)`` plus ``(HARNESS_OPT s)^2``, ``s = max(|u_ref|, |u*|)``; for an
+    ``exact_method`` also a distance to ``u*`` above ``HARNESS_OPT s``), ``"infeasible_but_feasible"``
+    (``"infeasible"`` although the rows loosened by :data:`cbfkit.qp.CERT_RTOL` admit a point),
+    ``"missed"`` (``"solver_error"`` / ``"optimal_inaccurate"`` on an exactly feasible QP: counted,
+    not a wrong answer). ``ref``: the precomputed ``(exact, loosened)`` pair of
+    :func:`exact_cbf_qp` results.
+    """
+    from fractions import Fraction as Fr
+    from ..qp import CERT_RTOL
+    if ref is None:
+        ref = (exact_cbf_qp(u_ref, A, b, u_min, u_max), exact_cbf_qp(u_ref, A, b, u_min, u_max, CERT_RTOL))
+    (us, Js), (ul, _) = ref
+    if status == "optimal":
+        if exact_violation(u, A, b, u_min, u_max) > HARNESS_VIOL:
+            return "optimal_violating"
+        if us is None:
+            return "ok"                              # infeasible by less than the tolerance
+        ur = [Fr(x) for x in np.asarray(u_ref, float).tolist()]
+        uf = [Fr(x) for x in np.asarray(u, float).tolist()]
+        J = sum((x - y) ** 2 for x, y in zip(uf, ur))
+        s2 = max(sum(x * x for x in ur), sum(x * x for x in us))
+        if J > Js * (1 + Fr(HARNESS_OPT)) + Fr(HARNESS_OPT) ** 2 * s2:
+            return "optimal_suboptimal"
+        if exact_method and sum((x - y) ** 2 for x, y in zip(uf, us)) > Fr(HARNESS_OPT) ** 2 * s2:
+            return "optimal_suboptimal"
+        return "ok"
+    if status == "infeasible":
+        return "infeasible_but_feasible" if ul is not None else "ok"
+    return "missed" if us is not None else "ok"
+
+
+#: instance families of the differential harness (:func:`cbf_qp_instance`)
+CBF_QP_FAMILIES = ("plain", "scale", "big_nominal", "parallel", "antiparallel", "tip", "duplicate",
+                   "tight_box", "m1")
+
+
+def cbf_qp_instance(family: str, rng: np.random.Generator):
+    """One random CBF-QP ``(u_ref, A, b, u_min, u_max)`` of a harness family (``m <= 2``).
+
+    ``plain``: 1-4 Gaussian rows, bounds in 40 %; ``scale``: rows and offsets scaled by
+    independent factors over 16 decades; ``big_nominal``: a nominal input of 1e3..1e10 (a
+    high-gain or saturating law), bounds in 70 %; ``parallel``: 2-4 rows that are multiples of
+    one direction up to a perturbation of 1e-16..1e-5; ``antiparallel``: a slab or wedge of two
+    rows at an angle 1e-16..1e-2 from anti-parallel and width +-1e-15..1 (a gap between two
+    obstacles), with a third row in half the cases; ``tip``: two lines meeting at a small angle
+    with ``u_ref`` beyond the wedge's tip (the tip is the minimiser); ``duplicate``: a row
+    repeated, scaled by a power of two or not; ``tight_box``: a box of width 1e-14..1e-2 with a
+    row through (or just past) a corner; ``m1``: one input, 0-2 rows, a bound interval of width
+    1e-14..10.
+    """
+    m = 1 if family == "m1" else 2
+    k = int(rng.integers(1, 5))
+    u_ref = rng.normal(size=m) * 2.0
+    A = rng.normal(size=(k, m))
+    b = rng.normal(size=k)
+    lo = hi = None
+    bounds = rng.random() < 0.4
+    if family == "scale":
+        A = A * 10.0 ** rng.uniform(-8, 8, size=(k, 1))
+        b = b * 10.0 ** rng.uniform(-8, 8, size=k)
+    elif family == "big_nominal":
+        u_ref = rng.normal(size=m) * 10.0 ** rng.uniform(3, 10)
+        bounds = rng.random() < 0.7
+    elif family == "parallel":
+        k = int(rng.integers(2, 5))
+        d = rng.normal(size=m)
+        A = np.array([d * rng.choice([-1, 1]) * 10.0 ** rng.uniform(-2, 2)
+                      + 10.0 ** rng.uniform(-16, -5) * rng.normal(size=m) for _ in range(k)])
+        b = rng.normal(size=k) * np.abs(A).sum(axis=1)
+    elif family in ("antiparallel", "tip"):
+        d = rng.normal(size=2)
+        d /= np.linalg.norm(d)
+        ang = 10.0 ** rng.uniform(-16, -2)
+        rot = np.array([[np.cos(ang), -np.sin(ang)], [np.sin(ang), np.cos(ang)]])
+        a2 = -(rot @ d)
+        p = rng.normal(size=2) * 3.0                    # a point on the first line
+        if family == "tip":                              # both lines through p: the tip
+            A = np.array([d, a2])
+            b = A @ p
+            u_ref = p - (d + a2) / np.linalg.norm(d + a2) * 10.0 ** rng.uniform(-1, 2) if np.any(d + a2) else p
+        else:
+            w = 10.0 ** rng.uniform(-15, 0) * rng.choice([1.0, 1.0, -1.0])
+            A = np.array([d, a2])
+            b = np.array([d @ p, a2 @ p - w])
+            u_ref = rng.normal(size=2) * 10.0 ** rng.uniform(-1, 3)
+        A = A * 10.0 ** rng.uniform(-3, 3, size=(2, 1))
+        b = b * np.linalg.norm(A, axis=1)
+        if rng.random() < 0.5:
+            A = np.vstack([A, rng.normal(size=(1, 2))])
+            b = np.append(b, rng.normal() - 3.0)
+        bounds = rng.random() < 0.3
+        if bounds:
+            c = rng.normal(size=2) * 3
+            lo, hi = c - 50.0, c + 50.0
+    elif family == "duplicate":
+        f = rng.choice([1.0, 2.0, 0.5, 3.0, 1e-7, 1e7])
+        A = np.vstack([A, A[:1] * f])
+        b = np.append(b, b[0] * f)
+    elif family == "tight_box":
+        c = rng.normal(size=m)
+        wd = 10.0 ** rng.uniform(-14, -2)
+        lo, hi = c - wd, c + wd
+        a = rng.normal(size=m)
+        corner = c + wd * np.sign(a)
+        gap = 10.0 ** rng.uniform(-16, -1) * wd * np.abs(a).sum() * rng.choice([1.0, 1.0, -1.0])
+        A = np.vstack([A[:k - 1] * 1e-3, a])
+        b = np.append(-np.abs(b[:k - 1]) - 10.0, a @ corner - gap)
+        bounds = False
+    elif family == "m1":
+        k = int(rng.integers(0, 3))
+        A = rng.normal(size=(k, 1)) * 10.0 ** rng.uniform(-6, 6)
+        b = rng.normal(size=k) * 10.0 ** rng.uniform(-6, 6)
+        u_ref = rng.normal(size=1) * 10.0 ** rng.uniform(-3, 6)
+        if rng.random() < 0.7:
+            c, wd = rng.normal(), 10.0 ** rng.uniform(-14, 1)
+            lo, hi = np.array([c - wd]), np.array([c + wd])
+        bounds = False
+    if bounds and lo is None:
+        c = rng.normal(size=m)
+        wd = np.abs(rng.normal(size=m)) + 10.0 ** rng.uniform(-12, 0)
+        lo, hi = c - wd, c + wd
+    return (np.asarray(u_ref, float), np.ascontiguousarray(A, float).reshape(-1, m), np.asarray(b, float),
+            lo, hi)
+
+
+def cbf_qp_methods(u_ref, A, lo, hi) -> list:
+    """The methods of :func:`cbfkit.qp.cbf_qp` that accept this instance (besides cvxpy)."""
+    m, k = u_ref.size, A.shape[0]
+    bounded = lo is not None or hi is not None
+    out = ["auto", "daqp"]
+    if not bounded and k <= 2:
+        out.append("closed_form")
+    if (m == 2 and not bounded) or (m == 1 and k <= 1):
+        out.append("enumerate")
+    return out
+
+
+def run_cbf_qp_differential(n_per_family: int, seed: int = 0, cvxpy_every: int = 5,
+                            families=CBF_QP_FAMILIES) -> dict:
+    """The differential harness: ``n_per_family`` instances of each family through every
+    method of :func:`cbfkit.qp.cbf_qp` (cvxpy on every ``cvxpy_every``-th instance) and
+    :func:`cbfkit.qp.cbf_qp_batch` (the instances without bounds, grouped by shape), each
+    answer judged by :func:`judge` against :func:`exact_cbf_qp`.
+
+    Returns ``{"instances", "answers", "counts": {verdict: n}, "by": {"family/method": {verdict: n}},
+    "examples": [first few wrong answers]}``.
+    """
+    from ..qp import CERT_RTOL, cbf_qp, cbf_qp_batch
+    counts, by, examples = {}, {}, []
+    n_inst = n_ans = 0
+
+    def note(fam, meth, verdict, inst, status, u):
+        nonlocal n_ans
+        n_ans += 1
+        counts[verdict] = counts.get(verdict, 0) + 1
+        d = by.setdefault(f"{fam}/{meth}", {})
+        d[verdict] = d.get(verdict, 0) + 1
+        if verdict not in ("ok", "missed") and len(examples) < 20:
+            examples.append(dict(family=fam, method=meth, verdict=verdict, status=status,
+                                 u=None if u is None else np.asarray(u).tolist(),
+                                 instance=[None if v is None else np.asarray(v).tolist() for v in inst]))
+
+    for fi, fam in enumerate(families):
+        rng = np.random.default_rng([seed, fi])
+        groups = {}
+        for i in range(n_per_family):
+            inst = cbf_qp_instance(fam, rng)
+            u_ref, A, b, lo, hi = inst
+            n_inst += 1
+            ref = (exact_cbf_qp(*inst), exact_cbf_qp(*inst, loosen=CERT_RTOL))
+            meths = cbf_qp_methods(u_ref, A, lo, hi) + (["cvxpy"] if i % cvxpy_every == 0 else [])
+            for meth in meths:
+                r = cbf_qp(u_ref, A, b, lo, hi, method=meth)
+                exact_method = meth in ("closed_form", "enumerate") or r.method in ("closed_form", "enumerate")
+                note(fam, meth, judge(r.status, r.u, *inst, exact_method=exact_method, ref=ref), inst, r.status, r.u)
+            if lo is None and hi is None:
+                groups.setdefault(A.shape, []).append((inst, ref))
+        for shape, items in groups.items():
+            U = np.array([it[0][0] for it in items])
+            out = cbf_qp_batch(U, np.array([it[0][1] for it in items]), np.array([it[0][2] for it in items]))
+            for j, (inst, ref) in enumerate(items):
+                st = str(out.status[j])
+                exact_method = str(out.method[j]) in ("closed_form", "enumerate")
+                note(fam, "batch", judge(st, out.u[j], *inst, exact_method=exact_method, ref=ref), inst, st, out.u[j])
+    return dict(instances=n_inst, answers=n_ans, counts=counts, by=by, examples=examples)

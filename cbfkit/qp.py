@@ -707,7 +707,8 @@ def _closed_or_general(u_ref: list, A: list, b: list, method: str) -> FilterResu
 
     When no float candidate is certified (:func:`_closed_form_floats`: an infeasible QP, nearly
     parallel rows at a borderline point, extreme scales, a large ``u_ref`` whose projection
-    loses the row to cancellation), the QP is decided exactly for ``m <= 2``
+    loses the row to cancellation), an active-set refinement from ``u_ref`` (:func:`_polish`,
+    rows and KKT certified) is tried, then the QP is decided exactly for ``m <= 2``
     (:func:`_exact_result`: the exact minimiser, or ``"infeasible"`` with a certificate that
     survives loosening the rows by :data:`CERT_RTOL`). For ``m > 2`` a zero row with ``b > 0``
     or two rows anti-parallel to round-off whose half-spaces do not meet certify
@@ -717,6 +718,12 @@ def _closed_or_general(u_ref: list, A: list, b: list, method: str) -> FilterResu
     sol = _closed_form_floats(u_ref, A, b)
     if sol is not None:
         return _pack_closed(sol, len(A))
+    if not any(bi > 0 and not any(a) for a, bi in zip(A, b)):
+        # an active-set refinement from u_ref (a large u_ref's projection loses its row to
+        # cancellation; the refinement step on the row's residual restores it)
+        pol = _polish(u_ref, A, b, None, None, u_ref)
+        if pol is not None and not (len(u_ref) == 2 and len(A) == 2 and _suspect(pol[0].tolist(), list(zip(A, b)), 1e-8)):
+            return FilterResult(pol[0], OPTIMAL, pol[2], pol[1])
     if len(u_ref) <= 2:
         return _exact_result(u_ref, A, b, None, None, "closed_form",
                              why="closed form: no float candidate is certified")
@@ -999,8 +1006,8 @@ def _polish(u_ref, A, b, lo, hi, u):
 
     Starts from the rows and bounds that hold at ``u`` to ``1e-6`` of their terms; on that set
     solves ``min ||x - u_ref||^2`` s.t. the set's rows hold with equality (``x = u_ref + M^T lam``,
-    ``M M^T lam = r - M u_ref``, then one refinement step ``M M^T d = r - M x`` on the residual
-    of the rows, which removes the cancellation of a large ``u_ref``), adds the most violated
+    ``M M^T lam = r - M u_ref``, then three refinement steps ``M M^T d = r - M x`` on the
+    residual of the rows, which remove the cancellation of a large ``u_ref``), adds the most violated
     constraint or drops the most negative multiplier, and repeats (at most ``2 (k + 2m)``
     times). Returns ``(x, multipliers of the rows (k,), active rows (k,) bool)`` when ``x``
     passes :func:`satisfies_rows` at :data:`DAQP_RTOL` and :func:`_kkt_ok`, else None."""
@@ -1032,8 +1039,9 @@ def _polish(u_ref, A, b, lo, hi, u):
             G = MS @ MS.T
             lam = np.linalg.lstsq(G, r[S] - MS @ u_ref, rcond=None)[0]
             x = u_ref + lam @ MS
-            d = np.linalg.lstsq(G, r[S] - MS @ x, rcond=None)[0]
-            x, lam = x + d @ MS, lam + d
+            for _ in range(3):               # refinement steps on the active rows' residual
+                d = np.linalg.lstsq(G, r[S] - MS @ x, rcond=None)[0]
+                x, lam = x + d @ MS, lam + d
         else:
             x, lam = u_ref.copy(), np.zeros(0)
         if not np.all(np.isfinite(x)):
@@ -1164,13 +1172,15 @@ _DAQP_INF = 1e30          # DAQP's "no bound"
 _DAQP_OPTS = {"primal_tol": 1e-12}
 
 
-def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None, A_arr=None):
+def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | None, A_arr=None,
+                  raw: list | None = None):
     """One DAQP solve on the normalised problem (unit rows, ``u = s w`` as in
     :func:`_cvxpy_attempt` with ``scaled=True``), on validated Python-float data (``A_arr``:
     optionally ``A`` as a float64 ``(k, m)`` array, saving its conversion). Returns
     ``(u, multipliers, active)`` (lists, original units; ``active`` as :func:`_active_rows`), or
     ``None`` if DAQP is not installed, fails, reports infeasibility, or its point does not pass
-    the row check (:func:`_rows_ok`, :data:`DAQP_RTOL`)."""
+    the row check (:func:`_rows_ok`, :data:`DAQP_RTOL`) and the KKT test (:func:`_daqp_kkt_ok`);
+    a rejected point is appended to ``raw`` (if given)."""
     m, k = len(u_ref), len(A)
     s = max(map(abs, u_ref))
     nrm = [math.hypot(*a) or 1.0 for a in A]
@@ -1197,10 +1207,10 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     wl = w.tolist()
     u = [v * s for v in wl]
     active = _rows_ok_active(u, A, b, u_ref, DAQP_RTOL, lo, hi)
-    if active is None:
-        return None
     lam = lam.tolist()
-    if not _daqp_kkt_ok(wl, [-v / s for v in u_ref], An.reshape(-1).tolist(), lam, len(lam) - k):
+    if active is None or not _daqp_kkt_ok(wl, [-v / s for v in u_ref], An.reshape(-1).tolist(), lam, len(lam) - k):
+        if raw is not None:                   # the rejected point, for the polish (_polish)
+            raw.append(u)
         return None
     lam = lam[-k:] if k else []
     # DAQP: H w + f + A^T lam = 0 with lam <= 0 at a lower bound
@@ -1591,7 +1601,12 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
             return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
     why = ""
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
-        sol = _daqp_attempt(u_ref, A, b, lo, hi, A_arr)
+        raw = []
+        sol = _daqp_attempt(u_ref, A, b, lo, hi, A_arr, raw)
+        if sol is None and raw:               # rejected (e.g. cancellation of a large u_ref): polished
+            pol = _polish(u_ref, A, b, lo, hi, raw[0])
+            if pol is not None:
+                sol = (pol[0].tolist(), pol[1].tolist(), pol[2].tolist())
         if sol is not None and C is not None and _suspect(sol[0], C, 1e-8):
             sol, why = None, "daqp: nearly parallel constraints hold at its point to round-off"
         if sol is not None:

@@ -87,10 +87,13 @@ def test_hugeref_worst_seed_of_the_audit():
 
 def test_high_gain_nominal_law_stays_out_of_the_disk_with_cvxpy():
     """Audit finding 2, closed loop (closed_loop_hugeref.py): single integrator, three disks,
-    ``|u_i| <= 1``, ``method="cvxpy"``, nominal ``u = 1e8 (goal - x)``. On 9b3cf7a the robot entered
-    the disk (min h = -0.125 m^2, |u| 23 % over its bound) while every step said "optimal". Now
-    every optimal step satisfies its rows and bounds at its own scale, and the sampled run stays
-    safe (h >= 0 at every sample)."""
+    ``|u_i| <= 1``, ``method="cvxpy"``, nominal ``u = 1e8 (goal - x)``. In the audit's run of
+    9b3cf7a the robot entered the disk (min h = -0.125 m^2, |u| 23 % over its bound) while every
+    step said "optimal". On this machine 9b3cf7a stays safe in this loop (CLARABEL's points there
+    violate nothing by more than 4e-17), so this test does NOT fail on 9b3cf7a here: it is the
+    closed-loop regression test; the step-level reproducers of finding 2 above and below do fail
+    there. Every step is "optimal", each answer satisfies its rows and bounds to 1e-12 of their
+    own terms, and the sampled run stays safe (h >= 0 at every sample)."""
     robot = single_integrator(2)
     goal = np.array([3.0, 0.0])
     filt = make_safety_filter(robot, [disk((1.0, 0.0), 0.5), disk((1.0, 3.0), 0.5), disk((1.0, -3.0), 0.5)], 1.0,
@@ -100,6 +103,10 @@ def test_high_gain_nominal_law_stays_out_of_the_disk_with_cvxpy():
         run = simulate(robot, filtered_controller(filt, lambda t, x: 1e8 * (goal - x)), np.array([-0.2, 1e-3]),
                        1.2, 0.01, on_failure="stop")
     assert run.status == "completed" and all(s == "optimal" for s in run.step_status)
+    for x in run.x[:-1:10]:
+        r, _ = filt(x, 1e8 * (goal - x))
+        A, b, _ = filt.rows(x)
+        assert r.ok and exact_violation(r.u, A, b, -1.0, 1.0) <= 1e-12
     h = np.sum((run.x - [1.0, 0.0]) ** 2, axis=1) - 0.25
     assert h.min() >= 0.0 and np.abs(run.u).max() <= 1.0 + 1e-12
     assert run.x[-1, 0] > 0.4                                     # it did reach the obstacle's side

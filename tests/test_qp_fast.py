@@ -240,13 +240,23 @@ def test_wrong_daqp_point_is_rejected_and_retried(monkeypatch):
         return x - 1e-6, f, flag, info
     monkeypatch.setattr(daqp, "solve", shifted)
     A, b = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]), np.array([1.0, 1.0, 3.0])
-    r = cbf_qp(np.zeros(2), A, b)               # m = 2: decided exactly (not cvxpy)
-    assert r.ok and r.method == "enumerate" and r.retries >= 1
+    r = cbf_qp(np.zeros(2), A, b)               # rejected, then polished on its active rows (issue 25)
+    assert r.ok and r.method == "daqp" and r.retries == 0
     np.testing.assert_allclose(r.u, [1.5, 1.5], rtol=1e-15)
     A3, b3 = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]]), np.array([1.0, 1.0, 3.0])
-    r = cbf_qp(np.zeros(3), A3, b3)             # m = 3: cvxpy, polished
+    r = cbf_qp(np.zeros(3), A3, b3)
+    assert r.ok and r.method == "daqp"
+    np.testing.assert_allclose(r.u, [1.0, 1.0, 1.0], rtol=1e-15)
+
+    def far(*a, **kw):                          # a point the polish cannot start from
+        x, f, flag, info = real(*a, **kw)
+        return np.full_like(x, np.nan), f, flag, info
+    monkeypatch.setattr(daqp, "solve", far)
+    r = cbf_qp(np.zeros(3), A3, b3)             # m = 3: rejected, then cvxpy (polished)
     assert r.ok and r.method == "cvxpy" and r.retries >= 1
     assert satisfies_rows(r.u, A3, b3, rtol=qp.DAQP_RTOL)
+    r = cbf_qp(np.zeros(2), A, b)               # m = 2: decided exactly
+    assert r.ok and r.method == "enumerate" and r.u.tolist() == [1.5, 1.5]
 
 
 def test_daqp_trouble_uses_the_cvxpy_retries(monkeypatch):

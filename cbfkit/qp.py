@@ -830,6 +830,7 @@ def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
         aur = [np.abs(x) for x in ur]
         absa = [[np.abs(x) for x in ai] for ai in a]
         done = _accept_c(ur, aur, a, absa, bb)
+        done0 = done.copy()
         U[done] = U_ref[done]; mult[done] = 0.0
         dead = np.zeros(n, bool)              # a zero row with b_i > 0: no point passes its check
         for ai, bi in zip(a, bb):
@@ -869,8 +870,11 @@ def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
                 mult[j] = np.stack([(x / s if scaled else x)[take] for x, s in zip(mu, sc if scaled else mu)], axis=1)
                 open_ &= ~take
             done[idx[~open_]] = True
-        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats)
-            near = _near2_c(a[0], a[1])
+        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats),
+            # except where u_ref was accepted with a row that holds clearly (_clear)
+            clear = [_dot_c(ai, ur) - bi >= _BORDER * (np.abs(bi) + _dot_c(abi, aur))
+                     for ai, abi, bi in zip(a, absa, bb)]
+            near = _near2_c(a[0], a[1]) & ~(done0 & (clear[0] | clear[1]))
             done &= ~near
             U[near], act[near], mult[near] = np.nan, False, np.nan
     return done, U, act, mult
@@ -903,7 +907,7 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
     ok = np.ones(n, bool)
     with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
         au0, au1 = np.abs(u0), np.abs(u1)
-        V, done = [], None
+        V, done, B = [], None, []
         t = np.empty(n)
         for a0, a1, bi in rows:          # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
             # v = b - (a0 u0 + a1 u1) and the test (v <= 0) | (v <= RTOL (|b| + (|a0| |u0| + |a1| |u1|)))
@@ -916,16 +920,21 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
             r += np.multiply(np.abs(a1, out=t), au1, out=t)
             np.abs(bi, out=t)
             t += r
+            if k == 2:                # borderline at u_ref: -v < _BORDER (row's terms), as _cf2
+                B.append(v > t * -_BORDER)
             t *= EXACT_RTOL
             feas = v <= t
             V.append(v)
             done = feas if done is None else done & feas
-        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats)
-            near = _near2_c([rows[0][0], rows[0][1]], [rows[1][0], rows[1][1]])
-            if near.any():
-                ok &= ~near
-                done |= near
-                U[near], mult[near] = np.nan, np.nan
+        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats),
+            j = np.flatnonzero(~done | (B[0] & B[1]))     # where _cf2 would ask (_near_parallel)
+            if j.size:
+                (a0, a1, _), (c0, c1, _) = rows
+                nj = j[_near2_c([a0[j], a1[j]], [c0[j], c1[j]])]
+                if nj.size:
+                    ok[nj] = False
+                    done[nj] = True
+                    U[nj], mult[nj] = np.nan, np.nan
         idx = np.flatnonzero(~done)
         if idx.size == 0:
             return ok, U, act, mult
@@ -1270,8 +1279,8 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
         nrm.append(n)
         An.append(a0 / n); An.append(a1 / n)
         lower.append(bi / n / s)
-    st, w, lam, _ = daqp_solve(_EYE[2], _array([-u0 / s, -u1 / s]), _array(An).reshape(k, 2),
-                               upper, _array(lower), check=False, opts=_DAQP_OPTS)
+    f0, f1 = -u0 / s, -u1 / s
+    st, w, lam = _daqp_fresh(_EYE[2], _array([f0, f1]), _array(An).reshape(k, 2), upper, _array(lower))
     if st is not OPTIMAL:           # (DAQP missing, crashed or failed: the general path decides)
         return None
     w0, w1 = w.tolist()
@@ -1292,8 +1301,23 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + v0))
                            or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + v1))):
         return None
-    L = lam.tolist()
-    if not _daqp_kkt_ok([w0, w1], [-u0 / s, -u1 / s], An, L, len(L) - k):
+    L = lam.tolist()                        # _daqp_kkt_ok for m = 2, inline (the same arithmetic)
+    ms = len(L) - k
+    r0, r1 = w0 + f0, w1 + f1
+    t0, t1 = abs(w0) + abs(f0), abs(w1) + abs(f1)
+    floor = KKT_RTOL * (t0 + t1)
+    if ms:
+        r0 += L[0]; r1 += L[1]
+        t0 += abs(L[0]); t1 += abs(L[1])
+    for i in range(k):
+        li = L[ms + i]
+        if li:
+            if li > floor:
+                return None
+            e0, e1 = li * An[2 * i], li * An[2 * i + 1]
+            r0 += e0; r1 += e1
+            t0 += abs(e0); t1 += abs(e1)
+    if not (abs(r0) <= KKT_RTOL * t0 and abs(r1) <= KKT_RTOL * t1):
         return None
     n_act = active.count(True)
     if n_act and (n_act > 1 or (lo is not None and (abs(x0 - lo[0]) <= 1e-8 * (abs(lo[0]) + v0)
@@ -1460,6 +1484,22 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
         _check_daqp_bounds(bupper, blower)
         return SOLVER_ERROR, None, None, "daqp point violates a row beyond tolerance"
     return OPTIMAL, x, info["lam"], ""
+
+
+def _daqp_fresh(H, f, A, bupper, blower):
+    """:func:`daqp_solve` (``check=False``, :data:`_DAQP_OPTS`) for arrays this module has just
+    built in DAQP's layout (float64, C order, bounds not crossed): the same call without the
+    layout checks. Returns ``(status, x, lam)``."""
+    daqp = _DAQP[0] if _DAQP else _daqp_module()
+    if daqp is None:
+        return SOLVER_ERROR, None, None
+    try:
+        x, _, flag, info = daqp.solve(H, f, A, bupper, blower, **_DAQP_OPTS)
+    except Exception:            # noqa: BLE001  (a crash of the back end is a failed solve)
+        return SOLVER_ERROR, None, None
+    if flag != 1 and flag != 2:
+        return (INFEASIBLE if flag == -1 else SOLVER_ERROR), None, None
+    return OPTIMAL, x, info["lam"]
 
 
 _INTC = np.dtype(np.intc)

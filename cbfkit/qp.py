@@ -1290,11 +1290,18 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     rt = DAQP_RTOL
     v0, v1 = abs(x0), abs(x1)
     active = []
+    tight = None                            # rows holding to ~1e-8 of their terms (for _suspect)
     for (a0, a1), bi in zip(A, b):          # _rows_ok_active, m = 2
         slack = (a0 * x0 + a1 * x1) - bi
         active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
-        if slack < 0.0 and not -slack <= rt * (abs(bi) + (abs(a0) * v0 + abs(a1) * v1)):
+        terms = abs(bi) + (abs(a0) * v0 + abs(a1) * v1)
+        if slack < 0.0 and not -slack <= rt * terms:
             return None
+        if slack <= 2e-8 * terms:
+            if tight is None:
+                tight = [(a0, a1)]
+            else:
+                tight.append((a0, a1))
     if lo is not None and ((x0 < lo[0] and not lo[0] - x0 <= rt * (abs(lo[0]) + v0))
                            or (x1 < lo[1] and not lo[1] - x1 <= rt * (abs(lo[1]) + v1))):
         return None
@@ -1319,12 +1326,18 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
             t0 += abs(e0); t1 += abs(e1)
     if not (abs(r0) <= KKT_RTOL * t0 and abs(r1) <= KKT_RTOL * t1):
         return None
-    n_act = active.count(True)
-    if n_act and (n_act > 1 or (lo is not None and (abs(x0 - lo[0]) <= 1e-8 * (abs(lo[0]) + v0)
-                                                  or abs(x1 - lo[1]) <= 1e-8 * (abs(lo[1]) + v1)))
-                  or (hi is not None and (abs(x0 - hi[0]) <= 1e-8 * (abs(hi[0]) + v0)
-                                          or abs(x1 - hi[1]) <= 1e-8 * (abs(hi[1]) + v1)))):
-        if _suspect([x0, x1], _as_rows(A, b, lo, hi, 2), 1e-8):
+    if tight is not None:                   # a necessary condition of _suspect (as _general asks it):
+        # two tight rows, or a tight row nearly along the axis of a tight bound
+        cand = len(tight) > 1
+        if not cand and (lo is not None or hi is not None):
+            (p0, p1), = tight
+            e0 = ((lo is not None and abs(x0 - lo[0]) <= 2e-8 * (abs(lo[0]) + v0))
+                  or (hi is not None and abs(x0 - hi[0]) <= 2e-8 * (abs(hi[0]) + v0)))
+            e1 = ((lo is not None and abs(x1 - lo[1]) <= 2e-8 * (abs(lo[1]) + v1))
+                  or (hi is not None and abs(x1 - hi[1]) <= 2e-8 * (abs(hi[1]) + v1)))
+            n2 = p0 * p0 + p1 * p1
+            cand = (e0 and not p1 * p1 > 2e-8 * n2) or (e1 and not p0 * p0 > 2e-8 * n2)
+        if cand and _suspect([x0, x1], _as_rows(A, b, lo, hi, 2), 1e-8):
             return None                     # a thin wedge: the general path decides exactly
     res = _new_result(FilterResult)
     d = res.__dict__

@@ -370,7 +370,7 @@ def _exact_result(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
         sol = _exact_kkt(u_ref, C, loosen=True)
         if sol is None:
             return FilterResult(None, INFEASIBLE, np.zeros(k, bool), np.full(k, np.nan), method, retries,
-                                (why + "; " if why else "") + "exact enumeration (rational arithmetic): "
+                                (why + "; " if why else "") + "exact enumeration (rational arithmetic): certified "
                                 f"infeasible, also with every row and bound loosened by {CERT_RTOL:g} of itself")
         status = INACCURATE
         note = (f"exact enumeration: infeasible, but feasible with every row and bound loosened by {CERT_RTOL:g} "

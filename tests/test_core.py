@@ -229,7 +229,10 @@ def test_filtered_input_satisfies_cbf_and_kkt(seed, k, m):
     tol = 1e-9 * (1 + np.abs(A).max() * (1 + np.abs(r.u).max()) + np.abs(b).max())
     assert np.all(A @ r.u >= b - tol)                           # primal feasibility
     assert np.all(r.multipliers >= 0)                           # dual feasibility
-    np.testing.assert_allclose(r.u - u_ref, A.T @ r.multipliers, atol=tol * 10)   # stationarity
+    # stationarity, up to the round-off of evaluating A^T lam (the multipliers of a far wedge tip
+    # of two rows anti-parallel only to round-off are ~1e34: the exact minimiser, issue 25)
+    np.testing.assert_allclose(r.u - u_ref, A.T @ r.multipliers,
+                               atol=tol * 10 + 1e-14 * float(np.abs(A).T @ np.abs(r.multipliers) @ np.ones(m)))
     assert np.all(np.abs(r.multipliers * (A @ r.u - b)) <= tol * (1 + r.multipliers.max()) * 10)
 
 

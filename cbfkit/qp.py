@@ -15,8 +15,25 @@ controls with any number of rows (the planar QP of the unicycle chapters).
 
 Back ends: :func:`daqp_solve` (a general-Hessian DAQP solve) and :func:`cvxpy_solve` (one
 cvxpy ``Problem.solve``) are the package's only calls into DAQP and cvxpy; both report a
-status of :mod:`cbfkit.status` with the back end's own verdict in a separate message, and a
-point is reported ``"optimal"`` only if it passes :func:`satisfies_rows`.
+status of :mod:`cbfkit.status` with the back end's own verdict in a separate message.
+
+What "optimal" means (issue 25), for every method and the batch path: the point satisfies
+every row to a tolerance relative to that row's own terms at the point (``|b_i| + sum_j
+|a_ij| |u_j|``; the nominal input is not in the scale) and every bound in units of the bound
+(:func:`row_violation`, :func:`satisfies_rows`; :data:`EXACT_RTOL` for the closed form and
+the enumeration, :data:`DAQP_RTOL` for DAQP and cvxpy), and the KKT conditions hold
+(:func:`_kkt_ok`, :func:`_daqp_kkt_ok`: stationarity with nonnegative multipliers, to
+:data:`KKT_RTOL`). A back end's point that fails is polished (:func:`_polish`: an active-set
+refinement in the original scaling), then retried scaled (cvxpy), and only then reported
+``"optimal_inaccurate"`` or ``"solver_error"`` with the reason in ``message``. For one or two
+inputs the QP has a finite candidate set, and floating point never has the last word: where
+no float candidate is certified, where two nearly parallel or anti-parallel constraints hold
+to round-off at the point (a thin wedge, whose exact tip may be far away), and where a back
+end fails or claims infeasibility, :func:`_exact_result` decides in rational arithmetic
+(``fractions.Fraction`` on the floats' exact values): the exact minimiser rounded to float64,
+or ``"infeasible"`` only when the rows and bounds loosened by :data:`CERT_RTOL` of themselves
+are still infeasible. ``tests/test_qp_differential.py`` checks all of it against an
+independent exact reference (:func:`cbfkit.analysis.qp_verification.exact_cbf_qp`).
 
 Speed (issue 12; ``scripts/bench_qp.py``): a :class:`cbfkit.filters.SafetyFilter` checks its
 bounds, its system's linear form and its barriers' relative degrees once when it is built; per call,
@@ -202,9 +219,10 @@ def satisfies_rows(u, A, b, u_min=None, u_max=None, *, u_ref=None, rtol: float =
                    atol: float = 0.0) -> bool:
     """True if ``u`` satisfies every row to the relative tolerance ``rtol`` of :func:`row_violation`.
 
-    The one acceptance test of every QP path of the package (closed form, cvxpy, OSQP,
-    the planar enumeration, the scalar box QP): a result is reported ``"optimal"`` only if
-    it passes.
+    The feasibility half of the acceptance rule of every QP path of the package (closed form,
+    DAQP, cvxpy, OSQP, the planar enumeration, the scalar box QP): a result is reported
+    ``"optimal"`` only if it passes (and, for the iterative back ends, the KKT test; see the
+    module docstring).
     """
     if u is None or not np.all(np.isfinite(u)):
         return False

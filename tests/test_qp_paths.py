@@ -10,6 +10,17 @@ ch. 8 and ch. 9 entries re-pinned on main b79c5f9, whose one look-ahead conversi
 last bits, computed there with main's own QP paths). Floating-point bits depend on
 the platform and the back ends' versions: on another than the one recorded in the file
 (``"platform"``) the comparison is skipped (re-pin there from a checkout of 8b68147).
+
+Issue 25 (branch qpcore) moves the bits of four entries, compared with 9b3cf7a on the same
+machine (the pinned platform was not available; 15 of 19 digests identical there):
+``ch7 wmr.run S0 planar`` (349 of 1200 steps differ by <= 1.6e-15 in u: wmr's DAQP points are
+checked without u_ref in the row scale, so more go to the planar enumeration; statuses equal),
+``ch3 run_hocbf_qp CASE1`` (<= 1.1e-14: DAQP points off by eps |u_ref| at the rows' own scale
+are polished on their active rows), ``ch8 multi_agent.run n=4 CLARABEL`` and ``cbf_qp
+daqp/cvxpy random 200`` (cvxpy points polished by the active-set refinement, <= 1.5e-6; the
+infeasible m = 2 instances certified by the exact enumeration). Re-pin these four on the
+pinned platform (``python tests/test_qp_paths.py --write`` there, after checking that only
+they change).
 """
 from __future__ import annotations
 

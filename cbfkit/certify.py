@@ -51,7 +51,10 @@ Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log
     recursively feasible for static obstacles) on paper B's double integrator (dt 0.1 s,
     ``|u_i| <= 2``, paper B's cost) with the goal at rest at (6, 6) m: one static disk centre
     U([2, 4.5]^2) m, radius U(0.3, 1.5) m, start U([0, 2]^2) at rest, start and goal outside the
-    disk grown by the robot radius 0.5 m, N in {8, 10}, gamma U(0.1, 1), at most 80 steps. Claim (chapter 3): ``h(x_j) >= 0`` at the samples.
+    disk grown by the robot radius 0.5 m, N in {8, 10}, gamma U(0.1, 1), at most 80 steps, with
+    the inter-sample rows (``between_samples=True``). Claim (chapter 3, ch3-thm-between):
+    ``h >= 0`` at every instant; between samples the path is the known quadratic
+    ``p_j + v_j s + u_j s^2/2``, so the minimum of h over each segment is computed exactly.
     No documented limitation.
 
 Outcomes: ``violations`` (some h below ``-1e-6``), ``violations_outside_limits`` (a violation
@@ -284,7 +287,7 @@ def _grad_bound(b) -> float:
 def dcbf_mpc_scene(seed: int):
     """The ``dcbf-mpc`` scenario of ``seed``: ``(scenario, N, gamma)`` (ranges in the module
     docstring), so that one scenario can be re-run alone with
-    ``run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)``."""
+    ``run_dcbf_mpc(scn, N, gamma, terminal="stop", between_samples=True, max_steps=80)``."""
     from .scenes import Disk, DiskScene
 
     rng = np.random.default_rng(seed)
@@ -302,19 +305,27 @@ def dcbf_mpc_scene(seed: int):
 
 
 def _dcbf_mpc(seed: int) -> Outcome:
-    from .mpc.dcbf import run_dcbf_mpc
+    """Chapter 3's DCBF MPC with the inter-sample rows (``between_samples=True``, theorem
+    ch3-thm-between), checked at every instant: ``worst_h`` is the smallest of ``h`` at the
+    samples and its exact minimum over each applied zero-order-hold segment
+    (:func:`cbfkit.mpc.dcbf.segment_min_h`: ends and real roots of the quartic's cubic
+    derivative), in m^2."""
+    from .mpc.dcbf import run_dcbf_mpc, segment_min_h
     from .status import INFEASIBLE, SOLVER_ERROR
 
     scn, N, gamma = dcbf_mpc_scene(seed)
-    run = run_dcbf_mpc(scn, N, gamma, terminal="stop", max_steps=80)
-    if not _finite(run.x):
-        return Outcome(seed, nan=True, message="non-finite state")
-    h = run.min_h
+    run = run_dcbf_mpc(scn, N, gamma, terminal="stop", between_samples=True, max_steps=80)
+    if not _finite(run.x, run.u):
+        return Outcome(seed, nan=True, message="non-finite state or input")
+    between = segment_min_h(run.x, run.u, run.centers[0], float(run.radii[0]), scn.dt)
+    h = float(min(run.min_h, between.min(initial=np.inf)))
+    if not math.isfinite(h):
+        return Outcome(seed, nan=True, message="non-finite barrier")
     viol = h < -TOL
     failed = run.status in (INFEASIBLE, SOLVER_ERROR)
-    return Outcome(seed, h, violation=viol, violation_outside_limits=viol, solver_failure=failed,
+    return Outcome(seed, h, violation=viol, solver_failure=failed,
                    message=run.message if failed or "previous plan's tail" in run.message
-                   else (f"min h {h:.3g}" if viol else ""))
+                   else (f"min h {h:.3g} (samples and between)" if viol else ""))
 
 
 _SCENARIOS = {"single-integrator": _single_integrator, "unicycle": _unicycle,

@@ -86,13 +86,73 @@ def barrier_value(p, c, rsum, barrier: str = "squared"):
     return s - rsum**2 if barrier == "squared" else np.sqrt(s) - rsum
 
 
+def bernstein_rows(x0, x1, c0, c1, rsum, dt: float) -> list:
+    """The three inner rows ``b_i - r_s^2`` (m^2), ``i = 1, 2, 3``, of one zero-order-hold segment.
+
+    Over one period the double integrator moves along ``p(s) = p_0 + v_0 s + u s^2/2``, a
+    quadratic Bezier curve in ``tau = s/dt`` with control points ``P_0 = p_0``,
+    ``P_1 = p_0 + v_0 dt/2``, ``P_2 = p_1``; the obstacle centre moves linearly from ``c0`` to
+    ``c1`` (control points ``c0``, ``(c0 + c1)/2``, ``c1``). With ``A_i = P_i - C_i`` the squared
+    distance is the quartic ``sum_i b_i B_i^4(tau)`` in the Bernstein basis, with
+    ``b_0 = |A_0|^2``, ``b_1 = A_0.A_1``, ``b_2 = (A_0.A_2 + 2|A_1|^2)/3``, ``b_3 = A_1.A_2``,
+    ``b_4 = |A_2|^2`` (chapter 3, eq. ch3-eq-bernstein). The basis is nonnegative and sums to
+    one, so ``h(p(s), c(s)) >= min_i b_i - r_s^2`` on the whole segment: rows ``b_1, b_2, b_3``
+    together with ``h >= 0`` at both samples (``b_0``, ``b_4``) keep ``h >= 0`` between them.
+
+    ``x0``, ``x1``: states ``(x, y, vx, vy)`` at both ends (numbers or casadi expressions; only
+    ``x0``'s velocity is used), ``c0``, ``c1``: centres ``(cx, cy)``, ``rsum`` (m), ``dt`` (s).
+    Returns ``[b_1 - r^2, b_2 - r^2, b_3 - r^2]``.
+    """
+    a0 = (x0[0] - c0[0], x0[1] - c0[1])
+    a1 = (x0[0] + 0.5 * dt * x0[2] - 0.5 * (c0[0] + c1[0]), x0[1] + 0.5 * dt * x0[3] - 0.5 * (c0[1] + c1[1]))
+    a2 = (x1[0] - c1[0], x1[1] - c1[1])
+    dot = lambda p, q: p[0] * q[0] + p[1] * q[1]  # noqa: E731
+    r2 = rsum * rsum
+    return [dot(a0, a1) - r2, (dot(a0, a2) + 2 * dot(a1, a1)) / 3 - r2, dot(a1, a2) - r2]
+
+
+def segment_min_h(x: np.ndarray, u: np.ndarray, centers: np.ndarray, rsum: float, dt: float) -> np.ndarray:
+    """Exact minimum of ``||p(s) - c(s)||^2 - r_s^2`` over each zero-order-hold segment (m^2).
+
+    ``x (T+1, 4)`` states at the samples, ``u (T, 2)`` the inputs held over each period
+    (``T`` may be ``len(x) - 1`` or less), ``centers (T+1, 2)`` the obstacle centre at the
+    samples (linear in between), ``rsum`` (m), ``dt`` (s); returns ``(T,)``. On segment ``k``,
+    ``d(tau) = a + b tau + e tau^2`` (``tau = s/dt`` in [0, 1]) with ``a = p_k - c_k``,
+    ``b = (v_k - (c_{k+1} - c_k)/dt) dt``, ``e = u_k dt^2/2``; the quartic ``|d|^2`` is smallest
+    at an end or at a real root of its cubic derivative, so ``|d|^2`` is evaluated (at the point
+    itself, not through the polynomial) at both ends and at the real part of every root
+    (``numpy.roots``) clipped to [0, 1]: every candidate is a point of the segment, and the
+    true minimiser is one of them to the roots' round-off.
+    """
+    x, u, c = np.asarray(x, float), np.asarray(u, float), np.asarray(centers, float)
+    T = len(u)
+    if T == 0:
+        return np.zeros(0)
+    a = x[:T, :2] - c[:T]
+    b = (x[:T, 2:4] - (c[1:T + 1] - c[:T]) / dt) * dt
+    e = u * (0.5 * dt * dt)
+    out = np.empty(T)
+    for k in range(T):
+        ak, bk, ek = a[k], b[k], e[k]
+        der = [4 * ek @ ek, 6 * bk @ ek, 2 * (bk @ bk + 2 * ak @ ek), 2 * ak @ bk]
+        tau = [0.0, 1.0]
+        if np.any(der):
+            tau += list(np.clip(np.real(np.roots(der)), 0.0, 1.0))
+        t = np.array(tau)[:, None]
+        d = ak + bk * t + ek * t * t
+        out[k] = np.min(np.einsum("ij,ij->i", d, d))
+    return out - rsum * rsum
+
+
 # ----------------------------------------------------------------------------- problem
 def _check(N, gamma, barrier, terminal="none", *, fast: bool = True, warm_start: bool = True,
-           solver: str = "ipopt"):
+           solver: str = "ipopt", between_samples: bool = False):
     """:func:`run_dcbf_mpc`'s arguments checked (a :class:`CbfkitError` naming the argument):
     returns ``(N, gamma)``. ``solver`` chooses the fast path's solver, so a solver other than
-    ``"ipopt"`` with ``fast=False`` (the slow path, a new IPOPT solver each step) is refused."""
-    for name, flag in (("fast", fast), ("warm_start", warm_start)):
+    ``"ipopt"`` with ``fast=False`` (the slow path, a new IPOPT solver each step) is refused,
+    and so is ``solver="rt"`` with ``between_samples=True`` (the condensed path has no
+    inter-sample rows)."""
+    for name, flag in (("fast", fast), ("warm_start", warm_start), ("between_samples", between_samples)):
         if not isinstance(flag, (bool, np.bool_)):
             raise CbfkitError(f"{name} must be True or False, got {flag!r}")
     if solver not in SOLVERS:
@@ -101,6 +161,10 @@ def _check(N, gamma, barrier, terminal="none", *, fast: bool = True, warm_start:
         raise CbfkitError(f"solver={solver!r} needs fast=True (the solver is chosen for the fast path; "
                           f"fast=False builds a new IPOPT solver each step), got fast=False: "
                           f"pass fast=True, or solver='ipopt' for the slow path")
+    if between_samples and solver == "rt":
+        raise CbfkitError("solver='rt' does not implement between_samples=True (the condensed real-time "
+                          "path has only the sample rows): pass solver='ipopt' or solver='sqp', "
+                          "or between_samples=False")
     N = check_int("N (prediction horizon)", N, 1)
     try:
         gamma = check_interval("gamma (DCBF decay rate)", gamma, 0.0, 1.0, lo_open=True)
@@ -113,11 +177,14 @@ def _check(N, gamma, barrier, terminal="none", *, fast: bool = True, warm_start:
     return N, gamma
 
 
-def _problem(ca, sym, N: int, n_obs: int, barrier: str, terminal: str, A, B, Q, R, H, xg, P):
+def _problem(ca, sym, N: int, n_obs: int, barrier: str, terminal: str, A, B, Q, R, H, xg, P,
+             between: bool = False):
     """Objective and constraints of the DCBF MPC in the casadi type ``sym`` (SX or MX).
 
     ``P`` = [x_current (4), gamma, then per obstacle: cx_0..cx_N, cy_0..cy_N, rsum].
-    Returns ``(w, f, g, lbg, ubg)`` with ``w = [X_0..X_N, U_0..U_{N-1}]``.
+    Returns ``(w, f, g, lbg, ubg)`` with ``w = [X_0..X_N, U_0..U_{N-1}]``. With ``between``
+    each predicted segment ``X_k -> X_{k+1}`` also gets the three inner Bernstein rows of
+    :func:`bernstein_rows` per obstacle (safety between samples, chapter 3).
     """
     nx, nu = 4, 2
     X = sym.sym("X", nx * (N + 1))
@@ -145,6 +212,12 @@ def _problem(ca, sym, N: int, n_obs: int, barrier: str, terminal: str, A, B, Q, 
         for j in range(n_obs):          # (DCBF)  h(X_{k+1}) - (1 - gamma) h(X_k) >= 0
             g.append(h(k + 1, j) - (1 - gamma) * h(k, j))
             lbg.append(0.0); ubg.append(np.inf)
+        if between:                     # (ch3-eq-bernstein)  b_1, b_2, b_3 >= r_s^2 on segment k
+            dt = float(A[0, 2])
+            for j in range(n_obs):
+                cx, cy, rs = obs[j]
+                g += bernstein_rows(xk(k), xk(k + 1), (cx[k], cy[k]), (cx[k + 1], cy[k + 1]), rs, dt)
+                lbg += [0.0] * 3; ubg += [np.inf] * 3
         e = xk(k) - xg
         if k < N - 1:                   # paper B's stage cost
             f = f + ca.mtimes(e.T, ca.mtimes(Q, e)) + ca.mtimes(uk(k).T, ca.mtimes(R, uk(k)))
@@ -184,14 +257,14 @@ SOLVERS = ("ipopt", "sqp", "rt")
 
 @lru_cache(maxsize=32)
 def _fast_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple,
-                 method: str = "ipopt") -> _Built:
-    """One parametric solver per (N, n_obs, barrier, terminal, model, method), cached."""
+                 method: str = "ipopt", between: bool = False) -> _Built:
+    """One parametric solver per (N, n_obs, barrier, terminal, model, method, between), cached."""
     import casadi as ca
 
     scn = _SCN_BY_KEY[scn_key]
     t0 = time.perf_counter()
     P = ca.SX.sym("P", _n_params(N, n_obs))
-    w, f, g, lbg, ubg = _problem(ca, ca.SX, N, n_obs, barrier, terminal, *_matrices(scn), P)
+    w, f, g, lbg, ubg = _problem(ca, ca.SX, N, n_obs, barrier, terminal, *_matrices(scn), P, between)
     nlp = {"x": w, "f": f, "g": g, "p": P}
     if method == "sqp":
         with quiet_stdout():             # qpOASES prints its licence banner when it is created
@@ -237,11 +310,11 @@ def _bounds(N: int, u_max: float):
     return lbx, ubx
 
 
-def _slow_solve(scn, N, n_obs, barrier, terminal, p, w0):
+def _slow_solve(scn, N, n_obs, barrier, terminal, p, w0, between: bool = False):
     """Build a new MX solver with the numbers of ``p`` baked in, and solve (paper B's style)."""
     import casadi as ca
 
-    w, f, g, lbg, ubg = _problem(ca, ca.MX, N, n_obs, barrier, terminal, *_matrices(scn), ca.DM(p))
+    w, f, g, lbg, ubg = _problem(ca, ca.MX, N, n_obs, barrier, terminal, *_matrices(scn), ca.DM(p), between)
     solver = ca.nlpsol("dcbf_mpc_slow", "ipopt", {"x": w, "f": f, "g": g}, dict(_IPOPT_OPTS))
     lbx, ubx = _bounds(N, scn.u_max)
     sol = solver(x0=w0, lbg=lbg, ubg=ubg, lbx=lbx, ubx=ubx)
@@ -731,7 +804,7 @@ def _shift(w: np.ndarray, N: int, A, B, *, rest: bool = False) -> np.ndarray:
 
 def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: str = "squared",
                  terminal: str = "none", fast: bool = True, warm_start: bool = True, max_steps: int = 600,
-                 solver: str = "ipopt") -> Trajectory:
+                 solver: str = "ipopt", between_samples: bool = False) -> Trajectory:
     """Closed-loop DCBF MPC on a disc scene (see the module docstring).
 
     Parameters
@@ -752,6 +825,11 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
         path: the problem condensed over the horizon and solved by SQP with DAQP, warm-started,
         :class:`_Condensed`; a step where it fails is re-solved by IPOPT in the same way, unless
         its reachable-box certificate proves the step infeasible, which then ends the run)
+    between_samples : add, on every predicted segment and for every obstacle, the three inner
+        Bernstein rows of :func:`bernstein_rows`: the zero-order-hold path then keeps ``h >= 0``
+        at every instant, not only at the samples (chapter 3, ``ch3-thm-between``; the moving
+        centre taken linear between samples). ``False`` (default) is Zeng et al.'s DCBF MPC,
+        the problem of chapter 3's tables; ``solver="rt"`` refuses ``True`` (CbfkitError)
 
     Returns
     -------
@@ -766,9 +844,11 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
 
         * ``centers (n_obs, T+1, 2)`` obstacle centres at the samples (static first),
           ``radii (n_obs,)`` radius sums (m), ``clearance (T+1, n_obs)`` centre distance
-          minus both radii (m);
+          minus both radii (m); ``clearance_between (T, n_obs)`` the exact minimum of that
+          clearance over each applied zero-order-hold segment (:func:`segment_min_h`, the
+          centre linear between samples);
         * ``time_s`` = ``steps * dt`` (s), ``total_cost`` sum of the optimal objectives;
-        * ``gamma``, ``N``, ``barrier``, ``terminal``: the arguments;
+        * ``gamma``, ``N``, ``barrier``, ``terminal``, ``between_samples``: the arguments;
         * ``solve_ms (steps,)`` wall time per closed-loop step (ms; the slow path includes
           building its solver), ``solve_cpu_ms (steps,)`` process CPU time of the same steps
           (ms; it does not count the time other processes held the CPU), ``build_ms`` one-time
@@ -782,7 +862,9 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     infeasible by that much; ``message`` counts these steps.
     """
     check_disk_scene(scn)
-    N, gamma = _check(N, gamma, barrier, terminal, fast=fast, warm_start=warm_start, solver=solver)
+    N, gamma = _check(N, gamma, barrier, terminal, fast=fast, warm_start=warm_start, solver=solver,
+                      between_samples=between_samples)
+    bs = bool(between_samples)
     max_steps = check_int("max_steps", max_steps, 1)
     A, B = _plant(scn.dt)
     radii = obstacle_radii(scn)
@@ -804,12 +886,12 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     backups = 0          # steps that applied the previous plan's tail (terminal "stop" only)
     if fast:
         hits = _fast_solver.cache_info().hits
-        built = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn))
+        built = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), between=bs)
         build_ms = 0.0 if _fast_solver.cache_info().hits > hits else built.build_s * 1e3
         rt = _rt_solver(N, n_obs, barrier, terminal, _scn_key(scn)) if solver == "rt" else None
         if solver == "sqp":
             hits = _fast_solver.cache_info().hits
-            sqp = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
+            sqp = _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp", between=bs)
             build_ms += 0.0 if _fast_solver.cache_info().hits > hits else sqp.build_s * 1e3
     xs, us, times, iters, cpu, solves = [x.copy()], [], [], [], [], []
     total_cost, status, message = 0.0, MAX_STEPS, ""
@@ -848,7 +930,8 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
                 # Before a failure is reported: IPOPT can declare a feasible problem infeasible
                 # from an unlucky warm start. Retry from zeros, then with the SQP method (warm,
                 # then cold); a retry that succeeds is used, and the run says how many it took.
-                sqp_r = sqp if sqp is not None else _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn), "sqp")
+                sqp_r = sqp if sqp is not None else _fast_solver(N, n_obs, barrier, terminal, _scn_key(scn),
+                                                                 "sqp", between=bs)
                 starts = [(built, np.zeros_like(w0)), (sqp_r, w0), (sqp_r, np.zeros_like(w0))]
                 if terminal == "stop" and j > 0:
                     # the recursively feasible guess: the previous plan shifted, then at rest
@@ -874,7 +957,7 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
                     stats = {"return_status": "Solve_Succeeded", "iter_count": 0}
                     backups += 1
         else:
-            sol, stats = _slow_solve(scn, N, n_obs, barrier, terminal, p, w0)
+            sol, stats = _slow_solve(scn, N, n_obs, barrier, terminal, p, w0, bs)
         times.append((time.perf_counter() - t0) * 1e3)
         cpu.append((time.process_time() - c0) * 1e3)
         iters.append(int(stats.get("iter_count", -1)))
@@ -912,9 +995,12 @@ def run_dcbf_mpc(scn: DiskScene, N: int = 10, gamma: float = 0.5, *, barrier: st
     U = np.array(us).reshape(-1, 2)
     h = np.array([barrier_value(X[:, :2], centers[j], radii[j], barrier) for j in range(n_obs)]).T
     clearance = np.array([barrier_value(X[:, :2], centers[j], radii[j], "distance") for j in range(n_obs)]).T
-    info = {"centers": centers, "radii": radii, "clearance": clearance,
+    # exact minimum over each applied segment: min |d|^2 = (min |d|)^2, so the clearance follows
+    between = np.array([np.sqrt(np.maximum(segment_min_h(X, U, centers[j], radii[j], scn.dt) + radii[j]**2, 0.0))
+                        - radii[j] for j in range(n_obs)]).T.reshape(len(U), n_obs)
+    info = {"centers": centers, "radii": radii, "clearance": clearance, "clearance_between": between,
             "time_s": round(len(times) * scn.dt, 10), "total_cost": total_cost, "gamma": gamma, "N": N,
-            "barrier": barrier, "terminal": terminal, "solve_ms": np.array(times),
+            "barrier": barrier, "terminal": terminal, "between_samples": bs, "solve_ms": np.array(times),
             "solve_cpu_ms": np.array(cpu), "build_ms": build_ms, "iterations": np.array(iters)}
     return Trajectory(np.arange(len(X)) * scn.dt, X, U, U.copy(), h.reshape(len(X), n_obs), status,
                       tuple(solves), message, info)

@@ -5,7 +5,7 @@ import pytest
 from cbfkit.errors import CbfkitError
 from cbfkit.papers.lian2024 import corrected as lc
 from cbfkit.hocbf import hocbf_row, moving_center, obstacles_at, run_hocbf_qp
-from cbfkit.mpc.dcbf import barrier_value, obstacle_centers, run_dcbf_mpc, trajectory_difference
+from cbfkit.mpc.dcbf import barrier_value, obstacle_centers, obstacle_radii, run_dcbf_mpc, trajectory_difference
 from cbfkit.status import COMPLETED, INFEASIBLE
 from cbfkit.papers.lian2024.scenario import CASE1, CASE2
 
@@ -177,3 +177,136 @@ def test_save_trajectory(tmp_path, case2_run):
     assert data.dtype.names[:7] == ("t", "x", "y", "vx", "vy", "ux", "uy")
     assert len(data) == len(case2_run.x) and data["t"][0] == 0
     assert np.allclose(data["moving_cx"], case2_run.centers[1, :, 0])
+
+
+# ----------------------------------------------------------------------------- between samples
+def _random_segments(rng, n):
+    """``n`` random zero-order-hold segments near a unit disk: states, inputs, moving centres."""
+    x0 = np.c_[rng.uniform(-2, 2, (n, 2)), rng.normal(0, 3, (n, 2))]
+    u = rng.uniform(-2, 2, (n, 2))
+    c0, c1 = rng.normal(0, 0.3, (n, 2)), rng.normal(0, 0.3, (n, 2))
+    return x0, u, c0, c1
+
+
+def _dense_min(x0, u, c0, c1, r, dt, m=20001):
+    s = np.linspace(0.0, dt, m)[:, None]
+    p = x0[:2] + x0[2:] * s + u * s * s / 2
+    c = c0 + (c1 - c0) * s / dt
+    return float(np.min(np.sum((p - c) ** 2, axis=1)) - r * r), float(np.max(np.abs(x0[2:]) + np.abs(u) * dt + np.abs(c1 - c0) / dt))
+
+
+def test_segment_min_h_is_exact_and_bernstein_rows_bound_it():
+    """segment_min_h equals a 20001-point dense minimum to its sampling error and is never
+    above it; min(b_1, b_2, b_3) - r^2 (with h at both ends) is a lower bound on it."""
+    from cbfkit.mpc.dcbf import bernstein_rows, segment_min_h
+
+    rng = np.random.default_rng(7)
+    dt, r = 0.3, 1.0
+    X0, U, C0, C1 = _random_segments(rng, 300)
+    A, B = np.eye(4), np.zeros((4, 2))
+    A[0, 2] = A[1, 3] = dt
+    B[:2], B[2:] = dt * dt / 2 * np.eye(2), dt * np.eye(2)
+    for x0, u, c0, c1 in zip(X0, U, C0, C1):
+        x1 = A @ x0 + B @ u
+        exact = segment_min_h(np.array([x0, x1]), u[None], np.array([c0, c1]), r, dt)[0]
+        dense, speed = _dense_min(x0, u, c0, c1, r, dt)
+        # the dense grid misses the minimiser by at most dt/20000 along a path of this speed
+        assert exact <= dense + 1e-12
+        assert exact >= dense - 2 * (3 + speed) * speed * dt / 20000 - 1e-12
+        rows = bernstein_rows(x0, x1, c0, c1, r, dt)
+        ends = [float(np.sum((x0[:2] - c0) ** 2) - r * r), float(np.sum((x1[:2] - c1) ** 2) - r * r)]
+        assert min(rows + ends) <= exact + 1e-9
+
+
+def test_segment_min_h_cuts_the_disk_between_safe_samples():
+    """A chord between two samples outside the disk that passes through it (the theory
+    review's M2): both ends have h > 0, the segment's minimum is negative, and the inner rows
+    see it (b_2 < r^2)."""
+    from cbfkit.mpc.dcbf import bernstein_rows, segment_min_h
+
+    x0, u, dt = np.array([-1.5, 0.5, 30.0, 0.0]), np.zeros(2), 0.1   # 3 m per period past a unit disk
+    x1 = x0 + np.r_[x0[2:] * dt, 0, 0]
+    c = np.zeros((2, 2))
+    assert np.sum(x0[:2] ** 2) > 1 and np.sum(x1[:2] ** 2) > 1
+    m = segment_min_h(np.array([x0, x1]), u[None], c, 1.0, dt)[0]
+    assert m == pytest.approx(0.25 - 1.0, abs=1e-12)                 # closest point (0, 0.5)
+    assert bernstein_rows(x0, x1, c[0], c[1], 1.0, dt)[1] < 0
+
+
+@pytest.fixture(scope="module")
+def case2_g09():
+    return (run_dcbf_mpc(CASE2, 10, 0.9), run_dcbf_mpc(CASE2, 10, 0.9, between_samples=True))
+
+
+def test_between_samples_removes_the_inter_sample_dip(case2_g09):
+    """Case II, N = 10, gamma = 0.9: the DCBF MPC is clear at the samples and cuts into a disk
+    between them by millimetres; with the inter-sample rows it is clear at every instant."""
+    old, new = case2_g09
+    assert old.status == new.status == COMPLETED
+    assert old.clearance.min() > 0 and old.info["clearance_between"].min() < -1e-3
+    assert new.info["between_samples"] and not old.info["between_samples"]
+    assert new.clearance.min() > 0 and new.info["clearance_between"].min() > 0
+    assert new.info["clearance_between"].shape == (len(new.u), 2)
+
+
+def test_between_samples_rows_hold_along_the_closed_loop(case2_g09):
+    from cbfkit.mpc.dcbf import bernstein_rows
+
+    new = case2_g09[1]
+    for o in range(2):
+        c = new.centers[o]
+        for j in range(len(new.u)):
+            rows = bernstein_rows(new.x[j], new.x[j + 1], c[j], c[j + 1], new.radii[o], CASE2.dt)
+            assert min(rows) > -1e-6, (o, j, rows)
+
+
+def test_between_samples_sqp_and_slow_paths_agree():
+    ref = run_dcbf_mpc(CASE2, 10, 0.9, between_samples=True, max_steps=30)
+    slow = run_dcbf_mpc(CASE2, 10, 0.9, between_samples=True, fast=False, max_steps=30)
+    sqp = run_dcbf_mpc(CASE2, 10, 0.9, between_samples=True, solver="sqp", max_steps=30)
+    assert trajectory_difference(slow.x, ref.x) < 1e-6
+    assert sqp.steps == ref.steps and trajectory_difference(sqp.x, ref.x) < 1e-4
+
+
+def test_between_samples_refused_by_rt_and_checked():
+    with pytest.raises(CbfkitError, match="solver='rt' does not implement between_samples"):
+        run_dcbf_mpc(CASE2, 10, 0.5, solver="rt", between_samples=True)
+    with pytest.raises(CbfkitError, match="between_samples"):
+        run_dcbf_mpc(CASE2, 10, 0.5, between_samples="yes")
+
+
+def test_between_samples_shifted_plan_at_rest_is_feasible():
+    """The recursive-feasibility argument with the inter-sample rows: after a solve with
+    v(X_N) = 0, the plan shifted and held at rest satisfies every row of the next problem."""
+    from cbfkit.mpc.dcbf import _fast_solver, _plant, _scn_key, _shift, backup_violation
+
+    scn, N, gamma = CASE1, 10, 0.5
+    built = _fast_solver(N, 1, "squared", "stop", _scn_key(scn), between=True)
+    radii = obstacle_radii(scn)
+    A, B = _plant(scn.dt)
+    p_of = lambda x: np.r_[x, gamma, np.full(N + 1, scn.static.cx), np.full(N + 1, scn.static.cy), radii[0]]  # noqa: E731
+    run = run_dcbf_mpc(scn, N, gamma, terminal="stop", between_samples=True, max_steps=40)
+    checked = 0
+    for j in range(0, 40, 3):
+        x = run.x[j]
+        sol = built.solver(x0=np.zeros(built.lbx.size), p=p_of(x), lbg=built.lbg, ubg=built.ubg,
+                           lbx=built.lbx, ubx=built.ubx)
+        assert built.solver.stats()["return_status"] in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+        w = np.asarray(sol["x"]).ravel()
+        x1 = w[4:8]
+        assert backup_violation(built, _shift(w, N, A, B, rest=True), p_of(x1)) <= 1.0
+        checked += 1
+    assert checked == 14
+
+
+def test_certify_dcbf_mpc_checks_between_samples():
+    from cbfkit.certify import dcbf_mpc_scene, scenario_outcome
+    from cbfkit.mpc.dcbf import segment_min_h
+
+    for seed in (3, 5):
+        o = scenario_outcome("dcbf-mpc", seed)
+        assert not (o.violation or o.raised or o.nan or o.solver_failure), o
+        scn, N, gamma = dcbf_mpc_scene(seed)
+        run = run_dcbf_mpc(scn, N, gamma, terminal="stop", between_samples=True, max_steps=80)
+        between = segment_min_h(run.x, run.u, run.centers[0], run.radii[0], scn.dt)
+        assert o.worst_h == min(run.min_h, between.min()) and o.worst_h > -1e-6

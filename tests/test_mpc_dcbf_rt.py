@@ -295,3 +295,12 @@ def test_rt_kkt_acceptance_is_a_fixed_point():
     V = U.copy()
     V[i] *= 0.5
     assert not orig_kkt(self, V, lam_qp, J, c, g0)
+
+
+def test_rt_refuses_between_samples():
+    """The condensed real-time path has only the sample rows: between_samples=True is an
+    error naming both options, never a silent fallback to the sample rows."""
+    from cbfkit.errors import CbfkitError
+
+    with pytest.raises(CbfkitError, match=r"solver='rt' does not implement between_samples=True"):
+        run_dcbf_mpc(CASE2, 10, 0.5, solver="rt", between_samples=True)

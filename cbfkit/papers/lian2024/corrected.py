@@ -10,6 +10,10 @@ Tables (same columns as the ``lian`` experiment, plus ``status``):
 * ``V-hocbf``  cases 1 and 2, LQR + HOCBF CBF-QP, (a1, a2) in GAINS; case 1 starts
   :data:`SYMMETRY_OFFSET` off the symmetry line (see there)
 
+:func:`between_rows` re-runs every DCBF MPC row with the inter-sample rows
+(``run_dcbf_mpc(..., between_samples=True)``) and puts both runs side by side, with the
+minimum clearance at the samples and between them (chapter 3, safety between samples).
+
 ``total_cost`` is paper B's accounting (sum of the optimal MPC objectives) for the MPC rows and
 ``None`` for the CBF-QP (it has no horizon objective); ``closed_loop_cost`` is, for every row,
 ``sum_j (x_j - x_g)'Q(x_j - x_g) + u_j'R u_j`` over the applied steps, which is comparable
@@ -77,6 +81,43 @@ def run_spec(scn: LianScenario, method: str, params: dict):
     if method == "hocbf_qp":
         return run_hocbf_qp(offset_start(scn, params.get("offset", 0.0)), params["a1"], params["a2"])
     raise CbfkitError(f"method must be 'dcbf_mpc', 'dcbf_mpc_stop' or 'hocbf_qp', got {method!r}")
+
+
+def run_between(scn: LianScenario, method: str, params: dict):
+    """A DCBF MPC row (``method`` ``"dcbf_mpc"`` or ``"dcbf_mpc_stop"``) re-run with the
+    inter-sample rows (``between_samples=True``)."""
+    if method not in ("dcbf_mpc", "dcbf_mpc_stop"):
+        raise CbfkitError(f"method must be 'dcbf_mpc' or 'dcbf_mpc_stop', got {method!r}")
+    return run_dcbf_mpc(scn, params["N"], params["gamma"], between_samples=True,
+                        terminal="stop" if method == "dcbf_mpc_stop" else "none")
+
+
+def _clearances(run) -> tuple[float, float]:
+    """``(at the samples, between them)``: the run's smallest clearance over all obstacles (m)."""
+    cb = run.info["clearance_between"]
+    return float(run.clearance.min()), float(cb.min()) if cb.size else float("inf")
+
+
+def between_rows(runs: list | None = None) -> list[dict]:
+    """Every DCBF MPC row of :func:`run_all` (``runs`` reuses its output) beside the same row
+    with ``between_samples=True``: steps, status, the smallest clearance at the samples and
+    between them (exact, :func:`cbfkit.mpc.dcbf.segment_min_h`) and the verdict on the
+    smaller of the two (m), for both runs."""
+    runs = run_all() if runs is None else runs
+    out = []
+    for table, scn, method, params, run in runs:
+        if not method.startswith("dcbf"):
+            continue
+        new = run_between(scn, method, params)
+        r = {"table": table, "case": scn.case, "N": params["N"], "gamma": params["gamma"],
+             "terminal": run.info["terminal"]}
+        for tag, x in (("old", run), ("new", new)):
+            cs, cb = _clearances(x)
+            r.update({f"steps_{tag}": int(x.steps), f"status_{tag}": x.status,
+                      f"cl_samples_{tag}": cs, f"cl_between_{tag}": cb,
+                      f"verdict_{tag}": verdict(min(cs, cb))})
+        out.append(r)
+    return out
 
 
 def run_all() -> list[tuple]:

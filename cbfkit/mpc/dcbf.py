@@ -25,6 +25,15 @@ its ``X_1 = x_i``). Predicted state ``X_k`` of the solve from ``x_j`` is at time
 hence paired with ``m(j + k)``: with paper B's 1-based step counter ``i = j + 1`` that is
 ``m(i - 1 + k)``, and the paper's frozen ``m(i)`` is right only for ``k = 1``.
 
+Between samples (``between_samples=True``): the (DCBF) rows constrain the samples only, and
+under the zero-order hold the position between them follows ``p_k + v_k s + u_k s^2/2``, which
+can cut a disk between two safe samples. :func:`bernstein_rows` adds three inner rows per
+predicted segment and obstacle (the Bernstein coefficients of the squared distance, which
+bound it from below on the whole segment), so the closed loop keeps ``h >= 0`` at every
+instant; with ``terminal="stop"`` the plan shifted and held at rest still satisfies them
+(chapter 3, ``ch3-thm-between``, ``ch3-prop-terminal-between``). :func:`segment_min_h` is the
+exact minimum over a segment, used to check runs.
+
 Two code paths solve the same problem:
 
 * fast (default): one ``casadi.nlpsol`` (IPOPT, expanded to SX) built once per

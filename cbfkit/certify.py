@@ -8,16 +8,19 @@ Dask distributed cluster when a scheduler address is given, and counts the outco
 Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log-uniform):
 
 ``single-integrator``
-    :func:`cbfkit.filters.make_safety_filter` + :func:`cbfkit.sim.filtered_controller` +
+    :func:`cbfkit.filters.make_safety_filter` built with ``sample_time=dt`` (the sampled-data
+    filter: alpha clipped to ``1/dt``) + :func:`cbfkit.sim.filtered_controller` +
     :func:`cbfkit.sim.simulate` (zero-order hold). 1-5 disks (probabilities 0.45, 0.45, 0.05,
     0.03, 0.02; 3 or more use the cvxpy path), radii U(0.2, 1.5) m placed near the start-goal
     segment, start and goal U([-3, 3]^2) at least 2 m apart (the start outside every disk, the
-    goal may lie inside one), alpha logU(0.1, 20) 1/s, dt logU(0.02, 0.2) s, nominal
+    goal may lie inside one), alpha logU(0.1, 30) 1/s, dt logU(0.02, 0.2) s (so alpha dt
+    ranges over 0.002-6), nominal
     ``u = k (goal - x)`` with k logU(0.3, 5) 1/s saturated at v_max U(0.3, 3) m/s; the run
     ends at the goal (2 cm), after 1 s without motion, or at ``min(2 d / v_max + 4, 8)`` s.
-    Claim (chapters 1 and 10): ``h = ||x - c||^2 - r^2 >= 0`` at every instant. Between samples
-    the path is a straight line, so the minimum of h over each segment is computed exactly.
-    Documented limitation: ``alpha dt > 1`` (chapter 10: the sampled filter can overshoot).
+    Claim (chapters 1 and 10, the sampled-data theorem): ``h = ||x - c||^2 - r^2 >= 0`` at every
+    instant. Between samples the path is a straight line, so the minimum of h over each segment
+    is computed exactly (:func:`segment_min_h`). :func:`cost_of_guarantee` runs the same scenes
+    with the continuous-time filter too (goal reached, time to goal).
 ``unicycle``
     :func:`cbfkit.wmr.run` (default ``sampling="widen"``). 1-5 disks, radii U(0.2, 1) m, body
     radius U(0.1, 0.4) m, look-ahead U(0.05, 0.3) m, v_max U(0.3, 1.5) m/s, v_min = 0 or
@@ -27,8 +30,7 @@ Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log
     inflated disk, goal U([-4, 4]^2) at least 2 m from it, 8 s.
     Claim (chapter 7): the body never touches an obstacle, and the point barrier h of the
     (widened) discs stays above ``-rho delta_s`` (:func:`cbfkit.wmr.sampling_penetration`).
-    Checked at the samples. Documented limitation: ``-rho delta_s <= h < 0`` (the sampled-data
-    dip of chapter 7).
+    Checked at the samples; any ``h < -1e-6`` is a violation.
 ``multi-robot``
     :func:`cbfkit.multi_agent.controller` (centralized CBF-QP, OSQP) + simulate. 2-4 robots
     (body radius 0.25 m, look-ahead 0.1 m, v in [0, 1] m/s, omega_max 1.5 rad/s), 0-3 disk
@@ -45,24 +47,23 @@ Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log
     sampled-data bounds (chapter 7's argument: a dip per period of at most ``|grad h|`` times
     the curvature offset, recovered at the rate alpha): ``-sqrt(lambda_max(E)) rho delta_s``
     for an obstacle ``h = (p-c)' E (p-c) - rho^2`` and ``-2 D delta_pair`` (m^2) for a pair.
-    Checked at the samples. Documented limitation: a dip within these bounds.
+    Checked at the samples; any ``h < -1e-6`` or overlap is a violation.
 ``dcbf-mpc``
     :func:`cbfkit.mpc.dcbf.run_dcbf_mpc` (fast path, IPOPT, ``terminal="stop"``, which is
     recursively feasible for static obstacles) on paper B's double integrator (dt 0.1 s,
     ``|u_i| <= 2``, paper B's cost) with the goal at rest at (6, 6) m: one static disk centre
     U([2, 4.5]^2) m, radius U(0.3, 1.5) m, start U([0, 2]^2) at rest, start and goal outside the
     disk grown by the robot radius 0.5 m, N in {8, 10}, gamma U(0.1, 1), at most 80 steps. Claim (chapter 3): ``h(x_j) >= 0`` at the samples.
-    No documented limitation.
 
-Outcomes: ``violations`` (some h below ``-1e-6``), ``violations_outside_limits`` (a violation
-not covered by the controller's documented limitation), ``raised`` (an exception other than a
+Outcomes: ``violations`` (some h below ``-1e-6``), ``raised`` (an exception other than a
 solver failure), ``nan`` (non-finite state or barrier), ``solver_failures`` (a QP or NLP that
 did not return an optimal point: :class:`cbfkit.errors.SolverError`, or an MPC status
 ``infeasible``/``solver_error``), ``worst_h`` (the smallest h seen), ``failing_seeds`` (the
-first seed of every kind that occurred) and ``bound``: with no failure of any kind (violation
-outside the limits, raised, NaN, solver failure) in N independent scenarios,
-``P(failure) <= ln(1/beta) / N`` with confidence ``1 - beta`` (scenario approach:
-``(1 - eps)^N <= beta``).
+first seed of every kind that occurred) and ``bound``. Every one of the four kinds is a
+failure; there are no exclusions. With no failure in N independent scenarios, the binomial
+zero-failure bound (:func:`zero_failure_bound`) gives ``P(failure) <= ln(1/beta) / N`` with
+confidence ``1 - beta`` for a scenario drawn from the ranges above (``(1 - eps)^N <= beta``),
+capped at 1 and called vacuous for ``N < ln(1/beta)``.
 """
 from __future__ import annotations
 
@@ -72,13 +73,18 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
-           "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene"]
+           "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene",
+           "SingleIntegratorScene", "single_integrator_scene", "single_integrator_run",
+           "single_integrator_cost", "cost_rows", "cost_of_guarantee", "zero_failure_bound"]
 
 CONTROLLERS = ("single-integrator", "unicycle", "multi-robot", "dcbf-mpc")
 TOL = 1e-6          # a barrier below -TOL is a violation
-BETA = 1e-3         # confidence 1 - BETA of the scenario-approach bound
+BETA = 1e-3         # confidence 1 - BETA of the binomial zero-failure bound
 DCBF_GOAL = (6.0, 6.0)  # fixed, so the parametric DCBF solver is built once per horizon
-KINDS = ("violation", "violation_outside_limits", "raised", "nan", "solver_failure")
+KINDS = ("violation", "raised", "nan", "solver_failure")   # each is a failure
+SI_ALPHA = (0.1, 30.0)   # single integrator: alpha logU (1/s) and dt logU (s): alpha*dt up to 6
+SI_DT = (0.02, 0.2)
+GOAL_TOL = 0.02          # m: the single-integrator run ends (and counts as reached) this close to its goal
 
 
 @dataclass(frozen=True)
@@ -88,7 +94,6 @@ class Outcome:
     seed: int
     worst_h: float = math.nan
     violation: bool = False
-    violation_outside_limits: bool = False
     raised: bool = False
     nan: bool = False
     solver_failure: bool = False
@@ -132,12 +137,25 @@ def _finite(*arrays) -> bool:
 
 
 # ----------------------------------------------------------------------------- scenarios
-def _single_integrator(seed: int) -> Outcome:
-    from .barriers import disk
-    from .dynamics import single_integrator
-    from .filters import make_safety_filter
-    from .sim import filtered_controller, simulate
+@dataclass(frozen=True)
+class SingleIntegratorScene:
+    """The ``single-integrator`` scenario of a seed (ranges in the module docstring): start and
+    goal (m), disks ``(cx, cy, r)``, gain ``alpha`` (1/s), period ``dt`` (s), nominal gain ``k``
+    (1/s), speed limit ``v_max`` (m/s), horizon ``t_final`` (s)."""
 
+    seed: int
+    start: tuple
+    goal: tuple
+    obstacles: tuple
+    alpha: float
+    dt: float
+    k: float
+    v_max: float
+    t_final: float
+
+
+def single_integrator_scene(seed: int) -> SingleIntegratorScene:
+    """The ``single-integrator`` scene of ``seed``, a pure function of it."""
     rng = np.random.default_rng(seed)
     k = int(rng.choice([1, 2, 3, 4, 5], p=[0.45, 0.45, 0.05, 0.03, 0.02]))
     start = rng.uniform(-3, 3, 2)
@@ -146,30 +164,100 @@ def _single_integrator(seed: int) -> Outcome:
         goal = rng.uniform(-3, 3, 2)
     obs = _disks_near_segment(rng, start, goal, k, 0.2, 1.5,
                               lambda c, r: np.linalg.norm(start - c) > r + 1e-3)
-    alpha, dt = _loguni(rng, 0.1, 20.0), _loguni(rng, 0.02, 0.2)
+    alpha, dt = _loguni(rng, *SI_ALPHA), _loguni(rng, *SI_DT)
     kn, vmax = _loguni(rng, 0.3, 5.0), float(rng.uniform(0.3, 3.0))
+    t_final = min(2.0 * np.linalg.norm(goal - start) / vmax + 4.0, 8.0)
+    return SingleIntegratorScene(int(seed), tuple(map(float, start)), tuple(map(float, goal)), tuple(obs),
+                                 alpha, dt, kn, vmax, float(t_final))
+
+
+def single_integrator_run(sc: SingleIntegratorScene, sampled: bool = True):
+    """Run scene ``sc`` with the filter built with ``sample_time=sc.dt`` (``sampled``) or the
+    continuous-time filter: ``(trajectory, worst h between samples, reached the goal)``."""
+    import warnings
+
+    from .barriers import disk
+    from .dynamics import single_integrator
+    from .errors import CbfkitWarning
+    from .filters import make_safety_filter
+    from .sim import filtered_controller, simulate
+
+    start, goal, dt = np.array(sc.start), np.array(sc.goal), sc.dt
     sysm = single_integrator(2)
-    filt = make_safety_filter(sysm, [disk((cx, cy), r) for cx, cy, r in obs], alpha)
+    with warnings.catch_warnings():                 # the clipping note: expected on this range
+        warnings.simplefilter("ignore", CbfkitWarning)
+        filt = make_safety_filter(sysm, [disk((cx, cy), r) for cx, cy, r in sc.obstacles], sc.alpha,
+                                  sample_time=dt if sampled else None)
 
     def nominal(t, x):
-        u = kn * (goal - x)
+        u = sc.k * (goal - x)
         n = np.linalg.norm(u)
-        return u if n <= vmax else u * (vmax / n)
+        return u if n <= sc.v_max else u * (sc.v_max / n)
     prev = {"x": start.copy(), "still": 0}
 
     def stop(t, x):
         moved = np.linalg.norm(x - prev["x"])
         prev["x"] = x.copy()
         prev["still"] = prev["still"] + 1 if moved < 1e-5 * dt else 0
-        return bool(np.linalg.norm(x - goal) < 0.02 or prev["still"] * dt > 1.0)
-    t_final = min(2.0 * np.linalg.norm(goal - start) / vmax + 4.0, 8.0)
-    res = simulate(sysm, filtered_controller(filt, nominal), start, t_final, dt, stop=stop)
+        return bool(np.linalg.norm(x - goal) < GOAL_TOL or prev["still"] * dt > 1.0)
+    res = simulate(sysm, filtered_controller(filt, nominal), start, sc.t_final, dt, stop=stop)
     if not _finite(res.x, res.h):
+        return res, math.nan, False
+    h = min(float(segment_min_h(res.x, (cx, cy), r).min()) for cx, cy, r in sc.obstacles)
+    return res, h, bool(np.linalg.norm(res.x[-1] - goal) < GOAL_TOL)
+
+
+def _single_integrator(seed: int) -> Outcome:
+    sc = single_integrator_scene(seed)
+    res, h, _ = single_integrator_run(sc, sampled=True)
+    if not math.isfinite(h):
         return Outcome(seed, nan=True, message="non-finite state or barrier")
-    h = min(float(segment_min_h(res.x, (cx, cy), r).min()) for cx, cy, r in obs)
     viol = h < -TOL
-    return Outcome(seed, h, violation=viol, violation_outside_limits=viol and alpha * dt <= 1.0,
-                   message=f"alpha*dt = {alpha * dt:.3g}" if viol else "")
+    return Outcome(seed, h, violation=viol, message=f"alpha*dt = {sc.alpha * sc.dt:.3g}" if viol else "")
+
+
+def single_integrator_cost(seed: int) -> dict:
+    """Scene ``seed`` run with the sampled-data filter and with the continuous-time ("unguarded")
+    filter: ``alpha_dt``, and per filter (``sampled``, ``plain``) whether it reached the goal
+    (within 2 cm), the time it took (s, nan if not reached) and its worst h between samples."""
+    sc = single_integrator_scene(seed)
+    out = {"seed": int(seed), "alpha_dt": sc.alpha * sc.dt}
+    for key, sampled in (("sampled", True), ("plain", False)):
+        res, h, reached = single_integrator_run(sc, sampled)
+        out[key] = {"reached": reached, "time": float(res.t[-1]) if reached else math.nan, "worst_h": h}
+    return out
+
+
+def cost_rows(n: int, seed: int = 0, *, n_jobs: int = -1) -> list[dict]:
+    """:func:`single_integrator_cost` of scenes ``seed .. seed + n - 1`` (joblib processes)."""
+    import joblib
+
+    return joblib.Parallel(n_jobs=n_jobs)(joblib.delayed(single_integrator_cost)(s) for s in range(seed, seed + n))
+
+
+def cost_of_guarantee(rows: list[dict], alpha_dt=(0.0, math.inf)) -> dict:
+    """The cost of the sampled-data guarantee on the :func:`cost_rows` scenes whose ``alpha*dt``
+    lies in ``alpha_dt``: how many scenes each filter brings to its goal, how many of the scenes
+    the unguarded (continuous-time) filter reaches the sampled-data filter also reaches (``kept``,
+    and ``ratio = kept / plain_reached``), the median time to goal on the scenes both reach (s)
+    and the median and largest ratio of those times, and the violations between samples of each
+    filter (h < -TOL).
+    """
+    lo, hi = alpha_dt
+    rows = [r for r in rows if lo <= r["alpha_dt"] <= hi]
+    both = [r for r in rows if r["sampled"]["reached"] and r["plain"]["reached"]]
+    plain = sum(r["plain"]["reached"] for r in rows)
+    ts, tp = (np.array([r[k]["time"] for r in both]) for k in ("sampled", "plain"))
+    nan = math.nan
+    return {"scenes": len(rows), "alpha_dt": [lo, hi],
+            "sampled_reached": sum(r["sampled"]["reached"] for r in rows), "plain_reached": plain,
+            "kept": len(both), "ratio": len(both) / plain if plain else nan,
+            "median_time_sampled": float(np.median(ts)) if both else nan,
+            "median_time_plain": float(np.median(tp)) if both else nan,
+            "median_time_ratio": float(np.median(ts / tp)) if both else nan,
+            "max_time_ratio": float(np.max(ts / tp)) if both else nan,
+            "violations": sum(not r["sampled"]["worst_h"] >= -TOL for r in rows),
+            "plain_violations": sum(not r["plain"]["worst_h"] >= -TOL for r in rows)}
 
 
 def _unicycle(seed: int) -> Outcome:
@@ -205,10 +293,9 @@ def _unicycle(seed: int) -> Outcome:
     below = bool(np.any(res.h.min(axis=0) < -rho * delta - TOL))
     body = float(wmr.body_clearance(sc, res).min())
     viol = h < -TOL or body < -TOL
-    out = below or body < -TOL
-    return Outcome(seed, h, violation=viol, violation_outside_limits=out,
+    return Outcome(seed, h, violation=viol,
                    message=f"min body clearance {body:.3g} m, min h {h:.3g}, bound {-(rho * delta).max():.3g}"
-                   if viol else "")
+                   + (" (below the bound)" if below else "") if viol else "")
 
 
 def _multi_robot(seed: int) -> Outcome:
@@ -270,8 +357,7 @@ def _multi_robot(seed: int) -> Outcome:
     hs, bounds = np.array(hs, float), np.array(bounds, float)
     h = float(hs.min())
     viol = h < -TOL or body < -TOL
-    out = bool(np.any(hs < bounds - TOL)) or body < -TOL
-    return Outcome(seed, h, violation=viol, violation_outside_limits=out,
+    return Outcome(seed, h, violation=viol,
                    message=f"min body clearance {body:.3g} m, min h {h:.3g}" if viol else "")
 
 
@@ -312,7 +398,7 @@ def _dcbf_mpc(seed: int) -> Outcome:
     h = run.min_h
     viol = h < -TOL
     failed = run.status in (INFEASIBLE, SOLVER_ERROR)
-    return Outcome(seed, h, violation=viol, violation_outside_limits=viol, solver_failure=failed,
+    return Outcome(seed, h, violation=viol, solver_failure=failed,
                    message=run.message if failed or "previous plan's tail" in run.message
                    else (f"min h {h:.3g}" if viol else ""))
 
@@ -365,23 +451,41 @@ class Campaign:
             first = next((o for o in self.outcomes if getattr(o, kind)), None)
             if first is not None:
                 failing[kind] = {"seed": first.seed, "message": first.message}
-        n_fail = sum(self.count(k) for k in KINDS[1:])
+        n_fail = sum(self.count(k) for k in KINDS)
         return {
             "controller": self.controller,
             "scenarios": n,
             "violations": self.count("violation"),
-            "violations_outside_limits": self.count("violation_outside_limits"),
             "raised": self.count("raised"),
             "nan": self.count("nan"),
             "solver_failures": self.count("solver_failure"),
             "worst_h": min(hs) if hs else None,
             "failing_seeds": failing,
-            "bound": {"beta": self.beta,
-                      "epsilon": math.log(1.0 / self.beta) / n if n_fail == 0 else None,
-                      "statement": (f"P(failure) <= ln(1/beta)/N = {math.log(1.0 / self.beta) / n:.3g} with "
-                                    f"confidence {1 - self.beta:g}" if n_fail == 0 else
-                                    f"{n_fail} failure(s): no zero-failure bound")},
+            "bound": zero_failure_bound(n, n_fail, self.beta),
         }
+
+
+def zero_failure_bound(n: int, failures: int, beta: float = BETA) -> dict:
+    """The binomial zero-failure bound on the probability ``p`` that one scenario drawn from the
+    campaign's ranges fails (a violation at some instant, a raised error, a NaN or a solver
+    failure): with 0 failures in ``n`` independent scenarios, ``p <= ln(1/beta)/n`` with
+    confidence ``1 - beta``, since ``p >= eps`` would make 0 failures have probability
+    ``(1 - eps)^n <= exp(-n eps) = beta`` (the "rule of three" for ``beta = e^-3``; a one-sided
+    Clopper-Pearson bound, slightly looser). ``epsilon`` is capped at 1 and the bound called
+    vacuous when ``ln(1/beta)/n >= 1`` (``n < 7`` for ``beta = 1e-3``); ``None`` with a failure.
+    """
+    eps = math.log(1.0 / beta) / n
+    event = "a scenario drawn from these ranges fails (violation at any instant, error, NaN or solver failure)"
+    if failures:
+        return {"beta": beta, "epsilon": None, "vacuous": False, "failures": failures,
+                "statement": f"{failures} failure(s) in {n} scenarios: no zero-failure bound"}
+    if eps >= 1.0:
+        return {"beta": beta, "epsilon": 1.0, "vacuous": True, "failures": 0,
+                "statement": f"0 failures in {n} scenarios: the zero-failure bound ln(1/beta)/N = {eps:.3g} "
+                             f">= 1 is vacuous (N must be at least {math.ceil(math.log(1.0 / beta))})"}
+    return {"beta": beta, "epsilon": eps, "vacuous": False, "failures": 0,
+            "statement": f"0 failures in {n} scenarios: P({event}) <= ln(1/beta)/N = {eps:.3g} with confidence "
+                         f"{1 - beta:g} (binomial zero-failure bound)"}
 
 
 def run_campaign(controller: str, n: int, seed: int = 0, *, scheduler=None, n_jobs: int = -1,
@@ -443,14 +547,18 @@ def _worst_h(v: float | None) -> str:
     return f"{v:.2e}" if v < -TOL else f"≥ {-TOL:.2e}"
 
 
+def _eps(v) -> str:
+    return v if isinstance(v, str) else ("-" if v is None else f"{v:.3g}")
+
+
 def campaign_table(results: list[dict], *, caption: str | None = None,
                    name: str | None = None):
     """The counts of :meth:`Campaign.as_dict` results as a :class:`cbfkit.tables.Table`.
 
-    One row per controller: scenarios, violations (all, and outside the documented
-    limitations), raised errors, NaNs, solver failures, the worst barrier value (``.2e``; a
-    run without violation shows the bound ``≥ -1.00e-06``) and the zero-failure bound on
-    P(failure) (``-`` where a failure voids it); its confidence parameter beta gets a column
+    One row per controller: scenarios, violations (at any instant), raised errors, NaNs,
+    solver failures, the worst barrier value (``.2e``; a run without violation shows the bound
+    ``≥ -1.00e-06``) and the binomial zero-failure bound on P(failure) (``-`` where a failure
+    voids it, ``vacuous`` where ``N < ln(1/beta)``); its confidence parameter beta gets a column
     only when the campaigns differ in it (otherwise the caller's caption states it).
 
     Parameters
@@ -461,15 +569,16 @@ def campaign_table(results: list[dict], *, caption: str | None = None,
     from .tables import Column, table
 
     rows = [{"controller": r["controller"], "n": r["scenarios"], "viol": r["violations"],
-             "out": r["violations_outside_limits"], "raised": r["raised"], "nan": r["nan"],
+             "raised": r["raised"], "nan": r["nan"],
              "fail": r["solver_failures"], "worst": r["worst_h"],
-             "eps": r["bound"]["epsilon"], "beta": r["bound"]["beta"]} for r in results]
+             "eps": "vacuous" if r["bound"].get("vacuous") else r["bound"]["epsilon"],
+             "beta": r["bound"]["beta"]} for r in results]
     cols = [Column("controller", align="left"), Column("n", "scenarios", "d"),
-            Column("viol", "violations", "d"), Column("out", "outside limits", "d"),
+            Column("viol", "violations", "d"),
             Column("raised", "raised", "d"), Column("nan", "NaN", "d"),
             Column("fail", "solver failures", "d"),
             Column("worst", "worst h", _worst_h, align="right"),
-            Column("eps", "P(failure) ≤", ".3g")]
+            Column("eps", "P(failure) ≤", _eps, align="right")]
     if len({r["beta"] for r in rows}) > 1:      # one confidence for all: the caption states it
         cols.append(Column("beta", "β", ".0e"))
     return table(rows, cols, caption=caption, name=name)

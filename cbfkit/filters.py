@@ -10,13 +10,14 @@ barrier-certificate factory in cbfpy's config-then-filter form.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass, field
 from operator import mul
 from typing import Callable, Sequence
 
 import numpy as np
 
-from .errors import CbfkitError, as_array, check_positive
+from .errors import CbfkitError, CbfkitWarning, as_array, check_positive
 from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound,
                  _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
                  _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
@@ -67,6 +68,10 @@ class SafetyFilter:
     method: str = "auto"
     disturbance_bound: float = 0.0
     alpha1: float = 1.0
+    sample_time: float | None = None
+    sampled_bounds: "SampledDataBounds | None" = None
+    sample_margin: float = field(default=0.0, init=False, compare=False)
+    sampling_note: str = field(default="", init=False, compare=False)
     _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
@@ -79,7 +84,9 @@ class SafetyFilter:
         if any(kind != (False, 1, False) for kind in kinds):
             object.__setattr__(self, "_kinds", kinds)
         _check_relative_degrees(self, kinds)
-        if (self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
+        if self.sample_time is not None:
+            _configure_sampling(self, kinds)           # may clip alpha or set sample_margin
+        if (not self.sample_margin and self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
                 and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
             # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
             quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
@@ -129,6 +136,8 @@ class SafetyFilter:
         if self.disturbance_bound:
             # robust CBF for x' = f + g u + d, ||d|| <= d_bar: worst case dh/dx . d = -||dh/dx|| d_bar
             b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
+        if self.sample_margin:                         # sampled-data margin (SampledDataBounds)
+            b = b + self.sample_margin
         return A, b, h
 
     def _general_rows(self, x: np.ndarray):
@@ -155,6 +164,8 @@ class SafetyFilter:
         A, b = cbf_rows(Lf, Lg, self.alpha(z))
         if self.disturbance_bound:                     # relative degree 1 only (checked when built)
             b = b + np.linalg.norm(grads, axis=1) * self.disturbance_bound
+        if self.sample_margin:                         # sampled-data margin (relative degree 1 only)
+            b = b + self.sample_margin
         return A, b, h
 
     def _float_rows(self, x: np.ndarray, xl: list):
@@ -683,7 +694,8 @@ def _lin_comb(coef, arrays) -> np.ndarray:
 def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
                        position_jacobian=None, u_min=None, u_max=None,
                        method: str = "auto", disturbance_bound: float = 0.0,
-                       alpha1: float = 1.0) -> SafetyFilter:
+                       alpha1: float = 1.0, sample_time: float | None = None,
+                       sampled_bounds: "SampledDataBounds | None" = None) -> SafetyFilter:
     """Factory for a CBF-QP filter (Robotarium-style) over barriers of relative degree 1 or 2.
 
     Parameters
@@ -703,6 +715,26 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
         Bound ``d_bar`` on an additive disturbance ``x' = f + g u + d``, ``||d|| <= d_bar``;
         each row is tightened by ``||dh/dx|| d_bar`` (a robust CBF; relative degree 1 only).
         0 gives the nominal filter.
+    sample_time : float > 0 or None
+        The period ``dt`` (s) of the zero-order-hold loop the filter runs in (``u`` computed at
+        ``t_k`` and held on ``[t_k, t_k + dt)``). Given, the filter guarantees ``h >= 0`` at every
+        instant of that loop, not only at the samples (see :func:`_configure_sampling`):
+
+        * driftless system with constant ``g`` (the single integrator ``p' = u``) and convex
+          barriers (disks, ellipses, barriers with ``convex = True``): the class-K function is
+          clipped to ``min(alpha(h), h / dt)`` (a gain ``alpha > 1/dt`` becomes ``1/dt``, with
+          a :class:`~cbfkit.errors.CbfkitWarning` and :attr:`SafetyFilter.sampling_note`), since
+          ``h(x_k + s g u) >= h_k + s dh/dx g u >= (1 - alpha s) h_k >= 0`` on the period;
+        * otherwise, with ``sampled_bounds`` (:class:`SampledDataBounds`), every row is tightened
+          by the margin :meth:`SampledDataBounds.margin` that bounds how much the CBF condition can
+          change over one period;
+        * otherwise a :class:`~cbfkit.errors.CbfkitError` naming what is needed: the library
+          never falls back to the continuous-time rows.
+
+        ``None`` (the default): the continuous-time rows, exactly as without the argument.
+    sampled_bounds : :class:`SampledDataBounds` or None
+        Bounds over the set the closed loop can reach in one period; used only with
+        ``sample_time`` when the convexity theorem does not apply.
 
     Examples
     --------
@@ -723,4 +755,138 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
     return SafetyFilter(system, barriers, alpha, position, position_jacobian,         # checked there
-                        u_min, u_max, method, disturbance_bound, alpha1)
+                        u_min, u_max, method, disturbance_bound, alpha1, sample_time, sampled_bounds)
+
+
+@dataclass(frozen=True)
+class SampledDataBounds:
+    """Bounds for the sampled-data margin of :func:`make_safety_filter` (``sample_time``), over the
+    set ``R`` of states the zero-order-hold loop can reach within one period of a safe sample.
+
+    With ``u`` held on ``[t_k, t_k + dt]`` and ``c(x) = L_f h(x) + L_g h(x) u + a h(x)`` (``a`` the
+    linear gain), ``|c(x(t)) - c(x_k)| <= L_c ||x(t) - x_k|| <= L_c V dt`` with
+    ``L_c = K V + G (L_f + L_g u_bar) + a G``. Enforcing ``c(x_k) >= L_c V dt`` at the samples
+    therefore gives ``h' >= -a h`` at every instant, hence ``h >= 0`` between samples (Breeden,
+    Garg and Panagou, L-CSS 2021, Thm. 2, in this Lipschitz form).
+
+    Attributes
+    ----------
+    speed : ``V >= sup ||f(x) + g(x) u||`` over ``R`` and the admissible inputs (state units/s)
+    grad : ``G >= sup ||dh/dx||`` over ``R``, every barrier
+    curvature : ``K >= sup ||d^2h/dx^2||`` (spectral norm) over ``R``, every barrier
+    f_lipschitz : ``L_f``, a Lipschitz constant of ``f`` on ``R`` (1/s)
+    g_lipschitz : ``L_g``, a Lipschitz constant of ``g`` on ``R`` (needs input bounds)
+    """
+
+    speed: float
+    grad: float
+    curvature: float
+    f_lipschitz: float = 0.0
+    g_lipschitz: float = 0.0
+
+    def __post_init__(self):
+        for name in ("speed", "grad", "curvature", "f_lipschitz", "g_lipschitz"):
+            object.__setattr__(self, name, check_positive(f"sampled_bounds.{name}", getattr(self, name),
+                                                          allow_zero=True))
+
+    def margin(self, dt: float, gain: float, u_bar: float = 0.0) -> float:
+        """``L_c V dt`` (the units of ``h``/s): the tightening of each CBF row."""
+        lc = self.curvature * self.speed + self.grad * (self.f_lipschitz + self.g_lipschitz * u_bar) \
+            + gain * self.grad
+        return lc * self.speed * dt
+
+
+@dataclass(frozen=True)
+class _SampledAlpha:
+    """``min(alpha(h), h / dt)`` where ``h >= 0`` (``alpha(h)`` elsewhere): a class-K function
+    for the sampled-data filter of a driftless system with convex barriers."""
+
+    alpha: Callable
+    dt: float
+
+    def __call__(self, h) -> np.ndarray:
+        h = np.asarray(h, dtype=float)
+        a = np.asarray(self.alpha(h), dtype=float)
+        clip = (h >= 0) & (a > h / self.dt)
+        if np.any(clip) and not getattr(self, "_warned", False):
+            object.__setattr__(self, "_warned", True)
+            warnings.warn(f"sample_time: alpha(h) > h/dt at h = {h[clip].ravel()[0]:.3g}; the filter uses "
+                          f"h/dt there (dt = {self.dt:g} s)", CbfkitWarning, stacklevel=3)
+        return np.where(clip, h / self.dt, a)
+
+
+def _convex(bar) -> bool:
+    """A barrier known convex in its argument: a quadratic one (``E`` is positive definite) or one
+    that declares ``convex = True``."""
+    from .barriers import QuadraticBarrier
+
+    return isinstance(bar, QuadraticBarrier) or getattr(bar, "convex", False) is True
+
+
+def _configure_sampling(filt, kinds) -> None:
+    """The sampled-data guarantee of a filter built with ``sample_time`` (called when it is built).
+
+    1. Driftless with constant ``g`` (``system.linear = (0, G)``), no disturbance bound, every
+       barrier convex, relative degree 1, on the state or the default (linear) position: on the
+       period ``x(t_k + s) = x_k + s G u``, and convexity gives
+       ``h(x_k + s G u) >= h_k + s dh/dx(x_k) G u >= (1 - a s) h_k`` for a row
+       ``dh/dx G u >= -a h_k``, which is ``>= 0`` for all ``s <= dt`` iff ``a dt <= 1``. The gain
+       is clipped to ``1/dt`` (a linear alpha) or alpha to ``min(alpha(h), h/dt)``.
+    2. Else, with ``sampled_bounds``: each row tightened by :meth:`SampledDataBounds.margin`
+       (relative degree 1, a linear alpha).
+    3. Else a :class:`CbfkitError` naming what is needed.
+    """
+    from .qp import LinearAlpha
+
+    dt = check_positive("sample_time", filt.sample_time)
+    object.__setattr__(filt, "sample_time", dt)
+    lin = _linear_form(filt.system)
+    name = getattr(filt.system, "name", "this system")
+    driftless = lin is not None and not np.any(lin[0])
+    on_linear = all(st or filt.position is _planar_position for st, _, _ in kinds)
+    rd1 = all(rd == 1 for _, rd, _ in kinds)
+    convex = [_convex(bar) for bar in filt.barriers]
+    if driftless and not filt.disturbance_bound and on_linear and rd1 and all(convex):
+        a = filt.alpha
+        if isinstance(a, LinearAlpha):
+            if a.gain * dt > 1.0:
+                note = (f"alpha*dt = {a.gain * dt:.3g} > 1: the sampled-data filter uses alpha = 1/dt = "
+                        f"{1.0 / dt:.4g} 1/s (safe between samples needs alpha*dt <= 1)")
+                object.__setattr__(filt, "alpha", LinearAlpha(1.0 / dt))
+                object.__setattr__(filt, "sampling_note", note)
+                warnings.warn(note, CbfkitWarning, stacklevel=4)
+        elif not isinstance(a, _SampledAlpha):
+            object.__setattr__(filt, "alpha", _SampledAlpha(a, dt))
+            object.__setattr__(filt, "sampling_note", "alpha(h) is clipped to h/dt where it exceeds it")
+        return
+    sb = filt.sampled_bounds
+    why = ("the system has a drift or a state-dependent g" if not driftless else
+           "a disturbance bound is set" if filt.disturbance_bound else
+           "a barrier is on a non-default position output" if not on_linear else
+           "a barrier has relative degree 2" if not rd1 else
+           f"barriers[{convex.index(False)}] is not known convex (declare convex = True if it is)")
+    if sb is None:
+        raise CbfkitError(
+            f"sample_time on {name}: the library cannot bound the change of the CBF condition between samples "
+            f"({why}); give sampled_bounds=SampledDataBounds(speed, grad, curvature, f_lipschitz, g_lipschitz), "
+            f"bounds over the states reachable in one period")
+    if not isinstance(sb, SampledDataBounds):
+        raise CbfkitError(f"sampled_bounds must be a cbfkit.filters.SampledDataBounds, got {sb!r}")
+    if not rd1:
+        j = next(j for j, (_, rd, _) in enumerate(kinds) if rd != 1)
+        raise CbfkitError(f"sample_time with sampled_bounds needs barriers of relative degree 1; barriers[{j}] "
+                          f"has relative degree 2 (the inter-sample change of its HOCBF row is not bounded here)")
+    if filt.disturbance_bound:
+        raise CbfkitError("sample_time with sampled_bounds needs disturbance_bound = 0 (the margin assumes the "
+                          f"nominal flow), got {filt.disturbance_bound!r}")
+    if not isinstance(filt.alpha, LinearAlpha):
+        raise CbfkitError("sample_time with sampled_bounds needs a linear alpha (a gain, 1/s): the margin uses "
+                          f"its Lipschitz constant; got {filt.alpha!r}")
+    u_bar = 0.0
+    if sb.g_lipschitz:
+        if filt.u_min is None or filt.u_max is None:
+            raise CbfkitError("sample_time with sampled_bounds.g_lipschitz > 0 needs input bounds u_min and u_max "
+                              "(the margin uses the largest input norm)")
+        u_bar = float(np.linalg.norm(np.maximum(np.abs(filt.u_min), np.abs(filt.u_max))))
+    object.__setattr__(filt, "sample_margin", sb.margin(dt, filt.alpha.gain, u_bar))
+    object.__setattr__(filt, "sampling_note", f"sampled-data margin {filt.sample_margin:.3g} on every row")

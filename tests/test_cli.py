@@ -133,7 +133,7 @@ def test_certify_json_keys_and_bad_arguments(capsys):
     rc = cli.main(["certify", "single-integrator", "--scenarios", "3", "--seed", "5", "--jobs", "1", "--json"])
     assert rc == 0
     r = json.loads(capsys.readouterr().out)
-    assert set(r) == {"controller", "scenarios", "violations", "violations_outside_limits", "raised", "nan",
+    assert set(r) == {"controller", "scenarios", "violations", "raised", "nan",
                       "solver_failures", "worst_h", "failing_seeds", "bound"}
     assert r["scenarios"] == 3 and r["controller"] == "single-integrator"
     assert {"beta", "epsilon"} <= set(r["bound"])

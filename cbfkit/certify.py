@@ -219,12 +219,19 @@ def _single_integrator(seed: int) -> Outcome:
 def single_integrator_cost(seed: int) -> dict:
     """Scene ``seed`` run with the sampled-data filter and with the continuous-time ("unguarded")
     filter: ``alpha_dt``, and per filter (``sampled``, ``plain``) whether it reached the goal
-    (within 2 cm), the time it took (s, nan if not reached) and its worst h between samples."""
+    (within 2 cm), the time it took (s, nan if not reached), its worst h between samples and how the
+    run ended (``end``: ``"goal"``, ``"goal inside a disk"``, ``"stalled"`` (1 s without motion)
+    or ``"horizon"``)."""
     sc = single_integrator_scene(seed)
+    g = np.array(sc.goal)
+    inside = any(math.hypot(g[0] - cx, g[1] - cy) < r for cx, cy, r in sc.obstacles)
     out = {"seed": int(seed), "alpha_dt": sc.alpha * sc.dt}
     for key, sampled in (("sampled", True), ("plain", False)):
         res, h, reached = single_integrator_run(sc, sampled)
-        out[key] = {"reached": reached, "time": float(res.t[-1]) if reached else math.nan, "worst_h": h}
+        end = ("goal" if reached else "goal inside a disk" if inside else
+               "stalled" if res.t[-1] < sc.t_final - 0.5 * sc.dt else "horizon")
+        out[key] = {"reached": reached, "time": float(res.t[-1]) if reached else math.nan, "worst_h": h,
+                    "end": end}
     return out
 
 
@@ -256,6 +263,8 @@ def cost_of_guarantee(rows: list[dict], alpha_dt=(0.0, math.inf)) -> dict:
             "median_time_plain": float(np.median(tp)) if both else nan,
             "median_time_ratio": float(np.median(ts / tp)) if both else nan,
             "max_time_ratio": float(np.max(ts / tp)) if both else nan,
+            "sampled_ends": {e: sum(r["sampled"]["end"] == e for r in rows)
+                             for e in ("goal", "goal inside a disk", "stalled", "horizon")},
             "violations": sum(not r["sampled"]["worst_h"] >= -TOL for r in rows),
             "plain_violations": sum(not r["plain"]["worst_h"] >= -TOL for r in rows)}
 

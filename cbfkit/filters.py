@@ -724,7 +724,8 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
           barriers (disks, ellipses, barriers with ``convex = True``): the class-K function is
           clipped to ``min(alpha(h), h / dt)`` (a gain ``alpha > 1/dt`` becomes ``1/dt``, with
           a :class:`~cbfkit.errors.CbfkitWarning` and :attr:`SafetyFilter.sampling_note`), since
-          ``h(x_k + s g u) >= h_k + s dh/dx g u >= (1 - alpha s) h_k >= 0`` on the period;
+          ``h(x_k + s g u) >= h_k + s dh/dx g u >= (1 - alpha s) h_k >= 0`` on the period; the
+          filter's ``alpha`` attribute is the clipped function;
         * otherwise, with ``sampled_bounds`` (:class:`SampledDataBounds`), every row is tightened
           by the margin :meth:`SampledDataBounds.margin` that bounds how much the CBF condition can
           change over one period;

@@ -197,3 +197,21 @@ def test_margin_filter_keeps_a_drifting_plant_safe_between_samples():
         worst = min(worst, float(np.min(np.sum((path - c) ** 2, axis=1) - 1.0)))
         x = path[-1]
     assert worst >= 0.0
+
+
+def test_sampled_filter_clips_a_nonlinear_alpha_to_h_over_dt():
+    """alpha(h) = 40 h |h| exceeds h/dt for h > 1/(40 dt): there the row uses h/dt (one warning)."""
+    import warnings
+    from cbfkit.errors import CbfkitWarning
+    dt, sysm, bar = 0.1, single_integrator(2), disk((0.0, 0.0), 1.0)
+    f = make_safety_filter(sysm, [bar], lambda h: 40.0 * h * np.abs(h), sample_time=dt)
+    assert "h/dt" in f.sampling_note
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        for D in (1.1, 1.3, 2.0):                   # h = 0.21 (alpha kept), 0.69 and 3 (clipped: h > 0.25)
+            x = np.array([D, 0.0])
+            u = f(x, np.array([-100.0, 0.0]))[0].u
+            hk = D * D - 1.0
+            assert 2 * D * -u[0] == pytest.approx(min(40.0 * hk * hk, hk / dt))   # the active row
+            assert _segment_min(x, u, dt, (0.0, 0.0), 1.0) >= 0.0
+    assert sum(issubclass(x.category, CbfkitWarning) for x in w) == 1

@@ -24,20 +24,22 @@ parse:
 bibtex_bibfiles:
   - book/references.bib
 
-# The book's repository: the ONE place a fork changes (README, "Forks"). The launch buttons
-# (Binder, Colab) and the Colab install cell of every notebook are built from url + branch;
-# after a change run `make colab-cells` (scripts/add_colab_cell.py) and commit the notebooks.
+# The book's repository: the ONE place a fork (or the published book) names it (README,
+# "Online"). Empty = none: the build then has no launch buttons (Binder, Colab), no repository
+# button and no Colab install cells, and says so. To enable them, set url to the public GitHub
+# repository (https://github.com/OWNER/REPO) and run `make colab-cells` (scripts/add_colab_cell.py)
+# and commit the notebooks; scripts/stage_book.py turns the buttons on from url.
 repository:
-  url: https://github.com/cbfkit/cbfkit-book
+  url: ""
   branch: main
 
 launch_buttons:
   notebook_interface: jupyterlab   # Binder opens lab/tree/notebooks/NN.ipynb (jupyterlab is pinned)
-  binderhub_url: https://mybinder.org
-  colab_url: https://colab.research.google.com
+  binderhub_url: ""                # set from repository.url by scripts/stage_book.py
+  colab_url: ""
 
 html:
-  use_repository_button: true
+  use_repository_button: false     # set from repository.url by scripts/stage_book.py
   use_issues_button: false
   home_page_in_navbar: true
 

@@ -8,7 +8,9 @@ tagged ``colab-setup`` (tests/test_notebooks.py exempts it from the stored-outpu
 ``remove-cell`` (the book does not show it).
 
 The repository URL and branch are read from ``_config.yml`` (``repository: url, branch``),
-the one place a fork changes them; re-run this script afterwards. Idempotent: the cell is
+the one place a fork changes them; re-run this script afterwards. With no repository named
+(``url: ""``, the default) there is nothing for Colab to install from: the script removes the
+cell from every notebook instead. Idempotent: the cell is
 inserted before the first code cell if missing, its source is rewritten if it differs, and
 no other cell, output or metadata is touched. A notebook that needs no change is not
 rewritten.
@@ -37,10 +39,13 @@ def repository(config: Path = ROOT / "_config.yml") -> tuple[str, str]:
         raise SystemExit(f"{config}: no 'repository:' block")
     fields = dict(re.findall(r"^[ \t]+(\w+):[ \t]*(\S+)", block.group(1), re.M))
     url = fields.get("url", "").strip("\"'").rstrip("/")
+    branch = fields.get("branch", "main").strip("\"'")
+    if not url:
+        return "", branch                  # no repository named: no Colab cells
     m = re.fullmatch(r"https://github\.com/([\w.-]+)/([\w.-]+?)(\.git)?", url)
     if m is None:
         raise SystemExit(f"{config}: repository.url must be https://github.com/OWNER/REPO, got {url!r}")
-    return f"https://github.com/{m.group(1)}/{m.group(2)}", fields.get("branch", "main").strip("\"'")
+    return f"https://github.com/{m.group(1)}/{m.group(2)}", branch
 
 
 def cell_source(url: str, branch: str) -> str:
@@ -59,13 +64,18 @@ def _is_setup(cell: dict) -> bool:
     return TAG in cell.get("metadata", {}).get("tags", [])
 
 
-def update(nb: dict, source: str) -> bool:
-    """Put the install cell with ``source`` into notebook ``nb`` (in place); True if it changed."""
-    lines = source.splitlines(True)
+def update(nb: dict, source: str | None) -> bool:
+    """Put the install cell with ``source`` into notebook ``nb`` (in place), or remove it when
+    ``source`` is None (no repository named); True if it changed."""
     cells = nb["cells"]
     found = [i for i, c in enumerate(cells) if _is_setup(c)]
     if len(found) > 1:
         raise SystemExit(f"more than one cell tagged {TAG!r}: {found}")
+    if source is None:
+        for i in reversed(found):
+            del cells[i]
+        return bool(found)
+    lines = source.splitlines(True)
     if found:
         cell = cells[found[0]]
         changed = False
@@ -87,7 +97,7 @@ def update(nb: dict, source: str) -> bool:
     return True
 
 
-def process(path: Path, source: str, check: bool = False) -> bool:
+def process(path: Path, source: str | None, check: bool = False) -> bool:
     """Update one notebook file; True if it changed (or, with ``check``, would change)."""
     nb = json.loads(path.read_text(encoding="utf-8"))
     if not update(nb, source):
@@ -104,10 +114,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     paths = args.notebooks or sorted((ROOT / "notebooks").glob("*.ipynb"))
     url, branch = repository()
-    source = cell_source(url, branch)
+    source = cell_source(url, branch) if url else None
     changed = [p for p in paths if process(p, source, check=args.check)]
     verb = "would change" if args.check else "updated"
-    print(f"{url} @ {branch}: {verb} {len(changed)} of {len(paths)} notebooks"
+    where = f"{url} @ {branch}" if url else "no repository named in _config.yml (Colab cells removed)"
+    print(f"{where}: {verb} {len(changed)} of {len(paths)} notebooks"
           + ("".join(f"\n  {p.name}" for p in changed)))
     return 1 if (args.check and changed) else 0
 

@@ -8,11 +8,19 @@ repository's top-level sources (``_config.yml``, ``_toc.yml``, ``book/``, ...; n
 writes ``OUT/_config.yml`` from ``--config`` (default ``_config.yml``) with
 ``execute.execute_notebooks: off``, so that Jupyter Book renders those outputs as they are.
 
+The online path is built from ``repository.url`` alone (:func:`repository_settings`): with a
+repository named, the Binder and Colab launch buttons and the repository button are turned
+on; with none (``url: ""``, the default), they are off, the Colab install cells are dropped
+from the staged notebooks, and the script prints how to enable them. The built site then
+links no repository that the configuration does not name (checked on the built HTML by
+``scripts/check_site.py``).
+
     .venv/bin/python scripts/stage_book.py OUT [--config CONFIG] [--executed DIR]
 """
 from __future__ import annotations
 
 import argparse
+import json
 import shutil
 import sys
 from pathlib import Path
@@ -21,6 +29,33 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SKIP = {"_build", "notebooks"}
+BINDER = "https://mybinder.org"
+COLAB = "https://colab.research.google.com"
+ENABLE = ("no repository named in _config.yml: no launch buttons, repository button or Colab "
+          "cells; to enable them set repository.url (https://github.com/OWNER/REPO) and run make colab-cells")
+
+
+def configured_repository(cfg: dict) -> str:
+    """The repository URL the configuration names (``repository.url``), ``""`` for none."""
+    return str((cfg.get("repository") or {}).get("url") or "").strip().rstrip("/")
+
+
+def repository_settings(cfg: dict) -> dict:
+    """``cfg`` with the launch buttons and the repository button on exactly when it names a
+    repository (any other launch option, e.g. ``notebook_interface``, is kept)."""
+    url = configured_repository(cfg)
+    out = dict(cfg)
+    out["repository"] = {**(cfg.get("repository") or {}), "url": url}
+    out["launch_buttons"] = {**(cfg.get("launch_buttons") or {}),
+                             "binderhub_url": BINDER if url else "", "colab_url": COLAB if url else ""}
+    out["html"] = {**(cfg.get("html") or {}), "use_repository_button": bool(url)}
+    return out
+
+
+def without_colab_cells(nb: dict) -> dict:
+    """Notebook ``nb`` without its Colab install cell (tag ``colab-setup``)."""
+    cells = [c for c in nb["cells"] if "colab-setup" not in c.get("metadata", {}).get("tags", [])]
+    return {**nb, "cells": cells}
 
 
 def stage(out: Path, config: Path, executed: Path) -> list[str]:
@@ -45,9 +80,14 @@ def stage(out: Path, config: Path, executed: Path) -> list[str]:
             shutil.copy2(p, out / p.name)
     shutil.copytree(ROOT / "notebooks", out / "notebooks",
                     ignore=shutil.ignore_patterns("*.ipynb", "__pycache__", ".ipynb_checkpoints"))
+    cfg = repository_settings(yaml.safe_load(config.read_text()))
     for n in notebooks:
-        shutil.copy2(executed / n, out / "notebooks" / n)
-    cfg = yaml.safe_load(config.read_text())
+        if configured_repository(cfg):
+            shutil.copy2(executed / n, out / "notebooks" / n)
+        else:
+            nb = without_colab_cells(json.loads((executed / n).read_text(encoding="utf-8")))
+            (out / "notebooks" / n).write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n",
+                                               encoding="utf-8")
     cfg["execute"] = {**(cfg.get("execute") or {}), "execute_notebooks": "off"}
     (out / "_config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     return notebooks
@@ -65,6 +105,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"stage_book: {e}", file=sys.stderr)
         return 2
     print(f"staged {len(names)} executed notebooks in {args.out}")
+    if not configured_repository(yaml.safe_load(args.config.read_text())):
+        print(f"stage_book: {ENABLE}")
     return 0
 
 

@@ -3,7 +3,9 @@
 Reads ``_config.yml``, sets sphinx-exercise's ``hide_solutions`` (every ``{solution}``
 directive is dropped from the output), and removes the three ways the pages would hand out
 the notebooks, which contain the solutions: the copied sources (``html_copy_source``), the
-download button and the Binder/Colab launch buttons. The result goes to ``OUT`` (default
+download button, the Binder/Colab launch buttons and the repository (button, Colab cells:
+the repository holds every solution; ``repository.url`` is emptied, which
+scripts/stage_book.py reads as "no repository"). The result goes to ``OUT`` (default
 ``_build/student_config.yml``), so the student build cannot drift from the main
 configuration. Options:
 
@@ -49,6 +51,8 @@ def student_config(config: dict, execute: str | None = None, root: Path = ROOT) 
     out["sphinx"] = sphinx
     out["launch_buttons"] = {"binderhub_url": "", "colab_url": "", "jupyterhub_url": "",
                              "thebe": False}
+    out["repository"] = {**(config.get("repository") or {}), "url": ""}
+    out["html"] = {**(config.get("html") or {}), "use_repository_button": False}
     out["title"] = f"{config.get('title', '')} (student edition)".strip()
     if execute is not None:
         if execute not in MODES:

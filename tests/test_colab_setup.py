@@ -28,6 +28,8 @@ def test_repository_setting_is_read_from_the_config_and_a_fork_changes_it_there(
     src = acc.cell_source(url, branch)
     assert "git+https://github.com/someone/fork-of-book@dev" in src
     assert "https://raw.githubusercontent.com/someone/fork-of-book/dev/requirements.txt" in src
+    cfg.write_text('repository:\n  url: ""\n  branch: main\n')
+    assert acc.repository(cfg) == ("", "main")                          # none named: no cells
     cfg.write_text("repository:\n  url: https://gitlab.com/a/b\n")
     with pytest.raises(SystemExit, match="github.com/OWNER/REPO"):
         acc.repository(cfg)
@@ -48,6 +50,13 @@ def test_cell_is_inserted_before_the_first_code_cell_once_and_nothing_else_chang
     assert "git+https://github.com/o/fork@main" in "".join(nb["cells"][1]["source"])
 
 
+def test_with_no_repository_the_cell_is_removed_and_nothing_else_changes():
+    nb, before = _nb(), _nb()
+    assert acc.update(nb, acc.cell_source("https://github.com/o/r", "main")) is True
+    assert acc.update(nb, None) is True and nb == before
+    assert acc.update(nb, None) is False and nb == before
+
+
 def test_the_cell_does_nothing_and_prints_nothing_outside_colab(capsys):
     from IPython.core.inputtransformer2 import TransformerManager
     code = TransformerManager().transform_cell(acc.cell_source("https://github.com/o/r", "main"))
@@ -60,15 +69,21 @@ NOTEBOOKS = sorted((ROOT / "notebooks").glob("*.ipynb"))
 
 @pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
 def test_every_notebook_has_the_colab_cell_of_the_configured_repository(path):
+    """... and none when _config.yml names no repository (the default)."""
     nb = json.loads(path.read_text())
-    assert acc.update(copy.deepcopy(nb), acc.cell_source(*acc.repository())) is False, (
-        f"{path.name}: Colab cell missing or not built from _config.yml's repository; run make colab-cells")
+    url, branch = acc.repository()
+    source = acc.cell_source(url, branch) if url else None
+    assert acc.update(copy.deepcopy(nb), source) is False, (
+        f"{path.name}: Colab cell not as _config.yml's repository ({url or 'none'}) says; run make colab-cells")
     first_code = next(c for c in nb["cells"] if c["cell_type"] == "code")
-    assert "colab-setup" in first_code["metadata"]["tags"] and not first_code["outputs"]
+    if url:
+        assert "colab-setup" in first_code["metadata"]["tags"] and not first_code["outputs"]
 
 
 def test_the_repository_url_is_written_nowhere_else():
     url, _ = acc.repository()
+    if not url:
+        pytest.skip("_config.yml names no repository (the notebooks' test checks there are no Colab cells)")
     owner_repo = url.removeprefix("https://github.com/")
     hits = []
     for dirpath, dirnames, filenames in os.walk(ROOT):

@@ -71,14 +71,22 @@ book-student: $(STAMP)
 	$(BIN)/jupyter-book build _build/student_src --path-output _build/student -W --keep-going
 	mv _build/student/_build/html _build/student/html
 
-# The whole book as one PDF, _build/pdf/book.pdf, typeset by XeLaTeX from the stored notebook
-# outputs (nothing is re-executed; README, "The PDF"). LaTeX comes from the distribution's
-# packages: without it this stops at once with one line naming the Debian packages.
-.PHONY: pdf
+# The whole book as two PDFs, _build/pdf/book.pdf and _build/pdf/book-student.pdf (no solutions),
+# typeset by XeLaTeX from the stored notebook outputs (nothing is re-executed; README, "The PDF").
+# LaTeX comes from the distribution's packages: without it this stops at once with one line
+# naming the Debian packages (.ci/run installs them when it runs as root).
+.PHONY: pdf browser-check
 pdf:
 	@$(PYTHON) scripts/pdf_book.py --check-latex
 	@$(MAKE) --no-print-directory $(STAMP)
 	$(BIN)/python scripts/pdf_book.py
+
+# The built book in headless Chromium (Debian's chromium), offline, at 400 px: math typeset, no
+# external load, no page wider than the screen, every video plays, no unconfigured repository
+# linked (scripts/check_site.py); the student edition also without a solution on any page.
+browser-check: $(STAMP)
+	$(BIN)/python scripts/check_site.py _build/html
+	@if [ -f _build/student/html/index.html ]; then $(BIN)/python scripts/check_site.py _build/student/html --student; fi
 
 # JOBS pytest-xdist workers, one test file or notebook per worker at a time (--dist loadfile
 # keeps a notebook's cells in one kernel), in the order given: the notebooks (the longest work) first.

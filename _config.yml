@@ -57,6 +57,7 @@ sphinx:
     mathjax_offline_svg: book/_ext
     bibstyle_authoryear: book/_ext   # bibliography labels author-year, as cited
     api_summary: book/_ext           # book/api.md: docstring summary tables ({api-modules}, {api-members})
+    reader_layout: book/_ext         # verdict/paper columns first, unbreakable numbers, numbered chapter refs
   config:
     nb_execution_raise_on_error: true
     nb_render_markdown_format: myst   # markdown outputs (cbfkit.tables) are MyST: captioned {table}s

@@ -196,6 +196,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="joblib worker processes (default: all cores)")
     cer.add_argument("--json", action="store_true", help="one JSON object")
     claims.add_parser(sub)
+    from . import grading                      # python -m cbfkit grade EXERCISE FILE (issue 23)
+    grading.add_parser(sub)
     return parser
 
 
@@ -205,6 +207,9 @@ def _main(args) -> int:
     if args.command == "claims":
         from .papers import claims
         return claims.run(args)
+    if args.command == "grade":                # the autograder prints its own one-line errors
+        from . import grading
+        return grading.run(args)
     if args.command == "list":
         _emit("".join(f"{k:16s} {desc}\n" for k, (_, desc) in sorted(REGISTRY.items())))
         return 0

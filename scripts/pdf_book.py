@@ -1,4 +1,7 @@
-"""Build the whole book as one PDF, ``_build/pdf/book.pdf``, from the stored notebook outputs.
+"""Build the whole book as two PDFs, ``_build/pdf/book.pdf`` and ``_build/pdf/book-student.pdf``.
+
+The student edition is the same book without the solutions to the exercises (the student
+HTML build's configuration, ``scripts/student_config.py``: ``hide_solutions``, no repository).
 
 The notebooks are committed with their outputs (CI checks them with nbval), so the PDF is
 typeset from those outputs and no notebook is re-executed: the configuration is
@@ -7,7 +10,8 @@ code outputs and prose), written to ``_build/pdf_config.yml`` so the PDF build c
 from the main configuration. LaTeX comes from the distribution's packages; when a program
 is missing the script prints one line naming the Debian packages and exits with status 2.
 
-    .venv/bin/python scripts/pdf_book.py            # what `make pdf` runs
+    .venv/bin/python scripts/pdf_book.py            # what `make pdf` runs: both editions
+    .venv/bin/python scripts/pdf_book.py --edition student   # one of them
     python3 scripts/pdf_book.py --check-latex       # only the LaTeX check (any Python 3)
     .venv/bin/python scripts/pdf_book.py --config-only OUT
 """
@@ -21,7 +25,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from student_config import relocated  # noqa: E402  (scripts/ is not a package)
+from student_config import relocated, student_config  # noqa: E402  (scripts/ is not a package)
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT_DIR = ROOT / "_build" / "pdf"
@@ -109,10 +113,15 @@ def _tex_file_found(name: str) -> bool:
     return subprocess.run(["kpsewhich", name], capture_output=True, text=True).returncode == 0
 
 
-def write_config(path: Path) -> Path:
+EDITIONS = {"full": "book.pdf", "student": "book-student.pdf"}
+
+
+def write_config(path: Path, edition: str = "full") -> Path:
     import yaml     # here, so that --check-latex runs with any Python (make pdf, before .venv)
 
     config = yaml.safe_load((ROOT / "_config.yml").read_text())
+    if edition == "student":
+        config = student_config(config)
     toc = yaml.safe_load((ROOT / "_toc.yml").read_text())
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(pdf_config(config, toc), sort_keys=False))
@@ -130,11 +139,13 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--config-only", metavar="OUT", help="only write the configuration to OUT")
     ap.add_argument("--check-latex", action="store_true", help="only check that LaTeX is installed")
+    ap.add_argument("--edition", action="append", choices=list(EDITIONS),
+                    help="build only this edition (repeatable; default: both)")
     ap.add_argument("--jupyter-book", default=str(Path(sys.executable).with_name("jupyter-book")),
                     help="the jupyter-book program (default: next to this Python)")
     args = ap.parse_args(argv)
     if args.config_only:
-        print(write_config(Path(args.config_only)))
+        print(write_config(Path(args.config_only), (args.edition or ["full"])[0]))
         return 0
     missing = missing_latex()
     if missing:
@@ -143,23 +154,41 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     if args.check_latex:
         return 0
-    config = write_config(ROOT / "_build" / "pdf_config.yml")
-    shutil.rmtree(OUT_DIR, ignore_errors=True)
+    OUT_DIR.mkdir(parents=True, exist_ok=True)
+    for edition in args.edition or list(EDITIONS):
+        status = build(edition, args.jupyter_book)
+        if status:
+            return status
+    return 0
+
+
+def build(edition: str, jupyter_book: str) -> int:
+    """Typeset one edition to ``_build/pdf/<EDITIONS[edition]>``; the exit status."""
+    config = write_config(ROOT / "_build" / f"pdf_config_{edition}.yml", edition)
+    work = OUT_DIR / edition
+    shutil.rmtree(work, ignore_errors=True)
     start = time.perf_counter()
-    cmd = [args.jupyter_book, "build", str(ROOT), "--config", str(config),
-           "--path-output", str(OUT_DIR), "--builder", "pdflatex"]
+    cmd = [jupyter_book, "build", str(ROOT), "--config", str(config),
+           "--path-output", str(work), "--builder", "pdflatex"]
     done = subprocess.run(cmd, cwd=ROOT)
     target = pdf_target()
-    pdf = OUT_DIR / "_build" / "latex" / Path(target).with_suffix(".pdf")
+    pdf = work / "_build" / "latex" / Path(target).with_suffix(".pdf")
     if done.returncode != 0 or not pdf.is_file():
-        print(f"make pdf: the LaTeX build failed (status {done.returncode}); "
+        print(f"make pdf: the LaTeX build of the {edition} edition failed (status {done.returncode}); "
               f"see {pdf.with_suffix('.log')}", file=sys.stderr)
         return 1
-    book = OUT_DIR / "book.pdf"
+    book = OUT_DIR / EDITIONS[edition]
     shutil.copyfile(pdf, book)
-    print(f"wrote {book.relative_to(ROOT)} ({book.stat().st_size / 1e6:.1f} MB) "
-          f"in {time.perf_counter() - start:.0f} s")
+    print(f"wrote {book.relative_to(ROOT)} ({book.stat().st_size / 1e6:.1f} MB, "
+          f"{_pages(pdf.with_suffix('.log'))} pages) in {time.perf_counter() - start:.0f} s")
     return 0
+
+
+def _pages(log: Path) -> str:
+    """The page count XeLaTeX wrote to ``log`` ("Output written on X.pdf (224 pages, ...)"), or '?'."""
+    import re
+    found = re.findall(r"Output written on .*?\((\d+) pages?", log.read_text(errors="replace")) if log.is_file() else []
+    return found[-1] if found else "?"
 
 
 if __name__ == "__main__":

@@ -34,3 +34,50 @@ def test_extension_selects_the_packaged_svg_component():
     pkg = Path(importlib.util.find_spec("sphinx-mathjax-offline").origin).parent
     assert (pkg / "static" / "mathjax" / app.config.mathjax_path.split("/", 1)[1]).is_file()
     assert (pkg / "static" / "mathjax" / "output" / "svg" / "fonts" / "tex.js").is_file()
+
+
+# ---- the online path: only the configured repository is linked (issue 23) ----
+sys.path.insert(0, str(ROOT / "scripts"))
+import check_site  # noqa: E402
+import stage_book  # noqa: E402
+from student_config import student_config  # noqa: E402
+
+
+def test_launch_and_repository_buttons_exist_exactly_when_a_repository_is_named():
+    none = stage_book.repository_settings({"repository": {"url": ""}, "launch_buttons": {"notebook_interface": "jupyterlab"}})
+    assert none["launch_buttons"] == {"notebook_interface": "jupyterlab", "binderhub_url": "", "colab_url": ""}
+    assert none["html"]["use_repository_button"] is False
+    named = stage_book.repository_settings({"repository": {"url": "https://github.com/o/r/"}})
+    assert named["launch_buttons"]["binderhub_url"] and named["launch_buttons"]["colab_url"]
+    assert named["html"]["use_repository_button"] is True and named["repository"]["url"] == "https://github.com/o/r"
+    # the student edition never names one, whatever _config.yml says
+    student = student_config({"repository": {"url": "https://github.com/o/r"}, "html": {"use_repository_button": True}})
+    assert stage_book.repository_settings(student)["html"]["use_repository_button"] is False
+    assert not stage_book.repository_settings(student)["launch_buttons"]["colab_url"]
+
+
+def test_the_default_configuration_names_no_repository():
+    import yaml
+    cfg = yaml.safe_load((ROOT / "_config.yml").read_text())
+    assert stage_book.configured_repository(cfg) == ""
+    assert cfg["html"]["use_repository_button"] is False
+    assert not cfg["launch_buttons"]["binderhub_url"] and not cfg["launch_buttons"]["colab_url"]
+
+
+def test_the_staged_notebooks_lose_their_colab_cells_when_no_repository_is_named():
+    nb = {"cells": [{"cell_type": "code", "metadata": {"tags": ["colab-setup", "remove-cell"]}, "source": "x"},
+                    {"cell_type": "code", "metadata": {}, "source": "y"}]}
+    assert [c["source"] for c in stage_book.without_colab_cells(nb)["cells"]] == ["y"]
+
+
+def test_the_link_check_fails_on_a_repository_the_configuration_does_not_name(tmp_path):
+    (tmp_path / "a.html").write_text('<a href="https://github.com/lihanlian/simple-mpc-cbf">code</a>'
+                                     '<a href="https://github.com/cbfkit/cbfkit-book">repo</a>')
+    (tmp_path / "b.html").write_text('<a href="https://colab.research.google.com/github/o/r/blob/main/x.ipynb">')
+    allowed = {"lihanlian/simple-mpc-cbf"}
+    bad = check_site.repository_links(tmp_path, allowed, configured="")
+    assert bad == ["a.html: https://github.com/cbfkit/cbfkit-book",
+                   "b.html: https://colab.research.google.com/github/o/r/blob/main/x.ipynb"]
+    url, allowed = check_site.allowed_repositories(ROOT / "_config.yml", ROOT / "book" / "references.bib")
+    assert url == "" and allowed == {"lihanlian/simple-mpc-cbf"}      # the papers' public code only
+    assert check_site.repository_links(tmp_path, allowed | {"cbfkit/cbfkit-book", "o/r"}, "https://github.com/o/r") == []

@@ -83,3 +83,19 @@ def test_column_weights_keep_words_whole_and_fill_a_line():
 def test_pdf_numbers_exercises_like_the_html_book():
     from pdf_extension import HTML_SECNUM_DEPTH
     assert CONFIG["sphinx"]["config"].get("numfig_secnum_depth", 1) == HTML_SECNUM_DEPTH
+
+
+def test_the_student_pdf_is_built_without_solutions_and_the_full_one_with_them(tmp_path):
+    full = yaml.safe_load(pdf_book.write_config(tmp_path / "full.yml", "full").read_text())
+    student = yaml.safe_load(pdf_book.write_config(tmp_path / "student.yml", "student").read_text())
+    assert "hide_solutions" not in full["sphinx"]["config"]
+    assert student["sphinx"]["config"]["hide_solutions"] is True
+    assert student["execute"]["execute_notebooks"] == "off" and student["latex"]["latex_engine"] == "xelatex"
+    assert set(pdf_book.EDITIONS.values()) == {"book.pdf", "book-student.pdf"}
+
+
+def test_page_count_is_read_from_the_latex_log(tmp_path):
+    log = tmp_path / "x.log"
+    log.write_text("...\nOutput written on cbfkit-book.pdf (224 pages).\n")
+    assert pdf_book._pages(log) == "224"
+    assert pdf_book._pages(tmp_path / "missing.log") == "?"

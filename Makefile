@@ -67,7 +67,7 @@ book-student: $(STAMP)
 	@$(MAKE) --no-print-directory -j$(JOBS) executed
 	rm -rf _build/student _build/student_config.yml
 	$(BIN)/python scripts/student_config.py _build/student_config.yml --execute off
-	$(BIN)/python scripts/stage_book.py _build/student_src --config _build/student_config.yml
+	$(BIN)/python scripts/stage_book.py _build/student_src --config _build/student_config.yml --student
 	$(BIN)/jupyter-book build _build/student_src --path-output _build/student -W --keep-going
 	mv _build/student/_build/html _build/student/html
 

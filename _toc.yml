@@ -33,6 +33,7 @@ parts:
       - file: book/claims
       - file: book/errata
       - file: book/reproducibility
+      - file: notebooks/appendix_solver_check
       - file: notebooks/own_robot
       - file: book/api
       - file: book/bibliography

@@ -251,11 +251,18 @@ async def check_pages(chromium: str, base: str, pages: list[str], width: int) ->
         await browser.call("Emulation.setDeviceMetricsOverride",
                            {"width": width, "height": 860, "deviceScaleFactor": 1, "mobile": True})
         for page in pages:
+            t0 = time.perf_counter()
             browser.events.clear()
-            await browser.call("Page.navigate", {"url": f"{base}/{page}"})
-            await browser.wait_event("Page.loadEventFired")
-            res = await browser.call("Runtime.evaluate", {"expression": PROBE.replace("__WIDTH__", str(width)), "awaitPromise": True,
-                                                          "returnByValue": True}, timeout=120)
+            try:
+                await browser.call("Page.navigate", {"url": f"{base}/{page}"})
+                await browser.wait_event("Page.loadEventFired", timeout=60)
+                res = await browser.call("Runtime.evaluate", {"expression": PROBE.replace("__WIDTH__", str(width)),
+                                                              "awaitPromise": True, "returnByValue": True},
+                                         timeout=90)
+            except (asyncio.TimeoutError, RuntimeError) as e:
+                results[page] = {"probe_error": f"timed out or failed: {e!r}"}
+                continue
+            print(f"  {page}: {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
             if "exceptionDetails" in res:
                 results[page] = {"probe_error": str(res["exceptionDetails"])[:300]}
                 continue

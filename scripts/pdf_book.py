@@ -155,32 +155,39 @@ def main(argv: list[str] | None = None) -> int:
     if args.check_latex:
         return 0
     OUT_DIR.mkdir(parents=True, exist_ok=True)
-    for edition in args.edition or list(EDITIONS):
-        status = build(edition, args.jupyter_book)
-        if status:
-            return status
-    return 0
+    # the editions are independent builds (own output folders): run them side by side, one
+    # XeLaTeX each on the two cores, each logging to _build/pdf/<edition>.log
+    running = [start(edition, args.jupyter_book) for edition in args.edition or list(EDITIONS)]
+    return max(finish(*job) for job in running)
 
 
-def build(edition: str, jupyter_book: str) -> int:
-    """Typeset one edition to ``_build/pdf/<EDITIONS[edition]>``; the exit status."""
+def start(edition: str, jupyter_book: str) -> tuple:
+    """Start typesetting one edition into ``_build/pdf/<edition>/``."""
     config = write_config(ROOT / "_build" / f"pdf_config_{edition}.yml", edition)
     work = OUT_DIR / edition
     shutil.rmtree(work, ignore_errors=True)
-    start = time.perf_counter()
     cmd = [jupyter_book, "build", str(ROOT), "--config", str(config),
            "--path-output", str(work), "--builder", "pdflatex"]
-    done = subprocess.run(cmd, cwd=ROOT)
-    target = pdf_target()
-    pdf = work / "_build" / "latex" / Path(target).with_suffix(".pdf")
-    if done.returncode != 0 or not pdf.is_file():
-        print(f"make pdf: the LaTeX build of the {edition} edition failed (status {done.returncode}); "
-              f"see {pdf.with_suffix('.log')}", file=sys.stderr)
+    log = (OUT_DIR / f"{edition}.log").open("w")
+    return edition, subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT), log, time.perf_counter()
+
+
+def finish(edition: str, proc: subprocess.Popen, log, started: float) -> int:
+    """Wait for one edition; copy its PDF to ``_build/pdf/<EDITIONS[edition]>``; the exit status."""
+    status = proc.wait()
+    log.close()
+    pdf = OUT_DIR / edition / "_build" / "latex" / Path(pdf_target()).with_suffix(".pdf")
+    if status != 0 or not pdf.is_file():
+        tail = (OUT_DIR / f"{edition}.log").read_text(errors="replace").splitlines()[-15:]
+        print("\n".join(tail), file=sys.stderr)
+        print(f"make pdf: the LaTeX build of the {edition} edition failed (status {status}); "
+              f"see {(OUT_DIR / f'{edition}.log').relative_to(ROOT)} and {pdf.with_suffix('.log')}",
+              file=sys.stderr)
         return 1
     book = OUT_DIR / EDITIONS[edition]
     shutil.copyfile(pdf, book)
     print(f"wrote {book.relative_to(ROOT)} ({book.stat().st_size / 1e6:.1f} MB, "
-          f"{_pages(pdf.with_suffix('.log'))} pages) in {time.perf_counter() - start:.0f} s")
+          f"{_pages(pdf.with_suffix('.log'))} pages) in {time.perf_counter() - started:.0f} s")
     return 0
 
 

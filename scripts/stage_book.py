@@ -7,6 +7,8 @@ repository's top-level sources (``_config.yml``, ``_toc.yml``, ``book/``, ...; n
 ``.venv`` or dot-files) to ``OUT``, puts the executed notebooks in ``OUT/notebooks`` and
 writes ``OUT/_config.yml`` from ``--config`` (default ``_config.yml``) with
 ``execute.execute_notebooks: off``, so that Jupyter Book renders those outputs as they are.
+With ``--student`` the instructors' page (syllabus, midterm and its solutions) is replaced by a
+note.
 
 The online path is built from ``repository.url`` alone (:func:`repository_settings`): with a
 repository named, the Binder and Colab launch buttons and the repository button are turned
@@ -58,7 +60,14 @@ def without_colab_cells(nb: dict) -> dict:
     return {**nb, "cells": cells}
 
 
-def stage(out: Path, config: Path, executed: Path) -> list[str]:
+STUDENT_INSTRUCTORS = """# For instructors
+
+This is the student edition. The course kit (weekly plan, assessment plan, midterm and its
+solutions) is in the instructor edition of the book (`make book`, `make pdf`).
+"""
+
+
+def stage(out: Path, config: Path, executed: Path, student: bool = False) -> list[str]:
     """Write the staged sources to ``out``; return the names of the notebooks placed there.
 
     Raises ``FileNotFoundError`` naming the notebooks of ``notebooks/`` that ``executed``
@@ -90,6 +99,8 @@ def stage(out: Path, config: Path, executed: Path) -> list[str]:
                                                encoding="utf-8")
     cfg["execute"] = {**(cfg.get("execute") or {}), "execute_notebooks": "off"}
     (out / "_config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
+    if student:                      # students see neither the midterm nor its solutions
+        (out / "book" / "instructors.md").write_text(STUDENT_INSTRUCTORS)
     return notebooks
 
 
@@ -98,9 +109,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("out", type=Path)
     ap.add_argument("--config", type=Path, default=ROOT / "_config.yml")
     ap.add_argument("--executed", type=Path, default=ROOT / "_build" / "executed" / "notebooks")
+    ap.add_argument("--student", action="store_true",
+                    help="the student edition: book/instructors.md becomes a one-paragraph note")
     args = ap.parse_args(argv)
     try:
-        names = stage(args.out.resolve(), args.config, args.executed)
+        names = stage(args.out.resolve(), args.config, args.executed, args.student)
     except FileNotFoundError as e:
         print(f"stage_book: {e}", file=sys.stderr)
         return 2

@@ -81,3 +81,60 @@ def test_student_config_finds_the_local_extensions():
     config = yaml.safe_load((ROOT / "_config.yml").read_text())
     ext = student_config(config)["sphinx"]["local_extensions"]
     assert ext and all(Path(p).is_absolute() and Path(p).is_dir() for p in ext.values()), ext
+
+
+def _exercises(path):
+    """``[(title, label), ...]`` of the {exercise} directives of a chapter notebook."""
+    return re.findall(r"```\{exercise\}([^\n]*)\n:label: (\S+)", "\n".join(_markdown(path)))
+
+
+def test_instructor_page_counts_are_the_books():
+    """The exercise table of book/instructors.md: counts, coding exercise, starter and
+    autograder checks of every chapter, computed here from the notebooks and the grader."""
+    from cbfkit.papers.chapters.exercises import EXERCISES
+    page = (ROOT / "book" / "instructors.md").read_text()
+    section = page.split("\n## Exercises\n", 1)[1].split("\n## ", 1)[0]
+    rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in section.splitlines()
+            if re.match(r"\| (\d+|all) \|", ln)]
+    assert [r[0] for r in rows] == [str(int(p.stem[:2])) for p in CHAPTERS] + ["all"]
+    total = coding_total = checks_total = points_total = 0
+    for path, row in zip(CHAPTERS, rows):
+        ex = _exercises(path)
+        coding = [label for title, label in ex if "Coding" in title]
+        grader = EXERCISES[f"ch{path.stem[:2]}"]
+        assert row[1:3] == [str(len(ex)), str(len(coding))], (path.stem, row)
+        assert row[3] == f"{{numref}}`{coding[0]}`", (path.stem, row)
+        assert row[4] == f"`exercises/{grader.solution}.py`" and (ROOT / "exercises" / f"{grader.solution}.py").is_file()
+        assert row[5] == f"{len(grader.checks)} checks, {grader.max_score:g} points", (path.stem, row)
+        total += len(ex)
+        coding_total += len(coding)
+        checks_total += len(grader.checks)
+        points_total += grader.max_score
+    assert rows[-1][1:3] == [str(total), str(coding_total)]
+    assert rows[-1][5] == f"{checks_total} checks, {points_total:g} points"
+
+
+def test_instructor_page_assigns_every_exercise_and_cites_only_real_ones():
+    page = (ROOT / "book" / "instructors.md").read_text()
+    book = {label for p in CHAPTERS for _, label in _exercises(p)}
+    cited = set(re.findall(r"\{numref\}`([^`]+)`", page))
+    assert cited <= book, cited - book
+    plan = page.split("## A one-semester syllabus", 1)[1].split("## Midterm", 1)[0]
+    assigned = set(re.findall(r"\{numref\}`([^`]+)`", plan))
+    assert assigned == book, book - assigned                     # all 40, in a week or a problem set
+    assert "**Problem set 1**" in plan and "**Problem set 2**" in plan and "| Criterion | Weight |" in plan
+    weights = re.findall(r"^\| [^|]+ \| (\d+) % \|", plan.split("## Assessment plan", 1)[1], re.M)
+    assert sum(map(int, weights[:5])) == 100                      # the assessment parts
+    midterm = page.split("## Midterm (chapters 1-5)", 1)[1].split("\n## ", 1)[0]
+    questions = re.findall(r"```\{exercise\}\n:label: (\S+)\n\n\*\*\(Chapters? ([\d-]+)\.\)\*\*", midterm)
+    assert len(questions) >= 4 and all(int(ch.split("-")[-1]) <= 5 for _, ch in questions)
+    assert {q for q, _ in questions} == set(re.findall(r"```\{solution\} (\S+)", midterm))
+
+
+def test_the_student_edition_replaces_the_instructor_page(tmp_path):
+    import stage_book
+    executed = ROOT / "notebooks"                   # the stored outputs stand in for executed copies
+    stage_book.stage(tmp_path / "s", ROOT / "_config.yml", executed, student=True)
+    page = (tmp_path / "s" / "book" / "instructors.md").read_text()
+    assert page == stage_book.STUDENT_INSTRUCTORS and "{solution}" not in page and "{exercise}" not in page
+    assert "--student" in (ROOT / "Makefile").read_text().split("book-student:", 1)[1].split("\n\n", 1)[0]

@@ -11,6 +11,9 @@ at 400 x 860 px with mobile emulation. A page fails when
   ``blob:``);
 * **it scrolls sideways** (the document is wider than the 400 px viewport); the widest
   elements are named;
+* **a figure cannot be enlarged**: a figure image without the tap-to-zoom of
+  ``_static/cbfkit-zoom.js`` (which opens it at full resolution: the multi-panel figures are
+  unreadable at 400 px otherwise);
 * **a video does not play** (``play()`` rejected, or ``currentTime`` still below 0.5 s after
   1 s of playing, muted; 0.3 s allows for a slow start on a busy machine).
 
@@ -98,6 +101,10 @@ PROBE = r"""
     } catch (e) { rec.error = String(e); }
     out.videos.push(rec);
   }
+  const figs = [...document.querySelectorAll(".bd-article figure img")];
+  out.figures = figs.length;
+  out.figures_shrunk = figs.filter(i => i.naturalWidth > 1.5 * i.clientWidth).length;
+  out.figures_not_zoomable = figs.filter(i => !i.classList.contains("cbfkit-zoomable")).length;
   out.solutions = document.querySelectorAll("div.solution, .solution.admonition").length;
   return JSON.stringify(out);
 })()
@@ -292,6 +299,8 @@ def failures(page: str, r: dict) -> list[str]:
         bad.append(f"{page}: {r['doc_width']} px wide at {r['viewport']} px: {r['wide']}")
     if r["tables_not_sticky"]:
         bad.append(f"{page}: {r['tables_not_sticky']} of {r['tables']} result tables without a sticky first column")
+    if r.get("figures_not_zoomable"):
+        bad.append(f"{page}: {r['figures_not_zoomable']} of {r['figures']} figures without tap-to-zoom")
     for v in r["videos"]:
         if "error" in v or v.get("time", 0) < 0.3:
             bad.append(f"{page}: video {v['src']} does not play ({v.get('error', v.get('time'))})")
@@ -348,9 +357,12 @@ def main(argv: list[str] | None = None) -> int:
     n_formulas = sum(r.get("formulas", 0) for r in results.values())
     n_videos = sum(len(r.get("videos", [])) for r in results.values())
     n_tables = sum(r.get("tables", 0) for r in results.values())
+    n_zoom = sum(r.get("figures_shrunk", 0) for r in results.values())
+    n_figs = sum(r.get("figures", 0) - r.get("figures_not_zoomable", 0) for r in results.values())
     widest = max((r.get("doc_width", 0) for r in results.values()), default=0)
     print(f"check_site: {len(results)} pages at {args.width} px in {time.perf_counter() - start:.0f} s: "
           f"{n_formulas} formulas typeset offline, {n_tables} result tables, {n_videos} videos, "
+          f"{n_figs} figures with tap-to-zoom ({n_zoom} loaded shrunk), "
           f"widest page {widest} px; {len(bad)} problems")
     for line in bad:
         print(f"  {line}")

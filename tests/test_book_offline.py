@@ -81,3 +81,19 @@ def test_the_link_check_fails_on_a_repository_the_configuration_does_not_name(tm
     url, allowed = check_site.allowed_repositories(ROOT / "_config.yml", ROOT / "book" / "references.bib")
     assert url == "" and allowed == {"lihanlian/simple-mpc-cbf"}      # the papers' public code only
     assert check_site.repository_links(tmp_path, allowed | {"cbfkit/cbfkit-book", "o/r"}, "https://github.com/o/r") == []
+
+
+def test_verdict_and_paper_columns_come_right_after_the_row_keys():
+    sys.path.insert(0, str(ROOT / "book" / "_ext"))
+    try:
+        import reader_layout
+    finally:
+        sys.path.pop(0)
+    heads = ["table", "N", "γ", "static", "moving", "model defect", "verdict", "verdict, cont.", "paper"]
+    order = reader_layout.column_order(heads)
+    assert [heads[j] for j in order] == ["table", "N", "γ", "verdict", "verdict, cont.", "paper",
+                                         "static", "moving", "model defect"]
+    pairs = ["signal", "metric", "CBF-QP ours", "CBF-QP paper", "RRT ours", "RRT paper"]
+    assert reader_layout.column_order(pairs) == list(range(6))   # "ours beside the paper's" stays paired
+    assert reader_layout.column_order(["item", "ours", "paper"]) == [0, 1, 2]   # narrow tables untouched
+    assert [m.group() for m in reader_layout.NUMBER.finditer("≥ -1.00e-06 and -1.99e-09, 3")] == ["-1.00e-06", "-1.99e-09"]

@@ -1,7 +1,9 @@
 """Build the whole book as two PDFs, ``_build/pdf/book.pdf`` and ``_build/pdf/book-student.pdf``.
 
 The student edition is the same book without the solutions to the exercises (the student
-HTML build's configuration, ``scripts/student_config.py``: ``hide_solutions``, no repository).
+HTML build's configuration, ``scripts/student_config.py``: ``hide_solutions``, no repository),
+typeset from the sources as ``scripts/stage_book.py --student`` lays them out (the
+instructors' page, with the midterm, replaced by a note).
 
 The notebooks are committed with their outputs (CI checks them with nbval), so the PDF is
 typeset from those outputs and no notebook is re-executed: the configuration is
@@ -166,7 +168,13 @@ def start(edition: str, jupyter_book: str) -> tuple:
     config = write_config(ROOT / "_build" / f"pdf_config_{edition}.yml", edition)
     work = OUT_DIR / edition
     shutil.rmtree(work, ignore_errors=True)
-    cmd = [jupyter_book, "build", str(ROOT), "--config", str(config),
+    source = ROOT
+    if edition == "student":      # the sources as the student HTML has them: no instructors' kit
+        from stage_book import stage
+        source = ROOT / "_build" / "pdf_student_src"
+        stage(source, config, ROOT / "notebooks", student=True)     # the stored outputs
+        config = source / "_config.yml"
+    cmd = [jupyter_book, "build", str(source), "--config", str(config),
            "--path-output", str(work), "--builder", "pdflatex"]
     log = (OUT_DIR / f"{edition}.log").open("w")
     return edition, subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT), log, time.perf_counter()

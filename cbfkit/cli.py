@@ -209,7 +209,8 @@ def _main(args) -> int:
         return claims.run(args)
     if args.command == "grade":                # the autograder prints its own one-line errors
         from . import grading
-        return grading.run(args)
+        from .papers.chapters.exercises import EXERCISES
+        return grading.run(args, EXERCISES)
     if args.command == "list":
         _emit("".join(f"{k:16s} {desc}\n" for k, (_, desc) in sorted(REGISTRY.items())))
         return 0

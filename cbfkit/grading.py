@@ -12,13 +12,13 @@ that take Gradescope's format read.
     python -m cbfkit grade ch05 solution.py --results results.json
     python -m cbfkit grade --list
 
-The exercises and their checks are the book's (:mod:`cbfkit.papers.chapters.exercises`); this
-module only loads, runs, scores and reports. Exit status: 0 full marks, 1 a check lost points,
+The exercises and their checks are the book's (:mod:`cbfkit.papers.chapters.exercises`, handed
+in by the CLI: the library does not import the reproduction layer); this module only loads,
+runs, scores and reports. Exit status: 0 full marks, 1 a check lost points,
 2 a usage error (unknown exercise, missing file), one line each, never a traceback.
 """
 from __future__ import annotations
 
-import argparse
 import importlib.util
 import json
 import signal
@@ -221,10 +221,10 @@ def add_parser(subparsers) -> None:
     p.add_argument("--json", action="store_true", help="print the results.json instead of the text report")
 
 
-def run(args, exercises: dict[str, Exercise] | None = None) -> int:
-    """The ``grade`` command; returns the exit status (prints one line on a usage error)."""
-    if exercises is None:
-        from .papers.chapters.exercises import EXERCISES as exercises
+def run(args, exercises: dict[str, Exercise]) -> int:
+    """The ``grade`` command over ``exercises`` (the CLI passes the book's,
+    :data:`cbfkit.papers.chapters.exercises.EXERCISES`); returns the exit status and prints
+    one line on a usage error."""
     try:
         if args.list:
             for ex in exercises.values():
@@ -244,10 +244,3 @@ def run(args, exercises: dict[str, Exercise] | None = None) -> int:
         return 2
     sys.stdout.write(json.dumps(report.gradescope(), indent=1) + "\n" if args.json else report.text())
     return 0 if report.score == report.max_score else 1
-
-
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m cbfkit grade")
-    sub = ap.add_subparsers(dest="command", required=True)
-    add_parser(sub)
-    return run(ap.parse_args(["grade", *(argv or [])]))

@@ -56,6 +56,8 @@ def repository_settings(cfg: dict) -> dict:
 
 def without_colab_cells(nb: dict) -> dict:
     """Notebook ``nb`` without its Colab install cell (tag ``colab-setup``)."""
+    if "cells" not in nb:
+        return nb
     cells = [c for c in nb["cells"] if "colab-setup" not in c.get("metadata", {}).get("tags", [])]
     return {**nb, "cells": cells}
 
@@ -91,12 +93,12 @@ def stage(out: Path, config: Path, executed: Path, student: bool = False) -> lis
                     ignore=shutil.ignore_patterns("*.ipynb", "__pycache__", ".ipynb_checkpoints"))
     cfg = repository_settings(yaml.safe_load(config.read_text()))
     for n in notebooks:
-        if configured_repository(cfg):
+        nb = None if configured_repository(cfg) else json.loads((executed / n).read_text(encoding="utf-8"))
+        if nb is None or without_colab_cells(nb) == nb:
             shutil.copy2(executed / n, out / "notebooks" / n)
         else:
-            nb = without_colab_cells(json.loads((executed / n).read_text(encoding="utf-8")))
-            (out / "notebooks" / n).write_text(json.dumps(nb, indent=1, ensure_ascii=False) + "\n",
-                                               encoding="utf-8")
+            (out / "notebooks" / n).write_text(json.dumps(without_colab_cells(nb), indent=1, ensure_ascii=False)
+                                               + "\n", encoding="utf-8")
     cfg["execute"] = {**(cfg.get("execute") or {}), "execute_notebooks": "off"}
     (out / "_config.yml").write_text(yaml.safe_dump(cfg, sort_keys=False))
     if student:                      # students see neither the midterm nor its solutions

@@ -355,6 +355,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="joblib worker processes (default: all cores)")
     cer.add_argument("--json", action="store_true", help="one JSON object")
     claims.add_parser(sub)
+    from . import grading                      # python -m cbfkit grade EXERCISE FILE (issue 23)
+    grading.add_parser(sub)
     return parser
 
 
@@ -368,6 +370,10 @@ def _main(args) -> int:
             code = claims.run(args)
         _emit(buf.getvalue())
         return code
+    if args.command == "grade":                # the autograder prints its own one-line errors
+        from . import grading
+        from .papers.chapters.exercises import EXERCISES
+        return grading.run(args, EXERCISES)
     if args.command == "list":
         _emit("".join(f"{k:16s} {desc}\n" for k, (_, desc) in sorted(REGISTRY.items())))
         return 0

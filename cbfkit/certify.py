@@ -173,6 +173,13 @@ def _single_integrator(seed: int) -> Outcome:
 
 
 def _unicycle(seed: int) -> Outcome:
+    """The ``unicycle`` scenario (module docstring): :func:`cbfkit.wmr.run` with its sampled-data
+    rows; the sampling margin is the library's (the curvature term of
+    :func:`cbfkit.wmr.sampled_rows`, the gain ``min(alpha, 1/dt)``), nothing is drawn for it.
+    ``dt`` is drawn logU(0.02, 0.2) s (wider than the earlier 0.02-0.1, so ``alpha dt`` reaches 2
+    and the clip is exercised). The check is exact between samples: the look-ahead point and the
+    body centre move on circular arcs under the held input (:func:`cbfkit.wmr.arc_min_distance`),
+    so h of each inflated disc and the body clearance are minimised over every arc."""
     from . import wmr
     from .scenes import RobotParams, WmrScene
 
@@ -189,37 +196,94 @@ def _unicycle(seed: int) -> Outcome:
         goal = rng.uniform(-4, 4, 2)
     k = int(rng.integers(1, 6))
     k_goal, v_nom = _loguni(rng, 0.3, 3.0), float(rng.uniform(0.3, 1.5))
-    alpha, dt = _loguni(rng, 0.2, 10.0), _loguni(rng, 0.02, 0.1)
+    alpha, dt = _loguni(rng, 0.2, 10.0), _loguni(rng, 0.02, 0.2)
     base = WmrScene(f"rand{seed}", tuple(map(float, start)), tuple(map(float, goal)), (), robot=robot,
                     k_goal=k_goal, v_nominal=v_nom, alpha=alpha, margin=margin, dt=dt, t_final=8.0)
-    infl = wmr.sampled_scene(base).inflation          # the start must be outside the widened discs
+    infl = base.inflation                            # the start must be outside the inflated discs
     obs = _disks_near_segment(rng, p0, goal, k, 0.2, 1.0, lambda c, r: np.linalg.norm(p0 - c) > r + infl + 1e-3)
     sc = WmrScene(base.name, base.start, base.goal, tuple(obs), robot=robot, k_goal=k_goal, v_nominal=v_nom,
                   alpha=alpha, margin=margin, dt=dt, t_final=8.0)
     res = wmr.run(sc, goal_outside=False)   # goals inside an obstacle are drawn on purpose
-    if not _finite(res.x, res.h):
+    if not _finite(res.x, res.h, res.u):
         return Outcome(seed, nan=True, message="non-finite state or barrier")
-    delta = wmr.sampling_penetration(sc)
-    rho = np.array([r + infl for _, _, r in obs])
-    h = float(res.h.min())
-    below = bool(np.any(res.h.min(axis=0) < -rho * delta - TOL))
-    body = float(wmr.body_clearance(sc, res).min())
+    X, U, a, r = res.x[:len(res.u)], res.u, robot.lookahead, robot.body_radius
+    h, body = float(res.h.min()), math.inf
+    for cx, cy, rad in obs:
+        d_pt = wmr.arc_min_distance(X, U, dt, (cx, cy), a)
+        h = min(h, float((d_pt ** 2).min() - (rad + infl) ** 2) if len(d_pt) else h)
+        if len(U):
+            body = min(body, float(wmr.arc_min_distance(X, U, dt, (cx, cy), 0.0).min()) - rad - r)
     viol = h < -TOL or body < -TOL
-    out = below or body < -TOL
-    return Outcome(seed, h, violation=viol, violation_outside_limits=out,
-                   message=f"min body clearance {body:.3g} m, min h {h:.3g}, bound {-(rho * delta).max():.3g}"
-                   if viol else "")
+    return Outcome(seed, h, violation=viol,
+                   message=f"min body clearance {body:.3g} m, min h {h:.3g} (exact arcs)" if viol else "")
+
+
+def _arc_points(x: np.ndarray, u: np.ndarray, s: np.ndarray, offset: float) -> np.ndarray:
+    """Exact position of the point ``(X, Y) + offset e(theta)`` of unicycles ``x`` ``(K, 3)``
+    after holding ``u`` ``(K, 2)`` for ``s`` ``(K,)`` seconds (circular arcs; ``(K, 2)``)."""
+    th0, v, w = x[:, 2], u[:, 0], u[:, 1]
+    ph = w * s
+    chord = v * s * np.sinc(ph / (2 * np.pi))          # sin(ph/2) / (ph/2), 1 at ph = 0
+    th = th0 + ph
+    return np.column_stack([x[:, 0] + chord * np.cos(th0 + ph / 2) + offset * np.cos(th),
+                            x[:, 1] + chord * np.sin(th0 + ph / 2) + offset * np.sin(th)])
+
+
+def pair_min_distance(xi, ui, xk, uk, dt: float, offset: float, threshold: float,
+                      max_depth: int = 48) -> tuple[np.ndarray, np.ndarray]:
+    """Certified minimum over each period of ``||q_i(s) - q_k(s)||`` for two unicycles' points
+    ``q = (X, Y) + offset e(theta)`` moving on their exact arcs, decided against ``threshold``.
+
+    Bisection with a Lipschitz bound: on an interval of half-width ``w`` around ``m``,
+    ``||q_i - q_k|| >= ||q_i(m) - q_k(m)|| - (|q_i'| + |q_k'|) w`` (the speeds ``|q'| =
+    ||(v, offset omega)||`` are constant under the held input), so an interval is certified
+    ``>= threshold`` when that bound is, and a midpoint below ``threshold`` is a witnessed
+    violation; other intervals are halved (at most ``max_depth`` times).
+
+    Returns ``(lower, decided)`` ``(K,)``: ``lower`` the certified lower bound (or the witnessed
+    value below ``threshold``), ``decided`` False where ``max_depth`` was reached undecided.
+    """
+    K = len(xi)
+    L = np.hypot(ui[:, 0], offset * ui[:, 1]) + np.hypot(uk[:, 0], offset * uk[:, 1])
+    lower = np.full(K, np.inf)
+    decided = np.ones(K, bool)
+    idx, lo, hi = np.arange(K), np.zeros(K), np.full(K, float(dt))
+    for _depth in range(max_depth + 1):
+        if not len(idx):
+            break
+        m, w = (lo + hi) / 2, (hi - lo) / 2
+        dm = np.linalg.norm(_arc_points(xi[idx], ui[idx], m, offset) - _arc_points(xk[idx], uk[idx], m, offset), axis=1)
+        d0 = np.linalg.norm(_arc_points(xi[idx], ui[idx], lo, offset) - _arc_points(xk[idx], uk[idx], lo, offset), axis=1)
+        d1 = np.linalg.norm(_arc_points(xi[idx], ui[idx], hi, offset) - _arc_points(xk[idx], uk[idx], hi, offset), axis=1)
+        seen = np.minimum(np.minimum(dm, d0), d1)
+        bound = dm - L[idx] * w
+        witness = seen < threshold
+        np.minimum.at(lower, idx[witness], seen[witness])
+        ok = ~witness & (bound >= threshold)
+        np.minimum.at(lower, idx[ok], np.maximum(bound[ok], threshold))
+        split = ~witness & ~ok
+        if _depth == max_depth:
+            decided[idx[split]] = False
+            np.minimum.at(lower, idx[split], bound[split])
+            break
+        idx, lo, hi, m = idx[split], lo[split], hi[split], m[split]
+        idx, lo, hi = np.r_[idx, idx], np.r_[lo, m], np.r_[m, hi]
+    return lower, decided
 
 
 def _multi_robot(seed: int) -> Outcome:
-    from . import multi_agent
+    """The ``multi-robot`` scenario (module docstring): :func:`cbfkit.multi_agent.controller` with
+    its sampled-data rows (the library computes the sampling terms from ``dt``, the bounds and the
+    gains; nothing is drawn for them). Checked at every instant: each body against each disc
+    obstacle exactly on its arc (:func:`cbfkit.wmr.arc_min_distance`, also the point barriers),
+    each pair of bodies and of points by the certified bisection of :func:`pair_min_distance`."""
+    from . import multi_agent, wmr
     from .dynamics import lookahead_point
     from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
     from .sim import simulate
 
     rng = np.random.default_rng(seed)
     robot = RobotParams(body_radius=0.25, lookahead=0.1)
-    speed = math.hypot(max(robot.v_max, -robot.v_min), robot.lookahead * robot.omega_max)
     for _attempt in range(100):
         n = int(rng.integers(2, 5))
         R = float(rng.uniform(3.0, 4.0))
@@ -231,12 +295,11 @@ def _multi_robot(seed: int) -> Outcome:
                           for r in rng.uniform(0.2, 0.8, m))
         alpha, alpha_pair = _loguni(rng, 0.5, 5.0), _loguni(rng, 0.5, 5.0)
         dt = _loguni(rng, 0.03, 0.08)
-        d_s, d_pair = robot.omega_max * speed * dt / alpha, robot.omega_max * speed * dt / alpha_pair
         scene = MultiRobotScene(f"rand{seed}", starts, goals, obstacles, robot=robot,
                                 k_goal=_loguni(rng, 0.5, 2.0), v_nominal=float(rng.uniform(0.4, 1.0)),
                                 alpha=alpha, alpha_pair=alpha_pair,
-                                pair_margin=max(float(rng.uniform(0, 0.1)), 2 * d_pair),
-                                obstacle_margin=max(float(rng.uniform(0, 0.1)), d_s), dt=dt, t_final=10.0)
+                                pair_margin=float(rng.uniform(0, 0.1)),
+                                obstacle_margin=float(rng.uniform(0, 0.1)), dt=dt, t_final=10.0)
         if not multi_agent.deployment_violations(scene):
             break
     else:
@@ -247,38 +310,31 @@ def _multi_robot(seed: int) -> Outcome:
                                     <= scene.goal_tol))
     res = simulate(multi_agent.unicycles(n), ctrl, np.asarray(starts, float).ravel(), scene.t_final, dt,
                    stop=stop)
-    if not _finite(res.x):
+    if not _finite(res.x, res.u):
         return Outcome(seed, nan=True, message="non-finite state")
-    X = res.x.reshape(len(res.x), n, 3)
-    P, C = lookahead_point(X, a), X[:, :, :2]
-    hs, bounds = [], []
-    for b in multi_agent.obstacle_barriers(scene):
-        hs.append(b.value(P).min())
-        bounds.append(-_grad_bound(b) * d_s)
-    D = scene.pair_distance
+    T = len(res.u)
+    X = res.x[:T].reshape(T, n, 3)
+    U = res.u.reshape(T, n, 2)
+    r, D = robot.body_radius, scene.pair_distance
+    h, body, undecided = float(res.h.min()), math.inf, 0
+    for o, b in zip(obstacles, multi_agent.obstacle_barriers(scene)):
+        for i in range(n):
+            d_pt = wmr.arc_min_distance(X[:, i], U[:, i], dt, o.center, a)
+            h = min(h, float((d_pt ** 2).min()) - b.rho ** 2)     # a disc: h = ||p - c||^2 - rho^2
+            body = min(body, float(wmr.arc_min_distance(X[:, i], U[:, i], dt, o.center, 0.0).min())
+                       - o.semi_axes[0] - r)
     for i in range(n):
         for j in range(i + 1, n):
-            hs.append(float((np.sum((P[:, i] - P[:, j]) ** 2, axis=1) - D * D).min()))
-            bounds.append(-2.0 * D * d_pair)
-    r = robot.body_radius
-    body = np.inf
-    for o in obstacles:
-        body = min(body, float((np.linalg.norm(C - np.asarray(o.center), axis=2) - o.semi_axes[0] - r).min()))
-    for i in range(n):
-        for j in range(i + 1, n):
-            body = min(body, float((np.linalg.norm(C[:, i] - C[:, j], axis=1) - 2 * r).min()))
-    hs, bounds = np.array(hs, float), np.array(bounds, float)
-    h = float(hs.min())
+            lo_p, ok_p = pair_min_distance(X[:, i], U[:, i], X[:, j], U[:, j], dt, a,
+                                           math.sqrt(max(D * D - TOL, 0.0)))
+            lo_b, ok_b = pair_min_distance(X[:, i], U[:, i], X[:, j], U[:, j], dt, 0.0, 2 * r - TOL)
+            h = min(h, float(lo_p.min()) ** 2 - D * D)
+            body = min(body, float(lo_b.min()) - 2 * r)
+            undecided += int((~ok_p).sum() + (~ok_b).sum())
     viol = h < -TOL or body < -TOL
-    out = bool(np.any(hs < bounds - TOL)) or body < -TOL
-    return Outcome(seed, h, violation=viol, violation_outside_limits=out,
-                   message=f"min body clearance {body:.3g} m, min h {h:.3g}" if viol else "")
-
-
-def _grad_bound(b) -> float:
-    """``max |grad h|`` on the zero level set of ``h = (p-c)' E (p-c) - rho^2``, over 2:
-    ``sqrt(lambda_max(E)) rho`` (the factor of the sampled-data bound, chapter 7)."""
-    return float(np.sqrt(np.linalg.eigvalsh(np.asarray(b.E, float)).max()) * b.rho)
+    return Outcome(seed, h, violation=viol,
+                   message=(f"min body clearance {body:.3g} m, min h {h:.3g} (every instant"
+                            + (f"; {undecided} periods undecided" if undecided else "") + ")") if viol else "")
 
 
 def dcbf_mpc_scene(seed: int):

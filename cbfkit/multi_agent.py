@@ -50,6 +50,7 @@ from .errors import CbfkitError, as_array, check_int, check_positive
 from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, daqp_solve, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, Trajectory, simulate
+from .wmr import curvature_coefficient
 
 __all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",
            "deployment_violations", "ellipse_clearance", "run", "summary",
@@ -169,6 +170,14 @@ class CentralizedCbfQp:
     prune : drop pair and obstacle rows no admissible input can violate (:meth:`_select_pairs`)
     buffer : m, extra distance kept beyond the redundancy radius ``r_need``
     rho : initial ADMM step size of OSQP (adapted by OSQP; rows are unit-norm, so O(1) fits)
+    sample_time : s, the zero-order-hold period ``dt``, or ``None``. With a period the rows are
+        the sampled-data rows of chapter 7 (:func:`cbfkit.wmr.sampled_rows`; module docstring):
+        the gains are used as ``min(alpha, 1/dt)``, every obstacle and pair row carries the
+        curvature term ``|grad h| (V dt / 2) |omega_i|`` of each robot it involves, each robot's
+        turn direction is fixed for the period (the sign of its reference's turn rate) and the
+        right-hand sides use ``max(h, 0)``; then ``u = 0`` satisfies every row at every state and
+        no body touches another or an obstacle at any instant of the loop. ``None`` (default):
+        the continuous-time rows of the paper.
 
     Every gain, distance and tolerance is checked here (:class:`CbfkitError` naming it):
     ``alpha, alpha_pair, eps, rho > 0``, ``pair_distance, buffer >= 0``.
@@ -176,8 +185,10 @@ class CentralizedCbfQp:
 
     def __init__(self, n: int, barriers, robot: RobotParams, alpha: float, alpha_pair: float,
                  pair_distance: float, *, eps: float = 1e-5, prune: bool = True, buffer: float = 1.0,
-                 rho: float = 2.0):
+                 rho: float = 2.0, sample_time: float | None = None):
         from scipy.spatial import cKDTree
+
+        from .wmr import curvature_gain, sampled_alpha
 
         self.n = check_int("n", n, 1)
         self.barriers = list(barriers)
@@ -194,18 +205,28 @@ class CentralizedCbfQp:
         self.buffer = check_positive("buffer", buffer, allow_zero=True)
         self.rho = check_positive("rho", rho)
         self.prune = bool(prune)
+        self.sample_time = None if sample_time is None else check_positive("sample_time", sample_time)
+        if self.sample_time is None:
+            self.kappa, self.alpha_s, self.alpha_pair_s = 0.0, self.alpha, self.alpha_pair
+        else:   # chapter 7's sampled-data rows
+            self.kappa = curvature_gain(robot, self.sample_time)
+            self.alpha_s = sampled_alpha(self.alpha, self.sample_time)
+            self.alpha_pair_s = sampled_alpha(self.alpha_pair, self.sample_time)
+        self._sigma = np.ones(self.n)    # turn directions of the current step (solve sets them)
         M = len(self.barriers)
         # ||u_p||^2 = v^2 + a^2 omega^2 <= u_max^2 for every admissible input
         self.u_max = float(np.hypot(max(robot.v_max, -robot.v_min), robot.lookahead * robot.omega_max))
-        u = self.u_max
-        self.r_need = (2 * u + np.sqrt(4 * u * u + (self.alpha_pair * self.D) ** 2)) / self.alpha_pair
+        # a row's coefficients grow by at most the factor 1 + kappa with the curvature term
+        u = self.u_max * (1.0 + self.kappa)
+        ap = self.alpha_pair_s
+        self.r_need = (2 * u + np.sqrt(4 * u * u + (ap * self.D) ** 2)) / ap
         # obstacle j: h >= lmin s^2 - rho^2 and ||grad h|| <= 2 lmax s at distance s from the centre
         self.r_need_obs = np.zeros(M)
         for j, bar in enumerate(self.barriers):
             lam = np.linalg.eigvalsh(bar.Em)
             lmin, lmax = float(lam.min()), float(lam.max())
-            self.r_need_obs[j] = (lmax * u + np.sqrt((lmax * u) ** 2 + self.alpha ** 2 * lmin * bar.rho ** 2)) \
-                / (self.alpha * lmin)
+            self.r_need_obs[j] = (lmax * u + np.sqrt((lmax * u) ** 2 + self.alpha_s ** 2 * lmin * bar.rho ** 2)) \
+                / (self.alpha_s * lmin)
         self._centers = np.array([bar.c for bar in self.barriers]).reshape(M, 2)
         self._Es = np.array([bar.Em for bar in self.barriers]).reshape(M, 2, 2)
         self._rho2 = np.array([bar.rho ** 2 for bar in self.barriers])
@@ -373,12 +394,31 @@ class CentralizedCbfQp:
         # every row is divided by its norm (same feasible set, better conditioned for ADMM)
         so = 1.0 / np.maximum(np.linalg.norm(g_obs, axis=1), 1e-12)
         sp_ = 1.0 / np.maximum(2.0 * np.sqrt(2.0) * np.linalg.norm(d, axis=1), 1e-12)
-        vals = np.concatenate([g_obs[:, 0] * so, g_obs[:, 1] * so,
-                               2 * d[:, 0] * sp_, 2 * d[:, 1] * sp_, -2 * d[:, 0] * sp_, -2 * d[:, 1] * sp_,
-                               c, s, -s, c])
         aw = rob.lookahead * rob.omega_max        # omega bound as a bound on n . u_p
-        lo_in, hi_in = self._input_bounds(aw)
-        lo = np.concatenate([-self.alpha * h_obs * so, -self.alpha_pair * h_pair * sp_, lo_in])
+        if self.sample_time is None:
+            vals = np.concatenate([g_obs[:, 0] * so, g_obs[:, 1] * so,
+                                   2 * d[:, 0] * sp_, 2 * d[:, 1] * sp_, -2 * d[:, 0] * sp_, -2 * d[:, 1] * sp_,
+                                   c, s, -s, c])
+            lo_in, hi_in = self._input_bounds(aw)
+            lo = np.concatenate([-self.alpha * h_obs * so, -self.alpha_pair * h_pair * sp_, lo_in])
+        else:
+            # chapter 7's sampled-data rows: grad h . u - |grad h| kappa sigma_i n_i . u_i per robot
+            # (cbfkit.wmr.sampled_rows), right-hand side -alpha_s max(h, 0)
+            sg, dt, a = self._sigma, self.sample_time, rob.lookahead
+            io, i1, i2 = self.obs[:, 0], self.pairs[:, 0], self.pairs[:, 1]
+            wo = dt / a * curvature_coefficient(g_obs, th[io], rob, dt) * sg[io]
+            w1 = dt / a * curvature_coefficient(2 * d, th[i1], rob, dt) * sg[i1]
+            w2 = dt / a * curvature_coefficient(-2 * d, th[i2], rob, dt) * sg[i2]
+            vals = np.concatenate([(g_obs[:, 0] + wo * s[io]) * so, (g_obs[:, 1] - wo * c[io]) * so,
+                                   (2 * d[:, 0] + w1 * s[i1]) * sp_, (2 * d[:, 1] - w1 * c[i1]) * sp_,
+                                   (-2 * d[:, 0] + w2 * s[i2]) * sp_, (-2 * d[:, 1] - w2 * c[i2]) * sp_,
+                                   c, s, -s, c])
+            lo_in, hi_in = self._input_bounds(aw)
+            lo_in, hi_in = lo_in.copy(), hi_in.copy()
+            lo_in[1::2] = np.where(sg > 0, 0.0, -aw)        # sigma_i omega_i >= 0
+            hi_in[1::2] = np.where(sg > 0, aw, 0.0)
+            lo = np.concatenate([-self.alpha_s * np.maximum(h_obs, 0.0) * so,
+                                 -self.alpha_pair_s * np.maximum(h_pair, 0.0) * sp_, lo_in])
         hi = np.concatenate([np.full(len(h_obs) + len(d), np.inf), hi_in])
         return vals, lo, hi, p
 
@@ -458,8 +498,23 @@ class CentralizedCbfQp:
         states = as_array("states", states, (self.n, 3))
         up_ref = as_array("up_ref", up_ref, (self.n, 2))
         self._select_pairs(states)
+        self.set_turn_directions(states, up_ref)
         if solver == "auto":
             solver = ("daqp" if self.n <= DAQP_MAX_N else "split") if _has_daqp() else "osqp"
+        if self.n == 1 and self.sample_time is not None:   # one robot: the better turn direction (exact)
+            first = self._solve_once(states, up_ref, solver)
+            if first.u_p is not None and np.array_equal(first.u_p, up_ref):
+                return first
+            self._sigma = -self._sigma
+            second = self._solve_once(states, up_ref, solver)
+            cost = lambda st: float(np.sum((st.u_p - up_ref) ** 2)) if st.u_p is not None else np.inf  # noqa: E731
+            if cost(second) < cost(first):
+                return second
+            self._sigma = -self._sigma
+            return first
+        return self._solve_once(states, up_ref, solver)
+
+    def _solve_once(self, states, up_ref, solver: str) -> QpStep:
         if solver in DIRECT_SOLVERS:
             return self._solve_direct(states, up_ref, solver)
         A, b, h = self.dense_rows(states)
@@ -470,6 +525,38 @@ class CentralizedCbfQp:
             return QpStep(None, None, h, res.status, dt, res.retries, solver)
         up = res.u.reshape(self.n, 2)
         return QpStep(up, self._to_vw(states, up), h, OPTIMAL, dt, res.retries, solver)
+
+    def set_turn_directions(self, states: np.ndarray, up_ref: np.ndarray) -> None:
+        """Fix each robot's turn direction ``sigma_i`` for the period (sampled-data rows):
+        :func:`cbfkit.wmr.turn_direction` of its reference and its kept obstacle and pair rows
+        (a pair row's push shared equally by its two robots); :meth:`solve` calls it after the
+        row selection, and :meth:`rows` / :meth:`dense_rows` / :meth:`row_violations` use the
+        last directions."""
+        from .wmr import turn_direction
+
+        S = np.asarray(states, float)
+        u = np.asarray(up_ref, float)
+        if self.sample_time is None:
+            return
+        p = lookahead_point(S, self.robot.lookahead)
+        push = np.zeros_like(u)
+        if len(self.obs):
+            i = self.obs[:, 0]
+            w = p[i] - self._co
+            g = 2.0 * np.einsum("kij,kj->ki", self._Eo, w)
+            h = np.einsum("ki,ki->k", w, g) / 2.0 - self._rho2o
+            viol = np.maximum(-self.alpha_s * np.maximum(h, 0.0) - np.einsum("ij,ij->i", g, u[i]), 0.0)
+            np.add.at(push, i, (viol / np.maximum(np.einsum("ij,ij->i", g, g), 1e-300))[:, None] * g)
+        if len(self.pairs):
+            i, k = self.pairs[:, 0], self.pairs[:, 1]
+            d = p[i] - p[k]
+            h = np.einsum("ij,ij->i", d, d) - self.D ** 2
+            viol = np.maximum(-self.alpha_pair_s * np.maximum(h, 0.0)
+                              - 2.0 * np.einsum("ij,ij->i", d, u[i] - u[k]), 0.0)
+            step = (viol / np.maximum(8.0 * np.einsum("ij,ij->i", d, d), 1e-300))[:, None] * 2.0 * d
+            np.add.at(push, i, step)
+            np.add.at(push, k, -step)
+        self._sigma = np.asarray(turn_direction(S[:, 2], u + push), float).reshape(self.n)
 
     def _accept(self, x, vals, lo, hi, up_ref, tol: float) -> bool:
         """Does ``x`` satisfy every kept row ``lo <= A x <= hi``, each to the tolerance ``tol``
@@ -689,7 +776,7 @@ class CentralizedCbfQp:
                 nv = np.column_stack([-e[:, 1], e[:, 0]])
                 ue = u0.reshape(N, 2)[ci]
                 a_e = np.clip(np.einsum("ij,ij->i", ue, e), rob.v_min, rob.v_max)
-                a_n = np.clip(np.einsum("ij,ij->i", ue, nv), -aw, aw)
+                a_n = np.clip(np.einsum("ij,ij->i", ue, nv), lo[nc + 2 * ci + 1], hi[nc + 2 * ci + 1])
                 x.reshape(N, 2)[ci] = a_e[:, None] * e + a_n[:, None] * nv
             # coupled parts touched by new rows: DAQP on each (dense blocks from the COO entries)
             dirty_comp = np.zeros(ncomp, bool); dirty_comp[lab[dirty & coupled]] = True
@@ -889,12 +976,19 @@ def _nominal(scene: MultiRobotScene, P: np.ndarray) -> np.ndarray:
 
 
 def controller(scene: MultiRobotScene, *, solver: str = "auto", qp: CentralizedCbfQp | None = None,
-               timings: list | None = None):
+               timings: list | None = None, sampling: str = "hold"):
     """``(t, x) -> ControlStep`` with ``x`` the stacked ``(3N,)`` state and ``u`` the
     stacked ``(v_i, omega_i)``; appends each solver wall time (s) to ``timings``.
-    ``solver`` as in :meth:`CentralizedCbfQp.solve` (default ``"auto"``)."""
+    ``solver`` as in :meth:`CentralizedCbfQp.solve` (default ``"auto"``). ``sampling``:
+    ``"hold"`` (default) the sampled-data rows for the period ``scene.dt`` (chapter 7's theorem:
+    no body touches another or an obstacle at any instant), ``"none"`` the continuous-time rows."""
+    from .wmr import SAMPLING_MODES
+
+    if sampling not in SAMPLING_MODES:
+        raise CbfkitError(f"sampling must be one of {SAMPLING_MODES}, got {sampling!r}")
     qp = qp or CentralizedCbfQp(scene.n, obstacle_barriers(scene), scene.robot, scene.alpha,
-                                scene.alpha_pair, scene.pair_distance)
+                                scene.alpha_pair, scene.pair_distance,
+                                sample_time=scene.dt if sampling == "hold" else None)
     a = scene.robot.lookahead
 
     def ctrl(t: float, x: np.ndarray) -> ControlStep:
@@ -909,13 +1003,15 @@ def controller(scene: MultiRobotScene, *, solver: str = "auto", qp: CentralizedC
 
 
 def run(scene: MultiRobotScene, *, solver: str = "auto", t_final: float | None = None,
-        straight_lines: bool = True, on_failure: str = "raise", timings: list | None = None) -> Trajectory:
+        straight_lines: bool = True, on_failure: str = "raise", timings: list | None = None,
+        sampling: str = "hold") -> Trajectory:
     """Check the deployment conditions, then simulate the N unicycles (RK4, ZOH).
+    ``sampling`` as in :func:`controller`.
 
     ``Trajectory.x`` is ``(T+1, 3N)``; ``h`` ``(T+1, N*M + N(N-1)/2)`` (obstacles, then pairs).
     """
     check_deployment(scene, straight_lines=straight_lines)
-    ctrl, qp = controller(scene, solver=solver, timings=timings)
+    ctrl, qp = controller(scene, solver=solver, timings=timings, sampling=sampling)
     x0 = np.asarray(scene.starts, float).ravel()
     last = lambda x: qp.barrier_values(x.reshape(scene.n, 3))
     return simulate(unicycles(scene.n), ctrl, x0, t_final or scene.t_final, scene.dt,

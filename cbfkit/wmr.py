@@ -21,22 +21,26 @@ Body clearance: the body is a disc of radius ``r`` centred at ``(X, Y)`` and
 ``||(X, Y) - c|| >= ||p - c|| - a``, so keeping the *point* outside the disc of radius
 ``rho + r + a + margin`` keeps the *body* at least ``margin`` clear of the obstacle.
 
-Sampled data (zero-order hold). The QP row holds at the sample ``t_k`` only. Between samples
-``(v, omega)`` is held, so the point's velocity ``p' = R(omega s) u_p`` turns at the rate
-``omega`` and ``p(t_k + s) = p_k + s u_p + e(s)`` with ``|e(s)| <= |omega| |u_p| s^2 / 2``. For
-a disc barrier ``h = ||p - c||^2 - rho^2`` (convex), the straight part gives
-``h >= (1 - alpha s) h_k`` when ``alpha dt <= 1`` (as for the single integrator), and the
-curvature costs at most ``2 rho |e|``. By induction over the samples and inside every period,
+Sampled data (zero-order hold), chapter 7's theorem. Between samples ``(v, omega)`` is held,
+so the point's velocity ``p' = R(omega s) u_p`` turns at the rate ``omega`` and
+``p(t_k + s) = p_k + s u_p + e(s)`` with ``|e(s)| <= |omega| |u_p| s^2 / 2 <= |omega| V s^2 / 2``,
+``V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)`` the largest admissible point speed. With the
+default ``sampling="hold"`` every obstacle row carries the curvature term of that offset::
 
-    h(t) >= -rho omega_max V dt / alpha,  i.e.  ||p - c|| >= rho - delta_s,
-    delta_s = omega_max V dt / alpha,     V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)
+    grad h . u_p - |grad h| (V dt / 2) |omega| >= -alpha_s max(h, 0),   alpha_s = min(alpha, 1/dt)
 
-(:func:`sampling_penetration`). The point can thus enter an inflated disc by up to
-``delta_s`` metres, and the body clearance is only ``>= margin - delta_s``. :func:`run`
-therefore uses ``max(margin, delta_s)`` by default (``sampling="widen"``,
-:func:`sampled_scene`): the margin then covers the sampling effect and the body never touches
-an obstacle, at or between samples. ``sampling="none"`` keeps the given margin (with
-``margin < delta_s`` a small overlap is then possible).
+and ``|omega| = sigma n(theta) . u_p / a`` is linear because the turn direction ``sigma`` (the sign
+of the reference's turn rate, ``+1`` at 0) is fixed for the period by the input row
+``sigma omega >= 0`` (:func:`sampled_rows`). ``u_p = 0`` satisfies every row, so the QP is feasible
+at every state. For a convex barrier with the distance-like ``g = h / (sqrt(h + rho^2) + rho)``
+(``g = ||p - c|| - rho`` for a disc) the row gives, by convexity of ``g`` and concavity in ``s`` of
+the lower bound ``g_k + s grad g . u_p - |grad g| |omega| V s^2 / 2``,
+``g(p(t_k + s)) >= (1 - alpha_s s) g_k >= 0`` for ``g_k >= 0`` and ``g(t) >= g_k`` for ``g_k < 0``,
+at every ``s in [0, dt]``: from a safe start the look-ahead point never enters an inflated disc,
+at the samples or between them, so the body keeps ``margin >= 0`` from every obstacle at every
+instant (the exact arcs of the held input). ``alpha dt > 1`` is clipped to ``alpha_s = 1/dt``
+(:func:`sampled_alpha`); the clip is the only change to the user's gains.
+``sampling="none"`` runs the continuous-time rows of the paper (no guarantee between samples).
 """
 from __future__ import annotations
 
@@ -57,39 +61,86 @@ from .sim import ControlStep, Trajectory, rk4_unicycle, simulate
 
 __all__ = ["obstacle_barriers", "go_to_goal_point", "cbf_controller",
            "nominal_controller", "run", "body_clearance", "point_goal_distance", "time_to_goal",
-           "point_velocity", "summary", "sampling_penetration", "sampled_scene"]
+           "point_velocity", "summary", "sampled_scene", "sampled_alpha", "curvature_gain",
+           "point_speed_bound", "curvature_coefficient", "sampled_rows", "sampling_terms", "SAMPLING_MODES",
+           "turn_direction", "arc_min_distance"]
 
-SAMPLING_MODES = ("widen", "none")
+SAMPLING_MODES = ("hold", "none")
 
 
-def sampling_penetration(scene: WmrScene) -> float:
-    """Bound ``delta_s = omega_max V dt / alpha`` (m) on how far the look-ahead point can enter
-    an inflated disc between samples under a zero-order hold (module docstring), with
-    ``V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)`` the largest admissible point speed.
+def point_speed_bound(robot) -> float:
+    """``V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)`` (m/s): the largest point speed
+    ``||u_p|| = ||(v, a omega)||`` of an admissible input, whatever the heading."""
+    return math.hypot(max(robot.v_max, -robot.v_min), robot.lookahead * robot.omega_max)
 
-    Valid when ``alpha dt <= 1``, every QP row holds at the samples and the start is safe. The
-    barrier itself is then bounded below by ``-rho delta_s`` (m^2) for a disc of inflated radius
-    ``rho``.
+
+def sampled_alpha(alpha: float, dt: float) -> float:
+    """``alpha_s = min(alpha, 1/dt)`` (1/s): the gain the sampled-data rows use (the theorem of
+    the module docstring needs ``alpha_s dt <= 1``; a larger ``alpha`` is clipped, never refused)."""
+    return min(float(alpha), 1.0 / float(dt))
+
+
+def curvature_gain(robot, dt: float) -> float:
+    """``kappa_max = dt (v_bar + a omega_max + omega_max dt V / 3) / (2 a)``: the largest factor
+    ``|grad h| kappa`` by which the curvature term of :func:`sampled_rows` can lengthen a row
+    (``v_bar = max(v_max, -v_min)``, ``V`` :func:`point_speed_bound`); the row-pruning radii of
+    :class:`cbfkit.multi_agent.CentralizedCbfQp` use it."""
+    vb = max(robot.v_max, -robot.v_min)
+    om, a = robot.omega_max, robot.lookahead
+    return float(dt) * (vb + a * om + om * float(dt) * point_speed_bound(robot) / 3.0) / (2.0 * a)
+
+
+def curvature_coefficient(grad: np.ndarray, theta, robot, dt: float) -> np.ndarray:
+    """``beta = v_bar |grad . n(theta)| / 2 + a omega_max max(grad . e(theta), 0) / 2
+    + omega_max dt V |grad| / 6`` (units of ``grad`` times m/s), ``(K,)``: over one period of the
+    held input the point's displacement ``p(t_k + s) - p_k`` differs from ``s u_p`` by ``e(s)``
+    with ``grad . e(s) >= -beta |omega| s^2`` (chapter 7, lemma on the arc), for every admissible
+    ``(v, omega)``."""
+    g = np.asarray(grad, float)
+    c, s_ = np.cos(theta), np.sin(theta)
+    gn = -g[:, 0] * s_ + g[:, 1] * c
+    ge = g[:, 0] * c + g[:, 1] * s_
+    vb = max(robot.v_max, -robot.v_min)
+    om, a = robot.omega_max, robot.lookahead
+    return (vb * np.abs(gn) + a * om * np.maximum(ge, 0.0)) / 2.0 \
+        + om * float(dt) * point_speed_bound(robot) * np.sqrt(np.einsum("ij,ij->i", g, g)) / 6.0
+
+
+def sampled_rows(grad: np.ndarray, h: np.ndarray, theta, sigma, robot, dt: float, alpha: float):
+    """The sampled-data CBF rows ``A u_p >= b`` of the module docstring, vectorised.
+
+    Parameters
+    ----------
+    grad : ``(K, 2)`` barrier gradients at the points; h : ``(K,)`` barrier values
+    theta : ``(K,)`` (or scalar) heading of the robot each row belongs to (rad)
+    sigma : ``(K,)`` (or scalar) its turn direction ``+-1`` for the period
+    robot : :class:`cbfkit.scenes.RobotParams`; dt : s; alpha : :func:`sampled_alpha` (1/s)
+
+    Returns ``A = grad - (dt beta / a) sigma n(theta)`` ``(K, 2)`` (``beta``
+    :func:`curvature_coefficient`; ``sigma n . u_p / a = |omega|`` under the turn-direction
+    row) and ``b = -alpha max(h, 0)`` ``(K,)``.
     """
-    rob = scene.robot
-    speed = math.hypot(max(rob.v_max, -rob.v_min), rob.lookahead * rob.omega_max)
-    return rob.omega_max * speed * scene.dt / scene.alpha
+    g = np.asarray(grad, float)
+    w = float(dt) * curvature_coefficient(g, theta, robot, dt) * sigma / robot.lookahead
+    A = np.column_stack([g[:, 0] + w * np.sin(theta), g[:, 1] - w * np.cos(theta)])
+    return A, -alpha * np.maximum(h, 0.0)
+
+
+def sampling_terms(scene: WmrScene, sampling: str = "hold") -> tuple[float, float]:
+    """``(alpha_used, kappa)`` of the filter: ``(sampled_alpha, curvature_gain)`` with
+    ``sampling="hold"``, ``(alpha, 0)`` with ``"none"``."""
+    if sampling not in SAMPLING_MODES:
+        raise CbfkitError(f"sampling must be one of {SAMPLING_MODES}, got {sampling!r}")
+    if sampling == "none":
+        return float(scene.alpha), 0.0
+    return sampled_alpha(scene.alpha, scene.dt), curvature_gain(scene.robot, scene.dt)
 
 
 def sampled_scene(scene: WmrScene) -> WmrScene:
-    """``scene`` with margin ``max(margin, delta_s)`` (:func:`sampling_penetration`): under a
-    zero-order hold the body then keeps ``>= max(margin, delta_s) - delta_s >= 0`` from every
-    obstacle at every instant (it never touches one).
-
-    Raises
-    ------
-    CbfkitError
-        If ``alpha dt > 1``, where the sampled CBF condition gives no bound.
-    """
-    if scene.alpha * scene.dt > 1.0:
-        raise CbfkitError(f"alpha * dt must be <= 1 for the sampled-data margin, got alpha = {scene.alpha} 1/s, "
-                          f"dt = {scene.dt} s (alpha * dt = {scene.alpha * scene.dt:.3g}); lower dt or alpha")
-    return replace(scene, margin=max(scene.margin, sampling_penetration(scene)))
+    """``scene`` with the gain the sampled-data filter uses, ``alpha = min(alpha, 1/dt)``
+    (:func:`sampled_alpha`); the margin is unchanged (the curvature term of the rows, not a
+    wider disc, keeps the body clear between samples)."""
+    return replace(scene, alpha=sampled_alpha(scene.alpha, scene.dt))
 
 
 def obstacle_barriers(scene: WmrScene) -> list[QuadraticBarrier]:
@@ -113,8 +164,40 @@ def go_to_goal_point(goal, k: float, v_sat: float) -> Callable[[np.ndarray], np.
     return law
 
 
+def turn_direction(theta, up_ref, grad=None, h=None, alpha: float = 0.0) -> np.ndarray | float:
+    """The turn direction ``sigma = +-1`` the sampled-data rows fix for one period: the sign of
+    ``n(theta) . u_c`` (``+1`` at 0), ``u_c = u_p_ref + sum_j max(0, -alpha h_j - grad_j . u_p_ref)
+    grad_j / |grad_j|^2`` the reference pushed out of every continuous-time row it violates
+    (``u_c = u_p_ref`` without rows): the robot turns the way the filter would deflect it.
+
+    theta : ``(N,)`` or scalar; up_ref : ``(N, 2)`` or ``(2,)``; grad : ``(N, K, 2)`` or ``(K, 2)``
+    rows of each robot (zero rows are ignored); h : ``(N, K)`` or ``(K,)``."""
+    u = np.asarray(up_ref, float)
+    if grad is not None and np.size(grad):
+        g = np.asarray(grad, float)
+        gg = np.einsum("...j,...j->...", g, g)
+        viol = np.maximum(-alpha * np.maximum(np.asarray(h, float), 0.0) - np.einsum("...kj,...j->...k", g, u), 0.0)
+        u = u + np.einsum("...k,...kj->...j", np.where(gg > 0, viol / np.where(gg > 0, gg, 1.0), 0.0), g)
+    w = np.cos(theta) * u[..., 1] - np.sin(theta) * u[..., 0]
+    return np.where(w >= 0.0, 1.0, -1.0)
+
+
+def _cost(u, u_ref) -> float:
+    """``||u - u_ref||^2``, the QP's objective."""
+    return float((u[0] - u_ref[0]) ** 2 + (u[1] - u_ref[1]) ** 2)
+
+
+def _input_rows(theta: float, rob, sigma: float, sampled: bool):
+    """:func:`cbfkit.dynamics.input_bound_rows` with, when ``sampled``, the turn-direction row
+    ``sigma omega >= 0`` (one of the two omega bounds becomes 0)."""
+    A, b = input_bound_rows(theta, rob)
+    if sampled:
+        b = b.copy(); b[2 if sigma > 0 else 3] = 0.0
+    return A, b
+
+
 def cbf_controller(scene: WmrScene, *, solver: str = "planar",
-                   barriers: list[QuadraticBarrier] | None = None):
+                   barriers: list[QuadraticBarrier] | None = None, sampling: str = "hold"):
     """The CBF-QP controller ``(t, x) -> ControlStep`` of the module docstring.
 
     ``ControlStep.u`` and ``.u_ref`` are ``(v, omega)``; ``u_ref = T^{-1} u_p_ref`` is the
@@ -122,18 +205,22 @@ def cbf_controller(scene: WmrScene, *, solver: str = "planar",
     exactly in the plane (:func:`_planar_controller`: DAQP, then the planar enumeration, then
     OSQP); ``solver="osqp"`` with the sparse warm-started OSQP of
     :class:`cbfkit.multi_agent.CentralizedCbfQp` (N = 1, the same rows); any other string is a
-    cvxpy solver name for :func:`cbfkit.qp.cbf_qp`.
+    cvxpy solver name for :func:`cbfkit.qp.cbf_qp`. ``sampling`` as in :func:`run`: ``"hold"``
+    (default) the sampled-data rows of the module docstring, ``"none"`` the continuous-time rows.
     """
     rob = scene.robot
     bars = obstacle_barriers(scene) if barriers is None else list(barriers)
     law = go_to_goal_point(scene.goal, scene.k_goal, scene.v_nominal)
+    alpha, kappa = sampling_terms(scene, sampling)
+    sampled = sampling == "hold"
     if solver == "planar":
-        return _planar_controller(scene, bars)
+        return _planar_controller(scene, bars, sampling)
     if solver != "osqp":
         solver = _check_solver(solver)
     if solver == "osqp":
         from .multi_agent import CentralizedCbfQp
-        qp = CentralizedCbfQp(1, bars, rob, scene.alpha, scene.alpha, 0.0)
+        qp = CentralizedCbfQp(1, bars, rob, scene.alpha, scene.alpha, 0.0,
+                              sample_time=scene.dt if sampled else None)
 
         def ctrl_osqp(t: float, x: np.ndarray) -> ControlStep:
             p = lookahead_point(x, rob.lookahead)
@@ -147,14 +234,25 @@ def cbf_controller(scene: WmrScene, *, solver: str = "planar",
         p = lookahead_point(x, rob.lookahead)
         up_ref = law(p)
         uref_vw = unicycle_input_from_point_velocity(x, up_ref, rob.lookahead)
+        th = float(x[2])
         h = np.array([b.value(p) for b in bars])
-        if bars:
-            A_o, b_o = cbf_rows(np.zeros(len(bars)), np.array([b.grad(p) for b in bars]), scene.alpha * h)
-        else:
-            A_o, b_o = np.zeros((0, 2)), np.zeros(0)
-        A_u, b_u = input_bound_rows(float(x[2]), rob)
-        res = cbf_qp(up_ref, np.vstack([A_o, A_u]), np.concatenate([b_o, b_u]),
-                     method="cvxpy", solver=solver)
+        G = np.array([b.grad(p) for b in bars]).reshape(len(bars), 2)
+        sigma0 = float(turn_direction(th, up_ref, G, h, alpha))
+        best = None
+        for sigma in ((sigma0, -sigma0) if sampled else (sigma0,)):   # both turn directions: exact
+            if bars:
+                A_o, b_o = (sampled_rows(G, h, th, sigma, rob, scene.dt, alpha) if sampled
+                            else cbf_rows(np.zeros(len(bars)), G, alpha * h))
+            else:
+                A_o, b_o = np.zeros((0, 2)), np.zeros(0)
+            A_u, b_u = _input_rows(th, rob, sigma, sampled)
+            res = cbf_qp(up_ref, np.vstack([A_o, A_u]), np.concatenate([b_o, b_u]),
+                         method="cvxpy", solver=solver)
+            if best is None or (res.ok and (not best.ok or _cost(res.u, up_ref) < _cost(best.u, up_ref))):
+                best = res
+            if res.ok and _cost(res.u, up_ref) == 0.0:
+                break
+        res = best
         if not res.ok:
             return ControlStep(None, uref_vw, h, res.status)
         return ControlStep(unicycle_input_from_point_velocity(x, res.u, rob.lookahead), uref_vw, h,
@@ -162,12 +260,13 @@ def cbf_controller(scene: WmrScene, *, solver: str = "planar",
     return ctrl
 
 
-def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
+def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier], sampling: str = "hold"):
     """The CBF-QP of :func:`cbf_controller` solved exactly in the plane (``solver="planar"``).
 
-    The same rows (obstacle rows, then :func:`cbfkit.dynamics.input_bound_rows`), built in place from stacked
-    barrier data; DAQP solves the QP (it returns ``u_p_ref`` itself when that satisfies every
-    row; :func:`cbfkit.qp.daqp_solve`) and its point is accepted only by
+    The same rows (obstacle rows, :func:`sampled_rows` with ``sampling="hold"``, then
+    :func:`cbfkit.dynamics.input_bound_rows` with the turn-direction row), built in place from
+    stacked barrier data; DAQP solves the QP (it returns ``u_p_ref`` itself when that satisfies
+    every row; :func:`cbfkit.qp.daqp_solve`) and its point is accepted only by
     :func:`cbfkit.qp.satisfies_rows` at :data:`cbfkit.qp.EXACT_RTOL` (skipped when every row
     holds with nonnegative slack, where it is True); otherwise :func:`cbfkit.qp.cbf_qp` with
     ``method="enumerate"`` (exact enumeration, each candidate checked row by row relative to
@@ -184,9 +283,11 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
     C = np.array([b.c for b in barriers]).reshape(M, 2)
     E = np.array([b.Em for b in barriers]).reshape(M, 2, 2)
     rho2 = np.array([b.rho ** 2 for b in barriers])
-    alpha = scene.alpha
+    alpha, kappa = sampling_terms(scene, sampling)
+    sampled = sampling == "hold"
     A = np.empty((M + 4, 2)); b = np.empty(M + 4)
-    b[M:] = input_bound_rows(0.0, rob)[1]                 # the bounds do not depend on theta
+    b_in = input_bound_rows(0.0, rob)[1]                  # the bounds do not depend on theta
+    b[M:] = b_in
     H = np.eye(2); upper = np.full(M + 4, 1e30)
     fallback: list = []
 
@@ -199,17 +300,31 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier]):
         if nrm > v_sat:
             ux, uy = ux * (v_sat / nrm), uy * (v_sat / nrm)
         up_ref = np.array([ux, uy])
+
+        def solve_rows():
+            st, up, _, _ = daqp_solve(H, -up_ref, A, upper, b, u_ref=up_ref, rtol=EXACT_RTOL)
+            return up if st == OPTIMAL else cbf_qp(up_ref, A, b, method="enumerate").u
         d = p - C
         Ed = np.einsum("jab,jb->ja", E, d)
         h = np.einsum("ja,ja->j", d, Ed) - rho2
-        np.multiply(Ed, 2.0, out=A[:M]); np.multiply(h, -alpha, out=b[:M])   # grad h . u_p >= -alpha h
         A[M:] = input_bound_rows(th, rob)[0]                  # T(theta)^-1 rows (eq. 16, corrected)
-        st, up, _, _ = daqp_solve(H, -up_ref, A, upper, b, u_ref=up_ref, rtol=EXACT_RTOL)
-        if st != OPTIMAL:
-            up = cbf_qp(up_ref, A, b, method="enumerate").u
+        if not sampled:
+            np.multiply(Ed, 2.0, out=A[:M]); np.multiply(h, -alpha, out=b[:M])   # grad h . u_p >= -alpha h
+            up = solve_rows()
+        else:   # the exact QP with |omega|: the better of the two turn directions (module docstring)
+            sigma0 = float(turn_direction(th, up_ref, 2.0 * Ed, h, alpha))
+            up = None
+            for sigma in (sigma0, -sigma0):
+                A[:M], b[:M] = sampled_rows(2.0 * Ed, h, th, sigma, rob, scene.dt, alpha)
+                b[M + 2], b[M + 3] = (0.0, b_in[3]) if sigma > 0 else (b_in[2], 0.0)
+                cand = solve_rows()
+                if cand is not None and (up is None or _cost(cand, up_ref) < _cost(up, up_ref)):
+                    up = cand
+                if up is not None and _cost(up, up_ref) == 0.0:
+                    break
         if up is None:
             if not fallback:
-                fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers))
+                fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers, sampling=sampling))
             return fallback[0](t, x)
         return ControlStep(unicycle_input_from_point_velocity(x, up, a),
                            unicycle_input_from_point_velocity(x, up_ref, a), h, OPTIMAL)
@@ -231,17 +346,18 @@ def nominal_controller(scene: WmrScene):
 
 
 def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str = "raise",
-        solver: str = "planar", t_final: float | None = None, sampling: str = "widen",
+        solver: str = "planar", t_final: float | None = None, sampling: str = "hold",
         goal_outside: bool = True) -> Trajectory:
     """Simulate the unicycle (RK4 specialised to the unicycle, :func:`cbfkit.sim.rk4_unicycle`;
     zero-order hold every ``scene.dt``) on ``scene``.
 
     Parameters
     ----------
-    sampling : ``"widen"`` (default) inflates the obstacles by ``r + a + max(margin, delta_s)``
-        (:func:`sampled_scene`) so the body never touches an obstacle, between samples too
-        (needs ``alpha dt <= 1``); ``"none"`` uses ``r + a + margin`` (the point may enter
-        that disc by up to ``delta_s``; body clearance ``>= margin - delta_s``)
+    sampling : ``"hold"`` (default): the sampled-data rows of the module docstring (chapter 7's
+        theorem: from a safe start the body keeps ``margin`` from every obstacle at every
+        instant of the zero-order-hold loop, for any ``alpha`` and ``dt``; ``alpha`` is used as
+        ``min(alpha, 1/dt)``); ``"none"``: the continuous-time rows of the paper (the point may
+        enter the inflated disc between samples)
     filtered : False runs the nominal law alone (it may collide)
     start : optional ``(3,)`` initial state replacing ``scene.start`` (e.g. a perturbation)
     solver : ``"planar"`` (default: the exact planar QP of :func:`_planar_controller`, about 25x
@@ -261,12 +377,10 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
     Returns
     -------
     Trajectory with ``x`` ``(T+1, 3)``, ``u`` = applied ``(v, omega)`` ``(T, 2)``, ``h`` the
-    point barriers ``(T+1, M)`` (of the widened discs with ``sampling="widen"``).
+    point barriers ``(T+1, M)``.
     """
     if sampling not in SAMPLING_MODES:
         raise CbfkitError(f"sampling must be one of {SAMPLING_MODES}, got {sampling!r}")
-    if sampling == "widen" and filtered:
-        scene = sampled_scene(scene)
     x0 = as_array("start", scene.start if start is None else start, (3,))
     bars = obstacle_barriers(scene)
     check_start_safe(bars, lookahead_point(x0, scene.robot.lookahead), name="look-ahead point at start")
@@ -274,7 +388,8 @@ def run(scene: WmrScene, *, filtered: bool = True, start=None, on_failure: str =
         check_start_safe(bars, as_array("goal", scene.goal, (2,)), name="goal of the look-ahead point",
                          role="goal")
     t_final = scene.t_final if t_final is None else t_final
-    ctrl = cbf_controller(scene, solver=solver, barriers=bars) if filtered else nominal_controller(scene)
+    ctrl = (cbf_controller(scene, solver=solver, barriers=bars, sampling=sampling) if filtered
+            else nominal_controller(scene))
     a = scene.robot.lookahead
     return simulate(unicycle(), ctrl, x0, t_final, scene.dt, on_failure=on_failure, integrator=rk4_unicycle,
                     barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
@@ -328,3 +443,60 @@ def summary(scene: WmrScene, res: Trajectory) -> dict:
         "path_length_m": float(np.sum(np.linalg.norm(np.diff(res.x[:, :2], axis=0), axis=1))),
     }
 
+
+
+def arc_min_distance(x: np.ndarray, u: np.ndarray, dt, c, offset: float = 0.0) -> np.ndarray:
+    """Minimum distance (m) from ``c`` to the point ``(X, Y) + offset e(theta)`` of a unicycle
+    over each zero-order-hold period, exactly on the arcs of the held input (a lower bound).
+
+    With ``(v, omega)`` held from the state ``x_k``, the body centre and every point rigidly
+    attached to it rotate about the instantaneous centre ``(X, Y) + (v / omega) n(theta)`` by
+    ``omega s``: the point stays on a circle, and the distance to ``c`` is minimal at the foot of
+    ``c`` on that circle when its angle lies in the swept arc, else at an end. For
+    ``|omega dt| < 1e-6`` the tangent segment ``q_k + s q'(t_k)`` is used instead and the arc's
+    largest deviation from it, ``|omega| |q'| dt^2 / 2``, is subtracted (a certified bound, no
+    sub-sampling).
+
+    Parameters
+    ----------
+    x : ``(T, 3)`` states at the samples; u : ``(T, 2)`` held inputs ``(v, omega)``
+    dt : s, scalar or ``(T,)``; c : ``(2,)`` point (m); offset : m (0: body centre, ``a``: the
+        look-ahead point)
+
+    Returns ``(T,)`` (m).
+    """
+    x, u = np.asarray(x, float), np.asarray(u, float)
+    c = np.asarray(c, float)
+    th, v, w = x[:, 2], u[:, 0], u[:, 1]
+    dt = np.broadcast_to(np.asarray(dt, float), th.shape)
+    e = np.column_stack([np.cos(th), np.sin(th)])
+    n = np.column_stack([-e[:, 1], e[:, 0]])
+    q0 = x[:, :2] + offset * e
+    sweep = w * dt
+    out = np.empty(len(th))
+    small = np.abs(sweep) < 1e-6
+    if np.any(small):                       # chord + certified deviation of the arc from it
+        i = np.flatnonzero(small)
+        vel = v[i, None] * e[i] + offset * w[i, None] * n[i]
+        spd = np.hypot(vel[:, 0], vel[:, 1])       # the tangent q0 + s q'(0), |q(s) - it| <= |w| spd s^2 / 2
+        a0, b0 = q0[i] - c, vel * dt[i, None]
+        bb = np.einsum("ij,ij->i", b0, b0)
+        s = np.clip(-np.einsum("ij,ij->i", a0, b0) / np.where(bb > 0, bb, 1.0), 0.0, 1.0)
+        out[i] = np.hypot(*(a0 + s[:, None] * b0).T) - np.abs(w[i]) * spd * dt[i] ** 2 / 2
+    j = np.flatnonzero(~small)
+    if len(j):
+        icr = x[j, :2] + (v[j] / w[j])[:, None] * n[j]
+        r0 = q0[j] - icr
+        rad = np.hypot(r0[:, 0], r0[:, 1])
+        phi0 = np.arctan2(r0[:, 1], r0[:, 0])
+        dc = c - icr
+        dist_c = np.hypot(dc[:, 0], dc[:, 1])
+        psi = np.arctan2(dc[:, 1], dc[:, 0])
+        sw = sweep[j]
+        # is psi within the arc phi0 .. phi0 + sw (either direction)?
+        rel = np.mod((psi - phi0) * np.sign(sw), 2 * np.pi)
+        inside = rel <= np.abs(sw)
+        q1 = icr + rad[:, None] * np.column_stack([np.cos(phi0 + sw), np.sin(phi0 + sw)])
+        ends = np.minimum(np.hypot(*(q0[j] - c).T), np.hypot(*(q1 - c).T))
+        out[j] = np.where(inside, np.abs(dist_c - rad), ends)
+    return out

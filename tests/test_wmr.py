@@ -13,7 +13,8 @@ from cbfkit.scenes import RobotParams, WmrScene
 
 @pytest.fixture(scope="module")
 def runs():
-    return {sc.name: wmr.run(sc) for sc in (S1, S2)}
+    # 30 s: the sampled-data rows (chapter 7) reach S2's goal at ~25.3 s, after the paper's 25 s
+    return {sc.name: wmr.run(sc, t_final=30.0) for sc in (S1, S2)}
 
 
 def test_input_rows_are_the_vw_bounds():
@@ -101,7 +102,7 @@ def test_s1_s2_safe_reach_goal_and_respect_bounds(runs, name):
     # the point keeps r + a + margin from each disc, so the body keeps >= margin
     assert s["min_body_clearance_m"] >= sc.margin - 1e-3
     assert s["final_goal_distance_m"] <= sc.goal_tol
-    assert np.isfinite(s["time_to_goal_s"]) and s["time_to_goal_s"] < sc.t_final
+    assert np.isfinite(s["time_to_goal_s"]) and s["time_to_goal_s"] < 30.0
     assert s["max_bound_violation"] <= 1e-4
     # the filter actually acted (the straight line is blocked)
     assert np.abs(r.u - r.u_ref).max() > 0.1
@@ -114,14 +115,16 @@ def test_nominal_alone_collides_on_s1():
 
 def test_s0_symmetric_deadlock_and_perturbation():
     """Obstacle centred on the line: the exact symmetric run stops at the boundary
-    (an undesired equilibrium of the CBF-QP); a 10 cm lateral shift escapes."""
+    (an undesired equilibrium of the CBF-QP); a 20 cm lateral shift escapes."""
     r = wmr.run(S0, t_final=25.0)
     s = wmr.summary(S0, r)
     assert np.isnan(s["time_to_goal_s"])
     assert s["final_goal_distance_m"] > 5.0
     assert np.abs(r.u[-50:]).max() < 1e-3           # at rest
     assert abs(r.h[-1, 0]) < 1e-3                     # on the boundary of the safe set
-    eps = 1e-1
+    # a 20 cm lateral shift escapes (with the sampled-data rows a 10 cm shift still ends at rest
+    # on the boundary: their curvature term widens the basin of the undesired equilibrium)
+    eps = 2e-1
     st = np.array(S0.start) + eps * np.array([1, -1, 0]) / np.sqrt(2)
     r2 = wmr.run(S0, start=st, t_final=30.0)
     s2 = wmr.summary(S0, r2)
@@ -130,19 +133,41 @@ def test_s0_symmetric_deadlock_and_perturbation():
 
 
 def test_infeasible_reported_not_nan():
-    """Inside an inflated obstacle with a large alpha, the bounds cannot meet the CBF row."""
+    """The continuous-time rows (sampling="none"): inside an inflated obstacle with a large alpha,
+    the bounds cannot meet the CBF row; the failure is reported, never a NaN."""
     sc = replace(S1, alpha=50.0)
     c, _, rad = sc.obstacles[0]
     R = rad + sc.inflation
     a = sc.robot.lookahead
     x = np.array([c + 0.5 * R - a, 0.6, 0.0])      # point at half the inflated radius, facing out
     for solver in ("osqp", "CLARABEL"):
-        step = wmr.cbf_controller(sc, solver=solver)(0.0, x)
+        step = wmr.cbf_controller(sc, solver=solver, sampling="none")(0.0, x)
         assert step.status == "infeasible" and step.u is None
     from cbfkit.sim import simulate
     from cbfkit.dynamics import unicycle
     with pytest.raises(SolverError, match="infeasible"):
-        simulate(unicycle(), wmr.cbf_controller(sc), x, 1.0, sc.dt)
+        simulate(unicycle(), wmr.cbf_controller(sc, sampling="none"), x, 1.0, sc.dt)
+
+
+@pytest.mark.parametrize("solver", ["planar", "osqp", "CLARABEL"])
+def test_sampled_rows_feasible_below_zero_and_h_never_decreases(solver):
+    """The sampled-data rows (default) use max(h, 0): at a state inside an inflated obstacle
+    (h < 0; only a start outside the safe set gets there) u_p = 0 satisfies every row, the QP is
+    optimal, and along the held arcs the barrier never drops below its value at the sample."""
+    from cbfkit.dynamics import unicycle
+    from cbfkit.sim import simulate
+    sc = replace(S1, alpha=50.0)
+    c, cy, rad = sc.obstacles[0]
+    R = rad + sc.inflation
+    a = sc.robot.lookahead
+    for th in np.linspace(-np.pi, np.pi, 9):          # facing out, along, and into the obstacle
+        x = np.array([c + 0.5 * R - a * np.cos(th), cy - a * np.sin(th), th])
+        step = wmr.cbf_controller(sc, solver=solver)(0.0, x)
+        assert step.status == "optimal" and np.all(np.isfinite(step.u))
+    r = simulate(unicycle(), wmr.cbf_controller(sc, solver=solver), x, 1.0, sc.dt)
+    d0 = np.hypot(*(lookahead_point(x, a) - np.array([c, cy])))
+    d = wmr.arc_min_distance(r.x[:-1], r.u, sc.dt, (c, cy), a)
+    assert d.min() >= d0 - 1e-9
 
 
 def test_bad_input():
@@ -156,8 +181,8 @@ def test_bad_input():
         wmr.run(S1, start=(-0.5, 0.6, 0.0))
 
 
-# Issue 9 item 5: the zero-order hold lets the look-ahead point enter the inflated disc by up to
-# delta_s = omega_max V dt / alpha; run() uses max(margin, delta_s) so the body never touches.
+# The zero-order hold lets the look-ahead point of the continuous-time rows enter the inflated disc
+# between samples; the sampled-data rows (default) keep it out at every instant (chapter 7).
 _RAND280 = WmrScene(   # seed 280 of the reliability audit's random campaign: body 0.6 mm inside the margin
     "rand280", (-2.0383490916185805, 1.9551945047712778, -3.019335917285494),
     (2.6733641141846345, -1.2103118808683488),
@@ -172,40 +197,97 @@ _RAND280 = WmrScene(   # seed 280 of the reliability audit's random campaign: bo
     margin=0.03320176277745971, dt=0.012986581453250464, t_final=15.0)
 
 
-def test_sampled_margin_keeps_body_clear():
+def _arc_h_min(sc, res):
+    """min over every held arc of each point barrier (exact, wmr.arc_min_distance), (M,)."""
+    a = sc.robot.lookahead
+    return np.array([(wmr.arc_min_distance(res.x[:-1], res.u, sc.dt, (cx, cy), a) ** 2).min()
+                     - (rad + sc.inflation) ** 2 for cx, cy, rad in sc.obstacles])
+
+
+def _arc_body_min(sc, res):
+    return min(float(wmr.arc_min_distance(res.x[:-1], res.u, sc.dt, (cx, cy), 0.0).min()) - rad
+               - sc.robot.body_radius for cx, cy, rad in sc.obstacles)
+
+
+def test_sampled_rows_keep_body_clear_at_every_instant():
     sc = replace(_RAND280, margin=0.0)                            # margin = 0 is allowed
     bare = wmr.run(sc, sampling="none", goal_outside=False)
-    delta = wmr.sampling_penetration(sc)
-    rho = np.array([o[2] + sc.inflation for o in sc.obstacles])
     assert bare.h.min() < -1e-6                                   # the bare condition dips below 0
-    assert (bare.h.min(axis=0) >= -rho * delta).all()             # ... but within the derived bound
     assert wmr.body_clearance(sc, bare).min() < 0                 # and the body overlaps an obstacle
-    res = wmr.run(sc, goal_outside=False)                         # default: margin max(margin, delta_s)
-    assert wmr.sampled_scene(sc).margin == delta
-    assert wmr.body_clearance(sc, res).min() >= 0                 # the body never touches
-    # with the audit's margin (> delta_s) the body keeps margin - delta_s (it came 0.6 mm inside)
+    res = wmr.run(sc, goal_outside=False)                         # default: the sampled-data rows
+    assert res.h.min() >= -1e-9 and _arc_h_min(sc, res).min() >= -1e-9   # at and between samples
+    assert _arc_body_min(sc, res) >= -1e-9                        # the body never touches
     r280 = wmr.run(_RAND280, goal_outside=False)
-    assert wmr.body_clearance(_RAND280, r280).min() >= _RAND280.margin - delta
+    assert _arc_body_min(_RAND280, r280) >= _RAND280.margin - 1e-9
 
 
-def test_sampled_margin_needs_alpha_dt_le_1():
-    with pytest.raises(CbfkitError, match="alpha \\* dt"):
-        wmr.run(replace(S1, alpha=30.0))
+def test_alpha_dt_above_1_is_clipped_not_refused():
+    sc = replace(S1, alpha=30.0, t_final=10.0)                    # alpha dt = 1.5
+    assert wmr.sampled_alpha(sc.alpha, sc.dt) == 1.0 / sc.dt == wmr.sampled_scene(sc).alpha
+    res = wmr.run(sc)
+    assert res.completed and _arc_h_min(sc, res).min() >= -1e-9
+    # the clipped filter is the filter of the clipped scene
+    np.testing.assert_array_equal(res.x, wmr.run(wmr.sampled_scene(sc)).x)
     with pytest.raises(CbfkitError, match="sampling"):
         wmr.run(S1, sampling="exact")
 
 
+def test_arc_min_distance_is_a_lower_bound_and_tight():
+    """Exact on the arcs (compared with a dense evaluation of the closed-form arc) and a lower
+    bound where the certified tangent bound is used (|omega dt| < 1e-6)."""
+    rng = np.random.default_rng(3)
+    for _ in range(300):
+        x = np.r_[rng.uniform(-1, 1, 2), rng.uniform(-np.pi, np.pi)][None]
+        w = rng.choice([rng.uniform(-3, 3), 1e-9 * rng.normal(), 0.0])
+        u = np.array([[rng.uniform(-1, 1), w]])
+        dt, off, c = rng.uniform(0.01, 0.5), rng.choice([0.0, 0.2]), rng.uniform(-1, 1, 2)
+        d = wmr.arc_min_distance(x, u, dt, c, off)[0]
+        s = np.linspace(0, dt, 4001)
+        ph = w * s
+        ch = u[0, 0] * s * np.sinc(ph / (2 * np.pi))
+        q = np.column_stack([x[0, 0] + ch * np.cos(x[0, 2] + ph / 2) + off * np.cos(x[0, 2] + ph),
+                             x[0, 1] + ch * np.sin(x[0, 2] + ph / 2) + off * np.sin(x[0, 2] + ph)])
+        brute = np.hypot(*(q - c).T).min()
+        assert d <= brute + 1e-9 and d >= brute - 1e-4
+
+
+def test_curvature_lemma_on_random_arcs():
+    """grad . e(s) >= -beta |omega| s^2 (wmr.curvature_coefficient) for random admissible inputs."""
+    rng = np.random.default_rng(4)
+    for _ in range(2000):
+        vmax = rng.uniform(0.3, 1.5)
+        rob = RobotParams(body_radius=0.2, lookahead=rng.uniform(0.05, 0.3),
+                          v_min=-rng.uniform(0, 1) * vmax * rng.integers(0, 2), v_max=vmax,
+                          omega_max=rng.uniform(0.5, 3))
+        dt, th = rng.uniform(0.01, 0.3), rng.uniform(-np.pi, np.pi)
+        v, w = rng.uniform(rob.v_min, rob.v_max), rng.uniform(-rob.omega_max, rob.omega_max)
+        g = rng.normal(size=(1, 2))
+        beta = wmr.curvature_coefficient(g, th, rob, dt)[0]
+        a = rob.lookahead
+        s = np.linspace(0, dt, 100)[1:]
+        ph = w * s
+        ch = v * s * np.sinc(ph / (2 * np.pi))
+        P = np.column_stack([ch * np.cos(th + ph / 2) + a * (np.cos(th + ph) - np.cos(th)),
+                             ch * np.sin(th + ph / 2) + a * (np.sin(th + ph) - np.sin(th))])
+        u = v * np.array([np.cos(th), np.sin(th)]) + a * w * np.array([-np.sin(th), np.cos(th)])
+        assert ((P - s[:, None] * u) @ g[0] + beta * abs(w) * s ** 2).min() >= -1e-12
+
+
 def test_planar_solver_is_the_exact_qp_and_keeps_the_guarantees():
     """solver="planar" (exact planar QP, OSQP fallback) against cvxpy/CLARABEL on the same rows;
-    the sampled-data margin is widened as with the default."""
+    the sampled-data rows as with the default."""
     from dataclasses import replace
 
     sc = replace(S1, t_final=6.0)                       # covers the obstacle encounter
     a = wmr.run(sc, solver="planar")
     b = wmr.run(sc, solver="CLARABEL")
+    c = wmr.run(sc, solver="osqp")
     assert a.completed and all(s == "optimal" for s in a.step_status)
-    np.testing.assert_allclose(a.x, b.x, atol=1e-6)
-    np.testing.assert_allclose(a.h, b.h, atol=1e-5)
+    # the interior-point solution sits ~3e-4 rad/s off the turn-direction row where the reference
+    # lies on it (omega_ref = 0 at the start); OSQP (polished) meets it
+    np.testing.assert_allclose(a.x, b.x, atol=2e-3)
+    np.testing.assert_allclose(a.x, c.x, atol=1e-6)
+    np.testing.assert_allclose(a.h, c.h, atol=1e-5)
     assert wmr.summary(sc, a)["max_bound_violation"] <= 1e-12
 
 
@@ -245,5 +327,5 @@ def test_planar_default_chain_daqp_then_enumeration_then_osqp(monkeypatch):
     monkeypatch.setattr(qp, "_enumerate_planar",                              # "infeasible"
                         lambda *a, **k: calls.append(1) or qp.FilterResult(None, "infeasible"))
     fall = wmr.run(sc)
-    assert len(calls) == len(fall.u) and fall.completed
+    assert len(calls) == 2 * len(fall.u) and fall.completed          # both turn directions, every step
     np.testing.assert_array_equal(fall.x, ref.x)                                # all OSQP

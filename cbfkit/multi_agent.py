@@ -503,8 +503,10 @@ class CentralizedCbfQp:
             solver = ("daqp" if self.n <= DAQP_MAX_N else "split") if _has_daqp() else "osqp"
         if self.n == 1 and self.sample_time is not None:   # one robot: the better turn direction (exact)
             first = self._solve_once(states, up_ref, solver)
-            if first.u_p is not None and np.array_equal(first.u_p, up_ref):
-                return first
+            if first.u_p is not None:
+                w = float(np.cos(states[0, 2]) * first.u_p[0, 1] - np.sin(states[0, 2]) * first.u_p[0, 0])
+                if np.array_equal(first.u_p, up_ref) or self._sigma[0] * w > 1e-6 * self.robot.lookahead * self.robot.omega_max:
+                    return first     # strictly inside the half sigma omega > 0: optimal with |omega|
             self._sigma = -self._sigma
             second = self._solve_once(states, up_ref, solver)
             cost = lambda st: float(np.sum((st.u_p - up_ref) ** 2)) if st.u_p is not None else np.inf  # noqa: E731

@@ -250,8 +250,10 @@ def cbf_controller(scene: WmrScene, *, solver: str = "planar",
                          method="cvxpy", solver=solver)
             if best is None or (res.ok and (not best.ok or _cost(res.u, up_ref) < _cost(best.u, up_ref))):
                 best = res
-            if res.ok and _cost(res.u, up_ref) == 0.0:
-                break
+            if res.ok and (_cost(res.u, up_ref) == 0.0   # (interior-point answers: a tolerance)
+                           or sigma * (math.cos(th) * res.u[1] - math.sin(th) * res.u[0])
+                           > 1e-6 * rob.lookahead * rob.omega_max):
+                break   # strictly inside the half sigma omega > 0: optimal for the QP with |omega|
         res = best
         if not res.ok:
             return ControlStep(None, uref_vw, h, res.status)
@@ -320,8 +322,8 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier], sampli
                 cand = solve_rows()
                 if cand is not None and (up is None or _cost(cand, up_ref) < _cost(up, up_ref)):
                     up = cand
-                if up is not None and _cost(up, up_ref) == 0.0:
-                    break
+                if up is not None and (_cost(up, up_ref) == 0.0 or sigma * (c * up[1] - s * up[0]) > 1e-12):
+                    break   # strictly inside the half sigma omega > 0: optimal for the QP with |omega|
         if up is None:
             if not fallback:
                 fallback.append(cbf_controller(scene, solver="osqp", barriers=barriers, sampling=sampling))

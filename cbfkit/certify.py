@@ -317,10 +317,11 @@ def _multi_robot(seed: int) -> Outcome:
     U = res.u.reshape(T, n, 2)
     r, D = robot.body_radius, scene.pair_distance
     h, body, undecided = float(res.h.min()), math.inf, 0
-    for o, b in zip(obstacles, multi_agent.obstacle_barriers(scene)):
+    for o in obstacles:
+        R_in = o.semi_axes[0] + scene.obstacle_inflation     # the inflated disc (a circle inflates exactly)
         for i in range(n):
             d_pt = wmr.arc_min_distance(X[:, i], U[:, i], dt, o.center, a)
-            h = min(h, float((d_pt ** 2).min()) - b.rho ** 2)     # a disc: h = ||p - c||^2 - rho^2
+            h = min(h, float((d_pt ** 2).min()) - R_in ** 2)     # h = ||p - c||^2 - R^2 (m^2)
             body = min(body, float(wmr.arc_min_distance(X[:, i], U[:, i], dt, o.center, 0.0).min())
                        - o.semi_axes[0] - r)
     for i in range(n):

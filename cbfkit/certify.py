@@ -19,33 +19,30 @@ Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log
     the path is a straight line, so the minimum of h over each segment is computed exactly.
     Documented limitation: ``alpha dt > 1`` (chapter 10: the sampled filter can overshoot).
 ``unicycle``
-    :func:`cbfkit.wmr.run` (default ``sampling="widen"``). 1-5 disks, radii U(0.2, 1) m, body
-    radius U(0.1, 0.4) m, look-ahead U(0.05, 0.3) m, v_max U(0.3, 1.5) m/s, v_min = 0 or
-    -U(0, 1) v_max (half each), omega_max U(0.5, 3) rad/s, margin U(0, 0.1) m, k_goal
-    logU(0.3, 3) 1/s, v_nominal U(0.3, 1.5) m/s, alpha logU(0.2, 10) 1/s, dt logU(0.02, 0.1) s
-    (so alpha dt <= 1), start U([-4, 4]^2 x [-pi, pi]) with its look-ahead point outside every
-    inflated disk, goal U([-4, 4]^2) at least 2 m from it, 8 s.
-    Claim (chapter 7): the body never touches an obstacle, and the point barrier h of the
-    (widened) discs stays above ``-rho delta_s`` (:func:`cbfkit.wmr.sampling_penetration`).
-    Checked at the samples. Documented limitation: ``-rho delta_s <= h < 0`` (the sampled-data
-    dip of chapter 7).
+    :func:`cbfkit.wmr.run` (default ``sampling="hold"``: chapter 7's sampled-data rows, whose
+    sampling terms the library computes from dt, the bounds and alpha; nothing is drawn for them).
+    1-5 disks, radii U(0.2, 1) m, body radius U(0.1, 0.4) m, look-ahead U(0.05, 0.3) m, v_max
+    U(0.3, 1.5) m/s, v_min = 0 or -U(0, 1) v_max (half each), omega_max U(0.5, 3) rad/s, clearance
+    margin U(0, 0.1) m, k_goal logU(0.3, 3) 1/s, v_nominal U(0.3, 1.5) m/s, alpha logU(0.2, 10)
+    1/s, dt logU(0.02, 0.2) s (wider than before: alpha dt up to 2, which the filter clips to 1),
+    start U([-4, 4]^2 x [-pi, pi]) with its look-ahead point outside every inflated disk, goal
+    U([-4, 4]^2) at least 2 m from it (it may lie inside an obstacle), 8 s.
+    Claim (chapter 7's theorem): ``h >= 0`` for the point and every inflated disc, and the body
+    clear of every obstacle, at every instant. Checked exactly between samples: under the held
+    input the point and the body centre move on circular arcs (:func:`cbfkit.wmr.arc_min_distance`).
 ``multi-robot``
-    :func:`cbfkit.multi_agent.controller` (centralized CBF-QP, OSQP) + simulate. 2-4 robots
-    (body radius 0.25 m, look-ahead 0.1 m, v in [0, 1] m/s, omega_max 1.5 rad/s), 0-3 disk
-    obstacles radii U(0.2, 0.8) m in [-2.5, 2.5]^2, starts on a circle of radius U(3, 4) m
+    :func:`cbfkit.multi_agent.controller` (centralized CBF-QP, sampled-data rows) + simulate.
+    2-4 robots (body radius 0.25 m, look-ahead 0.1 m, v in [0, 1] m/s, omega_max 1.5 rad/s),
+    0-3 disk obstacles radii U(0.2, 0.8) m in [-2.5, 2.5]^2, starts on a circle of radius U(3, 4) m
     (equally spaced, jitter U(-0.2, 0.2) rad, heading to the centre), goals the antipodal
     points, alpha and alpha_pair logU(0.5, 5) 1/s, dt logU(0.03, 0.08) s, k_goal logU(0.5, 2),
-    v_nominal U(0.4, 1) m/s, 10 s, ending when every point is within 0.1 m of its goal. The
-    margins follow chapter 7's rule: obstacle margin ``max(U(0, 0.1), delta_s)``, pair margin
-    ``max(U(0, 0.1), 2 delta_pair)`` with ``delta_s = omega_max V dt / alpha`` and
-    ``delta_pair = omega_max V dt / alpha_pair``. Scenes violating the deployment conditions
-    (:func:`cbfkit.multi_agent.deployment_violations`) are redrawn (same generator, so still a
-    function of the seed).
-    Claim: no two bodies and no body and obstacle overlap; point barriers above their
-    sampled-data bounds (chapter 7's argument: a dip per period of at most ``|grad h|`` times
-    the curvature offset, recovered at the rate alpha): ``-sqrt(lambda_max(E)) rho delta_s``
-    for an obstacle ``h = (p-c)' E (p-c) - rho^2`` and ``-2 D delta_pair`` (m^2) for a pair.
-    Checked at the samples. Documented limitation: a dip within these bounds.
+    v_nominal U(0.4, 1) m/s, clearance margins (obstacle, pair) U(0, 0.1) m each, 10 s, ending
+    when every point is within 0.1 m of its goal. Scenes violating the deployment conditions
+    (:func:`cbfkit.multi_agent.deployment_violations`) are redrawn (same generator).
+    Claim (chapter 8's theorem): no body touches an obstacle or another body, and every point
+    barrier is ``>= 0``, at every instant. Checked between samples exactly for body/point and
+    disc (arcs), and by a certified bisection with a Lipschitz bound for each pair
+    (:func:`pair_min_distance`; a period it cannot decide within 48 halvings counts as a violation).
 ``dcbf-mpc``
     :func:`cbfkit.mpc.dcbf.run_dcbf_mpc` (fast path, IPOPT, ``terminal="stop"``, which is
     recursively feasible for static obstacles) on paper B's double integrator (dt 0.1 s,
@@ -72,7 +69,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 __all__ = ["CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
-           "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene"]
+           "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene",
+           "pair_min_distance"]
 
 CONTROLLERS = ("single-integrator", "unicycle", "multi-robot", "dcbf-mpc")
 TOL = 1e-6          # a barrier below -TOL is a violation

@@ -13,6 +13,17 @@ with ``h_ik = ||p_i - p_k||^2 - D^2``, ``D = r_i + r_k + a_i + a_k + margin`` (s
 discs, centred ``a`` behind the points, stay ``margin`` apart), ``e_i = (cos, sin)``,
 ``n_i = (-sin, cos)``. ``u = 0`` is feasible whenever every ``h >= 0``.
 
+Sampled data (chapter 7's theorem, ``sample_time=dt``; the default of :func:`run` and
+:func:`controller`): every row carries, for each robot ``i`` it involves, the curvature term
+``(dt / a) beta(grad_i, theta_i) sigma_i n_i . u_i`` of the held arc
+(:func:`cbfkit.wmr.curvature_coefficient`, :func:`cbfkit.wmr.sampled_rows`), each robot's turn
+direction ``sigma_i`` is fixed for the period by its input row ``sigma_i omega_i >= 0``
+(:meth:`CentralizedCbfQp.set_turn_directions`), the gains are ``min(alpha, 1/dt)`` and the
+right-hand sides use ``max(h, 0)``. Then ``u = 0`` satisfies every row at every state, and from a
+safe start no point enters an inflated obstacle or comes closer than ``D`` to another at any
+instant of the zero-order-hold loop: no body touches an obstacle or another body. The user
+passes no sampling margin.
+
 Every row is scaled to unit norm (same feasible set). Pair and obstacle rows that no
 admissible input can violate are dropped exactly (:meth:`CentralizedCbfQp._select_pairs`),
 found with k-d trees (:class:`scipy.spatial.cKDTree`) instead of all pairs, and re-selected
@@ -324,13 +335,9 @@ class CentralizedCbfQp:
         (``delta <= buffer`` for obstacle rows); only when the bound fails are the rows within
         the radii queried (k-d tree) and compared with the kept sets.
 
-        Safety within a step: ``||p_i'|| = ||(v_i, a omega_i)|| <= u_max`` for every
-        admissible input, whatever the heading, so over a period ``dt`` a pair excluded at the
-        sample keeps ``||d|| >= r_need - 2 u_max dt >= D + 2 u_max (1/alpha_pair - dt)``
-        (because ``r_need >= D + 2 u_max / alpha_pair``): it cannot become unsafe
-        (``h_ik < 0``) within the step while ``alpha_pair dt <= 1``. Likewise an excluded
-        obstacle row keeps ``s >= r_need_obs - u_max dt >= rho / sqrt(lmin) + u_max (lmax /
-        (alpha lmin) - dt)``, so ``h_j > 0`` while ``alpha dt <= 1`` (``lmax >= lmin``).
+        Rows within a step: a dropped row holds for every admissible input (that is what the radii
+        state; with sampled-data rows they use ``(1 + kappa) u_max`` and the clipped gains), so
+        the sampled-data theorem (module docstring) covers it like a kept row.
         """
         if not self.prune:
             return

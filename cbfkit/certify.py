@@ -211,8 +211,8 @@ def _unicycle(seed: int) -> Outcome:
         h = min(h, float((d_pt ** 2).min() - (rad + infl) ** 2) if len(d_pt) else h)
         if len(U):
             body = min(body, float(wmr.arc_min_distance(X, U, dt, (cx, cy), 0.0).min()) - rad - r)
-    viol = h < -TOL or body < -TOL
-    return Outcome(seed, h, violation=viol,
+    viol = bool(h < -TOL or body < -TOL)
+    return Outcome(seed, float(h), violation=viol,
                    message=f"min body clearance {body:.3g} m, min h {h:.3g} (exact arcs)" if viol else "")
 
 
@@ -330,8 +330,8 @@ def _multi_robot(seed: int) -> Outcome:
             h = min(h, float(lo_p.min()) ** 2 - D * D)
             body = min(body, float(lo_b.min()) - 2 * r)
             undecided += int((~ok_p).sum() + (~ok_b).sum())
-    viol = h < -TOL or body < -TOL
-    return Outcome(seed, h, violation=viol,
+    viol = bool(h < -TOL or body < -TOL)
+    return Outcome(seed, float(h), violation=viol,
                    message=(f"min body clearance {body:.3g} m, min h {h:.3g} (every instant"
                             + (f"; {undecided} periods undecided" if undecided else "") + ")") if viol else "")
 

@@ -22,32 +22,30 @@ Controllers and the ranges the scenarios are drawn from (U = uniform, logU = log
     is computed exactly (:func:`segment_min_h`). :func:`cost_of_guarantee` runs the same scenes
     with the continuous-time filter too (goal reached, time to goal).
 ``unicycle``
-    :func:`cbfkit.wmr.run` (default ``sampling="widen"``). 1-5 disks, radii U(0.2, 1) m, body
-    radius U(0.1, 0.4) m, look-ahead U(0.05, 0.3) m, v_max U(0.3, 1.5) m/s, v_min = 0 or
-    -U(0, 1) v_max (half each), omega_max U(0.5, 3) rad/s, margin U(0, 0.1) m, k_goal
-    logU(0.3, 3) 1/s, v_nominal U(0.3, 1.5) m/s, alpha logU(0.2, 10) 1/s, dt logU(0.02, 0.1) s
-    (so alpha dt <= 1), start U([-4, 4]^2 x [-pi, pi]) with its look-ahead point outside every
-    inflated disk, goal U([-4, 4]^2) at least 2 m from it, 8 s.
-    Claim (chapter 7): the body never touches an obstacle, and the point barrier h of the
-    (widened) discs stays above ``-rho delta_s`` (:func:`cbfkit.wmr.sampling_penetration`).
-    Checked at the samples; any ``h < -1e-6`` is a violation.
+    :func:`cbfkit.wmr.run` (default ``sampling="hold"``: chapter 7's sampled-data rows, whose
+    sampling terms the library computes from dt, the bounds and alpha; nothing is drawn for them).
+    1-5 disks, radii U(0.2, 1) m, body radius U(0.1, 0.4) m, look-ahead U(0.05, 0.3) m, v_max
+    U(0.3, 1.5) m/s, v_min = 0 or -U(0, 1) v_max (half each), omega_max U(0.5, 3) rad/s, clearance
+    margin U(0, 0.1) m, k_goal logU(0.3, 3) 1/s, v_nominal U(0.3, 1.5) m/s, alpha logU(0.2, 10)
+    1/s, dt logU(0.02, 0.2) s (wider than before: alpha dt up to 2, which the filter clips to 1),
+    start U([-4, 4]^2 x [-pi, pi]) with its look-ahead point outside every inflated disk, goal
+    U([-4, 4]^2) at least 2 m from it (it may lie inside an obstacle), 8 s.
+    Claim (chapter 7's theorem): ``h >= 0`` for the point and every inflated disc, and the body
+    clear of every obstacle, at every instant. Checked exactly between samples: under the held
+    input the point and the body centre move on circular arcs (:func:`cbfkit.wmr.arc_min_distance`).
 ``multi-robot``
-    :func:`cbfkit.multi_agent.controller` (centralized CBF-QP, OSQP) + simulate. 2-4 robots
-    (body radius 0.25 m, look-ahead 0.1 m, v in [0, 1] m/s, omega_max 1.5 rad/s), 0-3 disk
-    obstacles radii U(0.2, 0.8) m in [-2.5, 2.5]^2, starts on a circle of radius U(3, 4) m
+    :func:`cbfkit.multi_agent.controller` (centralized CBF-QP, sampled-data rows) + simulate.
+    2-4 robots (body radius 0.25 m, look-ahead 0.1 m, v in [0, 1] m/s, omega_max 1.5 rad/s),
+    0-3 disk obstacles radii U(0.2, 0.8) m in [-2.5, 2.5]^2, starts on a circle of radius U(3, 4) m
     (equally spaced, jitter U(-0.2, 0.2) rad, heading to the centre), goals the antipodal
     points, alpha and alpha_pair logU(0.5, 5) 1/s, dt logU(0.03, 0.08) s, k_goal logU(0.5, 2),
-    v_nominal U(0.4, 1) m/s, 10 s, ending when every point is within 0.1 m of its goal. The
-    margins follow chapter 7's rule: obstacle margin ``max(U(0, 0.1), delta_s)``, pair margin
-    ``max(U(0, 0.1), 2 delta_pair)`` with ``delta_s = omega_max V dt / alpha`` and
-    ``delta_pair = omega_max V dt / alpha_pair``. Scenes violating the deployment conditions
-    (:func:`cbfkit.multi_agent.deployment_violations`) are redrawn (same generator, so still a
-    function of the seed).
-    Claim: no two bodies and no body and obstacle overlap; point barriers above their
-    sampled-data bounds (chapter 7's argument: a dip per period of at most ``|grad h|`` times
-    the curvature offset, recovered at the rate alpha): ``-sqrt(lambda_max(E)) rho delta_s``
-    for an obstacle ``h = (p-c)' E (p-c) - rho^2`` and ``-2 D delta_pair`` (m^2) for a pair.
-    Checked at the samples; any ``h < -1e-6`` or overlap is a violation.
+    v_nominal U(0.4, 1) m/s, clearance margins (obstacle, pair) U(0, 0.1) m each, 10 s, ending
+    when every point is within 0.1 m of its goal. Scenes violating the deployment conditions
+    (:func:`cbfkit.multi_agent.deployment_violations`) are redrawn (same generator).
+    Claim (chapter 8's theorem): no body touches an obstacle or another body, and every point
+    barrier is ``>= 0``, at every instant. Checked between samples exactly for body/point and
+    disc (arcs), and by a certified bisection with a Lipschitz bound for each pair
+    (:func:`pair_min_distance`; a period it cannot decide within 48 halvings counts as a violation).
 ``dcbf-mpc``
     :func:`cbfkit.mpc.dcbf.run_dcbf_mpc` (fast path, IPOPT, ``terminal="stop"``, which is
     recursively feasible for static obstacles) on paper B's double integrator (dt 0.1 s,
@@ -86,7 +84,7 @@ import numpy as np
 __all__ = ["CONTROLLERS", "PHYSICS_CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
            "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene",
            "SingleIntegratorScene", "single_integrator_scene", "single_integrator_run",
-           "single_integrator_cost", "cost_rows", "cost_of_guarantee", "zero_failure_bound"]
+           "single_integrator_cost", "cost_rows", "cost_of_guarantee", "zero_failure_bound", "pair_min_distance"]
 
 CONTROLLERS = ("single-integrator", "unicycle", "multi-robot", "dcbf-mpc")
 #: chapter 11's MuJoCo robot (cbfkit.physics, the extra "physics"): certified on the command line,
@@ -284,6 +282,13 @@ def cost_of_guarantee(rows: list[dict], alpha_dt=(0.0, math.inf)) -> dict:
 
 
 def _unicycle(seed: int) -> Outcome:
+    """The ``unicycle`` scenario (module docstring): :func:`cbfkit.wmr.run` with its sampled-data
+    rows; the sampling margin is the library's (the curvature term of
+    :func:`cbfkit.wmr.sampled_rows`, the gain ``min(alpha, 1/dt)``), nothing is drawn for it.
+    ``dt`` is drawn logU(0.02, 0.2) s (wider than the earlier 0.02-0.1, so ``alpha dt`` reaches 2
+    and the clip is exercised). The check is exact between samples: the look-ahead point and the
+    body centre move on circular arcs under the held input (:func:`cbfkit.wmr.arc_min_distance`),
+    so h of each inflated disc and the body clearance are minimised over every arc."""
     from . import wmr
     from .scenes import RobotParams, WmrScene
 
@@ -300,36 +305,94 @@ def _unicycle(seed: int) -> Outcome:
         goal = rng.uniform(-4, 4, 2)
     k = int(rng.integers(1, 6))
     k_goal, v_nom = _loguni(rng, 0.3, 3.0), float(rng.uniform(0.3, 1.5))
-    alpha, dt = _loguni(rng, 0.2, 10.0), _loguni(rng, 0.02, 0.1)
+    alpha, dt = _loguni(rng, 0.2, 10.0), _loguni(rng, 0.02, 0.2)
     base = WmrScene(f"rand{seed}", tuple(map(float, start)), tuple(map(float, goal)), (), robot=robot,
                     k_goal=k_goal, v_nominal=v_nom, alpha=alpha, margin=margin, dt=dt, t_final=8.0)
-    infl = wmr.sampled_scene(base).inflation          # the start must be outside the widened discs
+    infl = base.inflation                            # the start must be outside the inflated discs
     obs = _disks_near_segment(rng, p0, goal, k, 0.2, 1.0, lambda c, r: np.linalg.norm(p0 - c) > r + infl + 1e-3)
     sc = WmrScene(base.name, base.start, base.goal, tuple(obs), robot=robot, k_goal=k_goal, v_nominal=v_nom,
                   alpha=alpha, margin=margin, dt=dt, t_final=8.0)
     res = wmr.run(sc, goal_outside=False)   # goals inside an obstacle are drawn on purpose
-    if not _finite(res.x, res.h):
+    if not _finite(res.x, res.h, res.u):
         return Outcome(seed, nan=True, message="non-finite state or barrier")
-    delta = wmr.sampling_penetration(sc)
-    rho = np.array([r + infl for _, _, r in obs])
-    h = float(res.h.min())
-    below = bool(np.any(res.h.min(axis=0) < -rho * delta - TOL))
-    body = float(wmr.body_clearance(sc, res).min())
-    viol = h < -TOL or body < -TOL
-    return Outcome(seed, h, violation=viol,
-                   message=f"min body clearance {body:.3g} m, min h {h:.3g}, bound {-(rho * delta).max():.3g}"
-                   + (" (below the bound)" if below else "") if viol else "")
+    X, U, a, r = res.x[:len(res.u)], res.u, robot.lookahead, robot.body_radius
+    h, body = float(res.h.min()), math.inf
+    for cx, cy, rad in obs:
+        d_pt = wmr.arc_min_distance(X, U, dt, (cx, cy), a)
+        h = min(h, float((d_pt ** 2).min() - (rad + infl) ** 2) if len(d_pt) else h)
+        if len(U):
+            body = min(body, float(wmr.arc_min_distance(X, U, dt, (cx, cy), 0.0).min()) - rad - r)
+    viol = bool(h < -TOL or body < -TOL)
+    return Outcome(seed, float(h), violation=viol,
+                   message=f"min body clearance {body:.3g} m, min h {h:.3g} (exact arcs)" if viol else "")
+
+
+def _arc_points(x: np.ndarray, u: np.ndarray, s: np.ndarray, offset: float) -> np.ndarray:
+    """Exact position of the point ``(X, Y) + offset e(theta)`` of unicycles ``x`` ``(K, 3)``
+    after holding ``u`` ``(K, 2)`` for ``s`` ``(K,)`` seconds (circular arcs; ``(K, 2)``)."""
+    th0, v, w = x[:, 2], u[:, 0], u[:, 1]
+    ph = w * s
+    chord = v * s * np.sinc(ph / (2 * np.pi))          # sin(ph/2) / (ph/2), 1 at ph = 0
+    th = th0 + ph
+    return np.column_stack([x[:, 0] + chord * np.cos(th0 + ph / 2) + offset * np.cos(th),
+                            x[:, 1] + chord * np.sin(th0 + ph / 2) + offset * np.sin(th)])
+
+
+def pair_min_distance(xi, ui, xk, uk, dt: float, offset: float, threshold: float,
+                      max_depth: int = 48) -> tuple[np.ndarray, np.ndarray]:
+    """Certified minimum over each period of ``||q_i(s) - q_k(s)||`` for two unicycles' points
+    ``q = (X, Y) + offset e(theta)`` moving on their exact arcs, decided against ``threshold``.
+
+    Bisection with a Lipschitz bound: on an interval of half-width ``w`` around ``m``,
+    ``||q_i - q_k|| >= ||q_i(m) - q_k(m)|| - (|q_i'| + |q_k'|) w`` (the speeds ``|q'| =
+    ||(v, offset omega)||`` are constant under the held input), so an interval is certified
+    ``>= threshold`` when that bound is, and a midpoint below ``threshold`` is a witnessed
+    violation; other intervals are halved (at most ``max_depth`` times).
+
+    Returns ``(lower, decided)`` ``(K,)``: ``lower`` the certified lower bound (or the witnessed
+    value below ``threshold``), ``decided`` False where ``max_depth`` was reached undecided.
+    """
+    K = len(xi)
+    L = np.hypot(ui[:, 0], offset * ui[:, 1]) + np.hypot(uk[:, 0], offset * uk[:, 1])
+    lower = np.full(K, np.inf)
+    decided = np.ones(K, bool)
+    idx, lo, hi = np.arange(K), np.zeros(K), np.full(K, float(dt))
+    for _depth in range(max_depth + 1):
+        if not len(idx):
+            break
+        m, w = (lo + hi) / 2, (hi - lo) / 2
+        dm = np.linalg.norm(_arc_points(xi[idx], ui[idx], m, offset) - _arc_points(xk[idx], uk[idx], m, offset), axis=1)
+        d0 = np.linalg.norm(_arc_points(xi[idx], ui[idx], lo, offset) - _arc_points(xk[idx], uk[idx], lo, offset), axis=1)
+        d1 = np.linalg.norm(_arc_points(xi[idx], ui[idx], hi, offset) - _arc_points(xk[idx], uk[idx], hi, offset), axis=1)
+        seen = np.minimum(np.minimum(dm, d0), d1)
+        bound = dm - L[idx] * w
+        witness = seen < threshold
+        np.minimum.at(lower, idx[witness], seen[witness])
+        ok = ~witness & (bound >= threshold)
+        np.minimum.at(lower, idx[ok], np.maximum(bound[ok], threshold))
+        split = ~witness & ~ok
+        if _depth == max_depth:
+            decided[idx[split]] = False
+            np.minimum.at(lower, idx[split], bound[split])
+            break
+        idx, lo, hi, m = idx[split], lo[split], hi[split], m[split]
+        idx, lo, hi = np.r_[idx, idx], np.r_[lo, m], np.r_[m, hi]
+    return lower, decided
 
 
 def _multi_robot(seed: int) -> Outcome:
-    from . import multi_agent
+    """The ``multi-robot`` scenario (module docstring): :func:`cbfkit.multi_agent.controller` with
+    its sampled-data rows (the library computes the sampling terms from ``dt``, the bounds and the
+    gains; nothing is drawn for them). Checked at every instant: each body against each disc
+    obstacle exactly on its arc (:func:`cbfkit.wmr.arc_min_distance`, also the point barriers),
+    each pair of bodies and of points by the certified bisection of :func:`pair_min_distance`."""
+    from . import multi_agent, wmr
     from .dynamics import lookahead_point
     from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
     from .sim import simulate
 
     rng = np.random.default_rng(seed)
     robot = RobotParams(body_radius=0.25, lookahead=0.1)
-    speed = math.hypot(max(robot.v_max, -robot.v_min), robot.lookahead * robot.omega_max)
     for _attempt in range(100):
         n = int(rng.integers(2, 5))
         R = float(rng.uniform(3.0, 4.0))
@@ -341,12 +404,11 @@ def _multi_robot(seed: int) -> Outcome:
                           for r in rng.uniform(0.2, 0.8, m))
         alpha, alpha_pair = _loguni(rng, 0.5, 5.0), _loguni(rng, 0.5, 5.0)
         dt = _loguni(rng, 0.03, 0.08)
-        d_s, d_pair = robot.omega_max * speed * dt / alpha, robot.omega_max * speed * dt / alpha_pair
         scene = MultiRobotScene(f"rand{seed}", starts, goals, obstacles, robot=robot,
                                 k_goal=_loguni(rng, 0.5, 2.0), v_nominal=float(rng.uniform(0.4, 1.0)),
                                 alpha=alpha, alpha_pair=alpha_pair,
-                                pair_margin=max(float(rng.uniform(0, 0.1)), 2 * d_pair),
-                                obstacle_margin=max(float(rng.uniform(0, 0.1)), d_s), dt=dt, t_final=10.0)
+                                pair_margin=float(rng.uniform(0, 0.1)),
+                                obstacle_margin=float(rng.uniform(0, 0.1)), dt=dt, t_final=10.0)
         if not multi_agent.deployment_violations(scene):
             break
     else:
@@ -357,37 +419,32 @@ def _multi_robot(seed: int) -> Outcome:
                                     <= scene.goal_tol))
     res = simulate(multi_agent.unicycles(n), ctrl, np.asarray(starts, float).ravel(), scene.t_final, dt,
                    stop=stop)
-    if not _finite(res.x):
+    if not _finite(res.x, res.u):
         return Outcome(seed, nan=True, message="non-finite state")
-    X = res.x.reshape(len(res.x), n, 3)
-    P, C = lookahead_point(X, a), X[:, :, :2]
-    hs, bounds = [], []
-    for b in multi_agent.obstacle_barriers(scene):
-        hs.append(b.value(P).min())
-        bounds.append(-_grad_bound(b) * d_s)
-    D = scene.pair_distance
-    for i in range(n):
-        for j in range(i + 1, n):
-            hs.append(float((np.sum((P[:, i] - P[:, j]) ** 2, axis=1) - D * D).min()))
-            bounds.append(-2.0 * D * d_pair)
-    r = robot.body_radius
-    body = np.inf
+    T = len(res.u)
+    X = res.x[:T].reshape(T, n, 3)
+    U = res.u.reshape(T, n, 2)
+    r, D = robot.body_radius, scene.pair_distance
+    h, body, undecided = float(res.h.min()), math.inf, 0
     for o in obstacles:
-        body = min(body, float((np.linalg.norm(C - np.asarray(o.center), axis=2) - o.semi_axes[0] - r).min()))
+        R_in = o.semi_axes[0] + scene.obstacle_inflation     # the inflated disc (a circle inflates exactly)
+        for i in range(n):
+            d_pt = wmr.arc_min_distance(X[:, i], U[:, i], dt, o.center, a)
+            h = min(h, float((d_pt ** 2).min()) - R_in ** 2)     # h = ||p - c||^2 - R^2 (m^2)
+            body = min(body, float(wmr.arc_min_distance(X[:, i], U[:, i], dt, o.center, 0.0).min())
+                       - o.semi_axes[0] - r)
     for i in range(n):
         for j in range(i + 1, n):
-            body = min(body, float((np.linalg.norm(C[:, i] - C[:, j], axis=1) - 2 * r).min()))
-    hs, bounds = np.array(hs, float), np.array(bounds, float)
-    h = float(hs.min())
-    viol = h < -TOL or body < -TOL
-    return Outcome(seed, h, violation=viol,
-                   message=f"min body clearance {body:.3g} m, min h {h:.3g}" if viol else "")
-
-
-def _grad_bound(b) -> float:
-    """``max |grad h|`` on the zero level set of ``h = (p-c)' E (p-c) - rho^2``, over 2:
-    ``sqrt(lambda_max(E)) rho`` (the factor of the sampled-data bound, chapter 7)."""
-    return float(np.sqrt(np.linalg.eigvalsh(np.asarray(b.E, float)).max()) * b.rho)
+            lo_p, ok_p = pair_min_distance(X[:, i], U[:, i], X[:, j], U[:, j], dt, a,
+                                           math.sqrt(max(D * D - TOL, 0.0)))
+            lo_b, ok_b = pair_min_distance(X[:, i], U[:, i], X[:, j], U[:, j], dt, 0.0, 2 * r - TOL)
+            h = min(h, float(lo_p.min()) ** 2 - D * D)
+            body = min(body, float(lo_b.min()) - 2 * r)
+            undecided += int((~ok_p).sum() + (~ok_b).sum())
+    viol = bool(h < -TOL or body < -TOL)
+    return Outcome(seed, float(h), violation=viol,
+                   message=(f"min body clearance {body:.3g} m, min h {h:.3g} (every instant"
+                            + (f"; {undecided} periods undecided" if undecided else "") + ")") if viol else "")
 
 
 def dcbf_mpc_scene(seed: int):

@@ -582,7 +582,11 @@ class CentralizedCbfQp:
             return True
         # satisfies_rows on the rows neg, by products with |A| and A∘A over all rows (no row
         # slicing of the sparse matrix): violation / (|b| + |A| w + tol ||a_i||) <= tol
-        w = np.abs(x)                        # (u_ref not in the scale: issue 25, finding 2)
+        # the scale: |x|, and u_ref clipped to the largest admissible point speed u_max (the
+        # input bounds, not the nominal, set how large the rows' terms can be; a huge u_ref
+        # no longer widens the tolerance: issue 25, finding 2). Without the clipped u_ref a
+        # degenerate vertex near u = 0 (robots at rest, rows with b = 0) has no scale at all.
+        w = np.maximum(np.abs(x), np.minimum(np.abs(up_ref.ravel()), self.u_max))
         A.data = np.abs(d)
         aw = (A @ w)[neg]
         A.data = d * d

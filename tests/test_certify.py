@@ -94,12 +94,7 @@ def test_dask_localcluster_counts_equal_single_process():
             assert on_dask.as_dict() == local.as_dict()
 
 
-_DIPS = pytest.mark.xfail(strict=True, reason="sampled-data dips (h < 0 between bounds) until the unicycle and "
-                          "multi-robot filters compute their own margins (issue 20, branch wmrsample)")
-
-
-@pytest.mark.parametrize("controller", [c if c in ("single-integrator", "dcbf-mpc") else
-                                        pytest.param(c, marks=_DIPS) for c in CONTROLLERS])
+@pytest.mark.parametrize("controller", CONTROLLERS)
 def test_small_campaign_has_no_violation(controller):
     d = run_campaign(controller, SMALL[controller], 0, n_jobs=2).as_dict()
     assert d["scenarios"] == SMALL[controller]

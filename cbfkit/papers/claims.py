@@ -171,8 +171,8 @@ def _problems(raw: object, sections: dict | None = None) -> list[str]:
         if set(ev) - {"chapter", "check", "test"}:
             out.append(f"{name}: unknown evidence field(s) {sorted(set(ev) - {'chapter', 'check', 'test'})}")
         if (ev.get("check") or "chapter" in ev) and not re.fullmatch(
-                r"notebooks/\d\d_[a-z0-9_]+", str(ev.get("chapter", ""))):
-            out.append(f"{name}: evidence needs a chapter 'notebooks/NN_name' (the notebook whose box "
+                r"notebooks/(\d\d|appendix)_[a-z0-9_]+", str(ev.get("chapter", ""))):
+            out.append(f"{name}: evidence needs a chapter 'notebooks/NN_name' or 'notebooks/appendix_name' (the notebook whose box "
                        f"cites it; optional only for a test alone), got {ev.get('chapter')!r}")
         if not ev.get("check") and not ev.get("test"):
             out.append(f"{name}: evidence needs a check label or a test node id")

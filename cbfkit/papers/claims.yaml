@@ -74,8 +74,8 @@ claims:
   claim: 'The CBF-QP controller is highly effective for collision avoidance of wheeled robots.'
   verdict: 'supported with corrections'
   correction: 'partly true'
-  reason: 'On our stated scenes the body stays clear (minimum body clearance 0.2373 m with one obstacle, 0.2180 m with two) with the obstacle inflated by body radius, look-ahead distance and the sampled-data margin, but with the obstacle on the straight path the robot stops on the boundary 6.4766 m from its goal.'
-  numbers: ["0.2373", "0.2180", "6.4766"]
+  reason: 'On our stated scenes the body stays clear (minimum body clearance 0.2186 m with one obstacle, 0.1971 m with two) with the obstacle inflated by body radius, look-ahead distance and margin and chapter 7''s sampled-data rows, but with the obstacle on the straight path (the paper''s rows) the robot stops on the boundary 6.4497 m from its goal.'
+  numbers: ["0.2186", "0.1971", "6.4497"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
 - id: A03
   paper: A
@@ -126,8 +126,8 @@ claims:
   where: 'Section 1 (aim); section 3.1 (problem formulation); Conclusions'
   claim: 'A centralized CBF-QP, every robot knowing all positions, avoids collisions between N robots and static obstacles.'
   verdict: 'supported'
-  reason: 'Eight unicycles of the FIELD8 scene cross a field of ellipses with 0 violations and all 8 goals reached, minimum body-body clearance 0.2131 m and body-obstacle clearance 0.1522 m, although the paper itself shows no multi-robot run.'
-  numbers: ["0.2131", "0.1522"]
+  reason: 'Eight unicycles of the FIELD8 scene cross a field of ellipses with 0 violations and all 8 goals reached, minimum body-body clearance 0.2153 m and body-obstacle clearance 0.1601 m at the samples (and certified between them), although the paper itself shows no multi-robot run.'
+  numbers: ["0.2153", "0.1601"]
   evidence: {chapter: notebooks/08_multi_robot, check: check-ch08-field8}
 - id: A08
   paper: A
@@ -191,7 +191,7 @@ claims:
   claim: 'The Lagrangian of the CLF-CBF QP and its KKT conditions.'
   verdict: 'supported with corrections'
   correction: 'typo fixed'
-  reason: 'With $L_fh$ in place of the printed $L_fV$ in the CBF term (eqs. 34 and 38) and the slack renamed, sympy''s solution of the KKT system matches the closed form to < 1e-12 (relative) on every case.'
+  reason: 'With $L_fh$ in place of the printed $L_fV$ in the CBF term of the Lagrangian and of its stationarity condition, and the slack renamed, sympy''s solution of the KKT system matches the closed form to < 1e-12 (relative) on every case.'
   numbers: ["1e-12"]
   evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-sympy}
 - id: A14
@@ -214,7 +214,7 @@ claims:
   verdict: 'supported'
   reason: 'The closed form built from these equations agrees with cvxpy/CLARABEL on 10080 random QPs with a KKT residual below 1e-14.'
   numbers: ["10080", "1e-14"]
-  evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-cvxpy}
+  evidence: {chapter: notebooks/appendix_solver_check, check: check-ch05-cvxpy}
 - id: A16
   paper: A
   section: '3.3 Validation: equilibria and KKT (eqs. 29-51)'
@@ -306,8 +306,8 @@ claims:
   where: 'Section 4 (discussion of Figs. 7-8)'
   claim: 'WMRs do not halt at obstacles; they adjust their trajectories and continue to their targets.'
   verdict: 'refuted'
-  reason: 'With the obstacle on the straight path the CBF-QP robot stops on the boundary for good, 6.4766 m from the goal, which it never reaches (a boundary equilibrium, chapter 6).'
-  numbers: ["6.4766"]
+  reason: 'With the obstacle on the straight path the CBF-QP robot stops on the boundary for good, 6.4497 m from the goal, which it never reaches (a boundary equilibrium, chapter 6).'
+  numbers: ["6.4497"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
 - id: A25
   paper: A
@@ -317,8 +317,8 @@ claims:
   claim: 'The WMR avoids one and two obstacles by maneuvering around them and reaches its goal.'
   verdict: 'supported with corrections'
   correction: 'reinterpreted'
-  reason: 'Reproduced qualitatively on our own fully stated scenes (the paper gives no geometry): the goal is reached at 16.95 s with one obstacle and 22.80 s with two, while the nominal law alone drives the body 0.5221 m into the obstacle.'
-  numbers: ["16.95", "22.80", "0.5221"]
+  reason: 'Reproduced qualitatively on our own fully stated scenes (the paper gives no geometry): the goal is reached at 17.05 s with one obstacle and 25.30 s with two, while the nominal law alone drives the body 0.5221 m into the obstacle.'
+  numbers: ["17.05", "25.30", "0.5221"]
   evidence: {chapter: notebooks/07_unicycle, check: check-ch07-body-clear}
 - id: A26
   paper: A
@@ -349,7 +349,7 @@ claims:
   verdict: 'refuted'
   reason: 'The CLF-CBF QP is strictly convex with a unique optimum, which the closed form attains with a largest duality gap below 1e-14 over 10080 instances.'
   numbers: ["1e-14", "10080"]
-  evidence: {chapter: notebooks/05_clf_cbf_kkt, check: check-ch05-cvxpy}
+  evidence: {chapter: notebooks/appendix_solver_check, check: check-ch05-cvxpy}
 - id: A29
   paper: A
   section: '2 Literature review'

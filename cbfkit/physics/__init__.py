@@ -12,7 +12,8 @@ MuJoCo is an optional dependency (``pip install 'cbfkit-book[physics]'``), impor
 model is built: ``import cbfkit`` and ``import cbfkit.physics`` do not load it.
 """
 from .model import ROBOT, Terrain, build_model, wheel_speeds
-from .sim import DISTURBANCE_BOUND, FILTERS, PhysicsRun, deviations, filter_scene, gap, realised_vw, robust_margin, run
+from .sim import (DISTURBANCE_BOUND, FILTERS, PhysicsRun, deviations, filter_scene, gap, realised_vw, robust_margin, run,
+                  sampling_penetration)
 
 __all__ = ["ROBOT", "Terrain", "build_model", "wheel_speeds", "DISTURBANCE_BOUND", "FILTERS", "PhysicsRun",
-           "deviations", "filter_scene", "gap", "realised_vw", "robust_margin", "run"]
+           "deviations", "filter_scene", "gap", "realised_vw", "robust_margin", "run", "sampling_penetration"]

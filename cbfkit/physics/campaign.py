@@ -23,12 +23,11 @@ import math
 
 import numpy as np
 
-from .. import wmr
 from ..dynamics import lookahead_point
 from ..errors import CbfkitError
 from ..scenes import WmrScene
 from .model import ROBOT, Terrain
-from .sim import BAND, DISTURBANCE_BOUND, FILTERS, deviations, filter_scene, run
+from .sim import BAND, DISTURBANCE_BOUND, FILTERS, deviations, filter_scene, run, sampling_penetration
 
 __all__ = ["draw_scene", "outcome", "calibrate", "CALIBRATION_SEED", "PLACEMENT"]
 
@@ -98,7 +97,7 @@ def outcome(seed: int, filter: str = "robust", dbar: float = DISTURBANCE_BOUND) 
     dev_near = float(np.max(dev[near], initial=0.0))
     # the filter's own certificate: the point stays outside rho - delta (delta = chapter 7's
     # delta_s for the kinematic filter, dbar / alpha for the robust one)
-    delta = wmr.sampling_penetration(res.scene) if filter == "kinematic" else dbar / scene.alpha
+    delta = sampling_penetration(res.scene) if filter == "kinematic" else dbar / scene.alpha
     obs = np.array(scene.obstacles, float).reshape(-1, 3)
     P = lookahead_point(res.x, scene.robot.lookahead)
     floor = (float(np.min(np.hypot(P[:, :1] - obs[:, 0], P[:, 1:2] - obs[:, 1]) - (obs[:, 2] + res.scene.inflation - delta)))

@@ -9,8 +9,9 @@ is applied ``terrain.delay`` periods later as wheel-speed set points of the velo
 Two filters, the same rows with different inflations ``r + a + margin``:
 
 ``"kinematic"``
-    chapter 7's margin, ``max(margin, delta_s)`` (:func:`cbfkit.wmr.sampled_scene`): safe for
-    the kinematic unicycle under a zero-order hold.
+    chapter 7's continuous-time rows (``sampling="none"``) with the margin widened to
+    ``max(margin, delta_s)``, ``delta_s = omega_max V dt / alpha`` (:func:`sampling_penetration`):
+    safe for the kinematic unicycle under a zero-order hold when ``alpha dt <= 1``.
 ``"robust"``
     margin ``margin + dbar / alpha`` (:func:`robust_margin`), where ``dbar`` (m/s) bounds the
     look-ahead point's mean velocity error over every partial control period,
@@ -56,15 +57,26 @@ def robust_margin(scene: WmrScene, dbar: float = DISTURBANCE_BOUND) -> float:
     return scene.margin + dbar / scene.alpha
 
 
+def sampling_penetration(scene: WmrScene) -> float:
+    """Bound ``delta_s = omega_max V dt / alpha`` (m) on how far the look-ahead point can enter an
+    inflated disc between samples under a zero-order hold with the continuous-time rows, with
+    ``V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)`` the largest admissible point speed
+    (valid for ``alpha dt <= 1``; chapter 11 uses it for its kinematic filter, chapter 7's
+    held-arc rows need no widening)."""
+    rob = scene.robot
+    speed = math.hypot(max(rob.v_max, -rob.v_min), rob.lookahead * rob.omega_max)
+    return rob.omega_max * speed * scene.dt / scene.alpha
+
+
 def filter_scene(scene: WmrScene, filter: str = "robust", dbar: float = DISTURBANCE_BOUND) -> WmrScene:
-    """The scene whose inflation the filter uses: chapter 7's ``max(margin, delta_s)``
+    """The scene whose inflation the filter uses: ``max(margin, delta_s)``
     (``"kinematic"``) or :func:`robust_margin` (``"robust"``)."""
     if filter not in FILTERS:
         raise CbfkitError(f"filter must be one of {FILTERS}, got {filter!r}")
     if scene.alpha * scene.dt > 1.0:
         raise CbfkitError(f"alpha * dt must be <= 1, got {scene.alpha * scene.dt:.3g}")
     if filter == "kinematic":
-        return wmr.sampled_scene(scene)
+        return replace(scene, margin=max(scene.margin, sampling_penetration(scene)))
     return replace(scene, margin=robust_margin(scene, dbar))
 
 
@@ -125,7 +137,7 @@ def run(scene: WmrScene, terrain: Terrain, *, filter: str = "robust", dbar: floa
         raise CbfkitError(f"scene.dt ({scene.dt} s) must equal terrain.control_dt ({terrain.control_dt} s)")
     fs = filter_scene(scene, filter, dbar)
     bars = wmr.obstacle_barriers(fs)
-    ctrl = wmr.cbf_controller(fs, barriers=bars)
+    ctrl = wmr.cbf_controller(fs, barriers=bars, sampling="none")   # the rows of the proofs
     model, obs_ids, rob_ids = build_model(terrain, scene.obstacles, scene.start)
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)

@@ -569,7 +569,8 @@ class CentralizedCbfQp:
 
     def _accept(self, x, vals, lo, hi, up_ref, tol: float) -> bool:
         """Does ``x`` satisfy every kept row ``lo <= A x <= hi``, each to the tolerance ``tol``
-        relative to that row (:func:`cbfkit.qp.satisfies_rows`, ``tol`` also the absolute floor)?"""
+        relative to that row (:func:`cbfkit.qp.satisfies_rows` with ``atol = u_max``, the largest
+        admissible point speed, as the absolute floor)?"""
         A = self._A_acc
         d = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
         A.data = d
@@ -582,18 +583,18 @@ class CentralizedCbfQp:
             return True
         # satisfies_rows on the rows neg, by products with |A| and A∘A over all rows (no row
         # slicing of the sparse matrix): violation / (|b| + |A| w + tol ||a_i||) <= tol
-        # the scale: |x|, and u_ref clipped to the largest admissible point speed u_max (the
-        # input bounds, not the nominal, set how large the rows' terms can be; a huge u_ref
-        # no longer widens the tolerance: issue 25, finding 2). Without the clipped u_ref a
-        # degenerate vertex near u = 0 (robots at rest, rows with b = 0) has no scale at all.
-        w = np.maximum(np.abs(x), np.minimum(np.abs(up_ref.ravel()), self.u_max))
+        w = np.abs(x)                        # (u_ref not in the scale: issue 25, finding 2)
         A.data = np.abs(d)
         aw = (A @ w)[neg]
         A.data = d * d
         nrm = np.sqrt((A @ np.ones(len(x)))[neg])
         A.data = d
         viol = b[neg] - r[neg]
-        scale = np.abs(b[neg]) + aw + tol * nrm
+        # the absolute floor atol = u_max (m/s, the largest admissible point speed): the input
+        # bounds, not the nominal, set how large a row's terms can be; without it a degenerate
+        # vertex near u = 0 (robots at rest, many rows with b = 0) has no scale at all and the
+        # back ends' points are refused there (7-11 of 100 multi-robot scenes after issue 25)
+        scale = np.abs(b[neg]) + aw + self.u_max * nrm
         return bool(np.all((scale > 0) & (viol / np.where(scale > 0, scale, 1.0) <= tol)))
 
     def row_violations(self, states: np.ndarray, u_p: np.ndarray) -> np.ndarray:

@@ -145,7 +145,7 @@ def test_ampc_failure_status_is_vocabulary(code, status, monkeypatch):
 
 
 def test_multi_robot_acceptance_is_satisfies_rows():
-    """CentralizedCbfQp._accept (sparse products) is qp.satisfies_rows (rtol = atol = tol) on
+    """CentralizedCbfQp._accept (sparse products) is qp.satisfies_rows (rtol = tol, atol = u_max) on
     the kept rows: one acceptance rule for the DAQP, split and OSQP back ends."""
     ma, q, S, up_ref = _four_robots()
     st = q.solve(S, up_ref, solver="daqp")
@@ -160,6 +160,6 @@ def test_multi_robot_acceptance_is_satisfies_rows():
             x = st.u_p.ravel() + scale * rng.normal(size=st.u_p.size)
             for tol in (1e-9, 1e-4):
                 got = q._accept(x, vals, lo, hi, up_ref, tol)
-                assert got == qp.satisfies_rows(x, A, b, u_ref=up_ref.ravel(), rtol=tol, atol=tol)
+                assert got == qp.satisfies_rows(x, A, b, u_ref=up_ref.ravel(), rtol=tol, atol=q.u_max)
                 seen.add(got)
     assert seen == {True, False}

@@ -504,7 +504,7 @@ def test_multi_agent_acceptance_is_satisfies_rows():
             b = np.concatenate([lo, -hi[qpm._n_cbf:]])
             neg = np.flatnonzero(A @ x < b)
             for tol in (1e-9, 1e-6):
-                ref = satisfies_rows(x, A[neg], b[neg], u_ref=up.ravel(), rtol=tol, atol=tol)
+                ref = satisfies_rows(x, A[neg], b[neg], u_ref=up.ravel(), rtol=tol, atol=qpm.u_max)
                 assert qpm._accept(x, vals, lo, hi, up, tol) == ref
                 seen.add(ref)
     assert seen == {True, False}

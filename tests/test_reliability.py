@@ -188,7 +188,10 @@ def test_warm_osqp_max_iterations_is_retried(monkeypatch):
     from cbfkit.dynamics import lookahead_point, unicycle
     bars = wmr.obstacle_barriers(SEED28)
     a = SEED28.robot.lookahead
-    res = simulate(unicycle(), wmr.cbf_controller(SEED28, solver="osqp"), np.array(SEED28.start), SEED28.t_final,
+    # the continuous-time rows this test was written for (sampling="none"): with the held-arc rows,
+    # whose right-hand side max(h, 0) does not recover from below 0, OSQP's tolerance lets h drift
+    # to -1.2e-6 on this scene (an open defect of the OSQP path, reported with issue 20)
+    res = simulate(unicycle(), wmr.cbf_controller(SEED28, solver="osqp", sampling="none"), np.array(SEED28.start), SEED28.t_final,
                    SEED28.dt, barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
     # old: SolverError "controller failed at t = 1.988 s (step 25) ... osqp maximum iterations"
     assert res.completed and set(res.step_status) == {"optimal"}

@@ -162,11 +162,12 @@ def go_to_goal_nominal(scene: WmrScene):
 
 def run_cbf_qp(scene: WmrScene, *, solver: str = "qp2d") -> Run:
     """The CBF-QP of :mod:`cbfkit.wmr` on ``scene``; ``solver="qp2d"`` (exact planar
-    enumeration, default) or a cvxpy solver name for :func:`cbfkit.wmr.cbf_controller` itself."""
+    enumeration, default) or a cvxpy solver name for :func:`cbfkit.wmr.cbf_controller` itself,
+    both on the paper's continuous-time rows (``sampling="none"``)."""
     if solver == "qp2d":
         ctrl = point_controller(scene, go_to_goal_nominal(scene), filtered=True)
     else:
-        ctrl = wmr.cbf_controller(scene, solver=solver)
+        ctrl = wmr.cbf_controller(scene, solver=solver, sampling="none")   # the same (paper's) rows
     ctrl, times = _timed(ctrl)
     return Run("CBF-QP", scene.name, None, _simulate(scene, ctrl), None, np.array(times))
 

@@ -738,6 +738,17 @@ claims:
   reason: 'Eq. 45 itself is right, but its solution list has $\nabla V$ where $\nabla h$ is meant ($f = 0$ forces $\alpha(h) = 0$, $f$ must be parallel to $G\nabla h$); and for the paper''s driftless plants case 3 holds no equilibrium at all (with $u = 0$ the slack vanishes and CLF inactivity would need $\gamma(V) < 0$): every equilibrium located numerically is the goal or a case-4 point, with residual < 1e-9.'
   numbers: ["1e-9"]
   evidence: {chapter: notebooks/06_equilibria, check: check-ch06-equilibria}
+- id: A69
+  paper: A
+  section: '4 Results: Figures 7-10'
+  kind: 'benefit'
+  where: 'Section 4 (after Fig. 8: "a highly adaptive and resilient system ... agricultural fields with uneven terrain and dynamic obstacles")'
+  claim: 'The CBF-QP controller yields a highly adaptive and resilient system that operates safely in complex environments such as agricultural fields with uneven terrain.'
+  verdict: 'supported with corrections'
+  correction: 'partly true'
+  reason: 'The paper simulates only the kinematic model, so its results cannot show this; chapter 11 drives a MuJoCo differential-drive robot over wet to dry soil, slopes, bumps, payloads and actuation delay: no body touches an obstacle in its scenes with either filter (smallest body clearance 0.15 m with the kinematic margin, 0.31 m with the robust one), but the kinematic guarantee no longer covers the robot, and a margin from a measured bound on the velocity error is what restores one. Moving obstacles are not part of this test.'
+  numbers: ["0.15", "0.31"]
+  evidence: {chapter: notebooks/11_physics, check: check-ch11-campaign}
 # ------------------------------------------------------------------ paper B
 - id: B01
   paper: B
@@ -900,7 +911,7 @@ claims:
   claim: 'The CBF condition (8) keeps the state safe with $\alpha$ a scalar in $[0, 1]$, as in Zeng et al.'
   verdict: 'supported with corrections'
   correction: 'reinterpreted'
-  reason: 'A scalar in $[0, 1]$ is the range of the discrete-time condition $h(x_{k+1}) \ge (1 - \gamma) h(x_k)$ of Zeng et al., not of the continuous-time condition (8) to which the paper attaches it; read that way, the DCBF condition holds along all 24 DCBF runs and no corrected row collides.'
+  reason: 'A scalar in $[0, 1]$ is the range of the discrete-time condition $h(x_{k+1}) \ge (1 - \gamma) h(x_k)$ of Zeng et al., not of the continuous-time condition (8) to which the paper attaches it; read that way, the DCBF condition holds along all 24 DCBF runs and no corrected row collides at the samples; between samples, where the condition says nothing, two of them cut into the disk by millimetres, which chapter 3''s inter-sample rows remove (its table of runs with and without them).'
   numbers: ["24"]
   evidence: {chapter: notebooks/03_lian_corrected, check: check-ch03-corrected}
 - id: B17

@@ -49,6 +49,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 REPO_LINK = re.compile(r"(?:https?://)?(?:www\.)?(github\.com|gitlab\.com|raw\.githubusercontent\.com)"
                        r"/([A-Za-z0-9_.-]+)/([A-Za-z0-9_-]+(?:\.[A-Za-z0-9_-]+)*)")
+REFRESH = re.compile(r"<meta\s+http-equiv=[\"']?refresh[\"']?\s+content=[\"']?\d+\s*;\s*url=([^\"'>\s]+)",
+                     re.IGNORECASE)
 LAUNCH_LINK = re.compile(r"https?://(?:mybinder\.org|colab\.research\.google\.com)[^\s\"'<>]*")
 
 PROBE = r"""
@@ -286,6 +288,13 @@ async def check_pages(chromium: str, base: str, pages: list[str], width: int) ->
     return results
 
 
+def redirect_target(path: Path) -> str | None:
+    """The URL a redirect page (``<meta http-equiv="Refresh" content="0; url=...">``) sends
+    the reader to, or None when ``path`` is an ordinary page."""
+    m = REFRESH.search(path.read_text(encoding="utf-8", errors="replace")[:2000])
+    return m.group(1) if m else None
+
+
 def failures(page: str, r: dict) -> list[str]:
     """Why ``page`` fails (empty: it passes)."""
     if "probe_error" in r:
@@ -342,6 +351,14 @@ def main(argv: list[str] | None = None) -> int:
                    if not p.relative_to(args.html).parts[0].startswith("_"))
     if args.pages:
         pages = [p for p in pages if any(fnmatch.fnmatch(p, g) for g in args.pages)]
+    # a redirect page (Sphinx's root index.html: one <meta http-equiv="Refresh">, no viewport
+    # meta) is 980 px wide until the browser follows it, so whether the probe saw it or its
+    # target was a race: check its target exists instead of opening it
+    redirects = {p: t for p in pages if (t := redirect_target(args.html / p)) is not None}
+    for page, target in redirects.items():
+        if not (args.html / page).parent.joinpath(target.split("#")[0]).is_file():
+            bad.append(f"{page}: redirects to {target}, which is not in the build")
+    pages = [p for p in pages if p not in redirects]
     httpd, port = serve(args.html)
     start = time.perf_counter()
     try:
@@ -360,7 +377,7 @@ def main(argv: list[str] | None = None) -> int:
     n_zoom = sum(r.get("figures_shrunk", 0) for r in results.values())
     n_figs = sum(r.get("figures", 0) - r.get("figures_not_zoomable", 0) for r in results.values())
     widest = max((r.get("doc_width", 0) for r in results.values()), default=0)
-    print(f"check_site: {len(results)} pages at {args.width} px in {time.perf_counter() - start:.0f} s: "
+    print(f"check_site: {len(results)} pages (and {len(redirects)} redirects) at {args.width} px in {time.perf_counter() - start:.0f} s: "
           f"{n_formulas} formulas typeset offline, {n_tables} result tables, {n_videos} videos, "
           f"{n_figs} figures with tap-to-zoom ({n_zoom} loaded shrunk), "
           f"widest page {widest} px; {len(bad)} problems")

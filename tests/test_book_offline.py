@@ -83,6 +83,16 @@ def test_the_link_check_fails_on_a_repository_the_configuration_does_not_name(tm
     assert check_site.repository_links(tmp_path, allowed | {"cbfkit/cbfkit-book", "o/r"}, "https://github.com/o/r") == []
 
 
+def test_redirect_pages_are_recognised_and_not_opened(tmp_path):
+    # Sphinx's root index.html is one meta refresh with no viewport: 980 px wide until the
+    # browser follows it, so the browser check checks its target instead of opening it
+    (tmp_path / "index.html").write_text('<meta http-equiv="Refresh" content="0; url=book/intro.html" />\n')
+    (tmp_path / "page.html").write_text("<html><head><meta name='viewport' content='width=device-width'>"
+                                        "</head><body>refresh</body></html>")
+    assert check_site.redirect_target(tmp_path / "index.html") == "book/intro.html"
+    assert check_site.redirect_target(tmp_path / "page.html") is None
+
+
 def test_verdict_and_paper_columns_come_right_after_the_row_keys():
     sys.path.insert(0, str(ROOT / "book" / "_ext"))
     try:

@@ -597,6 +597,45 @@ class CentralizedCbfQp:
         scale = np.abs(b[neg]) + aw + self.u_max * nrm
         return bool(np.all((scale > 0) & (viol / np.where(scale > 0, scale, 1.0) <= tol)))
 
+    def _refine(self, x, y, vals, lo, hi, up_ref, max_active: int = 400):
+        """OSQP's point made exact on the rows its multipliers ``y`` mark active, or ``None``.
+
+        OSQP stops at its tolerance ``eps`` (and its own polish often fails at the degenerate
+        vertices of these QPs), so its point may violate a row by about ``eps`` of the row's
+        terms; held against a barrier for many steps, h then creeps below 0 (the held-arc rows'
+        right-hand side ``-alpha max(h, 0)`` only forbids a decrease: 1.2e-6 on the audit's
+        seed 28 with the warm solves failing). The step: with ``S`` the active rows (``|y| > 1e-9``,
+        in the ``A u >= b`` form of :meth:`_accept`), the point ``u_ref + A_S' lam`` with
+        ``A_S u = b_S`` (least squares: the projection of ``u_ref`` on the active face), its
+        multipliers by nonnegative least squares on ``A_S' lam = u - u_ref`` (KKT stationarity with
+        ``lam >= 0``, residual below 1e-9 of ``|u - u_ref|``), and every row checked at 1e-9
+        relative (:meth:`_accept`). ``None`` when one of these fails (the caller tries the next
+        back end) or more than ``max_active`` rows are active (the dense step is skipped)."""
+        from scipy.optimize import nnls
+
+        if not np.all(np.isfinite(y)):
+            return None
+        m, nc = self.m_rows, self._n_cbf
+        lo_act = np.flatnonzero(y < -1e-9)
+        hi_act = np.flatnonzero(y > 1e-9)
+        hi_act = hi_act[hi_act >= nc]                 # only input rows have an upper side
+        S = np.concatenate([lo_act, m + hi_act - nc])
+        if len(S) > max_active:
+            return None
+        A = self._A_acc
+        A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
+        b = np.concatenate([lo, -hi[nc:]])
+        if len(S):
+            As = A[S].toarray()
+            lam0 = np.linalg.lstsq(As @ As.T, b[S] - As @ up_ref, rcond=None)[0]
+            u = up_ref + As.T @ lam0
+            lam, res = nnls(As.T, u - up_ref)
+            if not res <= 1e-9 * max(float(np.linalg.norm(u - up_ref)), 1e-300):
+                return None
+        else:
+            u = up_ref.copy()
+        return u if self._accept(u, vals, lo, hi, up_ref, 1e-9) else None
+
     def row_violations(self, states: np.ndarray, u_p: np.ndarray) -> np.ndarray:
         """Relative violation (:func:`cbfkit.qp.row_violation`) of every kept row (all rows
         when ``prune=False``; upper input rows after the lower ones) at the point
@@ -663,16 +702,19 @@ class CentralizedCbfQp:
         for k in range(2):
             self.last_info = res.info
             st = res.info.status_val
+            x = None
             if st == S.OSQP_SOLVED and self._accept(np.asarray(res.x, float), vals, lo, hi, up_ref, 10 * self.eps):
                 y = np.asarray(res.y, float)      # OSQP: y < 0 at an active lower bound, > 0 at an upper one
+                x = self._refine(np.asarray(res.x, float), y, vals, lo, hi, u0)
+            if x is not None:
                 act = np.flatnonzero(np.abs(y) > 1e-9)
                 self._active = self._active_keys(act, np.where(y[act] < 0, 1.0, -1.0))
-                return self._step(states, res.x, h_fn, OPTIMAL, time.perf_counter() - t0, attempt + k, "osqp")
+                return self._step(states, x, h_fn, OPTIMAL, time.perf_counter() - t0, attempt + k, "osqp")
             if st in (S.OSQP_PRIMAL_INFEASIBLE, S.OSQP_PRIMAL_INFEASIBLE_INACCURATE):
                 statuses.append(INFEASIBLE)
             else:
                 statuses.append(SOLVER_ERROR)
-            notes.append("osqp solution violates a row beyond tolerance" if st == S.OSQP_SOLVED
+            notes.append("osqp solution is not exact to 1e-9 on its active rows" if st == S.OSQP_SOLVED
                          else f"osqp {res.info.status}")
             if k == 0:   # cold start: a fresh solver, no warm start
                 self._osqp = self._osqp_solver(q, Ax, lo, hi, None)

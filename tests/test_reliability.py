@@ -168,7 +168,8 @@ SEED28 = WmrScene(
     margin=0.03294150344639729, dt=0.07950436379253108, t_final=15.0, goal_tol=0.05)
 
 
-def test_warm_osqp_max_iterations_is_retried(monkeypatch):
+@pytest.mark.parametrize("sampling", ["none", "hold"])
+def test_warm_osqp_max_iterations_is_retried(monkeypatch, sampling):
     """The audit's seed 28 hit OSQP's iteration limit on a warm solve at step 25 (the old code then
     raised). Whether a warm solve hits the limit there depends on round-off (it does not under
     OpenBLAS Sandybridge or Haswell), so the limit is forced: every warm solve gets max_iter = 1,
@@ -188,10 +189,11 @@ def test_warm_osqp_max_iterations_is_retried(monkeypatch):
     from cbfkit.dynamics import lookahead_point, unicycle
     bars = wmr.obstacle_barriers(SEED28)
     a = SEED28.robot.lookahead
-    # the continuous-time rows this test was written for (sampling="none"): with the held-arc rows,
-    # whose right-hand side max(h, 0) does not recover from below 0, OSQP's tolerance lets h drift
-    # to -1.2e-6 on this scene (an open defect of the OSQP path, reported with issue 20)
-    res = simulate(unicycle(), wmr.cbf_controller(SEED28, solver="osqp", sampling="none"), np.array(SEED28.start), SEED28.t_final,
+    # the continuous-time rows this test was written for (sampling="none") and the held-arc rows
+    # (default): their right-hand side max(h, 0) only forbids a decrease below 0, and before
+    # OSQP's points were made exact on their active rows (CentralizedCbfQp._refine) its tolerance
+    # let h creep to -1.2e-6 here; now every accepted point holds each row to 1e-9 relative
+    res = simulate(unicycle(), wmr.cbf_controller(SEED28, solver="osqp", sampling=sampling), np.array(SEED28.start), SEED28.t_final,
                    SEED28.dt, barrier_values=lambda x: np.array([b.value(lookahead_point(x, a)) for b in bars]))
     # old: SolverError "controller failed at t = 1.988 s (step 25) ... osqp maximum iterations"
     assert res.completed and set(res.step_status) == {"optimal"}

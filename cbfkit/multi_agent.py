@@ -61,7 +61,7 @@ from .errors import CbfkitError, as_array, check_int, check_positive
 from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, daqp_solve, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, Trajectory, simulate
-from .wmr import curvature_coefficient
+from .wmr import curvature_coefficient, point_speed_bound
 
 __all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",
            "deployment_violations", "ellipse_clearance", "run", "summary",
@@ -226,7 +226,7 @@ class CentralizedCbfQp:
         self._sigma = np.ones(self.n)    # turn directions of the current step (solve sets them)
         M = len(self.barriers)
         # ||u_p||^2 = v^2 + a^2 omega^2 <= u_max^2 for every admissible input
-        self.u_max = float(np.hypot(max(robot.v_max, -robot.v_min), robot.lookahead * robot.omega_max))
+        self.u_max = point_speed_bound(robot)
         # a row's coefficients grow by at most the factor 1 + kappa with the curvature term
         u = self.u_max * (1.0 + self.kappa)
         ap = self.alpha_pair_s

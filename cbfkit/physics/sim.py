@@ -60,12 +60,11 @@ def robust_margin(scene: WmrScene, dbar: float = DISTURBANCE_BOUND) -> float:
 def sampling_penetration(scene: WmrScene) -> float:
     """Bound ``delta_s = omega_max V dt / alpha`` (m) on how far the look-ahead point can enter an
     inflated disc between samples under a zero-order hold with the continuous-time rows, with
-    ``V = sqrt(max(v_max, -v_min)^2 + a^2 omega_max^2)`` the largest admissible point speed
+    ``V`` the largest admissible point speed (:func:`cbfkit.wmr.point_speed_bound`)
     (valid for ``alpha dt <= 1``; chapter 11 uses it for its kinematic filter, chapter 7's
     held-arc rows need no widening)."""
     rob = scene.robot
-    speed = math.hypot(max(rob.v_max, -rob.v_min), rob.lookahead * rob.omega_max)
-    return rob.omega_max * speed * scene.dt / scene.alpha
+    return rob.omega_max * wmr.point_speed_bound(rob) * scene.dt / scene.alpha
 
 
 def filter_scene(scene: WmrScene, filter: str = "robust", dbar: float = DISTURBANCE_BOUND) -> WmrScene:

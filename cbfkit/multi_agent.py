@@ -604,8 +604,9 @@ class CentralizedCbfQp:
         vertices of these QPs), so its point may violate a row by about ``eps`` of the row's
         terms; held against a barrier for many steps, h then creeps below 0 (the held-arc rows'
         right-hand side ``-alpha max(h, 0)`` only forbids a decrease: 1.2e-6 on the audit's
-        seed 28 with the warm solves failing). The step: with ``S`` the active rows (``|y| > 1e-9``,
-        in the ``A u >= b`` form of :meth:`_accept`), the point ``u_ref + A_S' lam`` with
+        seed 28 with the warm solves failing). A point that already holds every row at 1e-9
+        relative is kept. Otherwise, with ``S`` the active rows (a multiplier ``|y| > 1e-9``, or a
+        slack within OSQP's tolerance; in the ``A u >= b`` form of :meth:`_accept`), the point ``u_ref + A_S' lam`` with
         ``A_S u = b_S`` (least squares: the projection of ``u_ref`` on the active face), its
         multipliers by nonnegative least squares on ``A_S' lam = u - u_ref`` (KKT stationarity with
         ``lam >= 0``, residual below 1e-9 of ``|u - u_ref|``), and every row checked at 1e-9
@@ -613,18 +614,21 @@ class CentralizedCbfQp:
         back end) or more than ``max_active`` rows are active (the dense step is skipped)."""
         from scipy.optimize import nnls
 
+        if self._accept(x, vals, lo, hi, up_ref, 1e-9):
+            return x                                  # already exact to 1e-9: nothing to refine
         if not np.all(np.isfinite(y)):
             return None
         m, nc = self.m_rows, self._n_cbf
-        lo_act = np.flatnonzero(y < -1e-9)
-        hi_act = np.flatnonzero(y > 1e-9)
-        hi_act = hi_act[hi_act >= nc]                 # only input rows have an upper side
-        S = np.concatenate([lo_act, m + hi_act - nc])
-        if len(S) > max_active:
-            return None
         A = self._A_acc
         A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
         b = np.concatenate([lo, -hi[nc:]])
+        # active: a multiplier (|y| > 1e-9), or no slack to OSQP's tolerance (weakly active rows,
+        # whose multiplier is ~0: left out, the projection can cross them)
+        y_acc = np.concatenate([-y, y[nc:]])           # >= 0 on the active side, A u >= b form
+        slack = A @ x - b
+        S = np.flatnonzero((y_acc > 1e-9) | (slack <= 10 * self.eps * (np.abs(b) + self.u_max)))
+        if len(S) > max_active:
+            return None
         if len(S):
             As = A[S].toarray()
             lam0 = np.linalg.lstsq(As @ As.T, b[S] - As @ up_ref, rcond=None)[0]

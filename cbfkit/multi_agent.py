@@ -58,7 +58,7 @@ import numpy as np
 from .barriers import QuadraticBarrier, ellipse
 from .dynamics import ControlAffine, lookahead_point, unicycle_input_from_point_velocity
 from .errors import CbfkitError, as_array, check_int, check_positive
-from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, daqp_solve, satisfies_rows
+from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, SOLVER_RTOL, cbf_qp, daqp_solve, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, Trajectory, simulate
 from .wmr import curvature_coefficient, point_speed_bound
@@ -597,48 +597,53 @@ class CentralizedCbfQp:
         scale = np.abs(b[neg]) + aw + self.u_max * nrm
         return bool(np.all((scale > 0) & (viol / np.where(scale > 0, scale, 1.0) <= tol)))
 
-    def _refine(self, x, y, vals, lo, hi, up_ref, max_active: int = 400):
-        """OSQP's point made exact on the rows its multipliers ``y`` mark active, or ``None``.
+    def _refine(self, x, y, vals, lo, hi, up_ref, max_active: int = 400, rounds: int = 4):
+        """OSQP's point, made exact on its active rows where that is possible, or ``None``.
 
         OSQP stops at its tolerance ``eps`` (and its own polish often fails at the degenerate
         vertices of these QPs), so its point may violate a row by about ``eps`` of the row's
         terms; held against a barrier for many steps, h then creeps below 0 (the held-arc rows'
-        right-hand side ``-alpha max(h, 0)`` only forbids a decrease: 1.2e-6 on the audit's
-        seed 28 with the warm solves failing). A point that already holds every row at 1e-9
-        relative is kept. Otherwise, with ``S`` the active rows (a multiplier ``|y| > 1e-9``, or a
-        slack within OSQP's tolerance; in the ``A u >= b`` form of :meth:`_accept`), the point ``u_ref + A_S' lam`` with
-        ``A_S u = b_S`` (least squares: the projection of ``u_ref`` on the active face), its
-        multipliers by nonnegative least squares on ``A_S' lam = u - u_ref`` (KKT stationarity with
-        ``lam >= 0``, residual below 1e-9 of ``|u - u_ref|``), and every row checked at 1e-9
-        relative (:meth:`_accept`). ``None`` when one of these fails (the caller tries the next
-        back end) or more than ``max_active`` rows are active (the dense step is skipped)."""
+        right-hand side ``-alpha max(h, 0)`` only forbids a decrease: -1.2e-6 on the audit's seed
+        28 when its points were accepted at ``10 eps`` relative with the warm solves failing).
+
+        1. An active-set step: ``S`` the rows with a multiplier (``|y| > 1e-9``, in the ``A u >= b``
+           form of :meth:`_accept`); the projection of ``u_ref`` on ``A_S u = b_S`` (least squares),
+           rows it violates added to ``S`` (at most ``rounds`` times); accepted when every row holds
+           at 1e-9 relative and nonnegative least squares gives multipliers ``lam >= 0`` with
+           ``A_S' lam = u - u_ref`` to 1e-9 (stationarity): the answer, exact to round-off.
+        2. Else OSQP's point if it holds every row at 1e-9 relative (:meth:`_accept`).
+        3. At a degenerate vertex (more active rows than unknowns, nearly dependent) that step can
+           fail; then OSQP's point is a *loose* answer if it holds every row at
+           :data:`cbfkit.qp.SOLVER_RTOL` relative, the tolerance of every iterative back end of
+           :func:`cbfkit.qp.cbf_qp`: the caller tries the next back ends first and returns it
+           only if none of them gives an exact answer.
+        Returns ``(u, exact)``, or ``(None, False)``."""
         from scipy.optimize import nnls
 
-        if self._accept(x, vals, lo, hi, up_ref, 1e-9):
-            return x                                  # already exact to 1e-9: nothing to refine
-        if not np.all(np.isfinite(y)):
-            return None
         m, nc = self.m_rows, self._n_cbf
-        A = self._A_acc
-        A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
-        b = np.concatenate([lo, -hi[nc:]])
-        # active: a multiplier (|y| > 1e-9), or no slack to OSQP's tolerance (weakly active rows,
-        # whose multiplier is ~0: left out, the projection can cross them)
-        y_acc = np.concatenate([-y, y[nc:]])           # >= 0 on the active side, A u >= b form
-        slack = A @ x - b
-        S = np.flatnonzero((y_acc > 1e-9) | (slack <= 10 * self.eps * (np.abs(b) + self.u_max)))
-        if len(S) > max_active:
-            return None
-        if len(S):
-            As = A[S].toarray()
-            lam0 = np.linalg.lstsq(As @ As.T, b[S] - As @ up_ref, rcond=None)[0]
-            u = up_ref + As.T @ lam0
-            lam, res = nnls(As.T, u - up_ref)
-            if not res <= 1e-9 * max(float(np.linalg.norm(u - up_ref)), 1e-300):
-                return None
-        else:
-            u = up_ref.copy()
-        return u if self._accept(u, vals, lo, hi, up_ref, 1e-9) else None
+        if y.shape == (m,) and np.all(np.isfinite(y)):
+            A = self._A_acc
+            A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
+            b = np.concatenate([lo, -hi[nc:]])
+            S = np.flatnonzero(np.concatenate([-y, y[nc:]]) > 1e-9)   # >= 0 on the active side
+            for _ in range(rounds):
+                if len(S) > max_active:
+                    break
+                As = A[S].toarray()
+                u = up_ref + np.linalg.lstsq(As, b[S] - As @ up_ref, rcond=None)[0] if len(S) else up_ref.copy()
+                if self._accept(u, vals, lo, hi, up_ref, 1e-9):
+                    lam, res = nnls(As.T, u - up_ref) if len(S) else (None, 0.0)
+                    if res <= 1e-9 * max(float(np.linalg.norm(u - up_ref)), 1e-300):
+                        return u, True
+                    break
+                A.data = np.concatenate([vals, -vals[self._inp_entries]])[self._perm_acc]
+                new = np.setdiff1d(np.flatnonzero(A @ u < b), S)
+                if not len(new):
+                    break
+                S = np.union1d(S, new)
+        if self._accept(x, vals, lo, hi, up_ref, 1e-9):
+            return x, True
+        return (x, False) if self._accept(x, vals, lo, hi, up_ref, SOLVER_RTOL) else (None, False)
 
     def row_violations(self, states: np.ndarray, u_p: np.ndarray) -> np.ndarray:
         """Relative violation (:func:`cbfkit.qp.row_violation`) of every kept row (all rows
@@ -688,6 +693,7 @@ class CentralizedCbfQp:
             self._active = None
             return self._step(states, u0, h_fn, OPTIMAL, time.perf_counter() - t0, 0, "u_ref")
         statuses, notes, attempt = [], [], 0
+        loose = []            # points that hold every row at SOLVER_RTOL only (:meth:`_refine`)
         if solver in ("daqp", "split"):
             x, st, msg = (self._daqp_dense(vals, lo, hi, u0) if solver == "daqp"
                           else self._split(A, lo, hi, u0, vals))
@@ -695,6 +701,8 @@ class CentralizedCbfQp:
                 return self._step(states, x, h_fn, OPTIMAL, time.perf_counter() - t0, 0, solver)
             if x is not None:
                 st, msg = SOLVER_ERROR, "daqp point violates a row beyond tolerance"
+                if self._accept(x, vals, lo, hi, up_ref, SOLVER_RTOL):
+                    loose.append((x, solver))
             statuses.append(st); notes.append(f"{solver}: {msg}")
             attempt = 1
         if self._osqp is None:
@@ -706,11 +714,14 @@ class CentralizedCbfQp:
         for k in range(2):
             self.last_info = res.info
             st = res.info.status_val
-            x = None
-            if st == S.OSQP_SOLVED and self._accept(np.asarray(res.x, float), vals, lo, hi, up_ref, 10 * self.eps):
-                y = np.asarray(res.y, float)      # OSQP: y < 0 at an active lower bound, > 0 at an upper one
-                x = self._refine(np.asarray(res.x, float), y, vals, lo, hi, u0)
-            if x is not None:
+            x, exact = None, False
+            if st == S.OSQP_SOLVED:
+                # OSQP: y < 0 at an active lower bound, > 0 at an upper one
+                y = np.asarray(getattr(res, "y", None) if getattr(res, "y", None) is not None else np.nan, float)
+                x, exact = self._refine(np.asarray(res.x, float), y, vals, lo, hi, u0)
+                if x is not None and not exact:
+                    loose.append((x, "osqp"))
+            if exact:
                 act = np.flatnonzero(np.abs(y) > 1e-9)
                 self._active = self._active_keys(act, np.where(y[act] < 0, 1.0, -1.0))
                 return self._step(states, x, h_fn, OPTIMAL, time.perf_counter() - t0, attempt + k, "osqp")
@@ -718,7 +729,8 @@ class CentralizedCbfQp:
                 statuses.append(INFEASIBLE)
             else:
                 statuses.append(SOLVER_ERROR)
-            notes.append("osqp solution is not exact to 1e-9 on its active rows" if st == S.OSQP_SOLVED
+            notes.append(("osqp solution violates a row beyond tolerance" if x is None else
+                          "osqp solution holds every row to SOLVER_RTOL only") if st == S.OSQP_SOLVED
                          else f"osqp {res.info.status}")
             if k == 0:   # cold start: a fresh solver, no warm start
                 self._osqp = self._osqp_solver(q, Ax, lo, hi, None)
@@ -731,6 +743,9 @@ class CentralizedCbfQp:
         if r.ok:
             self._osqp = None          # rebuilt, warm-started from this point, at the next step
             return self._step(states, r.u, h_fn, OPTIMAL, dt, retries, "cvxpy CLARABEL")
+        if loose:                      # no exact answer: the first that holds every row at SOLVER_RTOL
+            self._osqp = None
+            return self._step(states, loose[0][0], h_fn, OPTIMAL, dt, retries, loose[0][1])
         status = INFEASIBLE if INFEASIBLE in statuses + [r.status] else statuses[0]
         notes.append(f"cvxpy CLARABEL: {r.status}")
         return QpStep(None, None, h_fn(), status, dt, retries, "", "; ".join(notes))

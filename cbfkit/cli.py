@@ -106,12 +106,37 @@ def _end_worker_pools() -> None:
             pass
 
 
+def _child_terminated(signum, frame) -> None:
+    """SIGTERM in the child (the parent's :func:`_stop`): end the worker pools the job started
+    (their semaphores and memmapping folders removed, not left to loky's resource tracker,
+    which prints a "leaked objects" warning for each), then leave at once."""
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    _end_worker_pools()
+    _run_finalizers()
+    os._exit(EXIT_TERMINATED)
+
+
+def _run_finalizers() -> None:
+    """The finalizers ``multiprocessing``'s exit handler runs (semaphores unlinked), not its join."""
+    try:
+        from multiprocessing import util as mp_util
+
+        mp_util._run_finalizers(0)
+        mp_util._run_finalizers()
+    except Exception:      # noqa: BLE001
+        pass
+
+
 def _child(conn, job, args) -> None:
     """Run ``job(*args)`` in the child; send ``("ok", result)`` or ``("error", message)``, end
     the worker pools the job started, and leave with ``os._exit`` (no exit handlers: the
     result is out, and ``multiprocessing``'s handler would join worker processes)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)      # the parent handles Ctrl-C
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)     # the parent's terminate() ends the child
+    signal.signal(signal.SIGTERM, _child_terminated)  # the parent's _stop ends the child
+    try:   # a process group of its own: the parent's _stop ends it with every worker it started
+        os.setpgid(0, 0)
+    except OSError:
+        pass
     code = 0
     try:
         try:
@@ -127,13 +152,7 @@ def _child(conn, job, args) -> None:
         finally:
             conn.close()
         _end_worker_pools()
-        try:   # the finalizers multiprocessing's exit handler runs (semaphores unlinked), not its join
-            from multiprocessing import util as mp_util
-
-            mp_util._run_finalizers(0)
-            mp_util._run_finalizers()
-        except Exception:      # noqa: BLE001
-            pass
+        _run_finalizers()
         for stream in (sys.stdout, sys.stderr):
             try:
                 if stream is not None:
@@ -156,6 +175,11 @@ def run_isolated(job, *args):
     reader, writer = ctx.Pipe(duplex=False)
     proc = ctx.Process(target=_child, args=(writer, job, args), daemon=False)
     proc.start()
+    try:   # also here (the child does the same): no race with a Ctrl-C right after the fork
+        os.setpgid(proc.pid, proc.pid)
+        proc.cbfkit_group = True
+    except OSError:
+        proc.cbfkit_group = os.getpgid(proc.pid) == proc.pid if proc.is_alive() else False
     writer.close()
     try:
         try:
@@ -178,13 +202,31 @@ def run_isolated(job, *args):
 
 
 def _stop(proc) -> None:
-    """Terminate ``proc`` (SIGTERM, then SIGKILL after 5 s) if it is still alive, and reap it."""
+    """Terminate ``proc`` and its process group (SIGTERM, then SIGKILL after 5 s) if it is still
+    alive, and reap it. The child leads its own group (:func:`_child`), so the joblib workers it
+    started end with it (before, after a Ctrl-C they were left idle, owned by init, for minutes)."""
     if proc.is_alive():
-        proc.terminate()
+        proc.terminate()                      # the child ends its pools first (_child_terminated)
         proc.join(5.0)
         if proc.is_alive():
-            proc.kill()
+            _signal_group(proc, signal.SIGKILL)
             proc.join()
+    _signal_group(proc, signal.SIGTERM)       # whatever the child left in its group
+
+
+def _signal_group(proc, sig) -> None:
+    """``sig`` to the process group ``proc`` leads (or to ``proc`` alone, if it does not lead one)."""
+    if getattr(proc, "cbfkit_group", False):
+        try:
+            os.killpg(proc.pid, sig)
+        except (ProcessLookupError, PermissionError, OSError):
+            pass
+        return
+    if proc.is_alive():
+        try:
+            os.kill(proc.pid, sig)
+        except (ProcessLookupError, OSError):
+            pass
 
 
 def _reproduce_job(name: str, tdir):

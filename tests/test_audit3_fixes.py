@@ -109,6 +109,60 @@ def test_sigterm_to_the_parent_stops_the_computation(tmp_path):
         assert not out.exists() and not out.parent.exists()
 
 
+def _tagged_processes(tag: str) -> list[int]:
+    """Live (not zombie) processes whose environment carries ``CBFKIT_TEST_TAG=tag``."""
+    pids = []
+    for d in os.listdir("/proc"):
+        if not d.isdigit():
+            continue
+        try:
+            with open(f"/proc/{d}/environ", "rb") as f:
+                if f"CBFKIT_TEST_TAG={tag}".encode() not in f.read().split(b"\0"):
+                    continue
+            with open(f"/proc/{d}/stat") as f:
+                if f.read().rsplit(")", 1)[1].split()[0] != "Z":
+                    pids.append(int(d))
+        except OSError:
+            continue
+    return pids
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_campaign_leaves_no_worker_processes(sig):
+    """Ctrl-C (SIGINT to the whole process group, as a terminal or ``timeout -s INT`` sends it) or
+    ``kill`` during a campaign on 2 joblib workers: one line, exit 130 / 143, and no process
+    left. Before, the loky workers and resource tracker stayed, idle and owned by init, for
+    minutes (audit 3 re-run), and loky printed 'leaked semlock objects' warnings."""
+    tag = f"{os.getpid()}-{sig}-{time.time_ns()}"
+    p = subprocess.Popen([PY, "-m", "cbfkit", "certify", "single-integrator", "--scenarios", "100000", "--seed", "0",
+                          "--jobs", "2", "--json"], cwd=ROOT, env={**ENV, "CBFKIT_TEST_TAG": tag},
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        for _ in range(600):                       # until the workers run (the child plus 2)
+            time.sleep(0.05)
+            if len(_tagged_processes(tag)) >= 4 or p.poll() is not None:
+                break
+        assert p.poll() is None, p.communicate()
+        assert len(_tagged_processes(tag)) >= 4, "the workers did not start"
+        time.sleep(0.5)
+        if sig == signal.SIGINT:
+            os.killpg(p.pid, sig)
+        else:
+            p.send_signal(sig)
+        so, se = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            os.killpg(p.pid, signal.SIGKILL)
+            p.communicate()
+    assert p.returncode == (130 if sig == signal.SIGINT else 143), se
+    assert _one_line_msg(se) == ("cbfkit: interrupted" if sig == signal.SIGINT else "cbfkit: terminated")
+    for _ in range(50):
+        if not _tagged_processes(tag):
+            break
+        time.sleep(0.1)
+    assert _tagged_processes(tag) == []
+
+
 def _one_line_msg(err: str) -> str:
     lines = err.strip().splitlines()
     assert len(lines) == 1, err

@@ -3,7 +3,11 @@
 The package behind *cbfkit-book* (distribution name ``cbfkit-book``; not the CBFKit toolbox
 ``bardhh/cbfkit``, which is also imported as ``cbfkit``). The names below are the stable
 top-level API: importing ``cbfkit`` loads only numpy and these small modules (no casadi,
-jax, cvxpy or matplotlib).
+jax, cvxpy or matplotlib). ``pip install cbfkit-book`` brings numpy, scipy and DAQP only, all
+the top-level API needs (the closed form and DAQP); cvxpy, CasADi, JAX, MuJoCo, matplotlib
+and the rest are extras (``pip install 'cbfkit-book[cvxpy]'``, ``[mpc]``, ``[ad]``, ``[reach]``,
+``[physics]``, ``[plot]``, ...), and a path that needs a missing one raises
+:class:`MissingExtraError` naming it.
 
 =========================  ==============================================================
 systems                    :class:`ControlAffine`, :func:`single_integrator`,
@@ -15,7 +19,8 @@ safety filters             :func:`cbf_qp`, :func:`make_safety_filter`, :class:`S
 simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`Trajectory`,
                            :class:`ControlStep`
 errors                     :class:`CbfkitError`, :class:`CbfkitWarning`,
-                           :class:`InfeasibleError`, :class:`SolverError`
+                           :class:`InfeasibleError`, :class:`SolverError`,
+                           :class:`MissingExtraError`
 =========================  ==============================================================
 
 A point robot ``p' = u`` heading for a disk of radius 0.5 m centred 1 m ahead: the filter
@@ -71,7 +76,7 @@ the library; no library module imports it (``tests/test_layers.py``).
 """
 from .barriers import Barrier, FunctionBarrier, QuadraticBarrier, disk, ellipse
 from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle
-from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
+from .errors import CbfkitError, CbfkitWarning, InfeasibleError, MissingExtraError, SolverError
 from .clf_cbf import clf_cbf_qp
 from .filters import SafetyFilter, make_safety_filter
 from .qp import FilterResult, cbf_qp
@@ -88,6 +93,6 @@ __all__ = [
     # simulation
     "simulate", "filtered_controller", "Trajectory", "ControlStep",
     # errors
-    "CbfkitError", "CbfkitWarning", "InfeasibleError", "SolverError",
+    "CbfkitError", "CbfkitWarning", "InfeasibleError", "SolverError", "MissingExtraError",
     "__version__",
 ]

@@ -80,6 +80,7 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+from ._optional import require
 
 __all__ = ["CONTROLLERS", "PHYSICS_CONTROLLERS", "TOL", "BETA", "Outcome", "Campaign", "scenario_outcome", "run_campaign",
            "table_text", "campaign_table", "failing_seeds_table", "segment_min_h", "dcbf_mpc_scene",
@@ -249,7 +250,7 @@ def single_integrator_cost(seed: int) -> dict:
 
 def cost_rows(n: int, seed: int = 0, *, n_jobs: int = -1) -> list[dict]:
     """:func:`single_integrator_cost` of scenes ``seed .. seed + n - 1`` (joblib processes)."""
-    import joblib
+    joblib = require("joblib", "certify", "the campaign on local processes (joblib)")
 
     return joblib.Parallel(n_jobs=n_jobs)(joblib.delayed(single_integrator_cost)(s) for s in range(seed, seed + n))
 
@@ -604,7 +605,7 @@ def run_campaign(controller: str, n: int, seed: int = 0, *, scheduler=None, n_jo
     seed = check_int("seed", seed, 0)
     seeds = list(range(seed, seed + n))
     if scheduler is None:
-        import joblib
+        joblib = require("joblib", "certify", "the campaign on local processes (joblib)")
 
         workers = joblib.effective_n_jobs(n_jobs)
         size = chunk_size or max(1, math.ceil(n / (4 * workers)))
@@ -618,7 +619,7 @@ def run_campaign(controller: str, n: int, seed: int = 0, *, scheduler=None, n_jo
                 warnings.filterwarnings("ignore", message="A worker stopped", category=UserWarning)
                 parts = joblib.Parallel(n_jobs=workers)(joblib.delayed(_chunk)(controller, c) for c in chunks)
     else:
-        from distributed import Client
+        Client = require("distributed", "certify", "the campaign on a Dask cluster").Client
 
         own = isinstance(scheduler, str)
         client = Client(scheduler) if own else scheduler

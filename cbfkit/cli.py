@@ -10,7 +10,9 @@ folder, existing file without ``--force``, a Dask scheduler that cannot be reach
 output not writable: a full disk, a closed stdout, a file size limit; the partial output is
 then removed from a regular file), 130 when interrupted (Ctrl-C), 143 when terminated (SIGTERM
 to the command's process: its computing child is stopped and staged files are discarded, as
-for Ctrl-C). ``certify --scenarios`` is at
+for Ctrl-C). A command that needs an optional dependency which is not installed fails with
+exit code 1 and one line naming the extra of ``cbfkit-book`` to install
+(:class:`~cbfkit.errors.MissingExtraError`). ``certify --scenarios`` is at
 most :data:`MAX_SCENARIOS`; ``--scheduler`` is a ``tcp://HOST[:PORT]`` address (``tls://`` needs
 a security configuration that the command line does not take: pass a ``distributed.Client`` to
 :func:`cbfkit.certify.run_campaign` instead). The output folder is checked
@@ -38,7 +40,8 @@ import stat
 import sys
 
 from . import __version__, tables
-from .errors import CbfkitError
+from .errors import CbfkitError, MissingExtraError
+from ._optional import require
 
 EXIT_FAILURE, EXIT_USAGE, EXIT_INTERRUPT, EXIT_TERMINATED = 1, 2, 130, 143
 #: the largest ``certify --scenarios`` (a campaign of 10^6 scenarios runs for hours; more is a typo)
@@ -199,7 +202,7 @@ def _certify_job(controller: str, n: int, seed: int, scheduler: str | None, jobs
 
     if scheduler is None:
         return run_campaign(controller, n, seed, n_jobs=jobs).as_dict()
-    from distributed import Client
+    Client = require("distributed", "certify", "certify --scheduler").Client
 
     try:         # connecting is the user's address at stake: exit code 2 if it fails
         client = Client(scheduler, timeout=SCHEDULER_TIMEOUT)
@@ -426,6 +429,9 @@ def main(argv: list[str] | None = None) -> int:
     except _Failure as e:
         print(f"cbfkit: error: {e}", file=sys.stderr)
         return e.code
+    except MissingExtraError as e:               # a command run in this process (claims, grade)
+        print(f"cbfkit: error: {_one_line(e)}", file=sys.stderr)
+        return EXIT_FAILURE
     except KeyboardInterrupt:
         print("cbfkit: interrupted", file=sys.stderr)
         return EXIT_INTERRUPT

@@ -17,6 +17,12 @@ class CbfkitError(ValueError):
     """Bad input to a cbfkit function (names the parameter and the allowed range)."""
 
 
+class MissingExtraError(CbfkitError, ImportError):
+    """An optional dependency is not installed; the message names the extra of ``cbfkit-book``
+    that brings it (``pip install 'cbfkit-book[cvxpy]'``). Raised by :func:`cbfkit._optional.require`
+    at the first use of a path that needs it; an ``ImportError`` as well as a :class:`CbfkitError`."""
+
+
 class CbfkitWarning(UserWarning):
     """A legal but suspicious input (e.g. a simulation that starts outside the safe set)."""
 

@@ -35,11 +35,12 @@ from .qp import cbf_qp
 from .scenes import DiskScene
 from .sim import ControlStep, Trajectory, simulate
 from .status import COMPLETED, MAX_STEPS
+from ._optional import require
 
 
 def lqr_gain(scn: DiskScene) -> np.ndarray:
     """``K (2, 4)`` of continuous LQR (``control.lqr``) with paper B's ``Q`` and ``R``."""
-    import control
+    control = require("control", "control", "cbfkit.hocbf.lqr_gain")
 
     A, B = double_integrator_matrices()
     K, _, _ = control.lqr(A, B, np.diag(scn.Q), np.diag(scn.R))

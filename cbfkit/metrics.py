@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import CbfkitError, as_array, check_positive
+from ._optional import require
 
 COLLISION = "collision"
 TOUCHING = "touching"
@@ -91,7 +92,7 @@ def step_times(t, y, final: float = 1.0, *, threshold: float = SETTLING_THRESHOL
     return ``(nan, nan)``. The settling time is ``nan`` if ``y`` is outside the band at the
     last sample (python-control's own convention).
     """
-    import control
+    control = require("control", "control", "cbfkit.metrics.step_times")
 
     t = as_array("t", t, (None,))
     y = as_array("y", y, (len(t),))

@@ -62,6 +62,7 @@ from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, daqp_solve, satisfies
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, Trajectory, simulate
 from .wmr import curvature_coefficient
+from ._optional import require
 
 __all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",
            "deployment_violations", "ellipse_clearance", "run", "summary",
@@ -611,7 +612,7 @@ class CentralizedCbfQp:
         return row_violation(u, A, np.concatenate([lo, -hi[self._n_cbf:]]))
 
     def _osqp_solver(self, q, Ax, lo, hi, warm_x):
-        import osqp
+        osqp = require("osqp", "cvxpy")
         import scipy.sparse as sp
 
         A = self._A_pattern.copy(); A.data = Ax.copy()
@@ -630,7 +631,7 @@ class CentralizedCbfQp:
         return QpStep(up, self._to_vw(states, up), h_fn(), status, dt, retries, solver)
 
     def _solve_direct(self, states, up_ref, solver: str) -> QpStep:
-        import osqp
+        osqp = require("osqp", "cvxpy")
 
         vals, lo, hi, _ = self._kept_rows(states)
         h_fn = lambda: self.barrier_values(states)  # noqa: E731

@@ -56,6 +56,7 @@ import numpy as np
 from ._util import fields_equal
 from .errors import CbfkitError, as_array, check_positive
 from .status import INACCURATE, INFEASIBLE, OPTIMAL, SOLVER_ERROR
+from ._optional import require
 
 
 @dataclass(frozen=True)
@@ -1108,7 +1109,7 @@ def _cvxpy_attempt(u_ref, A, b, u_min, u_max, solver: str, solver_opts: dict, sc
     ``scaled``: rows divided by their norms and ``u = s w`` with ``s`` the size of ``u``
     (``max |u_ref|``; else of the bounds, else of the rows' offsets): the same minimiser, and
     the solver sees O(1) data."""
-    import cvxpy as cp
+    cp = require("cvxpy", "cvxpy", "cbf_qp's cvxpy back end (method='cvxpy', solver=..., DAQP's fallback)")
 
     m, k = u_ref.size, A.shape[0]
     if scaled:
@@ -1632,7 +1633,7 @@ def cvxpy_solve(prob, solver: str | None = None, **opts) -> tuple[str, str]:
     The caller checks the point (:func:`satisfies_rows`) before it reports ``"optimal"``.
     A ``TypeError`` (options the solver does not accept) propagates.
     """
-    import cvxpy as cp
+    cp = require("cvxpy", "cvxpy", "cbf_qp's cvxpy back end (method='cvxpy', solver=..., DAQP's fallback)")
 
     try:
         prob.solve(solver=solver, **opts)
@@ -2037,7 +2038,7 @@ def _check_solver(solver: str | None) -> str | None:
     """``solver`` must name an installed cvxpy solver (case-insensitive), or be None."""
     if solver is None:
         return None
-    import cvxpy as cp
+    cp = require("cvxpy", "cvxpy", "cbf_qp's cvxpy back end (method='cvxpy', solver=..., DAQP's fallback)")
 
     installed = cp.installed_solvers()
     if not isinstance(solver, str) or solver.upper() not in installed:

@@ -29,6 +29,7 @@ from ..barriers import QuadraticBarrier
 from ..dynamics import ControlAffine, lookahead_point, single_integrator, unicycle
 from ..errors import CbfkitError, as_array, check_int, check_positive
 from ..sim import ControlStep, rk4_step
+from .._optional import require
 
 MODELS = ("point", "unicycle")
 
@@ -397,7 +398,7 @@ def symbolic_far_tip() -> dict:
     evaluated at ``x* = (d + a, 0)``. Returns sympy objects: ``symbols`` (dict), ``field``
     (2x1, simplified, should be 0), ``jacobian`` (2x2), ``eigenvalues`` (list), ``lambdas``.
     """
-    import sympy as sp
+    sp = require("sympy", "sympy")
 
     x, y = sp.symbols("x y", real=True)
     d, a, b, p, g, al = sp.symbols("d a b p gamma alpha", positive=True)
@@ -422,7 +423,7 @@ def symbolic_far_tip() -> dict:
 def symbolic_origin_jacobian():
     """Jacobian at the origin of the case-2 field ``u = -gamma V / (1/p + ||grad V||^2) grad V``
     (eq. 39, ``V = x^2 + y^2``): the zero matrix (the origin is non-hyperbolic)."""
-    import sympy as sp
+    sp = require("sympy", "sympy")
 
     x, y = sp.symbols("x y", real=True)
     p, g = sp.symbols("p gamma", positive=True)

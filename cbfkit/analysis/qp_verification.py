@@ -12,6 +12,7 @@ import numpy as np
 from ..errors import CbfkitError, check_positive
 from ..status import INFEASIBLE, OPTIMAL
 from ..clf_cbf import CLFCBFSolution, QPData
+from .._optional import require
 
 
 # --------------------------------------------------------------------------- verification
@@ -150,7 +151,7 @@ class CvxpyReference:
     """
 
     def __init__(self, m: int, solver: str = "CLARABEL", **opts):
-        import cvxpy as cp
+        cp = require("cvxpy", "cvxpy")
 
         self.cp, self.m, self.solver = cp, m, solver
         self.opts = dict(CLARABEL_TIGHT) if (solver == "CLARABEL" and not opts) else opts
@@ -313,7 +314,7 @@ def kkt_symbolic(m: int = 2) -> dict:
     ``g2`` (CBF, >= 0), and ``cases``: for each active set {1, 2, 3, 4} sympy's solution of
     the stationarity equations plus the active constraints, as a dict symbol -> expression.
     """
-    import sympy as sp
+    sp = require("sympy", "sympy")
 
     u = sp.Matrix(sp.symbols(f"u1:{m + 1}", real=True))
     LgV = sp.Matrix([sp.symbols(f"L_gV{i}", real=True) for i in range(1, m + 1)]).T
@@ -337,7 +338,7 @@ def kkt_symbolic(m: int = 2) -> dict:
 
 def evaluate_symbolic_case(sym: dict, case: int, data: QPData, i: int = 0) -> dict:
     """Numerical value of sympy's case-``case`` solution at instance ``i`` of ``data``."""
-    import sympy as sp
+    sp = require("sympy", "sympy")
 
     m = len(sym["u"])
     subs = {sym["LfV"]: data.LfV[i], sym["gamma"]: data.gamma_V[i], sym["Lfh"]: data.Lfh[i],

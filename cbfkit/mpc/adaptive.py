@@ -45,6 +45,7 @@ import numpy as np
 from ..errors import CbfkitError, as_array, check_int, check_positive
 from ..sim import ControlStep
 from ..status import INACCURATE, INFEASIBLE, OPTIMAL, SOLVER_ERROR
+from .._optional import require
 
 
 @dataclass(frozen=True)
@@ -129,7 +130,7 @@ def assemble_qp(Ad, Bd, C, grel, u_prev, normals, rhs, params: AMPCParams):
     ``normals (J, N, 2)`` and ``rhs (J, N)`` give the rows ``n . e_xy,k + slack >= rhs``.
     Returns ``(P, q, A, b, cones)`` (``P`` upper triangular, CSC).
     """
-    import clarabel
+    clarabel = require("clarabel", "cvxpy")
     import scipy.sparse as sp
 
     N = params.horizon
@@ -205,7 +206,7 @@ class AdaptiveMPC:
             self._build_cvxpy()
 
     def _build_cvxpy(self):
-        import cvxpy as cp
+        cp = require("cvxpy", "cvxpy")
 
         P = self.params
         N, J = P.horizon, len(self.barriers)
@@ -287,7 +288,7 @@ class AdaptiveMPC:
         """Clarabel on :func:`assemble_qp`'s matrices: ``(status, message, u0, e_xy, slack)``
         (``status`` from :mod:`cbfkit.status`, Clarabel's own in ``message``; Nones on failure).
         :meth:`_solve_cvxpy` returns the same through :func:`cbfkit.qp.cvxpy_solve`."""
-        import clarabel
+        clarabel = require("clarabel", "cvxpy")
 
         P = self.params
         N, J = P.horizon, len(self.barriers)

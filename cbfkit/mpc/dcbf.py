@@ -58,6 +58,7 @@ from ..errors import CbfkitError, check_int, check_interval
 from ..scenes import DiskScene, check_disk_scene
 from ..sim import Trajectory
 from ..status import COMPLETED, INACCURATE, INFEASIBLE, MAX_STEPS, OPTIMAL, SOLVER_ERROR
+from .._optional import require
 
 _SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 BARRIERS = ("squared", "distance")
@@ -268,7 +269,7 @@ SOLVERS = ("ipopt", "sqp", "rt")
 def _fast_solver(N: int, n_obs: int, barrier: str, terminal: str, scn_key: tuple,
                  method: str = "ipopt", between: bool = False) -> _Built:
     """One parametric solver per (N, n_obs, barrier, terminal, model, method, between), cached."""
-    import casadi as ca
+    ca = require("casadi", "mpc")
 
     scn = _SCN_BY_KEY[scn_key]
     t0 = time.perf_counter()
@@ -321,7 +322,7 @@ def _bounds(N: int, u_max: float):
 
 def _slow_solve(scn, N, n_obs, barrier, terminal, p, w0, between: bool = False):
     """Build a new MX solver with the numbers of ``p`` baked in, and solve (paper B's style)."""
-    import casadi as ca
+    ca = require("casadi", "mpc")
 
     w, f, g, lbg, ubg = _problem(ca, ca.MX, N, n_obs, barrier, terminal, *_matrices(scn), ca.DM(p), between)
     solver = ca.nlpsol("dcbf_mpc_slow", "ipopt", {"x": w, "f": f, "g": g}, dict(_IPOPT_OPTS))

@@ -25,6 +25,7 @@ from pathlib import Path
 
 from ..errors import CbfkitError
 from ..tables import Column, text as text_table
+from .._optional import require
 
 VERDICTS = ("supported", "supported with corrections", "refuted", "not testable as stated")
 PAPERS = ("A", "B")
@@ -221,7 +222,7 @@ def validate(raw: object, sections: dict | None = None) -> list[Claim]:
 
 
 def _read(path: str | Path | None) -> dict:
-    import yaml
+    yaml = require("yaml", "claims", "the claims ledger")
 
     text = (Path(path).read_text(encoding="utf-8") if path is not None
             else resources.files("cbfkit.papers").joinpath("claims.yaml").read_text(encoding="utf-8"))

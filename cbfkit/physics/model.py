@@ -16,6 +16,7 @@ import numpy as np
 
 from ..errors import CbfkitError, check_int, check_interval
 from ..scenes import RobotParams
+from .._optional import require
 
 __all__ = ["WHEEL_RADIUS", "TRACK", "BODY_RADIUS", "PHYSICS_DT", "Terrain", "ROBOT", "build_model",
            "wheel_speeds", "load_mujoco"]
@@ -32,12 +33,9 @@ _HFIELD_N = 161          # samples per side (0.1 m)
 
 
 def load_mujoco():
-    """Import MuJoCo, or raise a one-line :class:`CbfkitError` naming the extra to install."""
-    try:
-        import mujoco
-    except ImportError:   # pragma: no cover - the book's environment has it
-        raise CbfkitError("cbfkit.physics needs MuJoCo: pip install 'cbfkit-book[physics]'") from None
-    return mujoco
+    """Import MuJoCo, or raise a one-line :class:`~cbfkit.errors.MissingExtraError` (a
+    :class:`CbfkitError`) naming the extra to install."""
+    return require("mujoco", "physics", "cbfkit.physics")
 
 
 @dataclass(frozen=True)

@@ -8,6 +8,7 @@ from __future__ import annotations
 from typing import Sequence
 
 import numpy as np
+from .._optional import require
 
 #: Resolution of the book's figures: twice the 100 dpi at which a figure's inches are laid out,
 #: so lines and legends stay sharp on HiDPI screens.
@@ -26,7 +27,7 @@ def book_style(*, dpi: float = BOOK_DPI) -> None:
     In a notebook it also makes :func:`figure_png` the inline backend's PNG writer, so every
     figure a cell shows is at most ``2 * COLUMN_PX`` pixels wide, palette-quantised, and
     displayed at half its pixel size (2x on every screen)."""
-    import matplotlib
+    matplotlib = require("matplotlib", "plot")
 
     matplotlib.rcParams.update({
         "figure.dpi": 100, "savefig.dpi": dpi, "legend.fontsize": 9, "xtick.labelsize": 9,
@@ -44,7 +45,7 @@ def book_style(*, dpi: float = BOOK_DPI) -> None:
         return
     from functools import partial
 
-    from matplotlib.figure import Figure
+    Figure = require("matplotlib.figure", "plot").Figure
 
     shell.display_formatter.formatters["image/png"].for_type(
         Figure, partial(_inline_png, dpi=dpi))
@@ -88,7 +89,7 @@ def figure_png(fig, *, dpi: float = BOOK_DPI, max_px: int = 2 * COLUMN_PX, color
     """
     import io
 
-    from PIL import Image
+    Image = require("PIL.Image", "plot")
 
     def render(d: float) -> Image.Image:
         buf = io.BytesIO()
@@ -121,7 +122,7 @@ FONT_KEY = "cbfkit:smallest-font-pt"
 def smallest_font_pt(fig) -> float | None:
     """Size (pt) of the smallest visible, non-empty text of ``fig`` (ticks, legends, labels,
     titles, annotations), or ``None`` if it has no text."""
-    from matplotlib.text import Text
+    Text = require("matplotlib.text", "plot").Text
 
     sizes = [t.get_fontsize() for t in fig.findobj(Text)
              if t.get_visible() and t.get_text().strip()]
@@ -136,7 +137,7 @@ def page_font_px(png: bytes, *, column_px: int = READING_COLUMN_PX) -> float | N
     ``None`` if the PNG does not record its font size and resolution."""
     import io
 
-    from PIL import Image
+    Image = require("PIL.Image", "plot")
 
     img = Image.open(io.BytesIO(png))
     pt, dpi = img.info.get(FONT_KEY), img.info.get("dpi")
@@ -158,7 +159,7 @@ def quantize_png(img, *, colors: int = 256, dpi: float | None = None,
     :data:`FONT_KEY`) for :func:`page_font_px`."""
     import io
 
-    from PIL import Image
+    Image = require("PIL.Image", "plot")
 
     if isinstance(img, (bytes, bytearray)):
         img = Image.open(io.BytesIO(img))
@@ -168,7 +169,7 @@ def quantize_png(img, *, colors: int = 256, dpi: float | None = None,
     img = img.convert("RGB")
     if colors:
         img = img.quantize(colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
-    from PIL.PngImagePlugin import PngInfo
+    PngInfo = require("PIL.PngImagePlugin", "plot").PngInfo
 
     info = PngInfo()
     if font_pt is not None:
@@ -181,7 +182,7 @@ def quantize_png(img, *, colors: int = 256, dpi: float | None = None,
 
 def _ffmpeg() -> str:
     """Path of the ffmpeg executable the ``imageio-ffmpeg`` wheel ships."""
-    import imageio_ffmpeg
+    imageio_ffmpeg = require("imageio_ffmpeg", "plot")
 
     return imageio_ffmpeg.get_ffmpeg_exe()
 
@@ -216,7 +217,7 @@ class Video:
     def _repr_png_(self):
         import io
 
-        from PIL import Image
+        Image = require("PIL.Image", "plot")
 
         w = Image.open(io.BytesIO(self.poster)).width
         return self.poster, {"width": w // 2}
@@ -249,8 +250,8 @@ def video(anim, *, alt: str, width: int = 640, seconds: float = MIN_SECONDS,
     import os
     import tempfile
 
-    import matplotlib
-    from matplotlib import animation
+    matplotlib = require("matplotlib", "plot")
+    animation = require("matplotlib.animation", "plot")
 
     from cbfkit.errors import CbfkitError
 
@@ -282,7 +283,7 @@ def video(anim, *, alt: str, width: int = 640, seconds: float = MIN_SECONDS,
 
 def draw_obstacles(ax, barriers: Sequence, *, color="0.35", alpha=0.35, label="obstacle", **kw):
     """Fill each barrier's unsafe set ``{h < 0}`` (disks and ellipses) on ``ax``."""
-    from matplotlib.patches import Ellipse
+    Ellipse = require("matplotlib.patches", "plot").Ellipse
 
     for j, b in enumerate(barriers):
         w, V = np.linalg.eigh(b.Em)
@@ -348,9 +349,9 @@ def animate_paths(paths: Sequence[np.ndarray], barriers_at, *, dt: float, labels
     dpi : figure resolution (keep it low, e.g. 60, for embedded animations)
     Returns ``matplotlib.animation.FuncAnimation`` (embed with :func:`video`).
     """
-    import matplotlib.pyplot as plt
-    from matplotlib import animation
-    from matplotlib.patches import Circle
+    plt = require("matplotlib.pyplot", "plot")
+    animation = require("matplotlib.animation", "plot")
+    Circle = require("matplotlib.patches", "plot").Circle
 
     T = max(len(p) for p in paths)
     frames = list(range(0, T, every)) + ([T - 1] if (T - 1) % every else [])
@@ -372,7 +373,7 @@ def animate_paths(paths: Sequence[np.ndarray], barriers_at, *, dt: float, labels
         for p in obst_patches:
             p.remove()
         obst_patches.clear()
-        from matplotlib.patches import Ellipse
+        Ellipse = require("matplotlib.patches", "plot").Ellipse
         for b in barriers_at(k):
             w, V = np.linalg.eigh(b.Em)
             axes = b.rho / np.sqrt(w)

@@ -6,6 +6,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from . import setup_plane
+from .._optional import require
 
 
 def plot_wall_problem(spec, values, exact, *, x_wall: float, title: str = ""):
@@ -16,7 +17,7 @@ def plot_wall_problem(spec, values, exact, *, x_wall: float, title: str = ""):
     spec : :class:`cbfkit.reachability.GridSpec` (2-D, axes x1 [m], x2 [m/s])
     values, exact : ``spec.shape`` computed and exact values (m)
     """
-    import matplotlib.pyplot as plt
+    plt = require("matplotlib.pyplot", "plot")
 
     x1, x2 = spec.coordinate_vectors
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -47,8 +48,8 @@ def plot_theta_slices(vf, thetas: Sequence[float], *, center, radius: float, loo
     obstacle circle, red) and, if ``lookahead`` is given, the look-ahead-point barrier's
     boundary ``||p + a e(theta) - c|| = r`` (orange). Headings in rad.
     """
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle
+    plt = require("matplotlib.pyplot", "plot")
+    Circle = require("matplotlib.patches", "plot").Circle
 
     X, Y = vf.spec.coordinate_vectors[:2]
     PX, PY = np.meshgrid(X, Y, indexing="ij")
@@ -87,8 +88,8 @@ def plot_filter_runs(runs: Mapping[str, object], values_along: Mapping[str, np.n
     runs : name -> :class:`cbfkit.sim.Trajectory`
     values_along : name -> ``(len(run.t),)`` V at the samples (m)
     """
-    import matplotlib.pyplot as plt
-    from matplotlib.patches import Circle
+    plt = require("matplotlib.pyplot", "plot")
+    Circle = require("matplotlib.patches", "plot").Circle
 
     fig, axes = plt.subplots(1, 3, figsize=(10, 3.9), gridspec_kw=dict(width_ratios=[1.4, 1, 1]))
     ax = axes[0]

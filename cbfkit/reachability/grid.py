@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import CbfkitError, as_array, check_int
+from .._optional import require
 
 
 MIN_POINTS = 5   # the ENO2 / WENO stencils need at least 5 nodes per dimension
@@ -76,8 +77,8 @@ class GridSpec:
 
     def to_hj(self):
         """The equivalent ``hj_reachability.Grid``."""
-        import hj_reachability as hj
-        import jax.numpy as jnp
+        hj = require("hj_reachability", "reach")
+        jnp = require("jax.numpy", "reach")
 
         bcs = tuple(hj.boundary_conditions.periodic if i in self.periodic_dims
                     else hj.boundary_conditions.extrapolate_away_from_zero for i in range(self.ndim))

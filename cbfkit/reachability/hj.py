@@ -27,6 +27,7 @@ import numpy as np
 from ..dynamics import ControlAffine
 from ..errors import CbfkitError, check_positive
 from .grid import GridSpec, interpolate, grid_gradient
+from .._optional import require
 
 
 ACCURACIES = ("low", "medium", "high", "very_high")
@@ -38,11 +39,11 @@ def configure_jax(x64: bool = True) -> str:
 
     Must be called before any JAX array is created. Returns the default float dtype name.
     """
-    import jax
+    jax = require("jax", "reach")
 
     jax.config.update("jax_platforms", "cpu")
     jax.config.update("jax_enable_x64", bool(x64))
-    import jax.numpy as jnp
+    jnp = require("jax.numpy", "reach")
 
     return str(jnp.zeros(()).dtype)
 
@@ -50,8 +51,8 @@ def configure_jax(x64: bool = True) -> str:
 # --------------------------------------------------------------------------- models (HJ side)
 def _hj_models():
     """Define the hj_reachability dynamics classes lazily (JAX is imported on first use)."""
-    import hj_reachability as hj
-    import jax.numpy as jnp
+    hj = require("hj_reachability", "reach")
+    jnp = require("jax.numpy", "reach")
 
     class DoubleIntegratorHJ(hj.ControlAndDisturbanceAffineDynamics):
         """``x1' = x2, x2' = u + d``, ``|u| <= u_max``, ``|d| <= d_max`` (m, m/s, m/s^2)."""
@@ -245,7 +246,7 @@ def solve_avoid(model: Model, spec: GridSpec, l_values, horizon: float, *, accur
     :class:`Model` with the same parameters) does not recompile (:data:`AVOID_TRACES` counts
     the traces).
     """
-    import jax.numpy as jnp
+    jnp = require("jax.numpy", "reach")
 
     horizon = check_positive("horizon", horizon)
     check_dt = check_positive("check_dt", check_dt)
@@ -307,9 +308,9 @@ def _compiled_avoid(spec: GridSpec, dyn, accuracy: str, gamma: float):
     hit = _AVOID_CACHE.get(key)
     if hit is not None:
         return hit[0]
-    import hj_reachability as hj
-    import jax
-    import jax.numpy as jnp
+    hj = require("hj_reachability", "reach")
+    jax = require("jax", "reach")
+    jnp = require("jax.numpy", "reach")
 
     solver_dyn = _discounted(dyn, gamma) if gamma > 0 else dyn
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...plotting import draw_obstacles, setup_plane
+from ..._optional import require
 
 COLORS = {"CBF-QP": "C3", "RRT": "C0", "AMPC": "C2", "CBF-RRT": "C1"}
 
@@ -11,7 +12,7 @@ COLORS = {"CBF-QP": "C3", "RRT": "C0", "AMPC": "C2", "CBF-RRT": "C1"}
 def plot_paths(ax, scene, runs, *, show_plans: bool = True, title: str | None = None):
     """Axle-midpoint paths of every run on ``scene`` (RRT seeds thin), obstacles and the
     inflated discs the look-ahead point must avoid (dashed), start and goal."""
-    from matplotlib.patches import Circle
+    Circle = require("matplotlib.patches", "plot").Circle
 
     from ...barriers import disk
     from ...wmr import obstacle_barriers

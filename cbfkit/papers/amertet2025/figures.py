@@ -8,13 +8,14 @@ import numpy as np
 from ...plotting import draw_obstacles, setup_plane
 from ...barriers import disk
 from ...dynamics import lookahead_point
+from ..._optional import require
 
 
 def plot_trajectory(ax, scene, results: Sequence, labels: Sequence[str], *, bodies_every: float = 2.0,
                     title: str | None = None):
     """Obstacles (solid), their inflation for the look-ahead point (dashed), the axle-centre
     path of each run, body discs every ``bodies_every`` s, start and goal."""
-    from matplotlib.patches import Circle
+    Circle = require("matplotlib.patches", "plot").Circle
 
     obs = [disk((cx, cy), rad) for (cx, cy, rad) in scene.obstacles]
     draw_obstacles(ax, obs, color="k", alpha=0.45)
@@ -43,7 +44,7 @@ def plot_states_response(scene, res, *, title: str = ""):
     ``v`` (m/s) and ``omega`` (rad/s) with their bounds; barrier values ``h_j(p)`` (m^2) of
     the inflated obstacles at the look-ahead point.
     """
-    import matplotlib.pyplot as plt
+    plt = require("matplotlib.pyplot", "plot")
 
     fig, axs = plt.subplots(2, 2, figsize=(9, 5.5), sharex=True)
     t, x, u = res.t, res.x, res.u

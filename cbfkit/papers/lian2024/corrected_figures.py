@@ -12,12 +12,13 @@ import numpy as np
 
 from ...plotting import animate_paths, setup_plane
 from ...plotting import plot_clearance as _plot_clearance
+from ..._optional import require
 
 
 def draw_scene(ax, scn):
     """Paper B's scene (:func:`cbfkit.papers.lian2024.figures.draw_case`) plus the static disk grown by
     the robot radius (dashed), the start and the goal."""
-    from matplotlib.patches import Circle
+    Circle = require("matplotlib.patches", "plot").Circle
 
     from .figures import draw_case
 
@@ -34,7 +35,7 @@ def plot_table(ax, scn, runs: Sequence, labels: Sequence[str], *, title: str):
 
     A run that ended infeasible is drawn dashed and ends with an ``x``.
     """
-    from matplotlib.patches import Circle
+    Circle = require("matplotlib.patches", "plot").Circle
 
     draw_scene(ax, scn)
     for run, lab in zip(runs, labels):

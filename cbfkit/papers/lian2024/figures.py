@@ -6,6 +6,7 @@ from typing import Sequence
 import numpy as np
 
 from ...plotting import setup_plane
+from ..._optional import require
 
 
 def draw_case(ax, scn, moving_centers=None, *, moving_every: int = 0):
@@ -14,7 +15,7 @@ def draw_case(ax, scn, moving_centers=None, *, moving_every: int = 0):
     ``moving_centers`` ``(T, 2)``: the centres the simulation used; drawn as the segment
     they sweep plus, if ``moving_every > 0``, a faint disk every ``moving_every`` samples.
     """
-    from matplotlib.patches import Circle
+    Circle = require("matplotlib.patches", "plot").Circle
 
     s = scn.static
     ax.add_patch(Circle((s.cx, s.cy), s.r, color="0.35", alpha=0.45, label=f"static obstacle (r = {s.r:g} m)"))
@@ -51,7 +52,7 @@ def zoom_closest(ax, run, scn, centre, radius_sum: float, *, half_width: float =
 
     ``centre`` is the static centre, or ``None`` to use ``moving_centers[i_star]``.
     """
-    from matplotlib.patches import Circle
+    Circle = require("matplotlib.patches", "plot").Circle
 
     p = run.x[:, :2]
     c = np.asarray(moving_centers[i_star] if centre is None else centre, dtype=float)

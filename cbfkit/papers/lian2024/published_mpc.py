@@ -40,6 +40,7 @@ from ...mpc.dcbf import ipopt_solve_status
 from ...sim import Trajectory
 from ...status import COMPLETED, MAX_STEPS
 from .scenario import LianScenario, check_scenario
+from ..._optional import require
 
 METHODS = ("mpc_dc", "mpc_cbf")
 SUCCESS_STATUSES = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
@@ -144,7 +145,7 @@ def build_paper_nlp(scn: LianScenario, method: str, N: int, gamma: float | None,
 
     Expression structure and row order mirror the public code (see module docstring).
     """
-    import casadi as ca
+    ca = require("casadi", "mpc")
 
     A, B = paper_matrices(scn.dt)
     n_x, n_u = 4, 2
@@ -229,7 +230,7 @@ def run_paper_mpc(scn: LianScenario, method: str, N: int, gamma: float | None = 
     a failed row is flagged (``message``, ``step_status``, ``n_failed``), never silent.
     """
     check_scenario(scn)          # validation only, before any CasADi code
-    import casadi as ca
+    ca = require("casadi", "mpc")
 
     if method not in METHODS:
         raise CbfkitError(f"method must be one of {METHODS}, got {method!r}")

@@ -65,3 +65,39 @@ def fields_equal(a, b):
         elif x != y:
             return False
     return True
+
+
+class Rebuilt:
+    """A callable built by ``factory(*args, **kwargs)`` that pickles as that call.
+
+    Unpickling calls the factory again (in the worker), so a controller that is a closure
+    over frozen scenes and parameters goes to process pools and Dask workers; the copy starts
+    with fresh scratch arrays and warm starts, as the original did when it was built. Made by
+    :func:`pickled_as_call`; calling it calls the closure."""
+
+    __slots__ = ("factory", "args", "kwargs", "built")
+
+    def __init__(self, factory, args: tuple, kwargs: dict, built):
+        self.factory, self.args, self.kwargs, self.built = factory, args, kwargs, built
+
+    def __call__(self, *args, **kwargs):
+        return self.built(*args, **kwargs)
+
+    def __reduce__(self):
+        import functools
+
+        return (functools.partial(self.factory, **self.kwargs) if self.kwargs else self.factory), self.args
+
+    def __repr__(self) -> str:
+        return f"<{self.factory.__module__}.{self.factory.__qualname__}(...) (pickles as its call)>"
+
+
+def pickled_as_call(factory):
+    """Decorator of a module-level factory of closures: its results are :class:`Rebuilt`, which
+    pickle as the call that made them (the arguments must pickle)."""
+    import functools
+
+    @functools.wraps(factory)
+    def build(*args, **kwargs):
+        return Rebuilt(build, args, kwargs, factory(*args, **kwargs))
+    return build

@@ -187,6 +187,11 @@ class FunctionBarrier:
     The fields are the protocol's methods: ``b.value(y)`` calls the function given as
     ``value``, and so on.
 
+    Pickling: a barrier (and a filter holding it) pickles when its functions do: module-level
+    functions or instances of module-level classes. One built from lambdas or nested functions
+    does not pickle with :mod:`pickle` (``multiprocessing``, ``concurrent.futures``); Dask and
+    joblib send it with cloudpickle, which does (``tests/test_pickle.py``).
+
     Parameters
     ----------
     value : ``y -> float``  ``h(y)``

@@ -199,8 +199,9 @@ class SafetyFilter:
 
     def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
         plan = self._plan
-        if (plan is not None and type(x) is _ND and type(u_ref) is _ND and x.dtype is _F64
-                and u_ref.dtype is _F64 and x.shape == plan[0] and u_ref.shape == plan[1]):
+        # float64 by identity, or by value: an unpickled array (a worker's) has its own dtype object
+        if (plan is not None and type(x) is _ND and type(u_ref) is _ND and (x.dtype is _F64 or x.dtype == _F64)
+                and (u_ref.dtype is _F64 or u_ref.dtype == _F64) and x.shape == plan[0] and u_ref.shape == plan[1]):
             xl, ul = x.tolist(), u_ref.tolist()
             t = sum(xl)
             if plan[6] is not None and t - t == 0.0:

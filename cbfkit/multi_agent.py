@@ -56,7 +56,7 @@ from itertools import combinations
 import numpy as np
 
 from .barriers import QuadraticBarrier, ellipse
-from .dynamics import ControlAffine, lookahead_point, unicycle_input_from_point_velocity
+from .dynamics import ControlAffine, ZeroDrift, lookahead_point, unicycle_input_from_point_velocity
 from .errors import CbfkitError, as_array, check_int, check_positive
 from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, daqp_solve, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
@@ -134,8 +134,12 @@ def unicycles(n: int) -> ControlAffine:
     costs ``O(n^2)`` to build and to multiply, 16 times per RK4 control period) and gives
     the same numbers (each output is one product, the dense product adds exact zeros)."""
     n = check_int("n", n, 1)
-    return ControlAffine(f"unicycles_{n}", 3 * n, 2 * n, lambda x: np.zeros(3 * n),
-                         lambda x: StackedUnicycleG(np.asarray(x, float)[2::3]))
+    return ControlAffine(f"unicycles_{n}", 3 * n, 2 * n, ZeroDrift(3 * n), stacked_unicycle_input)
+
+
+def stacked_unicycle_input(x) -> StackedUnicycleG:
+    """``g(x)`` of :func:`unicycles` (a module-level function, so that the system pickles)."""
+    return StackedUnicycleG(np.asarray(x, float)[2::3])
 
 
 def _as_barrier(ob: EllipseObstacle) -> QuadraticBarrier:

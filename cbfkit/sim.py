@@ -379,13 +379,26 @@ def rk4_unicycle(x: np.ndarray, u: np.ndarray, h: float, d: np.ndarray | None = 
 
 
 def filtered_controller(safety_filter, nominal: Callable[[float, np.ndarray], np.ndarray]):
-    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`."""
-    def ctrl(t: float, x: np.ndarray) -> ControlStep:
-        u_ref = nominal(t, x)
+    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`.
+
+    Returns a :class:`FilteredController` ``(t, x) -> ControlStep``: it pickles (process pools,
+    Dask) when ``nominal`` does (a module-level function or a dataclass; a lambda only through
+    cloudpickle)."""
+    return FilteredController(safety_filter, nominal)
+
+
+@dataclass(frozen=True, eq=False)
+class FilteredController:
+    """``(t, x) -> ControlStep``: ``safety_filter(x, nominal(t, x))`` (:func:`filtered_controller`)."""
+
+    safety_filter: Any
+    nominal: Callable[[float, np.ndarray], np.ndarray]
+
+    def __call__(self, t: float, x: np.ndarray) -> ControlStep:
+        u_ref = self.nominal(t, x)
         if is_complex(u_ref):
             raise CbfkitError(f"the nominal law returned a complex input {u_ref!r} at t = {t:.3f} s; "
                               "it must return a real (m,) array"[:300])
         u_ref = np.asarray(u_ref, dtype=float)
-        res, h = safety_filter(x, u_ref)
+        res, h = self.safety_filter(x, u_ref)
         return ControlStep(res.u, u_ref, h, res.status)
-    return ctrl

@@ -58,6 +58,7 @@ from .metrics import disk_clearance
 from .qp import _check_solver, cbf_qp, cbf_rows
 from .scenes import WmrScene
 from .sim import ControlStep, Trajectory, rk4_unicycle, simulate
+from ._util import pickled_as_call   # the controllers below pickle as their factory call (process pools, Dask)
 
 __all__ = ["obstacle_barriers", "go_to_goal_point", "cbf_controller",
            "nominal_controller", "run", "body_clearance", "point_goal_distance", "time_to_goal",
@@ -148,6 +149,7 @@ def obstacle_barriers(scene: WmrScene) -> list[QuadraticBarrier]:
     return [disk((cx, cy), rad).inflate(scene.inflation) for (cx, cy, rad) in scene.obstacles]
 
 
+@pickled_as_call
 def go_to_goal_point(goal, k: float, v_sat: float) -> Callable[[np.ndarray], np.ndarray]:
     """Nominal point law ``u_p = k (goal - p)`` saturated at ``||u_p|| <= v_sat`` (m/s).
 
@@ -196,6 +198,7 @@ def _input_rows(theta: float, rob, sigma: float, sampled: bool):
     return A, b
 
 
+@pickled_as_call
 def cbf_controller(scene: WmrScene, *, solver: str = "planar",
                    barriers: list[QuadraticBarrier] | None = None, sampling: str = "hold"):
     """The CBF-QP controller ``(t, x) -> ControlStep`` of the module docstring.
@@ -333,6 +336,7 @@ def _planar_controller(scene: WmrScene, barriers: list[QuadraticBarrier], sampli
     return ctrl
 
 
+@pickled_as_call
 def nominal_controller(scene: WmrScene):
     """The unfiltered go-to-goal law through the point, ``(v, omega) = T^{-1} u_p_ref``
     (no obstacle rows, no bounds): the reference the CBF-QP corrects."""

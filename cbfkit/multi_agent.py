@@ -1008,17 +1008,27 @@ def controller(scene: MultiRobotScene, *, solver: str = "auto", qp: CentralizedC
     qp = qp or CentralizedCbfQp(scene.n, obstacle_barriers(scene), scene.robot, scene.alpha,
                                 scene.alpha_pair, scene.pair_distance,
                                 sample_time=scene.dt if sampling == "hold" else None)
-    a = scene.robot.lookahead
+    return MultiRobotController(scene, qp, solver, timings), qp
 
-    def ctrl(t: float, x: np.ndarray) -> ControlStep:
+
+@dataclass(frozen=True, eq=False)
+class MultiRobotController:
+    """The controller of :func:`controller` (a dataclass, so that it pickles: process pools, Dask)."""
+
+    scene: MultiRobotScene
+    qp: CentralizedCbfQp
+    solver: str = "auto"
+    timings: list | None = None
+
+    def __call__(self, t: float, x: np.ndarray) -> ControlStep:
+        scene, a = self.scene, self.scene.robot.lookahead
         S = x.reshape(scene.n, 3)
         up_ref = _nominal(scene, lookahead_point(S, a))
-        st = qp.solve(S, up_ref, solver=solver)
-        if timings is not None:
-            timings.append(st.solve_s)
+        st = self.qp.solve(S, up_ref, solver=self.solver)
+        if self.timings is not None:
+            self.timings.append(st.solve_s)
         uref_vw = unicycle_input_from_point_velocity(S, up_ref, a).ravel()
         return ControlStep(None if st.vw is None else st.vw.ravel(), uref_vw, st.h, st.status)
-    return ctrl, qp
 
 
 def run(scene: MultiRobotScene, *, solver: str = "auto", t_final: float | None = None,

@@ -2,7 +2,7 @@
 
 Everything the library builds is a module-level callable or a small frozen dataclass (the
 unicycle controllers of :mod:`cbfkit.wmr` pickle as the factory call that made them,
-:class:`cbfkit._util.Rebuilt`), so a filter goes to worker processes: each object survives
+:class:`cbfkit._util.Rebuilt`; the multi-robot controller is a dataclass), so a filter goes to worker processes: each object survives
 ``pickle`` and the round-tripped filter gives the same bits on a batch of states, per call
 and batched; a filter shipped to a ``concurrent.futures.ProcessPoolExecutor`` (spawn) worker
 and to a Dask ``LocalCluster`` worker process gives the same bits back. A barrier built from
@@ -179,6 +179,26 @@ def test_wmr_controllers_pickle_as_their_call(solver):
         x = x + 0.1 * np.array([np.cos(x[2]) * a.u[0], np.sin(x[2]) * a.u[0], a.u[1]])
     nom = pickle.loads(pickle.dumps(wmr.nominal_controller(S1)))
     assert nom(0.0, x).u.tobytes() == wmr.nominal_controller(S1)(0.0, x).u.tobytes()
+
+
+@pytest.mark.parametrize("solver,warm", [("auto", True), ("osqp", False)])
+def test_multi_robot_controller_round_trips_to_the_same_steps(solver, warm):
+    """multi_agent.controller: a MultiRobotController dataclass with its CentralizedCbfQp (the
+    DAQP warm start included): the copy takes the same steps as the original. (Once OSQP has
+    solved, the QP holds OSQP's solver object, which does not pickle: pickle it before.)"""
+    from cbfkit.papers.amertet2025.scenes import benchmark_scene
+
+    scene = benchmark_scene(3)
+    ctrl, _ = multi_agent.controller(scene, solver=solver)
+    x = np.asarray(scene.starts, float).ravel()
+    if warm:
+        ctrl(0.0, x)
+    copy = pickle.loads(pickle.dumps(ctrl))
+    system = multi_agent.unicycles(scene.n)
+    for k in range(4):
+        a, b = ctrl(k * scene.dt, x), copy(k * scene.dt, x)
+        assert a.status == b.status and a.u.tobytes() == b.u.tobytes() and a.h.tobytes() == b.h.tobytes()
+        x = x + scene.dt * system(x, a.u)
 
 
 # --------------------------------------------------------------------------- lambdas: pickle no, cloudpickle yes

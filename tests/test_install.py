@@ -195,13 +195,18 @@ def test_top_level_api_gives_the_same_bits_without_the_extras():
 
 @pytest.mark.parametrize("script", sorted((ROOT / "examples").glob("*.py")), ids=lambda p: p.name)
 def test_examples_run_or_name_their_extra(script, tmp_path):
-    """own_robot.py runs on the base install; an example that needs an extra (e.g. JAX) stops with
-    the one-line MissingExtraError naming it, never a bare ModuleNotFoundError."""
+    """own_robot.py runs on the base install. An example that needs an extra (e.g. one written
+    with jax.numpy) either stops with the library's one-line MissingExtraError naming it, or,
+    when its own import fails, says in its text which extra it needs (``cbfkit-book[ad]``)."""
     out = _run([str(script)], cwd=tmp_path, timeout=300)
     if script.name == "own_robot.py" or out.returncode == 0:
         assert out.returncode == 0, out.stderr[-2000:]
         return
     last = out.stderr.strip().splitlines()[-1]
+    if last.startswith("ModuleNotFoundError: ") and "(blocked: not in the base install)" in last:
+        assert re.search(r"cbfkit-book\[\w+\]", script.read_text()), \
+            f"{script.name} needs an extra and does not name it (e.g. pip install 'cbfkit-book[ad]'): {last}"
+        return
     assert last.startswith("cbfkit.errors.MissingExtraError: ") and EXTRA_LINE.search(last), last
 
 

@@ -55,6 +55,7 @@ from itertools import combinations
 
 import numpy as np
 
+from ._optional import require
 from .barriers import QuadraticBarrier, ellipse
 from .dynamics import ControlAffine, ZeroDrift, lookahead_point, unicycle_input_from_point_velocity
 from .errors import CbfkitError, as_array, check_int, check_positive
@@ -62,7 +63,6 @@ from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, cbf_qp, daqp_solve, satisfies
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
 from .sim import ControlStep, Trajectory, simulate
 from .wmr import curvature_coefficient
-from ._optional import require
 
 __all__ = ["QpStep", "CentralizedCbfQp", "StackedUnicycleG", "unicycles", "obstacle_barriers", "check_deployment",
            "deployment_violations", "ellipse_clearance", "run", "summary",

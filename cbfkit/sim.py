@@ -379,7 +379,8 @@ def rk4_unicycle(x: np.ndarray, u: np.ndarray, h: float, d: np.ndarray | None = 
 
 
 def filtered_controller(safety_filter, nominal: Callable[[float, np.ndarray], np.ndarray]):
-    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`.
+    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`
+    (a filter with a time-varying barrier is called with the sample time, ``filt(x, u_ref, t=t)``).
 
     Returns a :class:`FilteredController` ``(t, x) -> ControlStep``: it pickles (process pools,
     Dask) when ``nominal`` does (a module-level function or a dataclass; a lambda only through
@@ -393,6 +394,10 @@ class FilteredController:
 
     safety_filter: Any
     nominal: Callable[[float, np.ndarray], np.ndarray]
+    timed: bool = field(default=False, init=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "timed", getattr(self.safety_filter, "time_varying", False) is True)
 
     def __call__(self, t: float, x: np.ndarray) -> ControlStep:
         u_ref = self.nominal(t, x)
@@ -400,5 +405,5 @@ class FilteredController:
             raise CbfkitError(f"the nominal law returned a complex input {u_ref!r} at t = {t:.3f} s; "
                               "it must return a real (m,) array"[:300])
         u_ref = np.asarray(u_ref, dtype=float)
-        res, h = self.safety_filter(x, u_ref)
+        res, h = self.safety_filter(x, u_ref, t=t) if self.timed else self.safety_filter(x, u_ref)
         return ControlStep(res.u, u_ref, h, res.status)

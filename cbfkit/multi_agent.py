@@ -55,8 +55,9 @@ from itertools import combinations
 
 import numpy as np
 
+from ._optional import require
 from .barriers import QuadraticBarrier, ellipse
-from .dynamics import ControlAffine, lookahead_point, unicycle_input_from_point_velocity
+from .dynamics import ControlAffine, ZeroDrift, lookahead_point, unicycle_input_from_point_velocity
 from .errors import CbfkitError, as_array, check_int, check_positive
 from .qp import INFEASIBLE, OPTIMAL, SOLVER_ERROR, SOLVER_RTOL, cbf_qp, daqp_solve, satisfies_rows
 from .scenes import EllipseObstacle, MultiRobotScene, RobotParams
@@ -133,8 +134,12 @@ def unicycles(n: int) -> ControlAffine:
     costs ``O(n^2)`` to build and to multiply, 16 times per RK4 control period) and gives
     the same numbers (each output is one product, the dense product adds exact zeros)."""
     n = check_int("n", n, 1)
-    return ControlAffine(f"unicycles_{n}", 3 * n, 2 * n, lambda x: np.zeros(3 * n),
-                         lambda x: StackedUnicycleG(np.asarray(x, float)[2::3]))
+    return ControlAffine(f"unicycles_{n}", 3 * n, 2 * n, ZeroDrift(3 * n), stacked_unicycle_input)
+
+
+def stacked_unicycle_input(x) -> StackedUnicycleG:
+    """``g(x)`` of :func:`unicycles` (a module-level function, so that the system pickles)."""
+    return StackedUnicycleG(np.asarray(x, float)[2::3])
 
 
 def _as_barrier(ob: EllipseObstacle) -> QuadraticBarrier:
@@ -659,7 +664,7 @@ class CentralizedCbfQp:
         return row_violation(u, A, np.concatenate([lo, -hi[self._n_cbf:]]))
 
     def _osqp_solver(self, q, Ax, lo, hi, warm_x):
-        import osqp
+        osqp = require("osqp", "cvxpy")
         import scipy.sparse as sp
 
         A = self._A_pattern.copy(); A.data = Ax.copy()
@@ -678,7 +683,7 @@ class CentralizedCbfQp:
         return QpStep(up, self._to_vw(states, up), h_fn(), status, dt, retries, solver)
 
     def _solve_direct(self, states, up_ref, solver: str) -> QpStep:
-        import osqp
+        osqp = require("osqp", "cvxpy")
 
         vals, lo, hi, _ = self._kept_rows(states)
         h_fn = lambda: self.barrier_values(states)  # noqa: E731
@@ -1064,17 +1069,27 @@ def controller(scene: MultiRobotScene, *, solver: str = "auto", qp: CentralizedC
     qp = qp or CentralizedCbfQp(scene.n, obstacle_barriers(scene), scene.robot, scene.alpha,
                                 scene.alpha_pair, scene.pair_distance,
                                 sample_time=scene.dt if sampling == "hold" else None)
-    a = scene.robot.lookahead
+    return MultiRobotController(scene, qp, solver, timings), qp
 
-    def ctrl(t: float, x: np.ndarray) -> ControlStep:
+
+@dataclass(frozen=True, eq=False)
+class MultiRobotController:
+    """The controller of :func:`controller` (a dataclass, so that it pickles: process pools, Dask)."""
+
+    scene: MultiRobotScene
+    qp: CentralizedCbfQp
+    solver: str = "auto"
+    timings: list | None = None
+
+    def __call__(self, t: float, x: np.ndarray) -> ControlStep:
+        scene, a = self.scene, self.scene.robot.lookahead
         S = x.reshape(scene.n, 3)
         up_ref = _nominal(scene, lookahead_point(S, a))
-        st = qp.solve(S, up_ref, solver=solver)
-        if timings is not None:
-            timings.append(st.solve_s)
+        st = self.qp.solve(S, up_ref, solver=self.solver)
+        if self.timings is not None:
+            self.timings.append(st.solve_s)
         uref_vw = unicycle_input_from_point_velocity(S, up_ref, a).ravel()
         return ControlStep(None if st.vw is None else st.vw.ravel(), uref_vw, st.h, st.status)
-    return ctrl, qp
 
 
 def run(scene: MultiRobotScene, *, solver: str = "auto", t_final: float | None = None,

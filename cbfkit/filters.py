@@ -18,11 +18,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import CbfkitError, CbfkitWarning, as_array, check_positive, is_complex
-from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound,
-                 _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
+from .qp import (DAQP_RTOL, EXACT_RTOL, _METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND,
+                 _array, _as_bound, _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
                  _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
-                 cbf_rows)
-from .status import INACCURATE, SOLVER_ERROR
+                 cbf_rows, satisfies_rows)
+from .status import INACCURATE, OPTIMAL, SOLVER_ERROR
 
 _empty = np.empty
 
@@ -70,23 +70,26 @@ class SafetyFilter:
     alpha1: float = 1.0
     sample_time: float | None = None
     sampled_bounds: "SampledDataBounds | None" = None
+    weight: np.ndarray | None = None
     sample_margin: float = field(default=0.0, init=False, compare=False)
     sampling_note: str = field(default="", init=False, compare=False)
     _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _weight: "_Weight | None" = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         from .barriers import QuadraticBarrier
 
         _check_parameters(self)
+        object.__setattr__(self, "_weight", _check_weight(self.weight, self.system.m))
         kinds = _barrier_kinds(self)
         if any(kind != (False, 1, False) for kind in kinds):
             object.__setattr__(self, "_kinds", kinds)
         _check_relative_degrees(self, kinds)
         if self.sample_time is not None:
             _configure_sampling(self, kinds)           # may clip alpha or set sample_margin
-        if (not self.sample_margin and self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
+        if (not self.sample_margin and self._weight is None and self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
                 and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
             # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
             quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
@@ -244,6 +247,8 @@ class SafetyFilter:
             return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan),
                                 message="the CBF rows are not finite at x (a barrier's value or derivatives "
                                         "NaN or inf there, or an overflow)"), h
+        if self._weight is not None:
+            return _weighted_qp(self._weight, u_ref, A, b, self.u_min, self.u_max, self.method), h
         return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
 
     def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -291,10 +296,11 @@ class SafetyFilter:
         with np.errstate(over="ignore", invalid="ignore"):
             A, b, h = self.batch_rows(X)
         U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
+        solve = _batch if self._weight is None else self._weight.batch
         if np.all(np.isfinite(A)) and np.all(np.isfinite(b)):
-            return _batch(U, A, b, self.u_min, self.u_max, self.method), h
+            return solve(U, A, b, self.u_min, self.u_max, self.method), h
         ok = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(b).all(axis=1)
-        sub = _batch(U[ok], A[ok], b[ok], self.u_min, self.u_max, self.method) if ok.any() else None
+        sub = solve(U[ok], A[ok], b[ok], self.u_min, self.u_max, self.method) if ok.any() else None
         return _with_failed_rows(sub, ok, A.shape[1], self.system.m), h
 
     def _component_batch(self, rows: list, U: np.ndarray) -> FilterBatch:
@@ -774,7 +780,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
                        position_jacobian=None, u_min=None, u_max=None,
                        method: str = "auto", disturbance_bound: float = 0.0,
                        alpha1: float = 1.0, sample_time: float | None = None,
-                       sampled_bounds: "SampledDataBounds | None" = None) -> SafetyFilter:
+                       sampled_bounds: "SampledDataBounds | None" = None, weight=None) -> SafetyFilter:
     """Factory for a CBF-QP filter (Robotarium-style) over barriers of relative degree 1 or 2.
 
     Parameters
@@ -815,6 +821,13 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     sampled_bounds : :class:`SampledDataBounds` or None
         Bounds over the set the closed loop can reach in one period; used only with
         ``sample_time`` when the convexity theorem does not apply.
+    weight : ``(m,)`` positive array, ``(m, m)`` symmetric positive definite matrix, or None
+        The objective's weight ``W``: the filter minimises ``(u - u_ref)^T W (u - u_ref)`` (units:
+        those of ``u`` to the power -2, e.g. ``(1, 0.1)`` for a unicycle's ``(v in m/s, omega in
+        rad/s)`` makes a change of turn rate ten times cheaper than one of speed); a 1-D array
+        is the diagonal of ``W``. ``None`` or the identity: ``||u - u_ref||^2`` (today's filter,
+        the same bits). Solved by the change of variables ``v = L^T u`` (``W = L L^T``): see
+        :func:`_weighted_qp`.
 
     Examples
     --------
@@ -835,7 +848,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
     return SafetyFilter(system, barriers, alpha, position, position_jacobian,         # checked there
-                        u_min, u_max, method, disturbance_bound, alpha1, sample_time, sampled_bounds)
+                        u_min, u_max, method, disturbance_bound, alpha1, sample_time, sampled_bounds, weight)
 
 
 @dataclass(frozen=True)
@@ -970,3 +983,123 @@ def _configure_sampling(filt, kinds) -> None:
         u_bar = float(np.linalg.norm(np.maximum(np.abs(filt.u_min), np.abs(filt.u_max))))
     object.__setattr__(filt, "sample_margin", sb.margin(dt, filt.alpha.gain, u_bar))
     object.__setattr__(filt, "sampling_note", f"sampled-data margin {filt.sample_margin:.3g} on every row")
+
+
+# --------------------------------------------------------------------------- weighted objective
+@dataclass(frozen=True)
+class _Weight:
+    """The objective weight ``W = L L^T`` of a filter (checked by :func:`_check_weight`), for the
+    change of variables ``v = L^T u`` that turns ``min (u - u_ref)^T W (u - u_ref)`` into the
+    library's ``min ||v - v_ref||^2``.
+
+    ``scale (m,)``: ``sqrt(diag W)`` for a diagonal ``W`` (``L = diag(scale)``), else None;
+    ``L (m, m)``: the lower Cholesky factor of a full ``W``, else None.
+    """
+
+    scale: np.ndarray | None
+    L: np.ndarray | None
+
+    def to_v(self, u: np.ndarray) -> np.ndarray:
+        """``v = L^T u`` for ``u (..., m)``."""
+        return u * self.scale if self.L is None else u @ self.L
+
+    def to_u(self, v: np.ndarray) -> np.ndarray:
+        """``u = L^{-T} v`` for ``v (m,)`` (a triangular solve for a full ``W``)."""
+        if self.L is None:
+            return v / self.scale
+        from scipy.linalg import solve_triangular
+
+        return solve_triangular(self.L.T, v, lower=False)
+
+    def problem(self, u_ref, A, b, u_min, u_max):
+        """The QP in ``v``: ``(v_ref, A', b', v_min, v_max)`` with ``A' = A L^{-T}`` (``A (k, m)``).
+        Diagonal ``W``: the bounds scale per coordinate; full ``W``: the bounds on ``u = L^{-T} v``
+        become general rows, appended after the ``k`` CBF rows."""
+        if self.L is None:
+            s = self.scale
+            return (u_ref * s, A / s, b, None if u_min is None else u_min * s, None if u_max is None else u_max * s)
+        from scipy.linalg import solve_triangular
+
+        M = solve_triangular(self.L, np.eye(self.L.shape[0]), lower=True).T      # L^{-T}
+        rows, rhs = [A @ M], [b]
+        if u_min is not None:
+            rows.append(M); rhs.append(u_min)
+        if u_max is not None:
+            rows.append(-M); rhs.append(-u_max)
+        return self.to_v(u_ref), np.vstack(rows), np.concatenate(rhs), None, None
+
+    def batch(self, U, A, b, u_min, u_max, method) -> FilterBatch:
+        """:func:`cbfkit.qp._batch`'s contract for the weighted QP: :func:`_weighted_qp` per instance."""
+        res = [_weighted_qp(self, U[i], A[i], b[i], u_min, u_max, method) for i in range(U.shape[0])]
+        n, k, m = A.shape
+        Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)
+        return FilterBatch(Uo, np.array([r.status for r in res]), np.array([r.active for r in res]).reshape(n, k),
+                           np.array([r.multipliers for r in res]).reshape(n, k),
+                           np.array([r.method for r in res]), np.array([r.retries for r in res]))
+
+
+def _check_weight(weight, m: int) -> _Weight | None:
+    """``weight`` (a filter's objective weight) as a :class:`_Weight`, or None for no weight or the
+    identity (the unweighted filter, bit for bit). A :class:`CbfkitError` names ``weight`` and the
+    allowed range: a finite ``(m,)`` array of entries > 0 (the diagonal), or a finite ``(m, m)``
+    matrix, symmetric (to 1e-12 relative) and positive definite (a Cholesky factor exists)."""
+    if weight is None:
+        return None
+    w = as_array("weight", weight)
+    if w.shape == (m,):
+        if not np.all(w > 0):
+            raise CbfkitError(f"weight (the diagonal of W) must have every entry > 0, got {w.tolist()}")
+        if np.all(w == 1.0):
+            return None
+        return _Weight(np.sqrt(w), None)
+    if w.shape != (m, m):
+        raise CbfkitError(f"weight must be a positive (m,) array (the diagonal of W) or a symmetric positive "
+                          f"definite (m, m) matrix with m = {m}, got shape {w.shape}")
+    if not np.allclose(w, w.T, rtol=0.0, atol=1e-12 * float(np.abs(w).max())):
+        raise CbfkitError(f"weight must be symmetric (W = W^T), got {w.tolist()}")
+    if np.array_equal(w, np.eye(m)):
+        return None
+    if np.count_nonzero(w - np.diag(np.diag(w))) == 0:
+        return _check_weight(np.diag(w).copy(), m)
+    try:
+        L = np.linalg.cholesky(0.5 * (w + w.T))
+    except np.linalg.LinAlgError:
+        raise CbfkitError(f"weight must be positive definite (every eigenvalue > 0), got eigenvalues "
+                          f"{np.linalg.eigvalsh(w).tolist()}") from None
+    return _Weight(None, L)
+
+
+#: the acceptance tolerance (:func:`cbfkit.qp.satisfies_rows`) of each back end's "optimal"
+_ACCEPT_RTOL = {"closed_form": EXACT_RTOL, "enumerate": EXACT_RTOL, "daqp": DAQP_RTOL, "cvxpy": DAQP_RTOL}
+
+
+def _weighted_qp(weight: _Weight, u_ref, A, b, u_min, u_max, method: str) -> FilterResult:
+    """``min (u - u_ref)^T W (u - u_ref)`` s.t. ``A u >= b``, ``u_min <= u <= u_max``: the QP of
+    :meth:`_Weight.problem` in ``v = L^T u`` solved by :func:`cbfkit.qp.cbf_qp` (``method``), its
+    point mapped back, ``u = L^{-T} v``, and checked against the ORIGINAL rows and bounds with the
+    back end's acceptance tolerance (:data:`_ACCEPT_RTOL`), so that "optimal" keeps its meaning;
+    a point that fails there is reported ``"optimal_inaccurate"`` with the violation in
+    ``message``. The CBF rows' multipliers are those of the weighted QP
+    (``W (u - u_ref) = A^T lambda`` is ``v - v_ref = A'^T lambda``); with a full ``W`` the
+    bound rows' are dropped from ``multipliers`` and ``active``.
+
+    Parameters
+    ----------
+    u_ref : ``(m,)``; A : ``(k, m)``; b : ``(k,)``; u_min, u_max : ``(m,)`` or None
+    """
+    k = A.shape[0]
+    v_ref, Av, bv, lo, hi = weight.problem(np.asarray(u_ref, dtype=float), A, b, u_min, u_max)
+    r = cbf_qp(v_ref, Av, bv, lo, hi, method=method)
+    act, mult = np.asarray(r.active)[:k], np.asarray(r.multipliers)[:k]
+    if r.u is None:
+        return FilterResult(None, r.status, act, mult, r.method, r.retries, r.message)
+    u = weight.to_u(np.asarray(r.u, dtype=float))
+    status, msg = r.status, r.message
+    if status == OPTIMAL and not satisfies_rows(u, A, b, u_min, u_max, rtol=_ACCEPT_RTOL[r.method]):
+        from .qp import row_violation
+
+        status = INACCURATE
+        msg = (f"weighted objective: u = L^-T v violates the original rows or bounds by "
+               f"{float(row_violation(u, A, b, u_min, u_max).max()):.3g} relative "
+               f"(> {_ACCEPT_RTOL[r.method]:g}, the acceptance tolerance of {r.method})")
+    return FilterResult(u, status, act, mult, r.method, r.retries, msg)

@@ -181,8 +181,9 @@ def check_relative_degree(value, name: str = "relative_degree") -> int:
 
 @dataclass(frozen=True)
 class FunctionBarrier:
-    """A :class:`Barrier` given by functions: ``h`` and its gradient on the full state (or on the
-    position output), and for relative degree 2 its Hessian or its Lie derivatives.
+    """A :class:`Barrier` given by functions: ``h`` on the full state (or on the position output),
+    and optionally its gradient, and for relative degree 2 its Hessian or its Lie derivatives;
+    what is not given is derived by automatic differentiation (JAX, :mod:`cbfkit.autodiff`).
 
     The fields are the protocol's methods: ``b.value(y)`` calls the function given as
     ``value``, and so on.
@@ -190,12 +191,24 @@ class FunctionBarrier:
     Parameters
     ----------
     value : ``y -> float``  ``h(y)``
-    grad : ``y -> (d,)``  ``dh/dy``
+    grad : ``y -> (d,)``, optional  ``dh/dy``
     relative_degree : 1 or 2
     output : ``"state"`` (default, ``y = x``) or ``"position"``
     hess : ``y -> (d, d)``, optional  ``d^2h/dy^2`` (relative degree 2, linear ``f``)
     lie2 : ``x -> (L_f h, L_f^2 h, L_g L_f h)``, optional  (relative degree 2, any ``f``;
         used instead of ``hess`` when both are given)
+
+    Derivatives by automatic differentiation: with ``grad`` omitted, ``h`` must be written with
+    ``jax.numpy``; ``value`` and ``grad`` (and, for relative degree 2 without ``lie2``, ``hess``)
+    become :class:`cbfkit.autodiff.AutoDerivative` objects (``h`` and its derivatives compiled
+    once per barrier, run in float64; the user's ``h`` is their ``fn``). A barrier of relative
+    degree 2 on a nonlinear system gets its Lie derivatives by JAX when the filter is built
+    (:class:`cbfkit.autodiff.AutoLie2`; the system's ``f``, ``g`` then in ``jax.numpy`` too).
+    Hand-written derivatives are used as given (the fast path); given both, a filter built
+    while JAX is imported states in :attr:`cbfkit.filters.SafetyFilter.derivative_check`
+    whether ``grad`` agrees with JAX's gradient of ``h`` at its probe states. Without JAX, a
+    missing ``grad`` is a :class:`~cbfkit.errors.CbfkitError` saying
+    ``pip install 'cbfkit-book[ad]'``.
 
     Examples
     --------
@@ -213,26 +226,41 @@ class FunctionBarrier:
     """
 
     value: Callable
-    grad: Callable
+    grad: Callable | None = None
     relative_degree: int = 1
     output: str = "state"
     hess: Callable | None = None
     lie2: Callable | None = None
 
     def __post_init__(self):
-        for name in ("value", "grad"):
-            if not callable(getattr(self, name)):
-                raise CbfkitError(f"{name} must be a callable y -> h(y) or dh/dy, got {getattr(self, name)!r}")
-        for name in ("hess", "lie2"):
+        if not callable(self.value):
+            raise CbfkitError(f"value must be a callable y -> h(y), got {self.value!r}")
+        for name in ("grad", "hess", "lie2"):
             v = getattr(self, name)
             if v is not None and not callable(v):
                 raise CbfkitError(f"{name} must be a callable or None, got {v!r}")
         object.__setattr__(self, "relative_degree", check_relative_degree(self.relative_degree))
         if self.output not in OUTPUTS:
             raise CbfkitError(f"output must be one of {OUTPUTS}, got {self.output!r}")
-        if self.relative_degree == 2 and self.hess is None and self.lie2 is None:
-            raise CbfkitError("hess (d^2h/dy^2) or lie2 (the Lie derivatives) is required for relative_degree=2, "
-                              "got neither")
+        missing = [name for name, need in (("grad", True), ("hess", self.relative_degree == 2 and self.lie2 is None))
+                   if need and getattr(self, name) is None]
+        if missing:
+            from .autodiff import AutoDerivative, jax_module
+
+            jax_module()                                  # a CbfkitError naming the extra if JAX is absent
+            h = user_function(self.value)
+            for name in missing:
+                object.__setattr__(self, name, AutoDerivative(h, name))
+            if not isinstance(self.value, AutoDerivative):
+                object.__setattr__(self, "value", AutoDerivative(h, "value"))     # h in float64
+
+
+def user_function(fn: Callable) -> Callable:
+    """The user's function behind ``fn``: ``fn.fn`` for a :class:`cbfkit.autodiff.AutoDerivative`
+    (the value of a barrier derived by JAX), else ``fn`` itself."""
+    from .autodiff import AutoDerivative
+
+    return fn.fn if isinstance(fn, AutoDerivative) else fn
 
 
 def _points(p) -> np.ndarray:

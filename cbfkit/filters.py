@@ -77,6 +77,8 @@ class SafetyFilter:
     _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _weight: "_Weight | None" = field(default=None, init=False, repr=False, compare=False)
+    _bars: tuple = field(default=(), init=False, repr=False, compare=False)
+    derivative_check: tuple = field(default=(), init=False, compare=False)
 
     def __post_init__(self):
         from .barriers import QuadraticBarrier
@@ -84,9 +86,11 @@ class SafetyFilter:
         _check_parameters(self)
         object.__setattr__(self, "_weight", _check_weight(self.weight, self.system.m))
         kinds = _barrier_kinds(self)
+        object.__setattr__(self, "_bars", _in_float64(self, kinds))
         if any(kind != (False, 1, False) for kind in kinds):
             object.__setattr__(self, "_kinds", kinds)
         _check_relative_degrees(self, kinds)
+        object.__setattr__(self, "derivative_check", _derivative_check(self, kinds))
         if self.sample_time is not None:
             _configure_sampling(self, kinds)           # may clip alpha or set sample_margin
         if (not self.sample_margin and self._weight is None and self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
@@ -132,8 +136,8 @@ class SafetyFilter:
         p = self.position(x)
         J = self.position_jacobian(x)          # (2, n)
         f, g = self.system.f(x), self.system.g(x)
-        h = np.array([bar.value(p) for bar in self.barriers])
-        grads = np.array([bar.grad(p) @ J for bar in self.barriers]).reshape(len(self.barriers), -1)
+        h = np.array([bar.value(p) for bar in self._bars])
+        grads = np.array([bar.grad(p) @ J for bar in self._bars]).reshape(len(self.barriers), -1)
         Lfh, Lgh = grads @ f, grads @ g
         A, b = cbf_rows(Lfh, Lgh, self.alpha(h))
         if self.disturbance_bound:
@@ -153,12 +157,12 @@ class SafetyFilter:
         J = self.position_jacobian(x) if pos else None
         f, g = self.system.f(x), self.system.g(x)
         k, n = len(kinds), self.system.n
-        h = np.array([float(bar.value(x if st else p)) for bar, (st, _, _) in zip(self.barriers, kinds)])
+        h = np.array([float(bar.value(x if st else p)) for bar, (st, _, _) in zip(self._bars, kinds)])
         grads = np.array([np.asarray(bar.grad(x), dtype=float) if st else bar.grad(p) @ J
-                          for bar, (st, _, _) in zip(self.barriers, kinds)]).reshape(k, n)
+                          for bar, (st, _, _) in zip(self._bars, kinds)]).reshape(k, n)
         Lf, Lg = grads @ f, grads @ g
         z = h.copy()                                   # the argument of alpha: h, or psi
-        for j, (bar, (st, rd, lie2)) in enumerate(zip(self.barriers, kinds)):
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(self._bars, kinds)):
             if rd == 2:
                 Lfh, Lf2h, LgLfh = _second_order(bar, st, lie2, x, p, J, f, g, grads[j], self.system)
                 z[j] = Lfh + self.alpha1 * h[j]        # psi_1 = L_f h + alpha_1 h
@@ -516,27 +520,26 @@ def _barrier_kinds(filt) -> tuple:
                                   f"(barriers[{j}]): the robust term is for relative degree 1, "
                                   f"got {filt.disturbance_bound!r}")
             if not lie2:
-                if not callable(getattr(bar, "hess", None)):
+                if not callable(getattr(bar, "hess", None)) and _linear_form(filt.system) is not None:
                     raise CbfkitError(f"barriers[{j}] has relative_degree 2 and needs hess(y) or lie2(x), "
                                       f"got neither")
-                if out == "position" and filt.position is not _planar_position:
+                if out == "position" and filt.position is not _planar_position and _linear_form(filt.system) is not None:
                     raise CbfkitError(f"position must be the default (the first two state coordinates) for "
                                       f"barriers[{j}], of relative degree 2 on the position given by hess; "
                                       f"give it on the state (output='state') or with lie2")
                 if _linear_form(filt.system) is None:
-                    raise CbfkitError(f"system must be linear (system.linear = (F, G)) for barriers[{j}], of "
-                                      f"relative degree 2 given by hess (L_f^2 h needs df/dx); got "
-                                      f"{getattr(filt.system, 'name', filt.system)!r}: give the barrier lie2(x)")
+                    lie2 = _lie2_by_autodiff(j, bar, out == "state", filt)
         kinds.append((out == "state", rd, lie2))
     return tuple(kinds)
 
 
-def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
+def _second_order(bar, on_state: bool, lie2, x, p, J, f, g, gx, system):
     """``(L_f h, L_f^2 h, L_g L_f h (m,))`` of a barrier of relative degree 2 at ``x``: from the
-    barrier's ``lie2``, else from its Hessian and the linear ``f = F x``:
+    barrier's ``lie2`` (``lie2 is True``) or the filter's :class:`cbfkit.autodiff.AutoLie2`
+    (``lie2`` that callable), else from its Hessian and the linear ``f = F x``:
     ``d(L_f h)/dx = H f + F^T dh/dx``, ``L_f^2 h = d(L_f h)/dx . f``, ``L_g L_f h = d(L_f h)/dx g``."""
     if lie2:
-        Lfh, Lf2h, LgLfh = bar.lie2(x)
+        Lfh, Lf2h, LgLfh = (bar.lie2 if lie2 is True else lie2)(x)
         return float(Lfh), float(Lf2h), np.asarray(LgLfh, dtype=float).reshape(system.m)
     H = np.asarray(bar.hess(x if on_state else p), dtype=float)
     if not on_state:
@@ -544,6 +547,121 @@ def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
     F = np.asarray(system.linear[0], dtype=float)
     dLf = H @ f + gx @ F                             # d(L_f h)/dx
     return float(gx @ f), float(dLf @ f), dLf @ g
+
+
+def _lie2_by_autodiff(j: int, bar, on_state: bool, filt):
+    """The Lie derivatives of ``barriers[j]`` (relative degree 2, no ``lie2``, a nonlinear system)
+    by JAX: a :class:`cbfkit.autodiff.AutoLie2` of the barrier's ``h`` and the system's ``f``,
+    ``g`` (and the filter's position output), compiled once here. A :class:`CbfkitError` naming
+    ``barriers[j]`` when JAX is absent or cannot trace ``h``, ``f``, ``g`` or the position."""
+    from .autodiff import INSTALL_HINT, AutoLie2, jax_module, traceable
+    from .barriers import user_function
+
+    name = getattr(filt.system, "name", filt.system)
+    need = (f"system must be linear (system.linear = (F, G)) for barriers[{j}], of relative degree 2 given by "
+            f"hess (L_f^2 h needs df/dx); got {name!r}: give the barrier lie2(x) (L_f h, L_f^2 h, L_g L_f h), or "
+            f"write h, f and g with jax.numpy for JAX to derive them")
+    try:
+        jax_module()
+    except CbfkitError:
+        raise CbfkitError(f"{need} ({INSTALL_HINT})") from None
+    lie = AutoLie2(user_function(bar.value), filt.system.f, filt.system.g, None if on_state else filt.position)
+    why = traceable(lie._build(jax_module()), np.linspace(0.5, 1.5, filt.system.n))
+    if why:
+        raise CbfkitError(f"{need}; JAX could not trace them: {why}")
+    return lie
+
+
+#: relative disagreement of a hand-written derivative with JAX's above which it is reported as
+#: disagreeing (with a CbfkitWarning): both are exact up to round-off for a smooth h (~1e-15)
+_AD_RTOL = 1e-9
+
+
+def _jax_array(value) -> bool:
+    """True for a JAX array (what a ``jax.numpy`` function returns; float32 unless x64 is on)."""
+    return type(value).__module__.split(".")[0] in ("jax", "jaxlib")
+
+
+def _in_float64(filt, kinds) -> tuple:
+    """The barriers the filter evaluates: ``filt.barriers``, except that a
+    :class:`~cbfkit.barriers.FunctionBarrier` whose hand-written ``value`` (``grad``, ``hess``)
+    returns a JAX array at the first probe state (written with ``jax.numpy``, hence float32 by
+    JAX's default) is evaluated through :class:`cbfkit.autodiff.AutoDerivative` of kind
+    ``"value"`` (compiled once, float64). Only when JAX is already imported; the given barrier
+    objects are not changed."""
+    import dataclasses
+    import sys
+
+    from .barriers import FunctionBarrier
+
+    if "jax" not in sys.modules:
+        return filt.barriers
+    from .autodiff import AutoDerivative
+
+    x = np.linspace(0.5, 1.5, filt.system.n)
+    out = []
+    for bar, (st, _, _) in zip(filt.barriers, kinds):
+        swap = {}
+        if isinstance(bar, FunctionBarrier) and not isinstance(bar.value, AutoDerivative):
+            try:
+                y = x if st else np.asarray(filt.position(x), dtype=float)
+                with sys.modules["jax"].enable_x64(True):        # no float32 truncation warning
+                        swap = {name: AutoDerivative(fn, "value") for name in ("value", "grad", "hess")
+                            if (fn := getattr(bar, name)) is not None and not isinstance(fn, AutoDerivative)
+                            and _jax_array(fn(y))}
+            except Exception:            # noqa: BLE001  (the probes report a barrier that cannot be evaluated)
+                swap = {}
+        out.append(dataclasses.replace(bar, **swap) if swap else bar)
+    return tuple(out)
+
+
+def _derivative_check(filt, kinds) -> tuple[str, ...]:
+    """For each :class:`cbfkit.barriers.FunctionBarrier` with hand-written ``grad`` (and ``hess``)
+    whose ``h`` JAX can trace, when JAX is already imported (``h`` written with ``jax.numpy``;
+    the check never imports JAX): the largest relative difference, over the probe states of
+    :func:`_check_relative_degrees`, between the hand-written derivatives and JAX's of ``h``. One
+    line per barrier checked, ``"barriers[j]: grad agrees with JAX ... to 2.2e-16"`` or
+    ``"... DISAGREES ..."`` (also a :class:`CbfkitWarning`: above :data:`_AD_RTOL`)."""
+    import sys
+
+    from .barriers import FunctionBarrier, user_function
+
+    if "jax" not in sys.modules:
+        return ()
+    from .autodiff import AutoDerivative, traceable
+
+    n = filt.system.n
+    probes = [np.linspace(0.5, 1.5, n)] + [np.random.default_rng(s).uniform(-2.0, 2.0, n) for s in _PROBE_SEEDS]
+    notes = []
+    for j, (given, bar, (st, rd, _)) in enumerate(zip(filt.barriers, filt._bars, kinds)):
+        if not isinstance(given, FunctionBarrier) or isinstance(given.grad, AutoDerivative):
+            continue
+        h = user_function(bar.value)
+        ys = [np.asarray(x if st else filt.position(x), dtype=float) for x in probes]
+        if traceable(h, ys[0]):
+            continue
+        hand = {"grad": bar.grad} | ({"hess": bar.hess} if rd == 2 and given.hess is not None
+                                     and not isinstance(given.hess, AutoDerivative) else {})
+        for name, fn in hand.items():
+            auto, worst, used = AutoDerivative(h, name), 0.0, 0
+            for y in ys:
+                try:
+                    a, b = np.asarray(fn(y), dtype=float), auto(y)
+                except Exception:            # noqa: BLE001  (a probe outside h's domain)
+                    continue
+                if a.shape != b.shape or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+                    continue
+                used += 1
+                worst = max(worst, float(np.abs(a - b).max() / max(float(np.abs(b).max()), 1e-300)))
+            if not used:
+                continue
+            ok = worst <= _AD_RTOL
+            note = (f"barriers[{j}]: {name} {'agrees with' if ok else 'DISAGREES with'} JAX's {name} of value to "
+                    f"{worst:.1e} relative ({used} probe states)")
+            if not ok:
+                warnings.warn(note, CbfkitWarning, stacklevel=4)
+            notes.append(note)
+    return tuple(notes)
 
 
 class _Unevaluable(Exception):
@@ -596,7 +714,7 @@ def _probe_barrier(j: int, bar, kind: tuple, x, pos, f, g, system):
     gx = gy if st else gy @ pos[1]
     second = None
     if rd == 2 and lie2:
-        r = _probe_call(j, "lie2", bar.lie2, x)
+        r = _probe_call(j, "lie2", bar.lie2 if lie2 is True else lie2, x)
         if not isinstance(r, (tuple, list)) or len(r) != 3:
             raise CbfkitError(f"barriers[{j}].lie2 must return the 3-tuple (L_f h, L_f^2 h, L_g L_f h of shape "
                               f"({m},)), got {type(r).__name__} {r!r}"[:300])
@@ -728,7 +846,7 @@ def _check_relative_degrees(filt, kinds) -> None:
             pos = pos[0], J
         usable = True
         gnorm = float(np.linalg.norm(g))
-        for j, (bar, (st, rd, lie2)) in enumerate(zip(filt.barriers, kinds)):
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(filt._bars, kinds)):
             try:
                 gx, Lgh, second = _probe_barrier(j, bar, (st, rd, lie2), x, pos, f, g, sysm)
             except _Unevaluable as e:

@@ -138,8 +138,9 @@ def test_plain_objects_keep_the_old_path_and_bits():
      r"barriers\[1\] has relative_degree 2 but L_g h"),
     (lambda: make_safety_filter(unicycle(), [disk((1, 0), 0.5, relative_degree=2)]), r"system must be linear"),
     (lambda: disk((1, 0), 0.5, relative_degree=3), r"relative_degree must be 1 or 2, got 3"),
-    (lambda: FunctionBarrier(lambda x: 1.0, lambda x: x, relative_degree=2), r"hess .* or lie2"),
-    (lambda: FunctionBarrier(lambda x: 1.0, None), r"grad must be a callable"),
+    # (issue 24: grad and hess are optional, derived by JAX when omitted; value is required)
+    (lambda: FunctionBarrier(None), r"value must be a callable"),
+    (lambda: FunctionBarrier(lambda x: 1.0, "grad"), r"grad must be a callable or None"),
     (lambda: FunctionBarrier(lambda x: 1.0, lambda x: x, output="velocity"), r"output must be one of"),
     (lambda: make_safety_filter(double_integrator(), [disk((1, 0), 0.5, relative_degree=2)], disturbance_bound=0.1),
      r"disturbance_bound must be 0"),

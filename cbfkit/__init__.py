@@ -9,7 +9,7 @@ jax, cvxpy or matplotlib).
 systems                    :class:`ControlAffine`, :func:`single_integrator`,
                            :func:`double_integrator`, :func:`unicycle`
 barriers                   :class:`Barrier` (the protocol), :class:`QuadraticBarrier`, :func:`disk`,
-                           :func:`ellipse`, :class:`FunctionBarrier`
+                           :func:`ellipse`, :class:`FunctionBarrier`, :func:`moving_disk`
 safety filters             :func:`cbf_qp`, :func:`make_safety_filter`, :class:`SafetyFilter`,
                            :class:`FilterResult`, :func:`clf_cbf_qp`
 simulation                 :func:`simulate`, :func:`filtered_controller`, :class:`Trajectory`,
@@ -69,7 +69,7 @@ these (one subpackage per paper, named after its bib key: ``lian2024``, ``amerte
 ledger of both papers (:mod:`cbfkit.papers.claims`, ``python -m cbfkit claims``). It imports
 the library; no library module imports it (``tests/test_layers.py``).
 """
-from .barriers import Barrier, FunctionBarrier, QuadraticBarrier, disk, ellipse
+from .barriers import Barrier, FunctionBarrier, MovingDisk, QuadraticBarrier, disk, ellipse, moving_disk
 from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from .errors import CbfkitError, CbfkitWarning, InfeasibleError, SolverError
 from .clf_cbf import clf_cbf_qp
@@ -82,7 +82,7 @@ __all__ = [
     # systems
     "ControlAffine", "single_integrator", "double_integrator", "unicycle",
     # barriers
-    "Barrier", "QuadraticBarrier", "disk", "ellipse", "FunctionBarrier",
+    "Barrier", "QuadraticBarrier", "disk", "ellipse", "FunctionBarrier", "moving_disk", "MovingDisk",
     # safety filters
     "cbf_qp", "make_safety_filter", "SafetyFilter", "FilterResult", "clf_cbf_qp",
     # simulation

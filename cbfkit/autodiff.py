@@ -32,7 +32,7 @@ from .errors import CbfkitError
 INSTALL_HINT = "pip install 'cbfkit-book[ad]'"
 
 #: the derivative kinds of :class:`AutoDerivative`
-KINDS = ("value", "grad", "hess", "dt")
+KINDS = ("value", "grad", "hess", "dt", "ddt")
 
 
 def jax_module():
@@ -70,7 +70,9 @@ class AutoDerivative(_Compiled):
     ----------
     fn : ``y -> h(y)`` or ``(t, y) -> h(t, y)``, written with ``jax.numpy`` (``y (d,)``; ``t`` in s)
     kind : ``"value"`` (``h`` itself, run in float64), ``"grad"`` (``dh/dy (d,)``), ``"hess"``
-        (``d^2h/dy^2 (d, d)``) or ``"dt"`` (``dh/dt``, a float, time-varying only)
+        (``d^2h/dy^2 (d, d)``), ``"dt"`` (``dh/dt``, a float, time-varying only) or ``"ddt"``
+        (the derivative of a function of ``t`` alone, e.g. a moving obstacle's velocity from its
+        centre ``t -> (2,)``: ``jax.jacfwd``)
     time_varying : bool
     """
 
@@ -86,9 +88,13 @@ class AutoDerivative(_Compiled):
 
     def _build(self, jax):
         arg = 1 if self.time_varying else 0
-        fn = {"value": self.fn, "grad": jax.grad(self.fn, argnums=arg), "hess": jax.hessian(self.fn, argnums=arg),
-              "dt": jax.grad(self.fn, argnums=0) if self.time_varying else None}[self.kind]
-        return jax.jit(fn)
+        if self.kind == "value":
+            return jax.jit(self.fn)
+        if self.kind == "ddt":
+            return jax.jit(jax.jacfwd(self.fn))
+        if self.kind == "dt":
+            return jax.jit(jax.grad(self.fn, argnums=0))
+        return jax.jit((jax.grad if self.kind == "grad" else jax.hessian)(self.fn, argnums=arg))
 
     def __call__(self, *args):
         out = np.asarray(self._call(*args), dtype=float)

@@ -197,6 +197,11 @@ class FunctionBarrier:
     hess : ``y -> (d, d)``, optional  ``d^2h/dy^2`` (relative degree 2, linear ``f``)
     lie2 : ``x -> (L_f h, L_f^2 h, L_g L_f h)``, optional  (relative degree 2, any ``f``;
         used instead of ``hess`` when both are given)
+    time_varying : bool
+        True for a barrier ``h(t, y)`` (``t`` in s): ``value``, ``grad`` and ``dt`` then take
+        ``(t, y)``, and the filter's row is ``dh/dt + L_f h + L_g h u >= -alpha(h)`` (relative
+        degree 1); the filter is called as ``filt(x, u_ref, t=t)``.
+    dt : ``(t, y) -> float``, optional  ``dh/dt`` (time-varying only; derived by JAX if omitted)
 
     Derivatives by automatic differentiation: with ``grad`` omitted, ``h`` must be written with
     ``jax.numpy``; ``value`` and ``grad`` (and, for relative degree 2 without ``lie2``, ``hess``)
@@ -231,28 +236,37 @@ class FunctionBarrier:
     output: str = "state"
     hess: Callable | None = None
     lie2: Callable | None = None
+    time_varying: bool = False
+    dt: Callable | None = None
 
     def __post_init__(self):
         if not callable(self.value):
             raise CbfkitError(f"value must be a callable y -> h(y), got {self.value!r}")
-        for name in ("grad", "hess", "lie2"):
+        for name in ("grad", "hess", "lie2", "dt"):
             v = getattr(self, name)
             if v is not None and not callable(v):
                 raise CbfkitError(f"{name} must be a callable or None, got {v!r}")
         object.__setattr__(self, "relative_degree", check_relative_degree(self.relative_degree))
         if self.output not in OUTPUTS:
             raise CbfkitError(f"output must be one of {OUTPUTS}, got {self.output!r}")
-        missing = [name for name, need in (("grad", True), ("hess", self.relative_degree == 2 and self.lie2 is None))
-                   if need and getattr(self, name) is None]
+        if not isinstance(self.time_varying, bool):
+            raise CbfkitError(f"time_varying must be True or False, got {self.time_varying!r}")
+        tv = self.time_varying
+        if tv and self.relative_degree != 1:
+            raise CbfkitError(f"a time-varying barrier must have relative_degree 1, got {self.relative_degree}")
+        if self.dt is not None and not tv:
+            raise CbfkitError("dt (dh/dt) is for a time-varying barrier: give time_varying=True")
+        missing = [name for name, need in (("grad", True), ("hess", self.relative_degree == 2 and self.lie2 is None),
+                                           ("dt", tv)) if need and getattr(self, name) is None]
         if missing:
             from .autodiff import AutoDerivative, jax_module
 
             jax_module()                                  # a CbfkitError naming the extra if JAX is absent
             h = user_function(self.value)
             for name in missing:
-                object.__setattr__(self, name, AutoDerivative(h, name))
+                object.__setattr__(self, name, AutoDerivative(h, name, tv))
             if not isinstance(self.value, AutoDerivative):
-                object.__setattr__(self, "value", AutoDerivative(h, "value"))     # h in float64
+                object.__setattr__(self, "value", AutoDerivative(h, "value", tv))     # h in float64
 
 
 def user_function(fn: Callable) -> Callable:
@@ -272,6 +286,74 @@ def _points(p) -> np.ndarray:
     if p.ndim == 0 or p.shape[-1] != 2:
         raise CbfkitError(f"p must be a point or an array of points of shape (..., 2), got shape {p.shape}")
     return p
+
+
+@dataclass(frozen=True)
+class MovingDisk:
+    """A disk of ``radius`` (m) whose centre moves, ``c(t)`` (m; ``t`` in s): the time-varying
+    barrier ``h(t, p) = |p - c(t)|^2 - r^2`` on the position output, with
+    ``dh/dt = -2 (p - c(t)) . c'(t)`` (a :class:`Barrier` with ``time_varying = True``; its
+    methods take ``(t, p)``). Built by :func:`moving_disk`.
+
+    Attributes
+    ----------
+    center : ``t -> (2,)`` (m)
+    radius : float > 0 (m)
+    velocity : ``t -> (2,)`` (m/s), ``c'(t)``; None: derived from ``center`` by JAX (``center``
+        then written with ``jax.numpy``), compiled once, float64
+    """
+
+    center: Callable
+    radius: float
+    velocity: Callable | None = None
+    relative_degree: ClassVar[int] = 1
+    output: ClassVar[str] = "position"
+    time_varying: ClassVar[bool] = True
+
+    def __post_init__(self):
+        if not callable(self.center):
+            raise CbfkitError(f"center must be a callable t -> (2,) (the centre in m at time t in s), got {self.center!r}")
+        if self.velocity is not None and not callable(self.velocity):
+            raise CbfkitError(f"velocity must be a callable t -> (2,) (m/s) or None, got {self.velocity!r}")
+        object.__setattr__(self, "radius", check_positive("radius", self.radius))
+        if self.velocity is None:
+            from .autodiff import AutoDerivative, jax_module
+
+            jax_module()
+            c = user_function(self.center)
+            object.__setattr__(self, "center", AutoDerivative(c, "value"))
+            object.__setattr__(self, "velocity", AutoDerivative(c, "ddt"))
+
+    def value(self, t, p) -> float:
+        """``h(t, p)`` (m^2)."""
+        d = np.asarray(p, dtype=float) - np.asarray(self.center(t), dtype=float)
+        return float(d @ d) - self.radius ** 2
+
+    def grad(self, t, p) -> np.ndarray:
+        """``dh/dp = 2 (p - c(t))``, shape ``(2,)``."""
+        return 2.0 * (np.asarray(p, dtype=float) - np.asarray(self.center(t), dtype=float))
+
+    def dt(self, t, p) -> float:
+        """``dh/dt = -2 (p - c(t)) . c'(t)`` (m^2/s)."""
+        d = np.asarray(p, dtype=float) - np.asarray(self.center(t), dtype=float)
+        return -2.0 * float(d @ np.asarray(self.velocity(t), dtype=float))
+
+
+def moving_disk(center: Callable, radius: float, velocity: Callable | None = None) -> MovingDisk:
+    """A moving disk obstacle (a pedestrian, another robot): centre ``center(t)`` (m, ``t`` in s),
+    ``radius`` (m), velocity ``velocity(t)`` (m/s; derived by JAX from ``center`` when omitted).
+    See :class:`MovingDisk`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from cbfkit import moving_disk
+    >>> walker = moving_disk(lambda t: np.array([1.0, -1.0 + 0.5 * t]), 0.3,
+    ...                      velocity=lambda t: np.array([0.0, 0.5]))
+    >>> walker.value(2.0, (0.0, 0.0)), walker.dt(2.0, (0.0, 0.0))
+    (0.91, 0.0)
+    """
+    return MovingDisk(center, radius, velocity)
 
 
 def disk(center, radius: float, *, relative_degree: int = 1) -> QuadraticBarrier:

@@ -78,6 +78,7 @@ class SafetyFilter:
     _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _weight: "_Weight | None" = field(default=None, init=False, repr=False, compare=False)
     _bars: tuple = field(default=(), init=False, repr=False, compare=False)
+    _tv: tuple | None = field(default=None, init=False, repr=False, compare=False)
     derivative_check: tuple = field(default=(), init=False, compare=False)
 
     def __post_init__(self):
@@ -87,7 +88,10 @@ class SafetyFilter:
         object.__setattr__(self, "_weight", _check_weight(self.weight, self.system.m))
         kinds = _barrier_kinds(self)
         object.__setattr__(self, "_bars", _in_float64(self, kinds))
-        if any(kind != (False, 1, False) for kind in kinds):
+        tv = _time_varying(self, kinds)
+        if tv is not None:
+            object.__setattr__(self, "_tv", tv)
+        if tv is not None or any(kind != (False, 1, False) for kind in kinds):
             object.__setattr__(self, "_kinds", kinds)
         _check_relative_degrees(self, kinds)
         object.__setattr__(self, "derivative_check", _derivative_check(self, kinds))
@@ -128,11 +132,18 @@ class SafetyFilter:
                                      self._quad))
         return (n,), (m,), lo, hi, lin, closed, fused
 
-    def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(A, b, h)`` of the CBF rows at state ``x``: ``A (k, m)``, ``b (k,)``, the barrier
-        values ``h (k,)``."""
+    @property
+    def time_varying(self) -> bool:
+        """True if some barrier is time-varying (``h(t, y)``): the filter is then called with the
+        time, ``filt(x, u_ref, t=t)``."""
+        return self._tv is not None
+
+    def rows(self, x: np.ndarray, t: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, b, h)`` of the CBF rows at state ``x`` (and time ``t`` in s, required with a
+        time-varying barrier, ignored otherwise): ``A (k, m)``, ``b (k,)``, the barrier values
+        ``h (k,)``."""
         if self._kinds is not None:
-            return self._general_rows(x)
+            return self._general_rows(x, t)
         p = self.position(x)
         J = self.position_jacobian(x)          # (2, n)
         f, g = self.system.f(x), self.system.g(x)
@@ -147,10 +158,13 @@ class SafetyFilter:
             b = b + self.sample_margin
         return A, b, h
 
-    def _general_rows(self, x: np.ndarray):
-        """:meth:`rows` with barriers on the state or of relative degree 2: per barrier the
-        gradient ``dh/dx`` (``dh/dy J`` on the position), then for relative degree 2 the row of
-        ``psi = L_f h + alpha1 h`` in place of that of ``h``."""
+    def _general_rows(self, x: np.ndarray, t: float | None = None):
+        """:meth:`rows` with barriers on the state, of relative degree 2 or time-varying: per
+        barrier the gradient ``dh/dx`` (``dh/dy J`` on the position), then for relative degree 2
+        the row of ``psi = L_f h + alpha1 h`` in place of that of ``h``; a time-varying barrier's
+        row ``dh/dt + L_f h + L_g h u >= -alpha(h)`` (its methods called at ``(t, y)``)."""
+        if self._tv is not None:
+            return self._tv_rows(x, _check_time(t, self._tv))
         kinds = self._kinds
         pos = any(not st for st, _, _ in kinds)
         p = self.position(x) if pos else None
@@ -174,6 +188,16 @@ class SafetyFilter:
         if self.sample_margin:                         # sampled-data margin (relative degree 1 only)
             b = b + self.sample_margin
         return A, b, h
+
+    def _tv_rows(self, x: np.ndarray, t: float):
+        """:meth:`_general_rows` of a filter with time-varying barriers (relative degree 1, checked
+        when built) at time ``t`` (s): ``b_j`` lowered by ``dh_j/dt``."""
+        kinds, tv = self._kinds, self._tv
+        frozen = tuple(_AtTime(bar, t) if v else bar for bar, v in zip(self._bars, tv))
+        A, b, h = SafetyFilter._general_rows(_Rows(self, frozen), x)
+        dt = np.array([float(bar.dt(t, x if st else self.position(x))) if v else 0.0
+                       for bar, v, (st, _, _) in zip(self._bars, tv, kinds)])
+        return A, b - dt, h
 
     def _float_rows(self, x: np.ndarray, xl: list):
         """:meth:`rows` on Python floats (quadratic barriers, default position, linear alpha)."""
@@ -204,7 +228,9 @@ class SafetyFilter:
             h.append(hi)
         return A, b, h
 
-    def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+    def __call__(self, x, u_ref, t: float | None = None) -> tuple[FilterResult, np.ndarray]:
+        """The filtered input at state ``x (n,)`` for the nominal ``u_ref (m,)`` (at time ``t`` in
+        s: required with a time-varying barrier, ignored otherwise): ``(FilterResult, h (k,))``."""
         plan = self._plan
         if (plan is not None and type(x) is _ND and type(u_ref) is _ND and x.dtype is _F64
                 and u_ref.dtype is _F64 and x.shape == plan[0] and u_ref.shape == plan[1]):
@@ -235,9 +261,9 @@ class SafetyFilter:
                     return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
                 return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)
-        return self._validated_call(x, u_ref)
+        return self._validated_call(x, u_ref, t)
 
-    def _validated_call(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+    def _validated_call(self, x, u_ref, t: float | None = None) -> tuple[FilterResult, np.ndarray]:
         """The checked path of :meth:`__call__` (what it does when the float path declines):
         ``x`` and ``u_ref`` checked and named, the rows of :meth:`rows`, then :func:`cbf_qp`. Rows
         that are not finite at ``x`` (a barrier's value or derivatives NaN or inf there, or an
@@ -245,7 +271,7 @@ class SafetyFilter:
         a CbfkitError about ``A`` or ``b``, which the caller did not pass."""
         x = self.system.check_state(x)
         as_array("u_ref", u_ref, (self.system.m,))          # named; cbf_qp takes u_ref as given
-        A, b, h = self.rows(x)
+        A, b, h = self.rows(x, t)
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
             k = len(self.barriers)
             return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan),
@@ -255,8 +281,9 @@ class SafetyFilter:
             return _weighted_qp(self._weight, u_ref, A, b, self.u_min, self.u_max, self.method), h
         return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
 
-    def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`rows` at each of ``X (N, n)``: ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
+    def batch_rows(self, X, t=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`rows` at each of ``X (N, n)`` (and time ``t``: a float or ``(N,)``, s, for a
+        time-varying barrier): ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
 
         Vectorised for quadratic barriers on the default position with a linear class-K
         function when the system's ``f``, ``g`` accept a batch (``system.batched``); else one
@@ -264,7 +291,8 @@ class SafetyFilter:
         X = as_array("X", X, (None, self.system.n))
         N, k, m = X.shape[0], len(self.barriers), self.system.m
         if self._quad is None or not getattr(self.system, "batched", False):
-            out = [self.rows(x) for x in X]
+            T = [None] * N if self._tv is None else np.broadcast_to(_check_time(t, self._tv, N), (N,))
+            out = [self.rows(x, ti) for x, ti in zip(X, T)]
             return (np.array([o[0] for o in out]).reshape(N, k, m), np.array([o[1] for o in out]).reshape(N, k),
                     np.array([o[2] for o in out]).reshape(N, k))
         q = np.array(self._quad)                                    # (k, 7)
@@ -280,8 +308,9 @@ class SafetyFilter:
         A = gx[..., None] * G[:, None, 0, :] + gy[..., None] * G[:, None, 1, :]
         return A, b, h
 
-    def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
-        """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
+    def batch(self, X, U_ref, t=None) -> tuple[FilterBatch, np.ndarray]:
+        """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` (``t``: a float or
+        ``(N,)`` times in s, for a time-varying barrier) ->
         ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``; where the rows
         are not finite at a state, that instance is ``"solver_error"`` with ``u`` NaN)."""
         plan = self._plan
@@ -298,7 +327,7 @@ class SafetyFilter:
             sub = self._component_batch([tuple(v[ok] for v in r) for r in rows], U[ok]) if ok.any() else None
             return _with_failed_rows(sub, ok, len(rows), 2), h
         with np.errstate(over="ignore", invalid="ignore"):
-            A, b, h = self.batch_rows(X)
+            A, b, h = self.batch_rows(X, t)
         U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
         solve = _batch if self._weight is None else self._weight.batch
         if np.all(np.isfinite(A)) and np.all(np.isfinite(b)):
@@ -577,6 +606,84 @@ def _lie2_by_autodiff(j: int, bar, on_state: bool, filt):
 _AD_RTOL = 1e-9
 
 
+# --------------------------------------------------------------------------- time-varying barriers
+@dataclass(frozen=True)
+class _AtTime:
+    """A time-varying barrier at the time ``t`` (s): the protocol's time-invariant view
+    (``value(y) = bar.value(t, y)``, ``grad(y) = bar.grad(t, y)``), for the rows and the probes."""
+
+    bar: object
+    t: float
+
+    @property
+    def output(self) -> str:
+        return getattr(self.bar, "output", "position")
+
+    relative_degree = 1
+
+    def value(self, y):
+        return self.bar.value(self.t, y)
+
+    def grad(self, y):
+        return self.bar.grad(self.t, y)
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """What :meth:`SafetyFilter._general_rows` reads of a filter, with the barriers replaced (the
+    time-varying ones at a time): one row kernel for both kinds of barrier."""
+
+    filt: SafetyFilter
+    _bars: tuple
+
+    _tv = None
+
+    def __getattr__(self, name):
+        return getattr(self.filt, name)
+
+
+def _time_varying(filt, kinds) -> tuple | None:
+    """Per barrier whether it is time-varying (``time_varying = True``: methods of ``(t, y)`` and
+    ``dt(t, y) = dh/dt``), or None when none is. Checked: relative degree 1, a callable ``dt``, no
+    ``sample_time`` (errors name ``barriers[j]``)."""
+    tv = tuple(getattr(bar, "time_varying", False) is True for bar in filt.barriers)
+    if not any(tv):
+        return None
+    for j, (bar, v, (_, rd, _)) in enumerate(zip(filt.barriers, tv, kinds)):
+        if not v:
+            continue
+        if not callable(getattr(bar, "dt", None)):
+            raise CbfkitError(f"barriers[{j}] is time-varying and needs dt(t, y) (dh/dt), got none")
+        if rd != 1:
+            raise CbfkitError(f"barriers[{j}] is time-varying with relative_degree {rd}: time-varying barriers "
+                              f"of relative degree 1 only")
+        if filt.sample_time is not None:
+            raise CbfkitError(f"sample_time needs time-invariant barriers (the sampled-data bounds assume "
+                              f"h(x)); barriers[{j}] is time-varying")
+    return tv
+
+
+def _check_time(t, tv: tuple, n: int | None = None):
+    """The time ``t`` (s) of a call of a filter with time-varying barriers: a finite float (or, for
+    ``n`` states, a float or ``(n,)``); else a :class:`CbfkitError` naming ``t``."""
+    if t is None:
+        raise CbfkitError(f"t (the time, s) is required: barriers[{tv.index(True)}] is time-varying; call "
+                          f"filt(x, u_ref, t=t)")
+    if n is None:
+        return float(as_array("t", t, ()))
+    t = as_array("t", t)
+    if t.shape not in ((), (n,)):
+        raise CbfkitError(f"t must be a float or have shape ({n},), got shape {t.shape}")
+    return t
+
+
+def _probe_bars(filt) -> tuple:
+    """The barriers as the build-time probes see them: time-varying ones at ``t = 0``."""
+    if filt._tv is None:
+        return filt._bars
+    return tuple(_AtTime(bar, 0.0) if v else bar for bar, v in zip(filt._bars, filt._tv))
+
+
 def _jax_array(value) -> bool:
     """True for a JAX array (what a ``jax.numpy`` function returns; float32 unless x64 is on)."""
     return type(value).__module__.split(".")[0] in ("jax", "jaxlib")
@@ -846,7 +953,7 @@ def _check_relative_degrees(filt, kinds) -> None:
             pos = pos[0], J
         usable = True
         gnorm = float(np.linalg.norm(g))
-        for j, (bar, (st, rd, lie2)) in enumerate(zip(filt._bars, kinds)):
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(_probe_bars(filt), kinds)):
             try:
                 gx, Lgh, second = _probe_barrier(j, bar, (st, rd, lie2), x, pos, f, g, sysm)
             except _Unevaluable as e:

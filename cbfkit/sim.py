@@ -379,13 +379,15 @@ def rk4_unicycle(x: np.ndarray, u: np.ndarray, h: float, d: np.ndarray | None = 
 
 
 def filtered_controller(safety_filter, nominal: Callable[[float, np.ndarray], np.ndarray]):
-    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`."""
+    """Compose a nominal law ``u_ref = nominal(t, x)`` with a :class:`cbfkit.filters.SafetyFilter`
+    (a filter with a time-varying barrier is called with the sample time, ``filt(x, u_ref, t=t)``)."""
+    timed = getattr(safety_filter, "time_varying", False) is True
     def ctrl(t: float, x: np.ndarray) -> ControlStep:
         u_ref = nominal(t, x)
         if is_complex(u_ref):
             raise CbfkitError(f"the nominal law returned a complex input {u_ref!r} at t = {t:.3f} s; "
                               "it must return a real (m,) array"[:300])
         u_ref = np.asarray(u_ref, dtype=float)
-        res, h = safety_filter(x, u_ref)
+        res, h = safety_filter(x, u_ref, t=t) if timed else safety_filter(x, u_ref)
         return ControlStep(res.u, u_ref, h, res.status)
     return ctrl

@@ -350,8 +350,8 @@ def moving_disk(center: Callable, radius: float, velocity: Callable | None = Non
     >>> from cbfkit import moving_disk
     >>> walker = moving_disk(lambda t: np.array([1.0, -1.0 + 0.5 * t]), 0.3,
     ...                      velocity=lambda t: np.array([0.0, 0.5]))
-    >>> walker.value(2.0, (0.0, 0.0)), walker.dt(2.0, (0.0, 0.0))
-    (0.91, 0.0)
+    >>> walker.value(2.0, (1.0, -1.0)), walker.dt(2.0, (1.0, -1.0))   # walking away: dh/dt > 0
+    (0.91, 1.0)
     """
     return MovingDisk(center, radius, velocity)
 

@@ -12,7 +12,7 @@ import cbfkit
 
 ROOT = Path(__file__).resolve().parents[1]
 PAGE = (ROOT / "book" / "api.md").read_text()
-LIBRARY = ("qp", "filters", "barriers", "dynamics", "sim", "wmr", "multi_agent", "hocbf", "mpc.dcbf", "mpc.adaptive",
+LIBRARY = ("qp", "filters", "barriers", "autodiff", "dynamics", "sim", "wmr", "multi_agent", "hocbf", "mpc.dcbf", "mpc.adaptive",
            "clf_cbf", "reachability.grid", "reachability.hj", "reachability.filters", "analysis.equilibria",
            "analysis.qp_verification", "planning", "scenes", "metrics", "status", "tables", "plotting", "errors")
 

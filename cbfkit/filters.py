@@ -660,6 +660,12 @@ def _time_varying(filt, kinds) -> tuple | None:
         if filt.sample_time is not None:
             raise CbfkitError(f"sample_time needs time-invariant barriers (the sampled-data bounds assume "
                               f"h(x)); barriers[{j}] is time-varying")
+        x = np.linspace(0.5, 1.5, filt.system.n)
+        try:                                           # dt's type and shape at a probe (t = 0)
+            y = x if getattr(bar, "output", "position") == "state" else filt.position(x)
+            _probe_array(j, "dt", _probe_call(j, "dt", lambda y: bar.dt(0.0, y), y), (), "dh/dt as a real number, shape")
+        except _Unevaluable:
+            pass
     return tv
 
 

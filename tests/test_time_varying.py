@@ -105,8 +105,15 @@ def test_bad_time_varying_declarations_are_named_errors():
         moving_disk((0.0, 0.0), 0.5)
     with pytest.raises(CbfkitError, match="radius"):
         moving_disk(centre_np, -1.0, velocity_np)
-    with pytest.raises(CbfkitError, match=r"sample_time needs time-invariant barriers; barriers\[0\]|sample_time"):
+    with pytest.raises(CbfkitError, match=r"sample_time needs time-invariant barriers .*barriers\[0\] is time-varying"):
         make_safety_filter(single_integrator(2), [moving_disk(centre_np, RADIUS, velocity_np)], sample_time=0.05)
+    wrong = FunctionBarrier(value=lambda t, p: 1.0, grad=lambda t, p: np.ones(2), time_varying=True,
+                            dt=lambda t, p: np.zeros(2), output="position")
+    with pytest.raises(CbfkitError, match=r"barriers\[0\]\.dt must return dh/dt as a real number, shape \(\)"):
+        make_safety_filter(single_integrator(2), [wrong])
+    with pytest.raises(CbfkitError, match="relative_degree 1"):
+        FunctionBarrier(value=lambda t, p: 1.0, grad=lambda t, p: np.ones(2), dt=lambda t, p: 0.0, time_varying=True,
+                        relative_degree=2, hess=lambda t, p: np.eye(2))
 
 
 def _crossing(filtered: bool):

@@ -56,6 +56,12 @@ class SafetyFilter:
     filter on the default position with quadratic barriers of relative degree 1 and a linear
     class-K function evaluates its rows and (at most two rows, no bounds) its QP on Python
     floats, the checks of the inputs having been done when it was built.
+
+    With a time-varying barrier (``h(t, y)``, e.g. :func:`cbfkit.barriers.moving_disk`) the
+    filter is called as ``filt(x, u_ref, t=t)`` and its row carries ``dh/dt``
+    (:attr:`time_varying`); with ``weight`` it minimises ``(u - u_ref)^T W (u - u_ref)``
+    (:func:`_weighted_qp`). :attr:`derivative_check` holds the build-time comparison of
+    hand-written derivatives with JAX's (see :class:`cbfkit.barriers.FunctionBarrier`).
     """
 
     system: object

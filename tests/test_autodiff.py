@@ -170,3 +170,13 @@ def test_autodiff_barrier_pickles_and_gives_the_same_bits():
     g0 = b.grad(p)                                  # compiled
     b2 = pickle.loads(pickle.dumps(b))
     assert b2 == b and np.array_equal(b2.grad(p), g0)
+
+
+def test_autodiff_filter_pickles_and_gives_the_same_bits():
+    """A relative-degree-2 AD filter on a jax.numpy system (module-level functions) pickles (the
+    compiled functions are dropped and rebuilt) and answers with the same bits."""
+    filt = make_safety_filter(jax_system("dyn_unicycle", 4, 2, _f, _g), [FunctionBarrier(value=disk_h, relative_degree=2)])
+    x, u = np.array([0.0, 0.0, 0.1, 1.0]), np.array([1.0, 0.0])
+    r0, h0 = filt(x, u)
+    r1, h1 = pickle.loads(pickle.dumps(filt))(x, u)
+    assert r0 == r1 and np.array_equal(h0, h1)

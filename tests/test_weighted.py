@@ -194,3 +194,18 @@ def test_weighted_unicycle_filter_turns_rather_than_brakes():
     assert plain.ok and turn.ok
     assert abs(turn.u[0] - 1.0) < abs(plain.u[0] - 1.0)
     assert abs(turn.u[1]) > abs(plain.u[1])
+
+
+def test_weighted_and_time_varying_filters_pickle():
+    """A weighted filter, and one with a moving obstacle (module-level centre and velocity),
+    round-trip through pickle with the same bits."""
+    import pickle
+
+    from test_time_varying import centre_np, velocity_np
+
+    x, u = np.array([0.0, 0.1]), np.array([1.0, 0.0])
+    filt = make_safety_filter(single_integrator(2), [disk((1.0, 0.0), 0.5)], weight=[[2.0, 0.5], [0.5, 1.0]])
+    assert pickle.loads(pickle.dumps(filt))(x, u)[0] == filt(x, u)[0]
+    filt = make_safety_filter(single_integrator(2), [cbfkit.moving_disk(centre_np, 0.6, velocity_np)],
+                              weight=[1.0, 4.0])
+    assert pickle.loads(pickle.dumps(filt))(x, u, t=1.0)[0] == filt(x, u, t=1.0)[0]

@@ -18,11 +18,11 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .errors import CbfkitError, CbfkitWarning, as_array, check_positive, is_complex
-from .qp import (_METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND, _array, _as_bound,
-                 _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
+from .qp import (DAQP_RTOL, EXACT_RTOL, _METHODS, FilterBatch, FilterResult, LinearAlpha, _F64, _ND,
+                 _array, _as_bound, _batch, _bound_floats, _cf1, _cf2, _closed_batch_result, _closed_form_batch_m2,
                  _closed_form_m2, _closed_or_general, _daqp_m2, _general, as_alpha, cbf_qp,
-                 cbf_rows)
-from .status import INACCURATE, SOLVER_ERROR
+                 cbf_rows, satisfies_rows)
+from .status import INACCURATE, OPTIMAL, SOLVER_ERROR
 
 _empty = np.empty
 
@@ -56,6 +56,12 @@ class SafetyFilter:
     filter on the default position with quadratic barriers of relative degree 1 and a linear
     class-K function evaluates its rows and (at most two rows, no bounds) its QP on Python
     floats, the checks of the inputs having been done when it was built.
+
+    With a time-varying barrier (``h(t, y)``, e.g. :func:`cbfkit.barriers.moving_disk`) the
+    filter is called as ``filt(x, u_ref, t=t)`` and its row carries ``dh/dt``
+    (:attr:`time_varying`); with ``weight`` it minimises ``(u - u_ref)^T W (u - u_ref)``
+    (:func:`_weighted_qp`). :attr:`derivative_check` holds the build-time comparison of
+    hand-written derivatives with JAX's (see :class:`cbfkit.barriers.FunctionBarrier`).
     """
 
     system: object
@@ -70,23 +76,34 @@ class SafetyFilter:
     alpha1: float = 1.0
     sample_time: float | None = None
     sampled_bounds: "SampledDataBounds | None" = None
+    weight: np.ndarray | None = None
     sample_margin: float = field(default=0.0, init=False, compare=False)
     sampling_note: str = field(default="", init=False, compare=False)
     _quad: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _plan: tuple | None = field(default=None, init=False, repr=False, compare=False)
     _kinds: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    _weight: "_Weight | None" = field(default=None, init=False, repr=False, compare=False)
+    _bars: tuple = field(default=(), init=False, repr=False, compare=False)
+    _tv: tuple | None = field(default=None, init=False, repr=False, compare=False)
+    derivative_check: tuple = field(default=(), init=False, compare=False)
 
     def __post_init__(self):
         from .barriers import QuadraticBarrier
 
         _check_parameters(self)
+        object.__setattr__(self, "_weight", _check_weight(self.weight, self.system.m))
         kinds = _barrier_kinds(self)
-        if any(kind != (False, 1, False) for kind in kinds):
+        object.__setattr__(self, "_bars", _in_float64(self, kinds))
+        tv = _time_varying(self, kinds)
+        if tv is not None:
+            object.__setattr__(self, "_tv", tv)
+        if tv is not None or any(kind != (False, 1, False) for kind in kinds):
             object.__setattr__(self, "_kinds", kinds)
         _check_relative_degrees(self, kinds)
+        object.__setattr__(self, "derivative_check", _derivative_check(self, kinds))
         if self.sample_time is not None:
             _configure_sampling(self, kinds)           # may clip alpha or set sample_margin
-        if (not self.sample_margin and self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
+        if (not self.sample_margin and self._weight is None and self.position is _planar_position and isinstance(self.alpha, LinearAlpha) and self._kinds is None
                 and all(isinstance(bar, QuadraticBarrier) for bar in self.barriers)):
             # (cx, cy, E00, E01, E10, E11, rho^2) per barrier, for the float and batched rows
             quad = tuple((*bar.center, *bar.E[0], *bar.E[1], bar.rho ** 2) for bar in self.barriers)
@@ -121,16 +138,23 @@ class SafetyFilter:
                                      self._quad))
         return (n,), (m,), lo, hi, lin, closed, fused
 
-    def rows(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(A, b, h)`` of the CBF rows at state ``x``: ``A (k, m)``, ``b (k,)``, the barrier
-        values ``h (k,)``."""
+    @property
+    def time_varying(self) -> bool:
+        """True if some barrier is time-varying (``h(t, y)``): the filter is then called with the
+        time, ``filt(x, u_ref, t=t)``."""
+        return self._tv is not None
+
+    def rows(self, x: np.ndarray, t: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(A, b, h)`` of the CBF rows at state ``x`` (and time ``t`` in s, required with a
+        time-varying barrier, ignored otherwise): ``A (k, m)``, ``b (k,)``, the barrier values
+        ``h (k,)``."""
         if self._kinds is not None:
-            return self._general_rows(x)
+            return self._general_rows(x, t)
         p = self.position(x)
         J = self.position_jacobian(x)          # (2, n)
         f, g = self.system.f(x), self.system.g(x)
-        h = np.array([bar.value(p) for bar in self.barriers])
-        grads = np.array([bar.grad(p) @ J for bar in self.barriers]).reshape(len(self.barriers), -1)
+        h = np.array([bar.value(p) for bar in self._bars])
+        grads = np.array([bar.grad(p) @ J for bar in self._bars]).reshape(len(self.barriers), -1)
         Lfh, Lgh = grads @ f, grads @ g
         A, b = cbf_rows(Lfh, Lgh, self.alpha(h))
         if self.disturbance_bound:
@@ -140,22 +164,25 @@ class SafetyFilter:
             b = b + self.sample_margin
         return A, b, h
 
-    def _general_rows(self, x: np.ndarray):
-        """:meth:`rows` with barriers on the state or of relative degree 2: per barrier the
-        gradient ``dh/dx`` (``dh/dy J`` on the position), then for relative degree 2 the row of
-        ``psi = L_f h + alpha1 h`` in place of that of ``h``."""
+    def _general_rows(self, x: np.ndarray, t: float | None = None):
+        """:meth:`rows` with barriers on the state, of relative degree 2 or time-varying: per
+        barrier the gradient ``dh/dx`` (``dh/dy J`` on the position), then for relative degree 2
+        the row of ``psi = L_f h + alpha1 h`` in place of that of ``h``; a time-varying barrier's
+        row ``dh/dt + L_f h + L_g h u >= -alpha(h)`` (its methods called at ``(t, y)``)."""
+        if self._tv is not None:
+            return self._tv_rows(x, _check_time(t, self._tv))
         kinds = self._kinds
         pos = any(not st for st, _, _ in kinds)
         p = self.position(x) if pos else None
         J = self.position_jacobian(x) if pos else None
         f, g = self.system.f(x), self.system.g(x)
         k, n = len(kinds), self.system.n
-        h = np.array([float(bar.value(x if st else p)) for bar, (st, _, _) in zip(self.barriers, kinds)])
+        h = np.array([float(bar.value(x if st else p)) for bar, (st, _, _) in zip(self._bars, kinds)])
         grads = np.array([np.asarray(bar.grad(x), dtype=float) if st else bar.grad(p) @ J
-                          for bar, (st, _, _) in zip(self.barriers, kinds)]).reshape(k, n)
+                          for bar, (st, _, _) in zip(self._bars, kinds)]).reshape(k, n)
         Lf, Lg = grads @ f, grads @ g
         z = h.copy()                                   # the argument of alpha: h, or psi
-        for j, (bar, (st, rd, lie2)) in enumerate(zip(self.barriers, kinds)):
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(self._bars, kinds)):
             if rd == 2:
                 Lfh, Lf2h, LgLfh = _second_order(bar, st, lie2, x, p, J, f, g, grads[j], self.system)
                 z[j] = Lfh + self.alpha1 * h[j]        # psi_1 = L_f h + alpha_1 h
@@ -167,6 +194,16 @@ class SafetyFilter:
         if self.sample_margin:                         # sampled-data margin (relative degree 1 only)
             b = b + self.sample_margin
         return A, b, h
+
+    def _tv_rows(self, x: np.ndarray, t: float):
+        """:meth:`_general_rows` of a filter with time-varying barriers (relative degree 1, checked
+        when built) at time ``t`` (s): ``b_j`` lowered by ``dh_j/dt``."""
+        kinds, tv = self._kinds, self._tv
+        frozen = tuple(_AtTime(bar, t) if v else bar for bar, v in zip(self._bars, tv))
+        A, b, h = SafetyFilter._general_rows(_Rows(self, frozen), x)
+        dt = np.array([float(bar.dt(t, x if st else self.position(x))) if v else 0.0
+                       for bar, v, (st, _, _) in zip(self._bars, tv, kinds)])
+        return A, b - dt, h
 
     def _float_rows(self, x: np.ndarray, xl: list):
         """:meth:`rows` on Python floats (quadratic barriers, default position, linear alpha)."""
@@ -197,7 +234,9 @@ class SafetyFilter:
             h.append(hi)
         return A, b, h
 
-    def __call__(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+    def __call__(self, x, u_ref, t: float | None = None) -> tuple[FilterResult, np.ndarray]:
+        """The filtered input at state ``x (n,)`` for the nominal ``u_ref (m,)`` (at time ``t`` in
+        s: required with a time-varying barrier, ignored otherwise): ``(FilterResult, h (k,))``."""
         plan = self._plan
         # float64 by identity, or by value: an unpickled array (a worker's) has its own dtype object
         if (plan is not None and type(x) is _ND and type(u_ref) is _ND and (x.dtype is _F64 or x.dtype == _F64)
@@ -229,9 +268,9 @@ class SafetyFilter:
                     return (r or _general(ul, A, b, lo, hi, m, self.method, None, None)), _array(h)
                 return cbf_qp(u_ref, np.array(A).reshape(len(A), -1), np.array(b), self.u_min, self.u_max,
                               method=self.method), np.array(h)
-        return self._validated_call(x, u_ref)
+        return self._validated_call(x, u_ref, t)
 
-    def _validated_call(self, x, u_ref) -> tuple[FilterResult, np.ndarray]:
+    def _validated_call(self, x, u_ref, t: float | None = None) -> tuple[FilterResult, np.ndarray]:
         """The checked path of :meth:`__call__` (what it does when the float path declines):
         ``x`` and ``u_ref`` checked and named, the rows of :meth:`rows`, then :func:`cbf_qp`. Rows
         that are not finite at ``x`` (a barrier's value or derivatives NaN or inf there, or an
@@ -239,16 +278,19 @@ class SafetyFilter:
         a CbfkitError about ``A`` or ``b``, which the caller did not pass."""
         x = self.system.check_state(x)
         as_array("u_ref", u_ref, (self.system.m,))          # named; cbf_qp takes u_ref as given
-        A, b, h = self.rows(x)
+        A, b, h = self.rows(x, t)
         if not (np.all(np.isfinite(A)) and np.all(np.isfinite(b))):
             k = len(self.barriers)
             return FilterResult(None, SOLVER_ERROR, np.zeros(k, bool), np.full(k, np.nan),
                                 message="the CBF rows are not finite at x (a barrier's value or derivatives "
                                         "NaN or inf there, or an overflow)"), h
+        if self._weight is not None:
+            return _weighted_qp(self._weight, u_ref, A, b, self.u_min, self.u_max, self.method), h
         return cbf_qp(u_ref, A, b, self.u_min, self.u_max, method=self.method), h
 
-    def batch_rows(self, X) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """:meth:`rows` at each of ``X (N, n)``: ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
+    def batch_rows(self, X, t=None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`rows` at each of ``X (N, n)`` (and time ``t``: a float or ``(N,)``, s, for a
+        time-varying barrier): ``A (N, k, m)``, ``b (N, k)``, ``h (N, k)``.
 
         Vectorised for quadratic barriers on the default position with a linear class-K
         function when the system's ``f``, ``g`` accept a batch (``system.batched``); else one
@@ -256,7 +298,8 @@ class SafetyFilter:
         X = as_array("X", X, (None, self.system.n))
         N, k, m = X.shape[0], len(self.barriers), self.system.m
         if self._quad is None or not getattr(self.system, "batched", False):
-            out = [self.rows(x) for x in X]
+            T = [None] * N if self._tv is None else np.broadcast_to(_check_time(t, self._tv, N), (N,))
+            out = [self.rows(x, ti) for x, ti in zip(X, T)]
             return (np.array([o[0] for o in out]).reshape(N, k, m), np.array([o[1] for o in out]).reshape(N, k),
                     np.array([o[2] for o in out]).reshape(N, k))
         q = np.array(self._quad)                                    # (k, 7)
@@ -272,8 +315,9 @@ class SafetyFilter:
         A = gx[..., None] * G[:, None, 0, :] + gy[..., None] * G[:, None, 1, :]
         return A, b, h
 
-    def batch(self, X, U_ref) -> tuple[FilterBatch, np.ndarray]:
-        """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` ->
+    def batch(self, X, U_ref, t=None) -> tuple[FilterBatch, np.ndarray]:
+        """The filter at ``N`` states at once: ``X (N, n)``, ``U_ref (N, m)`` (``t``: a float or
+        ``(N,)`` times in s, for a time-varying barrier) ->
         ``(FilterBatch, h (N, k))`` (instance ``i`` as ``filt(X[i], U_ref[i])``; where the rows
         are not finite at a state, that instance is ``"solver_error"`` with ``u`` NaN)."""
         plan = self._plan
@@ -290,12 +334,13 @@ class SafetyFilter:
             sub = self._component_batch([tuple(v[ok] for v in r) for r in rows], U[ok]) if ok.any() else None
             return _with_failed_rows(sub, ok, len(rows), 2), h
         with np.errstate(over="ignore", invalid="ignore"):
-            A, b, h = self.batch_rows(X)
+            A, b, h = self.batch_rows(X, t)
         U = as_array("U_ref", U_ref, (A.shape[0], self.system.m))
+        solve = _batch if self._weight is None else self._weight.batch
         if np.all(np.isfinite(A)) and np.all(np.isfinite(b)):
-            return _batch(U, A, b, self.u_min, self.u_max, self.method), h
+            return solve(U, A, b, self.u_min, self.u_max, self.method), h
         ok = np.isfinite(A).all(axis=(1, 2)) & np.isfinite(b).all(axis=1)
-        sub = _batch(U[ok], A[ok], b[ok], self.u_min, self.u_max, self.method) if ok.any() else None
+        sub = solve(U[ok], A[ok], b[ok], self.u_min, self.u_max, self.method) if ok.any() else None
         return _with_failed_rows(sub, ok, A.shape[1], self.system.m), h
 
     def _component_batch(self, rows: list, U: np.ndarray) -> FilterBatch:
@@ -511,27 +556,26 @@ def _barrier_kinds(filt) -> tuple:
                                   f"(barriers[{j}]): the robust term is for relative degree 1, "
                                   f"got {filt.disturbance_bound!r}")
             if not lie2:
-                if not callable(getattr(bar, "hess", None)):
+                if not callable(getattr(bar, "hess", None)) and _linear_form(filt.system) is not None:
                     raise CbfkitError(f"barriers[{j}] has relative_degree 2 and needs hess(y) or lie2(x), "
                                       f"got neither")
-                if out == "position" and filt.position is not _planar_position:
+                if out == "position" and filt.position is not _planar_position and _linear_form(filt.system) is not None:
                     raise CbfkitError(f"position must be the default (the first two state coordinates) for "
                                       f"barriers[{j}], of relative degree 2 on the position given by hess; "
                                       f"give it on the state (output='state') or with lie2")
                 if _linear_form(filt.system) is None:
-                    raise CbfkitError(f"system must be linear (system.linear = (F, G)) for barriers[{j}], of "
-                                      f"relative degree 2 given by hess (L_f^2 h needs df/dx); got "
-                                      f"{getattr(filt.system, 'name', filt.system)!r}: give the barrier lie2(x)")
+                    lie2 = _lie2_by_autodiff(j, bar, out == "state", filt)
         kinds.append((out == "state", rd, lie2))
     return tuple(kinds)
 
 
-def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
+def _second_order(bar, on_state: bool, lie2, x, p, J, f, g, gx, system):
     """``(L_f h, L_f^2 h, L_g L_f h (m,))`` of a barrier of relative degree 2 at ``x``: from the
-    barrier's ``lie2``, else from its Hessian and the linear ``f = F x``:
+    barrier's ``lie2`` (``lie2 is True``) or the filter's :class:`cbfkit.autodiff.AutoLie2`
+    (``lie2`` that callable), else from its Hessian and the linear ``f = F x``:
     ``d(L_f h)/dx = H f + F^T dh/dx``, ``L_f^2 h = d(L_f h)/dx . f``, ``L_g L_f h = d(L_f h)/dx g``."""
     if lie2:
-        Lfh, Lf2h, LgLfh = bar.lie2(x)
+        Lfh, Lf2h, LgLfh = (bar.lie2 if lie2 is True else lie2)(x)
         return float(Lfh), float(Lf2h), np.asarray(LgLfh, dtype=float).reshape(system.m)
     H = np.asarray(bar.hess(x if on_state else p), dtype=float)
     if not on_state:
@@ -539,6 +583,205 @@ def _second_order(bar, on_state: bool, lie2: bool, x, p, J, f, g, gx, system):
     F = np.asarray(system.linear[0], dtype=float)
     dLf = H @ f + gx @ F                             # d(L_f h)/dx
     return float(gx @ f), float(dLf @ f), dLf @ g
+
+
+def _lie2_by_autodiff(j: int, bar, on_state: bool, filt):
+    """The Lie derivatives of ``barriers[j]`` (relative degree 2, no ``lie2``, a nonlinear system)
+    by JAX: a :class:`cbfkit.autodiff.AutoLie2` of the barrier's ``h`` and the system's ``f``,
+    ``g`` (and the filter's position output), compiled once here. A :class:`CbfkitError` naming
+    ``barriers[j]`` when JAX is absent or cannot trace ``h``, ``f``, ``g`` or the position."""
+    from .autodiff import INSTALL_HINT, AutoLie2, jax_module, traceable
+    from .barriers import user_function
+
+    name = getattr(filt.system, "name", filt.system)
+    need = (f"system must be linear (system.linear = (F, G)) for barriers[{j}], of relative degree 2 given by "
+            f"hess (L_f^2 h needs df/dx); got {name!r}: give the barrier lie2(x) (L_f h, L_f^2 h, L_g L_f h), or "
+            f"write h, f and g with jax.numpy for JAX to derive them")
+    try:
+        jax_module()
+    except CbfkitError:
+        raise CbfkitError(f"{need} ({INSTALL_HINT})") from None
+    lie = AutoLie2(user_function(bar.value), filt.system.f, filt.system.g, None if on_state else filt.position)
+    why = traceable(lie._build(jax_module()), np.linspace(0.5, 1.5, filt.system.n))
+    if why:
+        raise CbfkitError(f"{need}; JAX could not trace them: {why}")
+    return lie
+
+
+#: relative disagreement of a hand-written derivative with JAX's above which it is reported as
+#: disagreeing (with a CbfkitWarning): both are exact up to round-off for a smooth h (~1e-15)
+_AD_RTOL = 1e-9
+
+
+# --------------------------------------------------------------------------- time-varying barriers
+@dataclass(frozen=True)
+class _AtTime:
+    """A time-varying barrier at the time ``t`` (s): the protocol's time-invariant view
+    (``value(y) = bar.value(t, y)``, ``grad(y) = bar.grad(t, y)``), for the rows and the probes."""
+
+    bar: object
+    t: float
+
+    @property
+    def output(self) -> str:
+        return getattr(self.bar, "output", "position")
+
+    relative_degree = 1
+
+    def value(self, y):
+        return self.bar.value(self.t, y)
+
+    def grad(self, y):
+        return self.bar.grad(self.t, y)
+
+
+@dataclass(frozen=True)
+class _Rows:
+    """What :meth:`SafetyFilter._general_rows` reads of a filter, with the barriers replaced (the
+    time-varying ones at a time): one row kernel for both kinds of barrier."""
+
+    filt: SafetyFilter
+    _bars: tuple
+
+    _tv = None
+
+    def __getattr__(self, name):
+        return getattr(self.filt, name)
+
+
+def _time_varying(filt, kinds) -> tuple | None:
+    """Per barrier whether it is time-varying (``time_varying = True``: methods of ``(t, y)`` and
+    ``dt(t, y) = dh/dt``), or None when none is. Checked: relative degree 1, a callable ``dt``, no
+    ``sample_time`` (errors name ``barriers[j]``)."""
+    tv = tuple(getattr(bar, "time_varying", False) is True for bar in filt.barriers)
+    if not any(tv):
+        return None
+    for j, (bar, v, (_, rd, _)) in enumerate(zip(filt.barriers, tv, kinds)):
+        if not v:
+            continue
+        if not callable(getattr(bar, "dt", None)):
+            raise CbfkitError(f"barriers[{j}] is time-varying and needs dt(t, y) (dh/dt), got none")
+        if rd != 1:
+            raise CbfkitError(f"barriers[{j}] is time-varying with relative_degree {rd}: time-varying barriers "
+                              f"of relative degree 1 only")
+        if filt.sample_time is not None:
+            raise CbfkitError(f"sample_time needs time-invariant barriers (the sampled-data bounds assume "
+                              f"h(x)); barriers[{j}] is time-varying")
+        x = np.linspace(0.5, 1.5, filt.system.n)
+        try:                                           # dt's type and shape at a probe (t = 0)
+            y = x if getattr(bar, "output", "position") == "state" else filt.position(x)
+            _probe_array(j, "dt", _probe_call(j, "dt", lambda y: bar.dt(0.0, y), y), (), "dh/dt as a real number, shape")
+        except _Unevaluable:
+            pass
+    return tv
+
+
+def _check_time(t, tv: tuple, n: int | None = None):
+    """The time ``t`` (s) of a call of a filter with time-varying barriers: a finite float (or, for
+    ``n`` states, a float or ``(n,)``); else a :class:`CbfkitError` naming ``t``."""
+    if t is None:
+        raise CbfkitError(f"t (the time, s) is required: barriers[{tv.index(True)}] is time-varying; call "
+                          f"filt(x, u_ref, t=t)")
+    if n is None:
+        return float(as_array("t", t, ()))
+    t = as_array("t", t)
+    if t.shape not in ((), (n,)):
+        raise CbfkitError(f"t must be a float or have shape ({n},), got shape {t.shape}")
+    return t
+
+
+def _probe_bars(filt) -> tuple:
+    """The barriers as the build-time probes see them: time-varying ones at ``t = 0``."""
+    if filt._tv is None:
+        return filt._bars
+    return tuple(_AtTime(bar, 0.0) if v else bar for bar, v in zip(filt._bars, filt._tv))
+
+
+def _jax_array(value) -> bool:
+    """True for a JAX array (what a ``jax.numpy`` function returns; float32 unless x64 is on)."""
+    return type(value).__module__.split(".")[0] in ("jax", "jaxlib")
+
+
+def _in_float64(filt, kinds) -> tuple:
+    """The barriers the filter evaluates: ``filt.barriers``, except that a
+    :class:`~cbfkit.barriers.FunctionBarrier` whose hand-written ``value`` (``grad``, ``hess``)
+    returns a JAX array at the first probe state (written with ``jax.numpy``, hence float32 by
+    JAX's default) is evaluated through :class:`cbfkit.autodiff.AutoDerivative` of kind
+    ``"value"`` (compiled once, float64). Only when JAX is already imported; the given barrier
+    objects are not changed."""
+    import dataclasses
+    import sys
+
+    from .barriers import FunctionBarrier
+
+    if "jax" not in sys.modules:
+        return filt.barriers
+    from .autodiff import AutoDerivative
+
+    x = np.linspace(0.5, 1.5, filt.system.n)
+    out = []
+    for bar, (st, _, _) in zip(filt.barriers, kinds):
+        swap = {}
+        if isinstance(bar, FunctionBarrier) and not isinstance(bar.value, AutoDerivative):
+            try:
+                y = x if st else np.asarray(filt.position(x), dtype=float)
+                with sys.modules["jax"].enable_x64(True):        # no float32 truncation warning
+                        swap = {name: AutoDerivative(fn, "value") for name in ("value", "grad", "hess")
+                            if (fn := getattr(bar, name)) is not None and not isinstance(fn, AutoDerivative)
+                            and _jax_array(fn(y))}
+            except Exception:            # noqa: BLE001  (the probes report a barrier that cannot be evaluated)
+                swap = {}
+        out.append(dataclasses.replace(bar, **swap) if swap else bar)
+    return tuple(out)
+
+
+def _derivative_check(filt, kinds) -> tuple[str, ...]:
+    """For each :class:`cbfkit.barriers.FunctionBarrier` with hand-written ``grad`` (and ``hess``)
+    whose ``h`` JAX can trace, when JAX is already imported (``h`` written with ``jax.numpy``;
+    the check never imports JAX): the largest relative difference, over the probe states of
+    :func:`_check_relative_degrees`, between the hand-written derivatives and JAX's of ``h``. One
+    line per barrier checked, ``"barriers[j]: grad agrees with JAX ... to 2.2e-16"`` or
+    ``"... DISAGREES ..."`` (also a :class:`CbfkitWarning`: above :data:`_AD_RTOL`)."""
+    import sys
+
+    from .barriers import FunctionBarrier, user_function
+
+    if "jax" not in sys.modules:
+        return ()
+    from .autodiff import AutoDerivative, traceable
+
+    n = filt.system.n
+    probes = [np.linspace(0.5, 1.5, n)] + [np.random.default_rng(s).uniform(-2.0, 2.0, n) for s in _PROBE_SEEDS]
+    notes = []
+    for j, (given, bar, (st, rd, _)) in enumerate(zip(filt.barriers, filt._bars, kinds)):
+        if not isinstance(given, FunctionBarrier) or isinstance(given.grad, AutoDerivative):
+            continue
+        h = user_function(bar.value)
+        ys = [np.asarray(x if st else filt.position(x), dtype=float) for x in probes]
+        if traceable(h, ys[0]):
+            continue
+        hand = {"grad": bar.grad} | ({"hess": bar.hess} if rd == 2 and given.hess is not None
+                                     and not isinstance(given.hess, AutoDerivative) else {})
+        for name, fn in hand.items():
+            auto, worst, used = AutoDerivative(h, name), 0.0, 0
+            for y in ys:
+                try:
+                    a, b = np.asarray(fn(y), dtype=float), auto(y)
+                except Exception:            # noqa: BLE001  (a probe outside h's domain)
+                    continue
+                if a.shape != b.shape or not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+                    continue
+                used += 1
+                worst = max(worst, float(np.abs(a - b).max() / max(float(np.abs(b).max()), 1e-300)))
+            if not used:
+                continue
+            ok = worst <= _AD_RTOL
+            note = (f"barriers[{j}]: {name} {'agrees with' if ok else 'DISAGREES with'} JAX's {name} of value to "
+                    f"{worst:.1e} relative ({used} probe states)")
+            if not ok:
+                warnings.warn(note, CbfkitWarning, stacklevel=4)
+            notes.append(note)
+    return tuple(notes)
 
 
 class _Unevaluable(Exception):
@@ -591,7 +834,7 @@ def _probe_barrier(j: int, bar, kind: tuple, x, pos, f, g, system):
     gx = gy if st else gy @ pos[1]
     second = None
     if rd == 2 and lie2:
-        r = _probe_call(j, "lie2", bar.lie2, x)
+        r = _probe_call(j, "lie2", bar.lie2 if lie2 is True else lie2, x)
         if not isinstance(r, (tuple, list)) or len(r) != 3:
             raise CbfkitError(f"barriers[{j}].lie2 must return the 3-tuple (L_f h, L_f^2 h, L_g L_f h of shape "
                               f"({m},)), got {type(r).__name__} {r!r}"[:300])
@@ -723,7 +966,7 @@ def _check_relative_degrees(filt, kinds) -> None:
             pos = pos[0], J
         usable = True
         gnorm = float(np.linalg.norm(g))
-        for j, (bar, (st, rd, lie2)) in enumerate(zip(filt.barriers, kinds)):
+        for j, (bar, (st, rd, lie2)) in enumerate(zip(_probe_bars(filt), kinds)):
             try:
                 gx, Lgh, second = _probe_barrier(j, bar, (st, rd, lie2), x, pos, f, g, sysm)
             except _Unevaluable as e:
@@ -775,7 +1018,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
                        position_jacobian=None, u_min=None, u_max=None,
                        method: str = "auto", disturbance_bound: float = 0.0,
                        alpha1: float = 1.0, sample_time: float | None = None,
-                       sampled_bounds: "SampledDataBounds | None" = None) -> SafetyFilter:
+                       sampled_bounds: "SampledDataBounds | None" = None, weight=None) -> SafetyFilter:
     """Factory for a CBF-QP filter (Robotarium-style) over barriers of relative degree 1 or 2.
 
     Parameters
@@ -816,6 +1059,13 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     sampled_bounds : :class:`SampledDataBounds` or None
         Bounds over the set the closed loop can reach in one period; used only with
         ``sample_time`` when the convexity theorem does not apply.
+    weight : ``(m,)`` positive array, ``(m, m)`` symmetric positive definite matrix, or None
+        The objective's weight ``W``: the filter minimises ``(u - u_ref)^T W (u - u_ref)`` (units:
+        those of ``u`` to the power -2, e.g. ``(1, 0.1)`` for a unicycle's ``(v in m/s, omega in
+        rad/s)`` makes a change of turn rate ten times cheaper than one of speed); a 1-D array
+        is the diagonal of ``W``. ``None`` or the identity: ``||u - u_ref||^2`` (today's filter,
+        the same bits). Solved by the change of variables ``v = L^T u`` (``W = L L^T``): see
+        :func:`_weighted_qp`.
 
     Examples
     --------
@@ -836,7 +1086,7 @@ def make_safety_filter(system, barriers: Sequence, alpha=1.0, *, position=None,
     elif position_jacobian is None:
         raise CbfkitError("position_jacobian is required when position is given")
     return SafetyFilter(system, barriers, alpha, position, position_jacobian,         # checked there
-                        u_min, u_max, method, disturbance_bound, alpha1, sample_time, sampled_bounds)
+                        u_min, u_max, method, disturbance_bound, alpha1, sample_time, sampled_bounds, weight)
 
 
 @dataclass(frozen=True)
@@ -971,3 +1221,123 @@ def _configure_sampling(filt, kinds) -> None:
         u_bar = float(np.linalg.norm(np.maximum(np.abs(filt.u_min), np.abs(filt.u_max))))
     object.__setattr__(filt, "sample_margin", sb.margin(dt, filt.alpha.gain, u_bar))
     object.__setattr__(filt, "sampling_note", f"sampled-data margin {filt.sample_margin:.3g} on every row")
+
+
+# --------------------------------------------------------------------------- weighted objective
+@dataclass(frozen=True)
+class _Weight:
+    """The objective weight ``W = L L^T`` of a filter (checked by :func:`_check_weight`), for the
+    change of variables ``v = L^T u`` that turns ``min (u - u_ref)^T W (u - u_ref)`` into the
+    library's ``min ||v - v_ref||^2``.
+
+    ``scale (m,)``: ``sqrt(diag W)`` for a diagonal ``W`` (``L = diag(scale)``), else None;
+    ``L (m, m)``: the lower Cholesky factor of a full ``W``, else None.
+    """
+
+    scale: np.ndarray | None
+    L: np.ndarray | None
+
+    def to_v(self, u: np.ndarray) -> np.ndarray:
+        """``v = L^T u`` for ``u (..., m)``."""
+        return u * self.scale if self.L is None else u @ self.L
+
+    def to_u(self, v: np.ndarray) -> np.ndarray:
+        """``u = L^{-T} v`` for ``v (m,)`` (a triangular solve for a full ``W``)."""
+        if self.L is None:
+            return v / self.scale
+        from scipy.linalg import solve_triangular
+
+        return solve_triangular(self.L.T, v, lower=False)
+
+    def problem(self, u_ref, A, b, u_min, u_max):
+        """The QP in ``v``: ``(v_ref, A', b', v_min, v_max)`` with ``A' = A L^{-T}`` (``A (k, m)``).
+        Diagonal ``W``: the bounds scale per coordinate; full ``W``: the bounds on ``u = L^{-T} v``
+        become general rows, appended after the ``k`` CBF rows."""
+        if self.L is None:
+            s = self.scale
+            return (u_ref * s, A / s, b, None if u_min is None else u_min * s, None if u_max is None else u_max * s)
+        from scipy.linalg import solve_triangular
+
+        M = solve_triangular(self.L, np.eye(self.L.shape[0]), lower=True).T      # L^{-T}
+        rows, rhs = [A @ M], [b]
+        if u_min is not None:
+            rows.append(M); rhs.append(u_min)
+        if u_max is not None:
+            rows.append(-M); rhs.append(-u_max)
+        return self.to_v(u_ref), np.vstack(rows), np.concatenate(rhs), None, None
+
+    def batch(self, U, A, b, u_min, u_max, method) -> FilterBatch:
+        """:func:`cbfkit.qp._batch`'s contract for the weighted QP: :func:`_weighted_qp` per instance."""
+        res = [_weighted_qp(self, U[i], A[i], b[i], u_min, u_max, method) for i in range(U.shape[0])]
+        n, k, m = A.shape
+        Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)
+        return FilterBatch(Uo, np.array([r.status for r in res]), np.array([r.active for r in res]).reshape(n, k),
+                           np.array([r.multipliers for r in res]).reshape(n, k),
+                           np.array([r.method for r in res]), np.array([r.retries for r in res]))
+
+
+def _check_weight(weight, m: int) -> _Weight | None:
+    """``weight`` (a filter's objective weight) as a :class:`_Weight`, or None for no weight or the
+    identity (the unweighted filter, bit for bit). A :class:`CbfkitError` names ``weight`` and the
+    allowed range: a finite ``(m,)`` array of entries > 0 (the diagonal), or a finite ``(m, m)``
+    matrix, symmetric (to 1e-12 relative) and positive definite (a Cholesky factor exists)."""
+    if weight is None:
+        return None
+    w = as_array("weight", weight)
+    if w.shape == (m,):
+        if not np.all(w > 0):
+            raise CbfkitError(f"weight (the diagonal of W) must have every entry > 0, got {w.tolist()}")
+        if np.all(w == 1.0):
+            return None
+        return _Weight(np.sqrt(w), None)
+    if w.shape != (m, m):
+        raise CbfkitError(f"weight must be a positive (m,) array (the diagonal of W) or a symmetric positive "
+                          f"definite (m, m) matrix with m = {m}, got shape {w.shape}")
+    if not np.allclose(w, w.T, rtol=0.0, atol=1e-12 * float(np.abs(w).max())):
+        raise CbfkitError(f"weight must be symmetric (W = W^T), got {w.tolist()}")
+    if np.array_equal(w, np.eye(m)):
+        return None
+    if np.count_nonzero(w - np.diag(np.diag(w))) == 0:
+        return _check_weight(np.diag(w).copy(), m)
+    try:
+        L = np.linalg.cholesky(0.5 * (w + w.T))
+    except np.linalg.LinAlgError:
+        raise CbfkitError(f"weight must be positive definite (every eigenvalue > 0), got eigenvalues "
+                          f"{np.linalg.eigvalsh(w).tolist()}") from None
+    return _Weight(None, L)
+
+
+#: the acceptance tolerance (:func:`cbfkit.qp.satisfies_rows`) of each back end's "optimal"
+_ACCEPT_RTOL = {"closed_form": EXACT_RTOL, "enumerate": EXACT_RTOL, "daqp": DAQP_RTOL, "cvxpy": DAQP_RTOL}
+
+
+def _weighted_qp(weight: _Weight, u_ref, A, b, u_min, u_max, method: str) -> FilterResult:
+    """``min (u - u_ref)^T W (u - u_ref)`` s.t. ``A u >= b``, ``u_min <= u <= u_max``: the QP of
+    :meth:`_Weight.problem` in ``v = L^T u`` solved by :func:`cbfkit.qp.cbf_qp` (``method``), its
+    point mapped back, ``u = L^{-T} v``, and checked against the ORIGINAL rows and bounds with the
+    back end's acceptance tolerance (:data:`_ACCEPT_RTOL`), so that "optimal" keeps its meaning;
+    a point that fails there is reported ``"optimal_inaccurate"`` with the violation in
+    ``message``. The CBF rows' multipliers are those of the weighted QP
+    (``W (u - u_ref) = A^T lambda`` is ``v - v_ref = A'^T lambda``); with a full ``W`` the
+    bound rows' are dropped from ``multipliers`` and ``active``.
+
+    Parameters
+    ----------
+    u_ref : ``(m,)``; A : ``(k, m)``; b : ``(k,)``; u_min, u_max : ``(m,)`` or None
+    """
+    k = A.shape[0]
+    v_ref, Av, bv, lo, hi = weight.problem(np.asarray(u_ref, dtype=float), A, b, u_min, u_max)
+    r = cbf_qp(v_ref, Av, bv, lo, hi, method=method)
+    act, mult = np.asarray(r.active)[:k], np.asarray(r.multipliers)[:k]
+    if r.u is None:
+        return FilterResult(None, r.status, act, mult, r.method, r.retries, r.message)
+    u = weight.to_u(np.asarray(r.u, dtype=float))
+    status, msg = r.status, r.message
+    if status == OPTIMAL and not satisfies_rows(u, A, b, u_min, u_max, rtol=_ACCEPT_RTOL[r.method]):
+        from .qp import row_violation
+
+        status = INACCURATE
+        msg = (f"weighted objective: u = L^-T v violates the original rows or bounds by "
+               f"{float(row_violation(u, A, b, u_min, u_max).max()):.3g} relative "
+               f"(> {_ACCEPT_RTOL[r.method]:g}, the acceptance tolerance of {r.method})")
+    return FilterResult(u, status, act, mult, r.method, r.retries, msg)

@@ -36,13 +36,11 @@ KINDS = ("value", "grad", "hess", "dt", "ddt")
 
 
 def jax_module():
-    """``jax`` (imported on first use), or a :class:`CbfkitError` naming the extra to install."""
-    try:
-        import jax
-    except ImportError:
-        raise CbfkitError(f"derivatives by automatic differentiation need JAX, which is not installed: "
-                          f"{INSTALL_HINT} (or give the barrier's derivatives by hand: grad, hess or lie2)") from None
-    return jax
+    """``jax`` (imported on first use), or a :class:`~cbfkit.errors.MissingExtraError` (a
+    :class:`CbfkitError`) naming the extra to install (:func:`cbfkit._optional.require`)."""
+    from ._optional import require
+
+    return require("jax", "ad", "a barrier without hand-written derivatives (grad, hess or lie2)")
 
 
 class _Compiled:

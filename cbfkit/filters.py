@@ -516,6 +516,10 @@ def _check_parameters(filt) -> None:
         _check_class_k(alpha)
     if filt.method not in _METHODS:
         raise CbfkitError(f"method must be one of {_METHODS}, got {filt.method!r}")
+    if filt.method == "cvxpy":                      # a missing extra is reported when the filter is built
+        from ._optional import require
+
+        require("cvxpy", "cvxpy", "make_safety_filter(method='cvxpy')")
     for name in ("position", "position_jacobian"):
         if not callable(getattr(filt, name)):
             raise CbfkitError(f"{name} must be a callable of the state x (position: x -> (2,), "

@@ -5,9 +5,10 @@
 with one row per barrier, ``a_i = L_g h_i(x)`` and ``b_i = -(L_f h_i(x) + alpha(h_i(x)))`` (the
 CBF condition ``L_f h + L_g h u + alpha(h) >= 0``); for a barrier of relative degree 2 the same
 row for ``psi = L_f h + alpha1 h`` (built by :class:`cbfkit.filters.SafetyFilter`). Without
-input bounds and with at most two rows the QP is solved in closed form by enumerating active
-sets (its KKT conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver)
-with cvxpy as the fallback. Every result carries a ``status``; an infeasible QP is reported as
+input bounds and with at most two rows, and for two inputs with any rows and bounds
+(:func:`_planar_m2`), the QP is solved in closed form by enumerating active sets (its KKT
+conditions), on Python floats; otherwise (and where no closed-form candidate is certified) by
+DAQP (a dual active-set QP solver) with cvxpy as the fallback. Every result carries a ``status``; an infeasible QP is reported as
 ``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
 :meth:`cbfkit.filters.SafetyFilter.batch` solve many instances at once (vectorised closed form).
 ``method="enumerate"`` is the exact active-set enumeration for one control with bounds or two
@@ -96,8 +97,8 @@ class FilterResult:
 
 class _Built:
     """The fields ``active`` and ``multipliers`` of a :class:`FilterResult` from the per-call
-    float closed form (:func:`_pack_m2`), which holds its floats in ``_lazy``: the array is
-    built when first read and stored in the instance (a non-data descriptor, so later reads,
+    float closed forms (:func:`_pack_m2`, :func:`_planar_m2`), which hold ``_lazy = (builder,
+    *floats)``: the array ``builder(name, *floats)`` is built when first read and stored in the instance (a non-data descriptor, so later reads,
     and every read of a result built with its arrays, are plain attribute reads)."""
 
     __slots__ = ("name",)
@@ -110,16 +111,19 @@ class _Built:
             return self
         d = obj.__dict__
         try:
-            code, l0, l1, k = d["_lazy"]
+            lazy = d["_lazy"]
         except KeyError:
             raise AttributeError(self.name) from None
-        name = self.name
-        if name == "active":
-            v = _ACTIVE_BY_CODE[k][code].copy()
-        else:
-            v = _ZEROS[k].copy() if l0 is None else _array([l0] if k == 1 else [l0, l1])
-        d[name] = v
+        v = d[self.name] = lazy[0](self.name, *lazy[1:])
         return v
+
+
+def _closed_arrays(name: str, code: int, l0, l1, k: int) -> np.ndarray:
+    """``active`` or ``multipliers`` of a closed-form result (:func:`_pack_m2`): the active code
+    (-1 none, ``i`` row ``i`` alone, 2 both) and the rows' multipliers (``l0`` None: all zero)."""
+    if name == "active":
+        return _ACTIVE_BY_CODE[k][code].copy()
+    return _ZEROS[k].copy() if l0 is None else _array([l0] if k == 1 else [l0, l1])
 
 
 for _name in ("active", "multipliers"):
@@ -701,7 +705,7 @@ def _pack_m2(x0: float, x1: float, code: int, l0: float | None, l1: float | None
     u[0] = x0
     u[1] = x1
     d["status"] = OPTIMAL
-    d["_lazy"] = (code, l0, l1, k)                # floats only (a tuple the GC then untracks)
+    d["_lazy"] = (_closed_arrays, code, l0, l1, k)
     return r
 
 
@@ -1039,7 +1043,12 @@ def _polish(u_ref, A, b, lo, hi, u):
     ``M M^T lam = r - M u_ref``, then three refinement steps ``M M^T d = r - M x`` on the
     residual of the rows, which remove the cancellation of a large ``u_ref``), adds the most violated
     constraint or drops the most negative multiplier, and repeats (at most ``2 (k + 2m)``
-    times). Returns ``(x, multipliers of the rows (k,), active rows (k,) bool)`` when ``x``
+    times). At a degenerate vertex (more active rows than free directions, e.g. robots at rest
+    between obstacles) the least-squares multipliers may be negative although nonnegative ones
+    exist: before a row is dropped, the nonnegative least squares of ``x - u_ref = M_S^T lam``
+    decides (then solved again on its support, or accepted if every row of the set holds at
+    ``x``); and a component below the rounding error of the terms that formed it (:data:`_SNAP`)
+    is set to zero when the point fails only that way. Returns ``(x, multipliers of the rows (k,), active rows (k,) bool)`` when ``x``
     passes :func:`satisfies_rows` at :data:`DAQP_RTOL` and :func:`_kkt_ok`, else None."""
     u_ref = np.asarray(u_ref, float)
     m, k = u_ref.size, len(b)
@@ -1078,14 +1087,44 @@ def _polish(u_ref, A, b, lo, hi, u):
             return None
         v, _, _ = rel_viol(x)
         worst = int(np.argmax(v)) if v.size else -1
+        if worst >= 0 and v[worst] > DAQP_RTOL and S:
+            # a component that cancelled to below the rounding error of the terms that formed it
+            # (x_j = u_ref_j + sum_i lam_i M_ij: |x_j| <= _SNAP (|u_ref_j| + sum_i |lam_i M_ij|)) is
+            # zero as far as floating point can tell; set to 0 it satisfies the rows through it
+            # exactly (at a degenerate vertex at rest, x = 1e-66 breaks rows "a . x >= 0" by all
+            # of their own terms, which are that 1e-66; issue 25). Kept only if it passes.
+            floor = _SNAP * (np.abs(u_ref) + np.abs(lam) @ absM[S])
+            xs = np.where(np.abs(x) <= floor, 0.0, x)
+            vs, _, _ = rel_viol(xs)
+            if np.max(vs) <= DAQP_RTOL:
+                x, v, worst = xs, vs, -1
         if worst >= 0 and v[worst] > DAQP_RTOL:
             if worst in S:
                 return None
             S.append(worst)
             continue
         if lam.size and np.min(lam) < 0 and not _kkt_ok(x, u_ref, M[S], lam):
-            S.pop(int(np.argmin(lam)))
-            continue
+            # a degenerate vertex (more active rows than the point's free directions, e.g. robots
+            # at rest): the least-squares multipliers are one of many and may be negative where
+            # a nonnegative set exists; the nonnegative least squares of the stationarity
+            # u - u_ref = M_S^T lam decides (issue 25), and only then is a row dropped
+            from scipy.optimize import nnls
+            try:
+                lam_nn = nnls(M[S].T, x - u_ref)[0]
+            except (ValueError, RuntimeError):       # (non-convergence: the drop below)
+                lam_nn = None
+            if lam_nn is None or not _kkt_ok(x, u_ref, M[S], lam_nn):
+                S.pop(int(np.argmin(lam)))
+                continue
+            P = [S[i] for i in np.flatnonzero(lam_nn > 0)]
+            if len(P) < len(S):                      # its support: solved again on those rows
+                S = P
+                continue
+            _, sl, sc = rel_viol(x)                  # complementarity: every row of S holds at x
+            if np.any(np.abs(sl[S]) > DAQP_RTOL * sc[S]):
+                S.pop(int(np.argmin(lam)))
+                continue
+            lam = lam_nn
         if not _kkt_ok(x, u_ref, M[S], lam):
             return None
         mult = np.zeros(k)
@@ -1095,6 +1134,12 @@ def _polish(u_ref, A, b, lo, hi, u):
         return x, mult, np.array(_active_rows(x.tolist(), np.asarray(A, float).reshape(k, m).tolist(),
                                                np.asarray(b, float).tolist()), bool)
     return None
+
+
+#: a component of a polished point below this much of the terms that formed it is zero to
+#: round-off (:func:`_polish`: a few roundings of the sum ``u_ref_j + sum_i lam_i M_ij`` and its
+#: three refinement steps)
+_SNAP = 8 * _EPS
 
 
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
@@ -1247,12 +1292,232 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     return u, _row_multipliers(lam, nrm, s), active
 
 
+#: a constraint is "tight" at a candidate of :func:`_planar_m2` where its slack is below this much
+#: of its own terms; two tight constraints that are nearly parallel send the QP to the general
+#: path (a thin wedge: see :data:`NEAR_PARALLEL`)
+_TIGHT = 1e-8
+
+
+def _planar_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None):
+    """The float closed form for ``m = 2`` with any number of rows and input bounds (the bounds
+    as rows ``u_j >= lo_j``, ``-u_j >= -hi_j``; finite bounds given as two floats or None).
+
+    The KKT candidates of the planar QP, each accepted only if it satisfies every row and bound
+    to :data:`EXACT_RTOL` of its own terms (:func:`_rows_ok`) with multipliers >= 0
+    (stationarity holds by construction, ``u = u_ref + sum_i lam_i c_i``), so an accepted
+    candidate is the minimiser (the KKT conditions suffice for this strictly convex QP).
+    Candidates, in order: ``u_ref`` (returned as the DAQP path returns it, ``(u / s) s`` with
+    ``s = max |u_ref_j|``: the bits of :func:`_general`); the projection on each constraint
+    violated at ``u_ref``, the farthest first; for each, the vertex with each constraint its
+    projection violates (Cramer's rule on the Gram matrix, refined once as in
+    :func:`_candidates`; not for nearly parallel pairs). At the optimum some active constraint
+    is violated at ``u_ref``, and with two active each is violated at the other's projection,
+    so the search is complete; it is what a dual active-set method (DAQP) does for two unknowns,
+    without the call. ``method`` is ``"closed_form"``; ``active`` the rows holding to ``1e-6``
+    (:func:`_active_rows`, as the DAQP path) and ``multipliers`` the rows' (both built when
+    first read).
+
+    Returns the :class:`FilterResult`; ``False`` if some ``b_i - c_i . u_ref`` is not finite (a
+    NaN or inf in the data, or an overflow: the caller validates); ``None`` (the caller takes
+    DAQP and the exact path) when no candidate is certified or two nearly parallel constraints
+    are tight at it (:data:`_TIGHT`; at ``u_ref``: :func:`_suspect`), a thin wedge whose exact
+    tip may be elsewhere.
+    """
+    if not (-_INF < u0 < _INF and -_INF < u1 < _INF):
+        return False
+    au0, au1 = abs(u0), abs(u1)
+    C = []                                  # the rows (c0, c1, q, |c0|, |c1|, |q|): c . u >= q
+    V = []                                  # (distance^2, i, violation, |c|^2) of the violated ones
+    tight = False                           # some constraint violated within the tolerance
+    for (p0, p1), q in zip(A, b):
+        c = (p0, p1, q, abs(p0), abs(p1), abs(q))
+        v = q - (p0 * u0 + p1 * u1)
+        if v > 0.0:
+            if not v < _INF:
+                return False
+            if v <= EXACT_RTOL * (c[5] + (c[3] * au0 + c[4] * au1)):
+                tight = True
+            else:
+                n2 = p0 * p0 + p1 * p1
+                if not 1e-300 < n2 < _INF:
+                    return None
+                V.append((v / n2 * v, len(C), v, n2))
+        elif not v > -_INF:
+            return False
+        C.append(c)
+    k = len(C)
+    B = None                                # the bounds: constraints k .. k + 3 (lo_0, lo_1, -hi_0, -hi_1)
+    if lo is not None:
+        l0, l1 = lo
+        B = [(1.0, 0.0, l0), (0.0, 1.0, l1), None, None]
+        v = l0 - u0
+        if v > 0.0:
+            if v <= EXACT_RTOL * (abs(l0) + au0):
+                tight = True
+            else:
+                V.append((v * v, k, v, 1.0))
+        v = l1 - u1
+        if v > 0.0:
+            if v <= EXACT_RTOL * (abs(l1) + au1):
+                tight = True
+            else:
+                V.append((v * v, k + 1, v, 1.0))
+    if hi is not None:
+        h0, h1 = hi
+        if B is None:
+            B = [None, None, (-1.0, 0.0, -h0), (0.0, -1.0, -h1)]
+        else:
+            B[2], B[3] = (-1.0, 0.0, -h0), (0.0, -1.0, -h1)
+        v = u0 - h0
+        if v > 0.0:
+            if v <= EXACT_RTOL * (abs(h0) + au0):
+                tight = True
+            else:
+                V.append((v * v, k + 2, v, 1.0))
+        v = u1 - h1
+        if v > 0.0:
+            if v <= EXACT_RTOL * (abs(h1) + au1):
+                tight = True
+            else:
+                V.append((v * v, k + 3, v, 1.0))
+    if not V:                               # u_ref satisfies every row and bound
+        if tight and _suspect([u0, u1], _as_rows(A, b, lo, hi, 2), _BORDER):
+            return None                     # a thin wedge at u_ref: the general path decides
+        s = au0 if au0 >= au1 else au1
+        if s:
+            u0, u1 = u0 / s * s, u1 / s * s
+        return _planar_result(u0, u1, A, b, k, -1, 0.0, -1, 0.0)
+    if len(V) > 1:
+        V.sort(reverse=True)                # the farthest constraint first (as a dual active set)
+    for _, i, v, n2 in V:
+        lam = v / n2                        # constraint i alone active: its projection
+        p0, p1, bp = C[i][:3] if i < k else B[i - k]
+        x0, x1 = u0 + lam * p0, u1 + lam * p1
+        bad = _planar_check(x0, x1, C, lo, hi)
+        if bad is None:
+            return _planar_result(x0, x1, A, b, k, i, lam, -1, 0.0)
+        if bad is False:
+            continue
+        for j in bad:                       # constraints i and j active: their vertex (j is
+            q0, q1, bq = C[j][:3] if j < k else B[j - k]    # violated at i's projection if the vertex is u*)
+            vj = bq - (q0 * u0 + q1 * u1)
+            nj = q0 * q0 + q1 * q1
+            g = p0 * q0 + p1 * q1
+            det = n2 * nj - g * g           # = n2 nj sin^2: no vertex of nearly parallel rows
+            if not (-_INF < det < _INF and det > NEAR_PARALLEL * n2 * nj):
+                continue
+            li, lj = (nj * v - g * vj) / det, (n2 * vj - g * v) / det
+            if not (li >= 0.0 and lj >= 0.0):
+                continue
+            y0, y1 = u0 + li * p0 + lj * q0, u1 + li * p1 + lj * q1
+            if det < _REFINE * n2 * nj:     # one refinement step on the pair's residual
+                r0, r1 = bp - (p0 * y0 + p1 * y1), bq - (q0 * y0 + q1 * y1)
+                d0, d1 = (nj * r0 - g * r1) / det, (n2 * r1 - g * r0) / det
+                y0, y1 = y0 + d0 * p0 + d1 * q0, y1 + d0 * p1 + d1 * q1
+                li, lj = li + d0, lj + d1
+                if not (li >= 0.0 and lj >= 0.0):
+                    continue
+            if _planar_check(y0, y1, C, lo, hi) is None:
+                return _planar_result(y0, y1, A, b, k, i, li, j, lj)
+    return None
+
+
+_BOUND_AXES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
+
+
+def _planar_check(x0: float, x1: float, C: list, lo, hi):
+    """The row test of :func:`_planar_m2` at ``(x0, x1)`` over the rows ``C`` (``(p0, p1,
+    q, |p0|, |p1|, |q|)``: ``p . x >= q``) and the bounds (constraints ``k .. k + 3``: ``lo_0, lo_1,
+    hi_0, hi_1``): None if every one holds to :data:`EXACT_RTOL` of its own terms and no
+    two nearly parallel ones are tight (:data:`_TIGHT`); else the violated ones' indices (a
+    list), or False (not finite, or a thin wedge: no candidate here)."""
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return False
+    w0, w1 = abs(x0), abs(x1)
+    bad = tight = None
+    i = 0
+    for p0, p1, q, a0, a1, aq in C:
+        s = (p0 * x0 + p1 * x1) - q
+        t = aq + (a0 * w0 + a1 * w1)
+        if s < 0.0 and not -s <= EXACT_RTOL * t:
+            if bad is None:
+                bad = [i]
+            else:
+                bad.append(i)
+        elif s <= _TIGHT * t:
+            if tight is None:
+                tight = [i]
+            else:
+                tight.append(i)
+        i += 1
+    if lo is not None:                      # the bounds (constraints k .. k + 3), in units of the bound
+        y = lo[0]
+        if x0 < y and not y - x0 <= EXACT_RTOL * (abs(y) + w0):
+            bad = [i] if bad is None else bad + [i]
+        elif x0 - y <= _TIGHT * (abs(y) + w0):
+            tight = [i] if tight is None else tight + [i]
+        y = lo[1]
+        if x1 < y and not y - x1 <= EXACT_RTOL * (abs(y) + w1):
+            bad = [i + 1] if bad is None else bad + [i + 1]
+        elif x1 - y <= _TIGHT * (abs(y) + w1):
+            tight = [i + 1] if tight is None else tight + [i + 1]
+    if hi is not None:
+        y = hi[0]
+        if x0 > y and not x0 - y <= EXACT_RTOL * (abs(y) + w0):
+            bad = [i + 2] if bad is None else bad + [i + 2]
+        elif y - x0 <= _TIGHT * (abs(y) + w0):
+            tight = [i + 2] if tight is None else tight + [i + 2]
+        y = hi[1]
+        if x1 > y and not x1 - y <= EXACT_RTOL * (abs(y) + w1):
+            bad = [i + 3] if bad is None else bad + [i + 3]
+        elif y - x1 <= _TIGHT * (abs(y) + w1):
+            tight = [i + 3] if tight is None else tight + [i + 3]
+    if tight is not None and len(tight) > 1:
+        k = len(C)
+        for n, i in enumerate(tight):
+            p0, p1 = C[i][:2] if i < k else _BOUND_AXES[i - k]
+            for j in tight[n + 1:]:
+                q0, q1 = C[j][:2] if j < k else _BOUND_AXES[j - k]
+                if _near_parallel(p0, p1, q0, q1):
+                    return False
+    return bad
+
+
+def _planar_result(x0: float, x1: float, A: list, b: list, k: int, i: int, li: float, j: int,
+                   lj: float) -> FilterResult:
+    """The :class:`FilterResult` of :func:`_planar_m2`: constraints ``i`` (and ``j`` >= 0) active
+    with multipliers ``li`` (``lj``); ``active`` and ``multipliers`` built when first read
+    (:func:`_planar_arrays`)."""
+    r = _new_result(FilterResult)
+    d = r.__dict__
+    u = d["u"] = _empty(2)
+    u[0] = x0
+    u[1] = x1
+    d["status"] = OPTIMAL
+    d["_lazy"] = (_planar_arrays, x0, x1, A, b, k, i, li, j, lj)
+    return r
+
+
+def _planar_arrays(name: str, x0: float, x1: float, A: list, b: list, k: int, i: int, li: float, j: int,
+                   lj: float) -> np.ndarray:
+    """``active`` or ``multipliers`` of a result of :func:`_planar_m2`: the rows holding with
+    equality at ``(x0, x1)`` (:func:`_active_rows`), or the rows' multipliers (constraints ``i``
+    and ``j`` with ``li``, ``lj``; bounds, indices >= ``k``, are not rows)."""
+    if name == "active":
+        return _array(_active_rows([x0, x1], A, b), bool)
+    lam = [0.0] * k
+    if 0 <= i < k:
+        lam[i] = li
+    if 0 <= j < k:
+        lam[j] = lj
+    return _array(lam, float)
+
+
 def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None,
              shortcut: bool = True) -> FilterResult | None:
-    """:func:`_general` for ``m = 2``, unrolled: with ``shortcut``, ``u_ref`` itself when it
-    satisfies every row and bound (:func:`_rows_ok` at :data:`EXACT_RTOL`, as the closed form
-    accepts it: then it is the minimiser, ``method = "closed_form"``; rescaled as the DAQP path
-    returns it, ``(u / s) s``, which are that path's bits); else the attempt of
+    """:func:`_general` for ``m = 2``, unrolled: with ``shortcut`` (``method="auto"``) the planar
+    closed form (:func:`_planar_m2`: ``u_ref`` itself when it satisfies every row and bound, as
+    :func:`_general` returns it, or the certified minimiser); else (or where it declines) the attempt of
     :func:`_daqp_attempt` with the same DAQP data (the same bits), the same row check and active
     flags (:func:`_rows_ok_active`). Returns the :class:`FilterResult`, or ``None`` (``u_ref =
     0``, DAQP missing, failing or rejected): the caller then takes :func:`_general`, which
@@ -1260,30 +1525,10 @@ def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list |
     au0, au1 = abs(u0), abs(u1)
     s = au0 if au0 >= au1 else au1
     k = len(A)
-    if shortcut:
-        rt = EXACT_RTOL
-        tight = False
-        for (a0, a1), bi in zip(A, b):
-            slack = (a0 * u0 + a1 * u1) - bi
-            if not (slack >= 0.0 or (slack != -_INF and -slack <= rt * (abs(bi) + (abs(a0) * au0 + abs(a1) * au1)))):
-                break                       # (NaN, from an overflow, also ends here)
-            tight = tight or slack < 0.0
-        else:
-            if tight and _suspect([u0, u1], _as_rows(A, b, lo, hi, 2), _BORDER):
-                return None                 # a thin wedge at u_ref: the general path decides
-            if ((lo is None or ((u0 >= lo[0] or lo[0] - u0 <= rt * (abs(lo[0]) + au0))
-                                and (u1 >= lo[1] or lo[1] - u1 <= rt * (abs(lo[1]) + au1))))
-                    and (hi is None or ((u0 <= hi[0] or u0 - hi[0] <= rt * (abs(hi[0]) + au0))
-                                        and (u1 <= hi[1] or u1 - hi[1] <= rt * (abs(hi[1]) + au1))))):
-                x0, x1 = (u0 / s * s, u1 / s * s) if s else (u0, u1)     # u_ref as the DAQP path returns it
-                res = _new_result(FilterResult)
-                d = res.__dict__
-                d["u"] = _array([x0, x1])
-                d["status"] = OPTIMAL
-                d["active"] = _array([abs((a0 * x0 + a1 * x1) - bi) <= 1e-6 * (1 + abs(bi))
-                                      for (a0, a1), bi in zip(A, b)], bool)
-                d["multipliers"] = np.zeros(k)
-                return res
+    if shortcut:                            # the planar closed form (u_ref included)
+        r = _planar_m2(u0, u1, A, b, lo, hi)
+        if r or r is False:
+            return r or None
     if s == 0.0:
         return None
     if lo is None and hi is None:
@@ -1652,7 +1897,8 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
     """Bounds or more than two rows (validated data as float lists): ``u_ref`` itself if it
     satisfies every row and bound (``method`` ``"auto"`` without a cvxpy solver request; the
     test of the closed form, :data:`EXACT_RTOL`; reported as ``"closed_form"``, with the bits the
-    DAQP path returns for it, ``(u_ref / s) s``), else DAQP
+    DAQP path returns for it, ``(u_ref / s) s``), else for ``m = 2`` and ``"auto"`` the planar
+    closed form (:func:`_planar_m2`), else DAQP
     (``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
     retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
     confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
@@ -1668,11 +1914,15 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
     tried = 0
     C = _as_rows(A, b, lo, hi, m) if m == 2 else None
     if method == "auto" and solver is None and not solver_opts:
-        if (_rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi)    # u_ref satisfies every row and bound
-                and not (C is not None and _suspect(u_ref, C, _BORDER))):
-            s = max(map(abs, u_ref))
-            u = [v / s * s for v in u_ref] if s else list(u_ref)   # as the DAQP path returns it
-            return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
+        if _rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi):     # u_ref satisfies every row and bound
+            if not (C is not None and _suspect(u_ref, C, _BORDER)):
+                s = max(map(abs, u_ref))
+                u = [v / s * s for v in u_ref] if s else list(u_ref)   # as the DAQP path returns it
+                return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
+        elif m == 2:                          # the planar closed form
+            r = _planar_m2(u_ref[0], u_ref[1], A, b, lo, hi)
+            if r:
+                return r
     why = ""
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
         raw = []
@@ -1867,24 +2117,39 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     u_ref : ``(m,)``  nominal input
     A : ``(k, m)``, b : ``(k,)``  CBF rows (see :func:`cbf_rows`)
     u_min, u_max : ``(m,)`` or scalar, optional  input bounds
-    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds; else DAQP, falling back to
-        cvxpy; cvxpy directly when ``solver`` or ``solver_opts`` is given), ``"closed_form"``,
+    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds, or ``m = 2``; else DAQP,
+        falling back to cvxpy; cvxpy directly when ``solver`` or ``solver_opts`` is given), ``"closed_form"``,
         ``"daqp"`` (DAQP, falling back to cvxpy), ``"cvxpy"``, ``"enumerate"`` (the exact
         active-set enumeration for ``m = 1`` with at most one row and any bounds, or ``m = 2``
         with any number of rows and no bounds; ``method = "enumerate"`` in the result)
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
-    if (u_min is None and u_max is None and type(u_ref) is _ND and type(A) is _ND and type(b) is _ND
-            and (method == "auto" or method == "closed_form") and u_ref.dtype is _F64 and A.dtype is _F64
+    if (type(u_ref) is _ND and type(A) is _ND and type(b) is _ND and u_ref.dtype is _F64 and A.dtype is _F64
             and b.dtype is _F64 and u_ref.shape == _SHAPE2):
-        # m = 2 and one or two rows: the unrolled closed form on the floats
         sh = A.shape
-        if (sh == _SHAPE12 or sh == _SHAPE2_2) and b.shape == sh[:1]:
-            u0, u1 = u_ref.tolist()
-            r = _closed_form_m2(u0, u1, A.tolist(), b.tolist())     # finiteness checked there
-            if r is not None:
-                return r
+        bounded = u_min is not None or u_max is not None
+        if not bounded and (sh == _SHAPE12 or sh == _SHAPE2_2) and (method == "auto" or method == "closed_form"):
+            # m = 2 and one or two rows: the unrolled closed form on the floats
+            if b.shape == sh[:1]:
+                u0, u1 = u_ref.tolist()
+                r = _closed_form_m2(u0, u1, A.tolist(), b.tolist())     # finiteness checked there
+                if r is not None:
+                    return r
+        elif (method == "auto" and solver is None and solver_opts is None and len(sh) == 2 and sh[1] == 2
+              and b.shape == sh[:1] and (bounded or sh[0] > 2)):
+            # m = 2 with bounds or more than two rows: the planar closed form, else DAQP (_daqp_m2)
+            lo, hi = _bound_floats(u_min, 2), _bound_floats(u_max, 2)
+            if (lo is not False and hi is not False
+                    and (lo is None or hi is None or (lo[0] <= hi[0] and lo[1] <= hi[1]))):
+                u0, u1 = ul = u_ref.tolist()
+                Al, bl = A.tolist(), b.tolist()
+                r = _planar_m2(u0, u1, Al, bl, lo, hi)
+                if r:
+                    return r
+                if r is None:                  # (False: not finite, validated below)
+                    return (_daqp_m2(u0, u1, Al, bl, lo, hi, False)
+                            or _general(ul, Al, bl, lo, hi, 2, method, None, None, A))
     fast = _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
     if fast is not None:
         return fast

@@ -11,7 +11,9 @@ samples spread over 2 s was within 1.07x of the fastest in 19 of 20 windows, whi
 * "vs today's path": the previous ``cbfkit/qp.py`` (commit ``BASELINE_COMMIT``, loaded from git,
   numpy validation per call, cvxpy for bounds and more than two rows); the speedup;
 * "vs DAQP direct" / "vs minimal numpy": the arithmetic limit of the issue, a DAQP call on the
-  prepared QP data or a bare vectorised closed form without any check.
+  prepared QP data or a bare vectorised closed form without any check. With input bounds or
+  more than two rows the target is a ratio (issue 25: within ``DAQP_RATIO_TARGET`` = 1.5x of
+  DAQP direct, both timed in this run; the row's target in us is 1.5 times DAQP's time).
 
 Scene: 2-D single integrator ``x' = u``, disks ``c = (0, 0), r = 1`` and ``c = (2.5, 0.5),
 r = 0.8`` (and three more for the five-row case), ``alpha = 1``, states drawn outside the disks,
@@ -42,6 +44,7 @@ from cbfkit.barriers import disk
 from cbfkit.dynamics import single_integrator
 
 BASELINE_COMMIT = "05d37c6"          # cbfkit/qp.py before the float / DAQP / batched paths
+DAQP_RATIO_TARGET = 1.5              # issue 25: bounds or > 2 rows within 1.5x of DAQP direct
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 DISKS = [((0.0, 0.0), 1.0), ((2.5, 0.5), 0.8), ((-2.5, 1.0), 0.6), ((0.5, 3.0), 0.7), ((1.0, -2.5), 0.5)]
 
@@ -214,7 +217,10 @@ def main(argv=None) -> list[dict]:
             assert err <= 1e-6, f"DAQP path differs from today's cvxpy path by {err}"
             rows.append(row(f"cbf_qp per call, {lbl}, vs today's cvxpy path", t["ours"],
                             tc["old"] / n_cvx * 1e6, "us", 15.0))
-        rows.append(row(f"cbf_qp per call, {lbl}, vs DAQP direct (limit)", t["ours"], t["daqp"], "us", 15.0))
+        # issue 25: within 1.5x of a direct DAQP solve of the same QPs, timed beside it (the target
+        # in us is 1.5 times DAQP's time in this run, so "met" is "ratio <= 1.5")
+        rows.append(row(f"cbf_qp per call, {lbl}, vs DAQP direct (target ratio 1.5)", t["ours"], t["daqp"], "us",
+                        DAQP_RATIO_TARGET * t["daqp"]))
 
     # CLF-CBF QP (paper A eqs. 34-50) per call: kkt.clf_cbf_qp's float path vs today's and vs DAQP
     from cbfkit.clf_cbf import clf_cbf_qp

@@ -207,7 +207,8 @@ def general_instances(n, seed):
 
 
 def test_daqp_path_agrees_with_cvxpy():
-    n_daqp = statuses = 0
+    """The DAQP path (m = 1, 3) and the planar closed form (m = 2) agree with cvxpy."""
+    n_daqp = n_planar = statuses = 0
     seen = set()
     for u_ref, A, b, lo, hi in general_instances(150, 3):
         r = cbf_qp(u_ref, A, b, lo, hi)
@@ -216,19 +217,23 @@ def test_daqp_path_agrees_with_cvxpy():
         seen.add(r.status)
         if r.ok:
             n_daqp += r.method == "daqp"
+            n_planar += r.method == "closed_form" and u_ref.size == 2 and not np.array_equal(r.u, u_ref)
             assert satisfies_rows(r.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
             np.testing.assert_allclose(r.u, ref.u, atol=1e-6 * (1 + np.abs(ref.u).max()))
             np.testing.assert_array_equal(r.multipliers >= 0, True)
-    assert n_daqp > 100 and seen == {"optimal", "infeasible"}
+    assert n_daqp > 40 and n_planar > 20 and seen == {"optimal", "infeasible"}
 
 
 def test_daqp_solves_the_clarabel_cycling_instance():
     from tests.test_reliability import CLARABEL_A, CLARABEL_B, CLARABEL_UREF
-    r = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B)
+    r = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B, method="daqp")
     ref = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B, solver="OSQP",
                  solver_opts=dict(eps_abs=1e-10, eps_rel=1e-10, max_iter=100000))
     assert r.ok and r.method == "daqp" and r.retries == 0
     np.testing.assert_allclose(r.u, ref.u, atol=1e-6)
+    auto = cbf_qp(CLARABEL_UREF, CLARABEL_A, CLARABEL_B)      # m = 2: the planar closed form
+    assert auto.ok and auto.method == "closed_form"
+    np.testing.assert_allclose(auto.u, r.u, rtol=1e-12)
 
 
 def test_wrong_daqp_point_is_rejected_and_retried(monkeypatch):
@@ -240,7 +245,7 @@ def test_wrong_daqp_point_is_rejected_and_retried(monkeypatch):
         return x - 1e-6, f, flag, info
     monkeypatch.setattr(daqp, "solve", shifted)
     A, b = np.array([[1.0, 0.0], [0.0, 1.0], [1.0, 1.0]]), np.array([1.0, 1.0, 3.0])
-    r = cbf_qp(np.zeros(2), A, b)               # rejected, then polished on its active rows (issue 25)
+    r = cbf_qp(np.zeros(2), A, b, method="daqp")   # rejected, then polished on its active rows (issue 25)
     assert r.ok and r.method == "daqp" and r.retries == 0
     np.testing.assert_allclose(r.u, [1.5, 1.5], rtol=1e-15)
     A3, b3 = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 1.0]]), np.array([1.0, 1.0, 3.0])
@@ -255,15 +260,19 @@ def test_wrong_daqp_point_is_rejected_and_retried(monkeypatch):
     r = cbf_qp(np.zeros(3), A3, b3)             # m = 3: rejected, then cvxpy (polished)
     assert r.ok and r.method == "cvxpy" and r.retries >= 1
     assert satisfies_rows(r.u, A3, b3, rtol=qp.DAQP_RTOL)
-    r = cbf_qp(np.zeros(2), A, b)               # m = 2: decided exactly
+    r = cbf_qp(np.zeros(2), A, b, method="daqp")   # m = 2: decided exactly
     assert r.ok and r.method == "enumerate" and r.u.tolist() == [1.5, 1.5]
+    r = cbf_qp(np.zeros(2), A, b)               # m = 2, "auto": the planar closed form, no DAQP call
+    assert r.ok and r.method == "closed_form" and r.u.tolist() == [1.5, 1.5]
 
 
 def test_daqp_trouble_uses_the_cvxpy_retries(monkeypatch):
     import daqp
     monkeypatch.setattr(daqp, "solve", lambda *a, **kw: (np.full(2, np.nan), 0.0, -3, {"lam": np.zeros(5)}))
-    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0)   # m <= 2: the exact enumeration decides
+    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0, method="daqp")   # m <= 2: decided exactly
     assert r.ok and r.method == "enumerate" and r.retries == 1 and r.u.tolist() == [1.0, 0.0]
+    r = cbf_qp([0.0, 0.0], [[1.0, 0.0]], [1.0], -2.0, 2.0)   # "auto": the planar closed form
+    assert r.ok and r.method == "closed_form" and r.retries == 0 and r.u.tolist() == [1.0, 0.0]
     r = cbf_qp([0.0], [[1.0]], [3.0], u_min=-2, u_max=2)     # infeasible: certified exactly
     assert r.status == "infeasible" and r.u is None and r.method == "enumerate"
     monkeypatch.setattr(daqp, "solve", lambda *a, **kw: (np.full(3, np.nan), 0.0, -3, {"lam": np.zeros(7)}))
@@ -515,7 +524,7 @@ def test_unrolled_daqp_m2_is_the_general_daqp_path():
     (u_ref when feasible; else the same DAQP data, row check, active flags and multipliers) or
     declines; for a feasible u_ref these are the bits DAQP itself returns."""
     rng = np.random.default_rng(11)
-    n_same = n_short = 0
+    n_same = n_short = n_planar = 0
     for _ in range(400):
         k = int(rng.integers(0, 7))
         u_ref = rng.normal(size=2) * 2
@@ -536,14 +545,21 @@ def test_unrolled_daqp_m2_is_the_general_daqp_path():
             for f in ("u", "active", "multipliers"):
                 assert getattr(got, f).tolist() == getattr(ref, f).tolist(), f
             assert satisfies_rows(got.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
-            if got.method == "closed_form":      # u_ref feasible: what DAQP returns, to round-off
-                n_short += 1
+            if got.method == "closed_form" and qp._rows_ok(ul, Al, bl, ul, qp.EXACT_RTOL, lol, hil):
+                n_short += 1                     # u_ref feasible: what DAQP returns, to round-off
                 d = qp._general(ul, Al, bl, lol, hil, 2, "daqp", None, None)
                 assert d.method == "daqp" and not d.multipliers.any()
                 assert got.u.tolist() == d.u.tolist() and got.active.tolist() == d.active.tolist()
+            elif got.method == "closed_form":    # the planar closed form: DAQP's point, to its tolerance
+                n_planar += 1
+                d = qp._general(ul, Al, bl, lol, hil, 2, "daqp", None, None)
+                if d.method == "daqp":
+                    np.testing.assert_allclose(got.u, d.u, rtol=1e-9, atol=1e-9 * np.abs(d.u).max())
+                    np.testing.assert_allclose(got.multipliers, d.multipliers, rtol=1e-6,
+                                               atol=1e-6 * (1 + np.abs(d.multipliers).max(initial=0.0)))
             else:
                 assert got.method == "daqp"
-    assert n_same > 500 and n_short > 50
+    assert n_same > 500 and n_short > 50 and n_planar > 50
 
 
 def test_feasible_u_ref_skips_daqp_with_its_bits():

@@ -775,48 +775,6 @@ def _dot_c(x: list, y: list):
     return s
 
 
-def _accept_c(uc: list, aur: list, a: list, absa: list, bb: list) -> np.ndarray:
-    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`) in component form:
-    candidate ``uc`` (``m`` arrays ``(n,)``), ``aur = |u_ref|``, rows ``a[i][j]``, ``|a|``, ``b[i]``."""
-    ok = np.isfinite(uc[0])
-    for x in uc[1:]:
-        ok &= np.isfinite(x)
-    w = [np.abs(x) for x in uc]
-    for ai, abi, bi in zip(a, absa, bb):
-        slack = _dot_c(ai, uc) - bi
-        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (np.abs(bi) + _dot_c(abi, w))))
-    return ok
-
-
-def _candidates_c(ur: list, a: list, bb: list):
-    """Vectorised :func:`_candidates` in component form: yields ``(valid (n,), u (m arrays),
-    active code, multipliers (k arrays))`` in the same order (row 0, row 1, both rows)."""
-    k = len(a)
-    viol = [bi - _dot_c(ai, ur) for ai, bi in zip(a, bb)]
-    G = [_dot_c(ai, ai) for ai in a]
-    zero = np.zeros_like(ur[0])
-    for i in range(k):
-        valid = (viol[i] > 0) & (G[i] > 1e-300) & (G[i] < np.inf)
-        lam = np.where(valid, viol[i] / np.where(valid, G[i], 1.0), 0.0)
-        yield valid, [x + lam * y for x, y in zip(ur, a[i])], i, [lam if j == i else zero for j in range(k)]
-    if k == 2:
-        g01 = _dot_c(a[0], a[1])
-        det = G[0] * G[1] - g01 * g01
-        valid = np.isfinite(det) & (det > 1e-14 * G[0] * G[1])
-        d = np.where(valid, det, 1.0)
-        l0 = (G[1] * viol[0] - g01 * viol[1]) / d
-        l1 = (G[0] * viol[1] - g01 * viol[0]) / d
-        valid &= (l0 >= 0) & (l1 >= 0)
-        u = [x + l0 * y + l1 * z for x, y, z in zip(ur, a[0], a[1])]
-        ref = valid & (det < _REFINE * G[0] * G[1])
-        if ref.any():                     # one refinement step where _candidates takes it
-            r0, r1 = [bi - _dot_c(ai, u) for ai, bi in zip(a, bb)]
-            d0, d1 = (G[1] * r0 - g01 * r1) / d, (G[0] * r1 - g01 * r0) / d
-            u = [np.where(ref, x + d0 * y + d1 * z, x) for x, y, z in zip(u, a[0], a[1])]
-            l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
-        yield valid, u, 2, [l0, l1]
-
-
 def _near2_c(a: list, c: list) -> np.ndarray:
     """:func:`_near2` per instance on component arrays (rows ``a``, ``c``: ``m`` arrays ``(n,)``
     each), elementwise the same arithmetic (so the same decisions)."""
@@ -838,124 +796,63 @@ def _near2_c(a: list, c: list) -> np.ndarray:
 _ACT_ROWS = {1: {0: (True,)}, 2: {0: (True, False), 1: (False, True), 2: (True, True)}}
 
 
-def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
-    """:func:`_closed_form_floats` over a batch: ``U_ref (n, m)``, ``A (n, k, m)``, ``b (n, k)``,
-    ``k <= 2``. Returns ``(ok (n,), U (n, m), active (n, k), mult (n, k))``; ``U`` and ``mult``
-    are NaN where the QP is infeasible. The candidates, their order and the acceptance test
-    are those of the per-call path, evaluated on component arrays; the unit-row stage runs only
-    on the instances no candidate of the first stage solved."""
-    n, k, m = A.shape
-    U = np.full((n, m), np.nan)
-    act = np.zeros((n, k), bool)
-    mult = np.full((n, k), np.nan)
-    with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
-        a = [[np.ascontiguousarray(A[:, i, j]) for j in range(m)] for i in range(k)]
-        bb = [np.ascontiguousarray(b[:, i]) for i in range(k)]
-        ur = [np.ascontiguousarray(U_ref[:, j]) for j in range(m)]
-        aur = [np.abs(x) for x in ur]
-        absa = [[np.abs(x) for x in ai] for ai in a]
-        done = _accept_c(ur, aur, a, absa, bb)
-        done0 = done.copy()
-        U[done] = U_ref[done]; mult[done] = 0.0
-        dead = np.zeros(n, bool)              # a zero row with b_i > 0: no point passes its check
-        for ai, bi in zip(a, bb):
-            z = bi > 0
-            for x in ai:
-                z &= x == 0.0
-            dead |= z
-        for scaled in (False, True):
-            idx = np.flatnonzero(~done & ~dead)
-            if idx.size == 0:
-                break
-            sub = (lambda v: v[idx]) if idx.size < n else (lambda v: v)
-            ai, bi, ui, auri = [[sub(x) for x in r] for r in a], [sub(x) for x in bb], [sub(x) for x in ur], \
-                [sub(x) for x in aur]
-            absi = [[np.abs(x) for x in r] for r in ai]
-            if scaled:                        # rows to unit norm, as _row_norms (no overflow)
-                sc = []
-                for r in ai:
-                    s = np.abs(r[0])
-                    for x in r[1:]:
-                        s = np.maximum(s, np.abs(x))
-                    s1 = np.where(s > 0, s, 1.0)
-                    nr = s * np.sqrt(_dot_c([x / s1 for x in r], [x / s1 for x in r]))
-                    sc.append(np.where(nr == 0.0, 1.0, nr))
-                ac, bc = [[x / s for x in r] for r, s in zip(ai, sc)], [x / s for x, s in zip(bi, sc)]
-            else:
-                ac, bc = ai, bi
-            open_ = np.ones(idx.size, bool)
-            for valid, uc, code, mu in _candidates_c(ui, ac, bc):
-                take = open_ & valid
-                if not take.any():
-                    continue
-                take &= _accept_c(uc, auri, ai, absi, bi)
-                j = idx[take]
-                U[j] = np.stack([x[take] for x in uc], axis=1)
-                act[j] = _ACT_ROWS[k][code]
-                mult[j] = np.stack([(x / s if scaled else x)[take] for x, s in zip(mu, sc if scaled else mu)], axis=1)
-                open_ &= ~take
-            done[idx[~open_]] = True
-        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats),
-            # except where u_ref was accepted with a row that holds clearly (_clear)
-            clear = [_dot_c(ai, ur) - bi >= _BORDER * (np.abs(bi) + _dot_c(abi, aur))
-                     for ai, abi, bi in zip(a, absa, bb)]
-            near = _near2_c(a[0], a[1]) & ~(done0 & (clear[0] | clear[1]))
-            done &= ~near
-            U[near], act[near], mult[near] = np.nan, False, np.nan
-    return done, U, act, mult
-
-
-def _accept_m2(x0, x1, au0, au1, rows) -> np.ndarray:
-    """:func:`_accept_c` for ``m = 2``: rows ``(a0, a1, b, |a0|, |a1|, |b|)`` of ``(n,)`` arrays."""
-    ok = np.isfinite(x0) & np.isfinite(x1)
-    w0, w1 = np.abs(x0), np.abs(x1)
-    for a0, a1, bi, ab0, ab1, abi in rows:
-        slack = (a0 * x0 + a1 * x1) - bi
-        # (slack >= 0) | ((slack > -inf) & (-slack <= tol)) of _accept_c, with one test less: the
-        # tolerance is >= 0 (not NaN) wherever x is finite, so slack >= 0 passes -slack <= tol
-        ok &= (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))) & (slack > -np.inf)
+def _accept_c(x: list, rows: list) -> np.ndarray:
+    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`) in component form:
+    candidate ``x`` (``m`` arrays ``(n,)``), ``rows`` tuples ``(a, b, |a|, |b|)`` (``a``, ``|a|``
+    ``m`` arrays ``(n,)``; finite)."""
+    ok = np.isfinite(x[0])
+    for y in x[1:]:
+        ok &= np.isfinite(y)
+    w = [np.abs(y) for y in x]
+    for a, bi, absa, absb in rows:
+        slack = _dot_c(a, x) - bi
+        # (slack >= 0) | (-slack <= tol), with one test less: the tolerance is >= 0 (not NaN)
+        # wherever x is finite, so slack >= 0 passes -slack <= tol
+        ok &= (-slack <= EXACT_RTOL * (absb + _dot_c(absa, w))) & (slack > -np.inf)
     return ok
 
 
-def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
-    """:func:`_closed_form_batch` for ``m = 2`` in component form: ``u0, u1 (n,)`` the nominal
-    inputs, ``rows`` ``k <= 2`` tuples ``(a0, a1, b)`` of ``(n,)`` arrays (finite). The same
-    candidates in the same order with the same arithmetic and acceptance test as
-    :func:`_closed_form_batch` (and the per-call path); the first stage runs on the instances
-    ``u_ref`` does not solve, and the instances it leaves open (zero rows, extreme scales,
-    infeasible) go to :func:`_closed_form_batch`. Returns ``(ok, U, active, mult)``."""
-    n, k = u0.shape[0], len(rows)
-    U = np.empty((n, 2))
+def _closed_form_batch(ur: list, rows: list):
+    """:func:`_closed_form_floats` over a batch, in component form: ``ur`` the nominal inputs
+    (``m`` arrays ``(n,)``), ``rows`` ``k <= 2`` tuples ``(a, b)`` (``a``: ``m`` arrays ``(n,)``,
+    ``b (n,)``; finite). The candidates of the per-call path in its order, with its arithmetic
+    and acceptance test, elementwise: ``u_ref``; each violated row alone; both rows (refined
+    where the per-call path refines); on the instances still open, the same from the rows
+    scaled to unit norm (accepted against the original rows). Two nearly parallel rows
+    (:func:`_near2_c`) are left to the per-call path unless ``u_ref`` is accepted with a row
+    that holds clearly (:data:`_BORDER`). Returns ``(ok (n,), U (n, m), active (n, k),
+    mult (n, k))``; ``U`` and ``mult`` are NaN where ``ok`` is False (infeasible, a zero row,
+    extreme scales, nearly parallel rows: the caller decides per instance)."""
+    m, k, n = len(ur), len(rows), ur[0].shape[0]
+    U = np.empty((n, m))
+    for j, x in enumerate(ur):
+        U[:, j] = x
     act = np.zeros((n, k), bool)
     mult = np.zeros((n, k))
-    U[:, 0], U[:, 1] = u0, u1
     ok = np.ones(n, bool)
     with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
-        au0, au1 = np.abs(u0), np.abs(u1)
-        V, done, B = [], None, []
-        t = np.empty(n)
-        for a0, a1, bi in rows:          # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
-            # v = b - (a0 u0 + a1 u1) and the test (v <= 0) | (v <= RTOL (|b| + (|a0| |u0| + |a1| |u1|)))
-            # in place; the tolerance is finite and >= 0 or inf, so v <= 0 passes its second half
-            v = a0 * u0
-            v += np.multiply(a1, u1, out=t)
+        aur = [np.abs(x) for x in ur]
+        V, done, B = [], np.ones(n, bool), []
+        tmp = np.empty(n)
+        for a, bi in rows:                # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
+            v = a[0] * ur[0]              # v = b - a . u_ref and t = |b| + |a| . |u_ref| (_dot_c's
+            t = np.abs(a[0])              # order of the sums), in place
+            t *= aur[0]
+            for x, y, ay in zip(a[1:], ur[1:], aur[1:]):
+                v += np.multiply(x, y, out=tmp)
+                t += np.multiply(np.abs(x, out=tmp), ay, out=tmp)
             np.subtract(bi, v, out=v)
-            r = np.abs(a0)
-            r *= au0
-            r += np.multiply(np.abs(a1, out=t), au1, out=t)
-            np.abs(bi, out=t)
-            t += r
-            if k == 2:                # borderline at u_ref: -v < _BORDER (row's terms), as _cf2
+            t += np.abs(bi, out=tmp)
+            if k == 2:                    # borderline at u_ref: -v < _BORDER (row's terms), as _cf2
                 B.append(v > t * -_BORDER)
+            # (v <= 0) | (v <= RTOL terms): the tolerance is finite and >= 0, so v <= 0 passes it
             t *= EXACT_RTOL
-            feas = v <= t
+            done &= v <= t
             V.append(v)
-            done = feas if done is None else done & feas
         if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats),
             j = np.flatnonzero(~done | (B[0] & B[1]))     # where _cf2 would ask (_near_parallel)
             if j.size:
-                (a0, a1, _), (c0, c1, _) = rows
-                nj = j[_near2_c([a0[j], a1[j]], [c0[j], c1[j]])]
+                nj = j[_near2_c([x[j] for x in rows[0][0]], [x[j] for x in rows[1][0]])]
                 if nj.size:
                     ok[nj] = False
                     done[nj] = True
@@ -963,57 +860,100 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
         idx = np.flatnonzero(~done)
         if idx.size == 0:
             return ok, U, act, mult
-        s0, s1, as0, as1 = u0[idx], u1[idx], au0[idx], au1[idx]
+        ui = [x[idx] for x in ur]
         R = []
-        for (a0, a1, bi), v in zip(rows, V):
-            r0, r1, rb = a0[idx], a1[idx], bi[idx]
-            R.append((r0, r1, rb, np.abs(r0), np.abs(r1), np.abs(rb), v[idx], r0 * r0 + r1 * r1))
-        chk = [r[:6] for r in R]
-        open_ = np.ones(idx.size, bool)
-        for i, (r0, r1, _, _, _, _, v, n2) in enumerate(R):           # row i alone
-            valid = (v > 0) & (n2 > 1e-300) & (n2 < np.inf)
-            lam = np.where(valid, v / np.where(valid, n2, 1.0), 0.0)
-            take = open_ & valid
-            if not take.any():
-                continue
-            x0, x1 = s0 + lam * r0, s1 + lam * r1
-            take &= _accept_m2(x0, x1, as0, as1, chk)
-            j = idx[take]
-            U[j, 0], U[j, 1] = x0[take], x1[take]
-            act[j] = _ACT_ROWS[k][i]
-            mult[j, i] = lam[take]
-            open_ &= ~take
-        o = np.flatnonzero(open_) if k == 2 else ()
-        if len(o):                    # both rows, on the instances still open (elementwise the same)
-            (a0, a1, b0, _, _, _, v0, n0), (c0, c1, b1, _, _, _, v1, n1) = [[x[o] for x in r] for r in R]
-            g01 = a0 * c0 + a1 * c1
-            det = n0 * n1 - g01 * g01
-            valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
-            d = np.where(valid, det, 1.0)
-            l0 = (n1 * v0 - g01 * v1) / d
-            l1 = (n0 * v1 - g01 * v0) / d
-            valid &= (l0 >= 0) & (l1 >= 0)
-            if valid.any():
-                x0, x1 = s0[o] + l0 * a0 + l1 * c0, s1[o] + l0 * a1 + l1 * c1
-                ref = valid & (det < _REFINE * n0 * n1)
-                if ref.any():             # one refinement step (as _cf2)
-                    r0, r1 = b0 - (a0 * x0 + a1 * x1), b1 - (c0 * x0 + c1 * x1)
-                    d0, d1 = (n1 * r0 - g01 * r1) / d, (n0 * r1 - g01 * r0) / d
-                    x0, x1 = np.where(ref, x0 + d0 * a0 + d1 * c0, x0), np.where(ref, x1 + d0 * a1 + d1 * c1, x1)
-                    l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
-                take = valid & _accept_m2(x0, x1, as0[o], as1[o], [[x[o] for x in r] for r in chk])
-                j = idx[o[take]]
-                U[j, 0], U[j, 1] = x0[take], x1[take]
-                act[j] = _ACT_ROWS[k][2]
-                mult[j, 0], mult[j, 1] = l0[take], l1[take]
-                open_[o[take]] = False
-        rest = idx[open_]
-        if rest.size:                  # the unit-row stage and infeasibility: the general batch
-            A = np.stack([np.stack([r[0][rest], r[1][rest]], axis=1) for r in rows], axis=1)
-            B = np.stack([r[2][rest] for r in rows], axis=1)
-            okr, Ur, actr, multr = _closed_form_batch(np.stack([u0[rest], u1[rest]], axis=1), A, B)
-            ok[rest], U[rest], act[rest], mult[rest] = okr, Ur, actr, multr
+        for (a, bi), v in zip(rows, V):
+            a, bi = [x[idx] for x in a], bi[idx]
+            R.append((a, bi, [np.abs(x) for x in a], np.abs(bi), v[idx]))
+        chk = [r[:4] for r in R]
+        still = _batch_stage(idx, ui, [(a, bi, v, None) for a, bi, _, _, v in R], chk, U, act, mult)
+        if still.any():               # the unit-row stage on the instances still open
+            dead = np.zeros(idx.size, bool)   # a zero row with b_i > 0: no point passes its check
+            for a, bi, _, _, _ in R:
+                z = bi > 0
+                for x in a:
+                    z &= x == 0.0
+                dead |= z
+            o = np.flatnonzero(still & ~dead)
+            if o.size:
+                uo = [x[o] for x in ui]
+                cand = []
+                for a, bi, _, _, _ in R:  # rows to unit norm, as _row_norms (no overflow)
+                    a, bi = [x[o] for x in a], bi[o]
+                    s = np.abs(a[0])
+                    for x in a[1:]:
+                        s = np.maximum(s, np.abs(x))
+                    s1 = np.where(s > 0, s, 1.0)
+                    nr = s * np.sqrt(_dot_c([x / s1 for x in a], [x / s1 for x in a]))
+                    nr = np.where(nr == 0.0, 1.0, nr)
+                    a, bi = [x / nr for x in a], bi / nr
+                    cand.append((a, bi, bi - _dot_c(a, uo), nr))
+                chko = [([x[o] for x in a], bi[o], [x[o] for x in absa], absb[o]) for a, bi, absa, absb in chk]
+                still[o] = _batch_stage(idx[o], uo, cand, chko, U, act, mult)
+            rest = idx[still]
+            ok[rest] = False
+            U[rest], act[rest], mult[rest] = np.nan, False, np.nan
     return ok, U, act, mult
+
+
+def _batch_stage(idx, ur, cand, chk, U, act, mult) -> np.ndarray:
+    """One stage of :func:`_closed_form_batch` on the instances ``idx``: each row alone, then both
+    rows (``k = 2``), formed from the rows ``cand`` (``(a, b, b - a . u_ref, scale or None)``)
+    and accepted against the original rows ``chk`` (:func:`_accept_c`); writes the solved
+    instances into ``U``, ``act``, ``mult`` (multipliers divided by the scale) and returns the
+    mask of those still open."""
+    k = len(cand)
+    G = [_dot_c(a, a) for a, _, _, _ in cand]
+    still = np.ones(idx.size, bool)
+    for i, (a, _, v, nr) in enumerate(cand):       # row i alone
+        valid = (v > 0) & (G[i] > 1e-300) & (G[i] < np.inf) & still
+        if not valid.any():
+            continue
+        lam = np.where(valid, v / np.where(valid, G[i], 1.0), 0.0)
+        x = [y + lam * z for y, z in zip(ur, a)]
+        take = valid & _accept_c(x, chk)
+        jj = idx[take]
+        for c, y in enumerate(x):
+            U[jj, c] = y[take]
+        act[jj] = _ACT_ROWS[k][i]
+        mult[jj, i] = (lam if nr is None else lam / nr)[take]
+        still &= ~take
+    p = np.flatnonzero(still) if k == 2 else ()
+    if len(p):                        # both rows, on the instances still open
+        (a, b0, v0, r0), (c, b1, v1, r1) = [([x[p] for x in a], bi[p], v[p], None if nr is None else nr[p])
+                                            for a, bi, v, nr in cand]
+        n0, n1 = G[0][p], G[1][p]
+        g01 = _dot_c(a, c)
+        det = n0 * n1 - g01 * g01
+        valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
+        d = np.where(valid, det, 1.0)
+        l0 = (n1 * v0 - g01 * v1) / d
+        l1 = (n0 * v1 - g01 * v0) / d
+        valid &= (l0 >= 0) & (l1 >= 0)
+        if valid.any():
+            x = [y[p] + l0 * z + l1 * w for y, z, w in zip(ur, a, c)]
+            ref = valid & (det < _REFINE * n0 * n1)
+            if ref.any():             # one refinement step (as _candidates)
+                s0, s1 = b0 - _dot_c(a, x), b1 - _dot_c(c, x)
+                d0, d1 = (n1 * s0 - g01 * s1) / d, (n0 * s1 - g01 * s0) / d
+                x = [np.where(ref, y + d0 * z + d1 * w, y) for y, z, w in zip(x, a, c)]
+                l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
+            take = valid & _accept_c(x, [([y[p] for y in aa], bi[p], [y[p] for y in ab], abb[p])
+                                         for aa, bi, ab, abb in chk])
+            jj = idx[p[take]]
+            for j, y in enumerate(x):
+                U[jj, j] = y[take]
+            act[jj] = _ACT_ROWS[k][2]
+            mult[jj, 0] = (l0 if r0 is None else l0 / r0)[take]
+            mult[jj, 1] = (l1 if r1 is None else l1 / r1)[take]
+            still[p[take]] = False
+    return still
+
+
+def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
+    """:func:`_closed_form_batch` for ``m = 2`` with rows ``(a0, a1, b)`` of ``(n,)`` arrays
+    (the layout of :meth:`cbfkit.filters.SafetyFilter.batch`)."""
+    return _closed_form_batch([u0, u1], [([a0, a1], bi) for a0, a1, bi in rows])
 
 
 #: relative tolerance of the KKT test of a back end's point (:func:`_kkt_ok`): stationarity
@@ -1036,6 +976,16 @@ def _kkt_ok(u, u_ref, M, lam) -> bool:
 
 
 def _polish(u_ref, A, b, lo, hi, u):
+    """:func:`_polish_once`, with a failed linear-algebra kernel (an SVD that does not converge
+    on data of extreme scale) a point not certified (None), not an exception."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+            return _polish_once(u_ref, A, b, lo, hi, u)
+    except np.linalg.LinAlgError:
+        return None
+
+
+def _polish_once(u_ref, A, b, lo, hi, u):
     """Active-set refinement of a back end's point ``u`` in the original scaling (issue 25).
 
     Starts from the rows and bounds that hold at ``u`` to ``1e-6`` of their terms; on that set
@@ -1076,7 +1026,10 @@ def _polish(u_ref, A, b, lo, hi, u):
         if S:
             MS = M[S]
             G = MS @ MS.T
-            lam = np.linalg.lstsq(G, r[S] - MS @ u_ref, rcond=None)[0]
+            c = r[S] - MS @ u_ref
+            if not (np.all(np.isfinite(G)) and np.all(np.isfinite(c))):
+                return None                  # (products overflow: no refinement in this scaling)
+            lam = np.linalg.lstsq(G, c, rcond=None)[0]
             x = u_ref + lam @ MS
             for _ in range(3):               # refinement steps on the active rows' residual
                 d = np.linalg.lstsq(G, r[S] - MS @ x, rcond=None)[0]
@@ -2275,11 +2228,8 @@ def _closed_batch_result(ok, U, act, mult, U_ref, rows_of, method: str) -> Filte
 def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
     n, k, m = A.shape
     if method in ("auto", "closed_form") and u_min is None and u_max is None and k <= 2:
-        if m == 2 and k:
-            ok, Uo, act, mult = _closed_form_batch_m2(
-                U[:, 0].copy(), U[:, 1].copy(), [(A[:, i, 0].copy(), A[:, i, 1].copy(), b[:, i].copy()) for i in range(k)])
-        else:
-            ok, Uo, act, mult = _closed_form_batch(U, A, b)
+        ok, Uo, act, mult = _closed_form_batch([U[:, j].copy() for j in range(m)],
+                                               [([A[:, i, j].copy() for j in range(m)], b[:, i].copy()) for i in range(k)])
         return _closed_batch_result(ok, Uo, act, mult, U, lambda i: (A[i].tolist(), b[i].tolist()), method)
     res = [cbf_qp(U[i], A[i], b[i], u_min, u_max, method=method) for i in range(n)]
     Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)

@@ -460,18 +460,29 @@ def test_unrolled_path_rejects_non_finite_input():
 
 
 @pytest.mark.parametrize("k", [1, 2])
+@pytest.mark.parametrize("m", [1, 2, 3])
 @pytest.mark.parametrize("family", ["generic", "degenerate", "scales"])
-def test_batched_m2_is_the_general_batch(k, family):
-    """The component-form batch for m = 2 (qp._closed_form_batch_m2, with its hand-off of the
-    open instances) gives the bits of the general batched closed form, statuses included."""
-    data = instances(1500, k, 2, 300 + k + len(family), family)
+def test_batch_kernel_is_the_per_call_closed_form(k, m, family):
+    """The one batched closed form (qp._closed_form_batch, component form, any m) gives the bits
+    of the per-call float closed form (qp._closed_form_floats) on every instance it solves, and
+    leaves to the per-call path only instances that path declines or decides with care (nearly
+    parallel rows, a zero row, extreme scales)."""
+    data = instances(600, k, m, 300 + 10 * m + k + len(family), family)
     U = np.array([d[0] for d in data]); A = np.array([d[1] for d in data]); B = np.array([d[2] for d in data])
-    ref = qp._closed_form_batch(U, A, B)
-    got = qp._closed_form_batch_m2(U[:, 0].copy(), U[:, 1].copy(),
-                                   [(A[:, i, 0].copy(), A[:, i, 1].copy(), B[:, i].copy()) for i in range(k)])
-    for r, g in zip(ref, got):
-        np.testing.assert_array_equal(g, r)
-    assert ref[0].any() and (family != "degenerate" or k == 1 or not ref[0].all())
+    ok, Ub, act, mult = qp._closed_form_batch([U[:, j].copy() for j in range(m)],
+                                              [([A[:, i, j].copy() for j in range(m)], B[:, i].copy()) for i in range(k)])
+    for i in range(len(data)):
+        ref = qp._closed_form_floats(U[i].tolist(), A[i].tolist(), B[i].tolist())
+        if not ok[i]:
+            assert np.isnan(Ub[i]).all()
+            continue
+        assert ref is not None
+        assert Ub[i].tolist() == list(ref[0]) and mult[i].tolist() == list(ref[2])
+        assert act[i].tolist() == qp._pack_closed(ref, k).active.tolist()
+    # (two rows of one input are always parallel, and most degenerate pairs nearly so: there only
+    # a clearly feasible u_ref is decided here)
+    assert ok.sum() > (0.1 if (m == 1 and k == 2) or family == "degenerate" else 0.5) * len(data)
+    assert family != "degenerate" or k == 1 or not ok.all()
 
 
 # ---------------------------------------------------------------- multi_agent solver internals

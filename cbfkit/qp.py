@@ -1468,106 +1468,13 @@ def _planar_arrays(name: str, x0: float, x1: float, A: list, b: list, k: int, i:
 
 def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None,
              shortcut: bool = True) -> FilterResult | None:
-    """:func:`_general` for ``m = 2``, unrolled: with ``shortcut`` (``method="auto"``) the planar
-    closed form (:func:`_planar_m2`: ``u_ref`` itself when it satisfies every row and bound, as
-    :func:`_general` returns it, or the certified minimiser); else (or where it declines) the attempt of
-    :func:`_daqp_attempt` with the same DAQP data (the same bits), the same row check and active
-    flags (:func:`_rows_ok_active`). Returns the :class:`FilterResult`, or ``None`` (``u_ref =
-    0``, DAQP missing, failing or rejected): the caller then takes :func:`_general`, which
-    repeats the attempt and goes on to cvxpy."""
-    au0, au1 = abs(u0), abs(u1)
-    s = au0 if au0 >= au1 else au1
-    k = len(A)
-    if shortcut:                            # the planar closed form (u_ref included)
-        r = _planar_m2(u0, u1, A, b, lo, hi)
-        if r or r is False:
-            return r or None
-    if s == 0.0:
+    """The per-call path of :func:`_general` for ``m = 2`` on validated floats (the name is kept
+    for :mod:`cbfkit.filters`): with ``shortcut`` (``method="auto"``) the planar closed form
+    (:func:`_planar_m2`); ``None`` where it declines or without ``shortcut``, and the caller
+    takes :func:`_general` (DAQP, cvxpy, the exact enumeration)."""
+    if not shortcut:
         return None
-    if lo is None and hi is None:
-        lower = []
-        upper = _DAQP_UPPER.get(k)
-        if upper is None:
-            upper = _DAQP_UPPER.setdefault(k, np.full(k, _DAQP_INF))
-    else:                                   # simple bounds come first in DAQP's bounds
-        lower = [-_DAQP_INF, -_DAQP_INF] if lo is None else [lo[0] / s, lo[1] / s]
-        upper = _array(([_DAQP_INF, _DAQP_INF] if hi is None else [hi[0] / s, hi[1] / s]) + [_DAQP_INF] * k)
-    nrm, An = [], []                        # the unit rows, flat (a flat list converts faster)
-    for (a0, a1), bi in zip(A, b):
-        n = math.hypot(a0, a1) or 1.0
-        nrm.append(n)
-        An.append(a0 / n); An.append(a1 / n)
-        lower.append(bi / n / s)
-    f0, f1 = -u0 / s, -u1 / s
-    st, w, lam = _daqp_fresh(_EYE[2], _array([f0, f1]), _array(An).reshape(k, 2), upper, _array(lower))
-    if st is not OPTIMAL:           # (DAQP missing, crashed or failed: the general path decides)
-        return None
-    w0, w1 = w.tolist()
-    x0, x1 = w0 * s, w1 * s
-    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
-        return None
-    rt = DAQP_RTOL
-    v0, v1 = abs(x0), abs(x1)
-    active = []
-    tight = None                            # rows holding to ~1e-8 of their terms (for _suspect)
-    for (a0, a1), bi in zip(A, b):          # _rows_ok_active, m = 2
-        slack = (a0 * x0 + a1 * x1) - bi
-        active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
-        terms = abs(bi) + (abs(a0) * v0 + abs(a1) * v1)
-        if slack < 0.0 and not -slack <= rt * terms:
-            return None
-        if slack <= 2e-8 * terms:
-            if tight is None:
-                tight = [(a0, a1)]
-            else:
-                tight.append((a0, a1))
-    if lo is not None and ((x0 < lo[0] and not lo[0] - x0 <= rt * (abs(lo[0]) + v0))
-                           or (x1 < lo[1] and not lo[1] - x1 <= rt * (abs(lo[1]) + v1))):
-        return None
-    if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + v0))
-                           or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + v1))):
-        return None
-    L = lam.tolist()                        # _daqp_kkt_ok for m = 2, inline (the same arithmetic)
-    ms = len(L) - k
-    r0, r1 = w0 + f0, w1 + f1
-    t0, t1 = abs(w0) + abs(f0), abs(w1) + abs(f1)
-    floor = KKT_RTOL * (t0 + t1)
-    if ms:
-        r0 += L[0]; r1 += L[1]
-        t0 += abs(L[0]); t1 += abs(L[1])
-    for i in range(k):
-        li = L[ms + i]
-        if li:
-            if li > floor:
-                return None
-            e0, e1 = li * An[2 * i], li * An[2 * i + 1]
-            r0 += e0; r1 += e1
-            t0 += abs(e0); t1 += abs(e1)
-    if not (abs(r0) <= KKT_RTOL * t0 and abs(r1) <= KKT_RTOL * t1):
-        return None
-    if tight is not None:                   # a necessary condition of _suspect (as _general asks it):
-        # two tight rows, or a tight row nearly along the axis of a tight bound
-        cand = len(tight) > 1
-        if not cand and (lo is not None or hi is not None):
-            (p0, p1), = tight
-            e0 = ((lo is not None and abs(x0 - lo[0]) <= 2e-8 * (abs(lo[0]) + v0))
-                  or (hi is not None and abs(x0 - hi[0]) <= 2e-8 * (abs(hi[0]) + v0)))
-            e1 = ((lo is not None and abs(x1 - lo[1]) <= 2e-8 * (abs(lo[1]) + v1))
-                  or (hi is not None and abs(x1 - hi[1]) <= 2e-8 * (abs(hi[1]) + v1)))
-            n2 = p0 * p0 + p1 * p1
-            cand = (e0 and not p1 * p1 > 2e-8 * n2) or (e1 and not p0 * p0 > 2e-8 * n2)
-        if cand and _suspect([x0, x1], _as_rows(A, b, lo, hi, 2), 1e-8):
-            return None                     # a thin wedge: the general path decides exactly
-    res = _new_result(FilterResult)
-    d = res.__dict__
-    u = d["u"] = _empty(2)
-    u[0] = x0
-    u[1] = x1
-    d["status"] = OPTIMAL
-    d["active"] = _array(active, bool)
-    d["multipliers"] = _array(_row_multipliers(L[-k:] if k else [], nrm, s))
-    d["method"] = "daqp"
-    return res
+    return _planar_m2(u0, u1, A, b, lo, hi) or None
 
 
 def _daqp_kkt_ok(w: list, f: list, An: list, lam: list, ms: int) -> bool:
@@ -1716,22 +1623,6 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
         _check_daqp_bounds(bupper, blower)
         return SOLVER_ERROR, None, None, "daqp point violates a row beyond tolerance"
     return OPTIMAL, x, info["lam"], ""
-
-
-def _daqp_fresh(H, f, A, bupper, blower):
-    """:func:`daqp_solve` (``check=False``, :data:`_DAQP_OPTS`) for arrays this module has just
-    built in DAQP's layout (float64, C order, bounds not crossed): the same call without the
-    layout checks. Returns ``(status, x, lam)``."""
-    daqp = _DAQP[0] if _DAQP else _daqp_module()
-    if daqp is None:
-        return SOLVER_ERROR, None, None
-    try:
-        x, _, flag, info = daqp.solve(H, f, A, bupper, blower, **_DAQP_OPTS)
-    except Exception:            # noqa: BLE001  (a crash of the back end is a failed solve)
-        return SOLVER_ERROR, None, None
-    if flag != 1 and flag != 2:
-        return (INFEASIBLE if flag == -1 else SOLVER_ERROR), None, None
-    return OPTIMAL, x, info["lam"]
 
 
 _INTC = np.dtype(np.intc)
@@ -2101,8 +1992,7 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
                 if r:
                     return r
                 if r is None:                  # (False: not finite, validated below)
-                    return (_daqp_m2(u0, u1, Al, bl, lo, hi, False)
-                            or _general(ul, Al, bl, lo, hi, 2, method, None, None, A))
+                    return _general(ul, Al, bl, lo, hi, 2, method, None, None, A)
     fast = _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
     if fast is not None:
         return fast

@@ -530,10 +530,11 @@ def test_multi_agent_acceptance_is_satisfies_rows():
     assert seen == {True, False}
 
 
-def test_unrolled_daqp_m2_is_the_general_daqp_path():
-    """qp._daqp_m2 (bounds or > 2 rows, m = 2, per call) gives the bits of the general path
-    (u_ref when feasible; else the same DAQP data, row check, active flags and multipliers) or
-    declines; for a feasible u_ref these are the bits DAQP itself returns."""
+def test_planar_closed_form_is_the_general_path():
+    """The per-call path for m = 2 with bounds or > 2 rows (qp._daqp_m2: the planar closed form)
+    gives the bits of the general path (qp._general, "auto") or declines; for a feasible u_ref
+    these are the bits DAQP itself returns, and the planar minimiser is DAQP's point to DAQP's
+    tolerance (multipliers included)."""
     rng = np.random.default_rng(11)
     n_same = n_short = n_planar = 0
     for _ in range(400):
@@ -546,31 +547,27 @@ def test_unrolled_daqp_m2_is_the_general_daqp_path():
         hi = rng.uniform(0.5, 3, size=2) if c in (0, 2) else None
         ul, Al, bl = u_ref.tolist(), A.tolist(), b.tolist()
         lol, hil = (None if v is None else v.tolist() for v in (lo, hi))
-        for shortcut, method in ((True, "auto"), (False, "daqp")):
-            got = qp._daqp_m2(ul[0], ul[1], Al, bl, lol, hil, shortcut)
-            ref = qp._general(ul, Al, bl, lol, hil, 2, method, None, None)
-            if got is None:
-                continue
-            n_same += 1
-            assert got.method == ref.method and got.ok and got.retries == 0
-            for f in ("u", "active", "multipliers"):
-                assert getattr(got, f).tolist() == getattr(ref, f).tolist(), f
-            assert satisfies_rows(got.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.DAQP_RTOL)
-            if got.method == "closed_form" and qp._rows_ok(ul, Al, bl, ul, qp.EXACT_RTOL, lol, hil):
-                n_short += 1                     # u_ref feasible: what DAQP returns, to round-off
-                d = qp._general(ul, Al, bl, lol, hil, 2, "daqp", None, None)
-                assert d.method == "daqp" and not d.multipliers.any()
-                assert got.u.tolist() == d.u.tolist() and got.active.tolist() == d.active.tolist()
-            elif got.method == "closed_form":    # the planar closed form: DAQP's point, to its tolerance
-                n_planar += 1
-                d = qp._general(ul, Al, bl, lol, hil, 2, "daqp", None, None)
-                if d.method == "daqp":
-                    np.testing.assert_allclose(got.u, d.u, rtol=1e-9, atol=1e-9 * np.abs(d.u).max())
-                    np.testing.assert_allclose(got.multipliers, d.multipliers, rtol=1e-6,
-                                               atol=1e-6 * (1 + np.abs(d.multipliers).max(initial=0.0)))
-            else:
-                assert got.method == "daqp"
-    assert n_same > 500 and n_short > 50 and n_planar > 50
+        assert qp._daqp_m2(ul[0], ul[1], Al, bl, lol, hil, False) is None      # "daqp": the general path
+        got = qp._daqp_m2(ul[0], ul[1], Al, bl, lol, hil, True)
+        ref = qp._general(ul, Al, bl, lol, hil, 2, "auto", None, None)
+        if got is None:
+            continue
+        n_same += 1
+        assert got.method == ref.method == "closed_form" and got.ok and got.retries == 0
+        for f in ("u", "active", "multipliers"):
+            assert getattr(got, f).tolist() == getattr(ref, f).tolist(), f
+        assert satisfies_rows(got.u, A, b, lo, hi, u_ref=u_ref, rtol=qp.EXACT_RTOL)
+        d = qp._general(ul, Al, bl, lol, hil, 2, "daqp", None, None)
+        if qp._rows_ok(ul, Al, bl, ul, qp.EXACT_RTOL, lol, hil):
+            n_short += 1                         # u_ref feasible: what DAQP returns, to round-off
+            assert d.method == "daqp" and not d.multipliers.any()
+            assert got.u.tolist() == d.u.tolist() and got.active.tolist() == d.active.tolist()
+        elif d.method == "daqp":                 # the planar minimiser: DAQP's point, to its tolerance
+            n_planar += 1
+            np.testing.assert_allclose(got.u, d.u, rtol=1e-9, atol=1e-9 * np.abs(d.u).max())
+            np.testing.assert_allclose(got.multipliers, d.multipliers, rtol=1e-6,
+                                       atol=1e-6 * (1 + np.abs(d.multipliers).max(initial=0.0)))
+    assert n_same > 300 and n_short > 50 and n_planar > 100
 
 
 def test_feasible_u_ref_skips_daqp_with_its_bits():

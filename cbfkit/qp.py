@@ -1300,39 +1300,23 @@ def _planar_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list
         C.append(c)
     k = len(C)
     B = None                                # the bounds: constraints k .. k + 3 (lo_0, lo_1, -hi_0, -hi_1)
-    if lo is not None:
-        l0, l1 = lo
-        B = [(1.0, 0.0, l0), (0.0, 1.0, l1), None, None]
-        v = l0 - u0
-        if v > 0.0:
-            if v <= EXACT_RTOL * (abs(l0) + au0):
+    if lo is not None or hi is not None:
+        B = [None] * 4
+        for j, lim, sg in ((k, lo, 1.0), (k + 2, hi, -1.0)):
+            if lim is None:
+                continue
+            y0, y1 = lim
+            B[j - k], B[j - k + 1] = (sg, 0.0, sg * y0), (0.0, sg, sg * y1)
+            v = sg * (y0 - u0)              # violated beyond the tolerance, or within it (as a row)
+            if v > 0.0 and not v <= EXACT_RTOL * (abs(y0) + au0):
+                V.append((v * v, j, v, 1.0))
+            elif v > 0.0:
                 tight = True
-            else:
-                V.append((v * v, k, v, 1.0))
-        v = l1 - u1
-        if v > 0.0:
-            if v <= EXACT_RTOL * (abs(l1) + au1):
+            v = sg * (y1 - u1)
+            if v > 0.0 and not v <= EXACT_RTOL * (abs(y1) + au1):
+                V.append((v * v, j + 1, v, 1.0))
+            elif v > 0.0:
                 tight = True
-            else:
-                V.append((v * v, k + 1, v, 1.0))
-    if hi is not None:
-        h0, h1 = hi
-        if B is None:
-            B = [None, None, (-1.0, 0.0, -h0), (0.0, -1.0, -h1)]
-        else:
-            B[2], B[3] = (-1.0, 0.0, -h0), (0.0, -1.0, -h1)
-        v = u0 - h0
-        if v > 0.0:
-            if v <= EXACT_RTOL * (abs(h0) + au0):
-                tight = True
-            else:
-                V.append((v * v, k + 2, v, 1.0))
-        v = u1 - h1
-        if v > 0.0:
-            if v <= EXACT_RTOL * (abs(h1) + au1):
-                tight = True
-            else:
-                V.append((v * v, k + 3, v, 1.0))
     if not V:                               # u_ref satisfies every row and bound
         if tight and _suspect([u0, u1], _as_rows(A, b, lo, hi, 2), _BORDER):
             return None                     # a thin wedge at u_ref: the general path decides

@@ -38,11 +38,14 @@ independent exact reference (:func:`cbfkit.analysis.qp_verification.exact_cbf_qp
 
 Speed (issue 12; ``scripts/bench_qp.py``): a :class:`cbfkit.filters.SafetyFilter` checks its
 bounds, its system's linear form and its barriers' relative degrees once when it is built; per call,
-float64 inputs of two controls (``m = 2``) take an unrolled float closed form (for a linear
-system and one or two quadratic barriers, rows and QP in one pass) or an unrolled DAQP call,
-computing exactly what the general float paths compute (the tests compare the bits), with the
-result's arrays built on first read, and handing every other case (non-finite input,
-infeasible, extreme scales) to the validated general path.
+float64 inputs of two controls (``m = 2``) take an unrolled float closed form for one or two
+rows (for a linear system and one or two quadratic barriers, rows and QP in one pass) and the
+planar closed form (:func:`_planar_m2`) with bounds or more rows, computing exactly what the
+general float paths compute (the tests compare the bits), with the result's arrays built on
+first read, and handing every other case (non-finite input, infeasible, extreme scales, thin
+wedges) to the validated general path. Batches take one closed form for every ``m``
+(:func:`_closed_form_batch`, in component form: the per-call path's candidates, arithmetic
+and acceptance test, elementwise).
 """
 from __future__ import annotations
 

@@ -36,7 +36,8 @@ def test_polish_accepts_a_degenerate_vertex(u_ref, off):
     pol = qp._polish(u_ref, A5, B5, None, None, np.array([off, off, u_ref[2]]))
     assert pol is not None
     x, mult, active = pol
-    assert x.tolist() == [0.0, 0.0, u_ref[2]]
+    # the vertex, to round-off (its last bits depend on the BLAS kernel: numeric-variants)
+    assert np.abs(x[:2]).max() <= 1e-15 and abs(x[2] - u_ref[2]) <= 1e-15
     assert np.all(mult >= 0) and active[:2].all()
     np.testing.assert_allclose(mult @ A5, x - u_ref, atol=1e-12)
     assert satisfies_rows(x, A5, B5, rtol=qp.EXACT_RTOL)
@@ -54,7 +55,8 @@ def test_cvxpy_path_accepts_a_degenerate_vertex(monkeypatch):
     for u_ref in UREFS:
         r = cbf_qp(np.array(u_ref), A5, B5, method="cvxpy")
         assert r.ok and r.method == "cvxpy" and r.retries == 0, r.message
-        assert r.u.tolist() == [0.0, 0.0, u_ref[2]] and np.all(r.multipliers >= 0)
+        assert np.abs(r.u[:2]).max() <= 1e-15 and abs(r.u[2] - u_ref[2]) <= 1e-15
+        assert np.all(r.multipliers >= 0) and satisfies_rows(r.u, A5, B5, rtol=qp.EXACT_RTOL)
 
 
 def test_multi_robot_scene_at_rest_with_cvxpy():

@@ -1877,8 +1877,10 @@ def _enumerate_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray,
         act[[i, j]] = True
         lam[i], lam[j] = (d0 * q1 - q0 * d1) / det, (p0 * d1 - d0 * p1) / det
     # the float answer is certified by the KKT conditions (feasible, multipliers >= 0) unless
-    # two nearly parallel rows hold to round-off there (a thin wedge): then decided exactly
-    if not np.all(lam >= 0.0) or _suspect(u.tolist(), list(zip(A.tolist(), b.tolist())), _BORDER):
+    # two nearly parallel rows are tight there (a thin wedge; the band of the planar closed
+    # form, _TIGHT: with _BORDER = 8 eps two nearly anti-parallel rows holding to 1e-14 of their
+    # terms passed, and the wrong vertex was returned, differential seed 2026): then decided exactly
+    if not np.all(lam >= 0.0) or _suspect(u.tolist(), list(zip(A.tolist(), b.tolist())), _TIGHT):
         return exact("")
     return FilterResult(u, OPTIMAL, act, lam + 0.0, "enumerate")
 

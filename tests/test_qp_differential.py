@@ -183,3 +183,18 @@ def test_infeasible_only_with_a_certificate_that_survives_loosening():
         assert r.status != "infeasible" and (r.u is None or abs(r.u[0] - 1.0) <= 1.1e-9), (method, r)
         r = cbf_qp(np.zeros(2), A, np.array([1.0, -(1.0 - 1e-6)]), method=method)
         assert r.status == "infeasible" and "loosened" in r.message, (method, r)
+
+
+def test_enumerate_nearly_antiparallel_pair_of_seed_2026():
+    """scripts/qp_differential.py 20000 2026 found method="enumerate" returning the vertex of two
+    nearly anti-parallel rows (both tight to 1e-14 of their terms: the thin-wedge band was 8 eps)
+    where the minimiser is the projection on one of them, 300 away; the band is now the planar
+    closed form's (1e-8), and such a point is decided exactly."""
+    u = np.array([-1110.9801263942754, -350.5792956395508])
+    A = np.array([[-148.65653389025246, -46.70336592899848], [0.005546125035586049, 0.0017424239637941672]])
+    b = np.array([276.4052845770125, -0.01031221587537108])
+    ref = exact_cbf_qp(u, A, b)
+    for method in ("enumerate", "auto", "closed_form", "daqp"):
+        r = cbf_qp(u, A, b, method=method)
+        assert judge(r.status, r.u, u, A, b, exact_method=method in ("enumerate", "closed_form"),
+                     ref=(ref, exact_cbf_qp(u, A, b, None, None, 1e-9))) == "ok", method

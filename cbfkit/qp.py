@@ -5,9 +5,10 @@
 with one row per barrier, ``a_i = L_g h_i(x)`` and ``b_i = -(L_f h_i(x) + alpha(h_i(x)))`` (the
 CBF condition ``L_f h + L_g h u + alpha(h) >= 0``); for a barrier of relative degree 2 the same
 row for ``psi = L_f h + alpha1 h`` (built by :class:`cbfkit.filters.SafetyFilter`). Without
-input bounds and with at most two rows the QP is solved in closed form by enumerating active
-sets (its KKT conditions), on Python floats; otherwise by DAQP (a dual active-set QP solver)
-with cvxpy as the fallback. Every result carries a ``status``; an infeasible QP is reported as
+input bounds and with at most two rows, and for two inputs with any rows and bounds
+(:func:`_planar_m2`), the QP is solved in closed form by enumerating active sets (its KKT
+conditions), on Python floats; otherwise (and where no closed-form candidate is certified) by
+DAQP (a dual active-set QP solver) with cvxpy as the fallback. Every result carries a ``status``; an infeasible QP is reported as
 ``"infeasible"`` with ``u`` set to ``None``, never as NaN. :func:`cbf_qp_batch` and
 :meth:`cbfkit.filters.SafetyFilter.batch` solve many instances at once (vectorised closed form).
 ``method="enumerate"`` is the exact active-set enumeration for one control with bounds or two
@@ -37,11 +38,14 @@ independent exact reference (:func:`cbfkit.analysis.qp_verification.exact_cbf_qp
 
 Speed (issue 12; ``scripts/bench_qp.py``): a :class:`cbfkit.filters.SafetyFilter` checks its
 bounds, its system's linear form and its barriers' relative degrees once when it is built; per call,
-float64 inputs of two controls (``m = 2``) take an unrolled float closed form (for a linear
-system and one or two quadratic barriers, rows and QP in one pass) or an unrolled DAQP call,
-computing exactly what the general float paths compute (the tests compare the bits), with the
-result's arrays built on first read, and handing every other case (non-finite input,
-infeasible, extreme scales) to the validated general path.
+float64 inputs of two controls (``m = 2``) take an unrolled float closed form for one or two
+rows (for a linear system and one or two quadratic barriers, rows and QP in one pass) and the
+planar closed form (:func:`_planar_m2`) with bounds or more rows, computing exactly what the
+general float paths compute (the tests compare the bits), with the result's arrays built on
+first read, and handing every other case (non-finite input, infeasible, extreme scales, thin
+wedges) to the validated general path. Batches take one closed form for every ``m``
+(:func:`_closed_form_batch`, in component form: the per-call path's candidates, arithmetic
+and acceptance test, elementwise).
 """
 from __future__ import annotations
 
@@ -97,8 +101,8 @@ class FilterResult:
 
 class _Built:
     """The fields ``active`` and ``multipliers`` of a :class:`FilterResult` from the per-call
-    float closed form (:func:`_pack_m2`), which holds its floats in ``_lazy``: the array is
-    built when first read and stored in the instance (a non-data descriptor, so later reads,
+    float closed forms (:func:`_pack_m2`, :func:`_planar_m2`), which hold ``_lazy = (builder,
+    *floats)``: the array ``builder(name, *floats)`` is built when first read and stored in the instance (a non-data descriptor, so later reads,
     and every read of a result built with its arrays, are plain attribute reads)."""
 
     __slots__ = ("name",)
@@ -111,16 +115,19 @@ class _Built:
             return self
         d = obj.__dict__
         try:
-            code, l0, l1, k = d["_lazy"]
+            lazy = d["_lazy"]
         except KeyError:
             raise AttributeError(self.name) from None
-        name = self.name
-        if name == "active":
-            v = _ACTIVE_BY_CODE[k][code].copy()
-        else:
-            v = _ZEROS[k].copy() if l0 is None else _array([l0] if k == 1 else [l0, l1])
-        d[name] = v
+        v = d[self.name] = lazy[0](self.name, *lazy[1:])
         return v
+
+
+def _closed_arrays(name: str, code: int, l0, l1, k: int) -> np.ndarray:
+    """``active`` or ``multipliers`` of a closed-form result (:func:`_pack_m2`): the active code
+    (-1 none, ``i`` row ``i`` alone, 2 both) and the rows' multipliers (``l0`` None: all zero)."""
+    if name == "active":
+        return _ACTIVE_BY_CODE[k][code].copy()
+    return _ZEROS[k].copy() if l0 is None else _array([l0] if k == 1 else [l0, l1])
 
 
 for _name in ("active", "multipliers"):
@@ -702,7 +709,7 @@ def _pack_m2(x0: float, x1: float, code: int, l0: float | None, l1: float | None
     u[0] = x0
     u[1] = x1
     d["status"] = OPTIMAL
-    d["_lazy"] = (code, l0, l1, k)                # floats only (a tuple the GC then untracks)
+    d["_lazy"] = (_closed_arrays, code, l0, l1, k)
     return r
 
 
@@ -772,48 +779,6 @@ def _dot_c(x: list, y: list):
     return s
 
 
-def _accept_c(uc: list, aur: list, a: list, absa: list, bb: list) -> np.ndarray:
-    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`) in component form:
-    candidate ``uc`` (``m`` arrays ``(n,)``), ``aur = |u_ref|``, rows ``a[i][j]``, ``|a|``, ``b[i]``."""
-    ok = np.isfinite(uc[0])
-    for x in uc[1:]:
-        ok &= np.isfinite(x)
-    w = [np.abs(x) for x in uc]
-    for ai, abi, bi in zip(a, absa, bb):
-        slack = _dot_c(ai, uc) - bi
-        ok &= (slack >= 0) | ((slack > -np.inf) & (-slack <= EXACT_RTOL * (np.abs(bi) + _dot_c(abi, w))))
-    return ok
-
-
-def _candidates_c(ur: list, a: list, bb: list):
-    """Vectorised :func:`_candidates` in component form: yields ``(valid (n,), u (m arrays),
-    active code, multipliers (k arrays))`` in the same order (row 0, row 1, both rows)."""
-    k = len(a)
-    viol = [bi - _dot_c(ai, ur) for ai, bi in zip(a, bb)]
-    G = [_dot_c(ai, ai) for ai in a]
-    zero = np.zeros_like(ur[0])
-    for i in range(k):
-        valid = (viol[i] > 0) & (G[i] > 1e-300) & (G[i] < np.inf)
-        lam = np.where(valid, viol[i] / np.where(valid, G[i], 1.0), 0.0)
-        yield valid, [x + lam * y for x, y in zip(ur, a[i])], i, [lam if j == i else zero for j in range(k)]
-    if k == 2:
-        g01 = _dot_c(a[0], a[1])
-        det = G[0] * G[1] - g01 * g01
-        valid = np.isfinite(det) & (det > 1e-14 * G[0] * G[1])
-        d = np.where(valid, det, 1.0)
-        l0 = (G[1] * viol[0] - g01 * viol[1]) / d
-        l1 = (G[0] * viol[1] - g01 * viol[0]) / d
-        valid &= (l0 >= 0) & (l1 >= 0)
-        u = [x + l0 * y + l1 * z for x, y, z in zip(ur, a[0], a[1])]
-        ref = valid & (det < _REFINE * G[0] * G[1])
-        if ref.any():                     # one refinement step where _candidates takes it
-            r0, r1 = [bi - _dot_c(ai, u) for ai, bi in zip(a, bb)]
-            d0, d1 = (G[1] * r0 - g01 * r1) / d, (G[0] * r1 - g01 * r0) / d
-            u = [np.where(ref, x + d0 * y + d1 * z, x) for x, y, z in zip(u, a[0], a[1])]
-            l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
-        yield valid, u, 2, [l0, l1]
-
-
 def _near2_c(a: list, c: list) -> np.ndarray:
     """:func:`_near2` per instance on component arrays (rows ``a``, ``c``: ``m`` arrays ``(n,)``
     each), elementwise the same arithmetic (so the same decisions)."""
@@ -835,124 +800,63 @@ def _near2_c(a: list, c: list) -> np.ndarray:
 _ACT_ROWS = {1: {0: (True,)}, 2: {0: (True, False), 1: (False, True), 2: (True, True)}}
 
 
-def _closed_form_batch(U_ref: np.ndarray, A: np.ndarray, b: np.ndarray):
-    """:func:`_closed_form_floats` over a batch: ``U_ref (n, m)``, ``A (n, k, m)``, ``b (n, k)``,
-    ``k <= 2``. Returns ``(ok (n,), U (n, m), active (n, k), mult (n, k))``; ``U`` and ``mult``
-    are NaN where the QP is infeasible. The candidates, their order and the acceptance test
-    are those of the per-call path, evaluated on component arrays; the unit-row stage runs only
-    on the instances no candidate of the first stage solved."""
-    n, k, m = A.shape
-    U = np.full((n, m), np.nan)
-    act = np.zeros((n, k), bool)
-    mult = np.full((n, k), np.nan)
-    with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
-        a = [[np.ascontiguousarray(A[:, i, j]) for j in range(m)] for i in range(k)]
-        bb = [np.ascontiguousarray(b[:, i]) for i in range(k)]
-        ur = [np.ascontiguousarray(U_ref[:, j]) for j in range(m)]
-        aur = [np.abs(x) for x in ur]
-        absa = [[np.abs(x) for x in ai] for ai in a]
-        done = _accept_c(ur, aur, a, absa, bb)
-        done0 = done.copy()
-        U[done] = U_ref[done]; mult[done] = 0.0
-        dead = np.zeros(n, bool)              # a zero row with b_i > 0: no point passes its check
-        for ai, bi in zip(a, bb):
-            z = bi > 0
-            for x in ai:
-                z &= x == 0.0
-            dead |= z
-        for scaled in (False, True):
-            idx = np.flatnonzero(~done & ~dead)
-            if idx.size == 0:
-                break
-            sub = (lambda v: v[idx]) if idx.size < n else (lambda v: v)
-            ai, bi, ui, auri = [[sub(x) for x in r] for r in a], [sub(x) for x in bb], [sub(x) for x in ur], \
-                [sub(x) for x in aur]
-            absi = [[np.abs(x) for x in r] for r in ai]
-            if scaled:                        # rows to unit norm, as _row_norms (no overflow)
-                sc = []
-                for r in ai:
-                    s = np.abs(r[0])
-                    for x in r[1:]:
-                        s = np.maximum(s, np.abs(x))
-                    s1 = np.where(s > 0, s, 1.0)
-                    nr = s * np.sqrt(_dot_c([x / s1 for x in r], [x / s1 for x in r]))
-                    sc.append(np.where(nr == 0.0, 1.0, nr))
-                ac, bc = [[x / s for x in r] for r, s in zip(ai, sc)], [x / s for x, s in zip(bi, sc)]
-            else:
-                ac, bc = ai, bi
-            open_ = np.ones(idx.size, bool)
-            for valid, uc, code, mu in _candidates_c(ui, ac, bc):
-                take = open_ & valid
-                if not take.any():
-                    continue
-                take &= _accept_c(uc, auri, ai, absi, bi)
-                j = idx[take]
-                U[j] = np.stack([x[take] for x in uc], axis=1)
-                act[j] = _ACT_ROWS[k][code]
-                mult[j] = np.stack([(x / s if scaled else x)[take] for x, s in zip(mu, sc if scaled else mu)], axis=1)
-                open_ &= ~take
-            done[idx[~open_]] = True
-        if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats),
-            # except where u_ref was accepted with a row that holds clearly (_clear)
-            clear = [_dot_c(ai, ur) - bi >= _BORDER * (np.abs(bi) + _dot_c(abi, aur))
-                     for ai, abi, bi in zip(a, absa, bb)]
-            near = _near2_c(a[0], a[1]) & ~(done0 & (clear[0] | clear[1]))
-            done &= ~near
-            U[near], act[near], mult[near] = np.nan, False, np.nan
-    return done, U, act, mult
-
-
-def _accept_m2(x0, x1, au0, au1, rows) -> np.ndarray:
-    """:func:`_accept_c` for ``m = 2``: rows ``(a0, a1, b, |a0|, |a1|, |b|)`` of ``(n,)`` arrays."""
-    ok = np.isfinite(x0) & np.isfinite(x1)
-    w0, w1 = np.abs(x0), np.abs(x1)
-    for a0, a1, bi, ab0, ab1, abi in rows:
-        slack = (a0 * x0 + a1 * x1) - bi
-        # (slack >= 0) | ((slack > -inf) & (-slack <= tol)) of _accept_c, with one test less: the
-        # tolerance is >= 0 (not NaN) wherever x is finite, so slack >= 0 passes -slack <= tol
-        ok &= (-slack <= EXACT_RTOL * (abi + (ab0 * w0 + ab1 * w1))) & (slack > -np.inf)
+def _accept_c(x: list, rows: list) -> np.ndarray:
+    """:func:`satisfies_rows` per instance (rows only, :data:`EXACT_RTOL`) in component form:
+    candidate ``x`` (``m`` arrays ``(n,)``), ``rows`` tuples ``(a, b, |a|, |b|)`` (``a``, ``|a|``
+    ``m`` arrays ``(n,)``; finite)."""
+    ok = np.isfinite(x[0])
+    for y in x[1:]:
+        ok &= np.isfinite(y)
+    w = [np.abs(y) for y in x]
+    for a, bi, absa, absb in rows:
+        slack = _dot_c(a, x) - bi
+        # (slack >= 0) | (-slack <= tol), with one test less: the tolerance is >= 0 (not NaN)
+        # wherever x is finite, so slack >= 0 passes -slack <= tol
+        ok &= (-slack <= EXACT_RTOL * (absb + _dot_c(absa, w))) & (slack > -np.inf)
     return ok
 
 
-def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
-    """:func:`_closed_form_batch` for ``m = 2`` in component form: ``u0, u1 (n,)`` the nominal
-    inputs, ``rows`` ``k <= 2`` tuples ``(a0, a1, b)`` of ``(n,)`` arrays (finite). The same
-    candidates in the same order with the same arithmetic and acceptance test as
-    :func:`_closed_form_batch` (and the per-call path); the first stage runs on the instances
-    ``u_ref`` does not solve, and the instances it leaves open (zero rows, extreme scales,
-    infeasible) go to :func:`_closed_form_batch`. Returns ``(ok, U, active, mult)``."""
-    n, k = u0.shape[0], len(rows)
-    U = np.empty((n, 2))
+def _closed_form_batch(ur: list, rows: list):
+    """:func:`_closed_form_floats` over a batch, in component form: ``ur`` the nominal inputs
+    (``m`` arrays ``(n,)``), ``rows`` ``k <= 2`` tuples ``(a, b)`` (``a``: ``m`` arrays ``(n,)``,
+    ``b (n,)``; finite). The candidates of the per-call path in its order, with its arithmetic
+    and acceptance test, elementwise: ``u_ref``; each violated row alone; both rows (refined
+    where the per-call path refines); on the instances still open, the same from the rows
+    scaled to unit norm (accepted against the original rows). Two nearly parallel rows
+    (:func:`_near2_c`) are left to the per-call path unless ``u_ref`` is accepted with a row
+    that holds clearly (:data:`_BORDER`). Returns ``(ok (n,), U (n, m), active (n, k),
+    mult (n, k))``; ``U`` and ``mult`` are NaN where ``ok`` is False (infeasible, a zero row,
+    extreme scales, nearly parallel rows: the caller decides per instance)."""
+    m, k, n = len(ur), len(rows), ur[0].shape[0]
+    U = np.empty((n, m))
+    for j, x in enumerate(ur):
+        U[:, j] = x
     act = np.zeros((n, k), bool)
     mult = np.zeros((n, k))
-    U[:, 0], U[:, 1] = u0, u1
     ok = np.ones(n, bool)
     with np.errstate(invalid="ignore", over="ignore", under="ignore", divide="ignore"):
-        au0, au1 = np.abs(u0), np.abs(u1)
-        V, done, B = [], None, []
-        t = np.empty(n)
-        for a0, a1, bi in rows:          # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
-            # v = b - (a0 u0 + a1 u1) and the test (v <= 0) | (v <= RTOL (|b| + (|a0| |u0| + |a1| |u1|)))
-            # in place; the tolerance is finite and >= 0 or inf, so v <= 0 passes its second half
-            v = a0 * u0
-            v += np.multiply(a1, u1, out=t)
+        aur = [np.abs(x) for x in ur]
+        V, done, B = [], np.ones(n, bool), []
+        tmp = np.empty(n)
+        for a, bi in rows:                # u_ref itself: viol = b - A u_ref = -slack, w = |u_ref|
+            v = a[0] * ur[0]              # v = b - a . u_ref and t = |b| + |a| . |u_ref| (_dot_c's
+            t = np.abs(a[0])              # order of the sums), in place
+            t *= aur[0]
+            for x, y, ay in zip(a[1:], ur[1:], aur[1:]):
+                v += np.multiply(x, y, out=tmp)
+                t += np.multiply(np.abs(x, out=tmp), ay, out=tmp)
             np.subtract(bi, v, out=v)
-            r = np.abs(a0)
-            r *= au0
-            r += np.multiply(np.abs(a1, out=t), au1, out=t)
-            np.abs(bi, out=t)
-            t += r
-            if k == 2:                # borderline at u_ref: -v < _BORDER (row's terms), as _cf2
+            t += np.abs(bi, out=tmp)
+            if k == 2:                    # borderline at u_ref: -v < _BORDER (row's terms), as _cf2
                 B.append(v > t * -_BORDER)
+            # (v <= 0) | (v <= RTOL terms): the tolerance is finite and >= 0, so v <= 0 passes it
             t *= EXACT_RTOL
-            feas = v <= t
+            done &= v <= t
             V.append(v)
-            done = feas if done is None else done & feas
         if k == 2:                    # nearly parallel rows: decided per instance (_closed_form_floats),
             j = np.flatnonzero(~done | (B[0] & B[1]))     # where _cf2 would ask (_near_parallel)
             if j.size:
-                (a0, a1, _), (c0, c1, _) = rows
-                nj = j[_near2_c([a0[j], a1[j]], [c0[j], c1[j]])]
+                nj = j[_near2_c([x[j] for x in rows[0][0]], [x[j] for x in rows[1][0]])]
                 if nj.size:
                     ok[nj] = False
                     done[nj] = True
@@ -960,57 +864,100 @@ def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
         idx = np.flatnonzero(~done)
         if idx.size == 0:
             return ok, U, act, mult
-        s0, s1, as0, as1 = u0[idx], u1[idx], au0[idx], au1[idx]
+        ui = [x[idx] for x in ur]
         R = []
-        for (a0, a1, bi), v in zip(rows, V):
-            r0, r1, rb = a0[idx], a1[idx], bi[idx]
-            R.append((r0, r1, rb, np.abs(r0), np.abs(r1), np.abs(rb), v[idx], r0 * r0 + r1 * r1))
-        chk = [r[:6] for r in R]
-        open_ = np.ones(idx.size, bool)
-        for i, (r0, r1, _, _, _, _, v, n2) in enumerate(R):           # row i alone
-            valid = (v > 0) & (n2 > 1e-300) & (n2 < np.inf)
-            lam = np.where(valid, v / np.where(valid, n2, 1.0), 0.0)
-            take = open_ & valid
-            if not take.any():
-                continue
-            x0, x1 = s0 + lam * r0, s1 + lam * r1
-            take &= _accept_m2(x0, x1, as0, as1, chk)
-            j = idx[take]
-            U[j, 0], U[j, 1] = x0[take], x1[take]
-            act[j] = _ACT_ROWS[k][i]
-            mult[j, i] = lam[take]
-            open_ &= ~take
-        o = np.flatnonzero(open_) if k == 2 else ()
-        if len(o):                    # both rows, on the instances still open (elementwise the same)
-            (a0, a1, b0, _, _, _, v0, n0), (c0, c1, b1, _, _, _, v1, n1) = [[x[o] for x in r] for r in R]
-            g01 = a0 * c0 + a1 * c1
-            det = n0 * n1 - g01 * g01
-            valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
-            d = np.where(valid, det, 1.0)
-            l0 = (n1 * v0 - g01 * v1) / d
-            l1 = (n0 * v1 - g01 * v0) / d
-            valid &= (l0 >= 0) & (l1 >= 0)
-            if valid.any():
-                x0, x1 = s0[o] + l0 * a0 + l1 * c0, s1[o] + l0 * a1 + l1 * c1
-                ref = valid & (det < _REFINE * n0 * n1)
-                if ref.any():             # one refinement step (as _cf2)
-                    r0, r1 = b0 - (a0 * x0 + a1 * x1), b1 - (c0 * x0 + c1 * x1)
-                    d0, d1 = (n1 * r0 - g01 * r1) / d, (n0 * r1 - g01 * r0) / d
-                    x0, x1 = np.where(ref, x0 + d0 * a0 + d1 * c0, x0), np.where(ref, x1 + d0 * a1 + d1 * c1, x1)
-                    l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
-                take = valid & _accept_m2(x0, x1, as0[o], as1[o], [[x[o] for x in r] for r in chk])
-                j = idx[o[take]]
-                U[j, 0], U[j, 1] = x0[take], x1[take]
-                act[j] = _ACT_ROWS[k][2]
-                mult[j, 0], mult[j, 1] = l0[take], l1[take]
-                open_[o[take]] = False
-        rest = idx[open_]
-        if rest.size:                  # the unit-row stage and infeasibility: the general batch
-            A = np.stack([np.stack([r[0][rest], r[1][rest]], axis=1) for r in rows], axis=1)
-            B = np.stack([r[2][rest] for r in rows], axis=1)
-            okr, Ur, actr, multr = _closed_form_batch(np.stack([u0[rest], u1[rest]], axis=1), A, B)
-            ok[rest], U[rest], act[rest], mult[rest] = okr, Ur, actr, multr
+        for (a, bi), v in zip(rows, V):
+            a, bi = [x[idx] for x in a], bi[idx]
+            R.append((a, bi, [np.abs(x) for x in a], np.abs(bi), v[idx]))
+        chk = [r[:4] for r in R]
+        still = _batch_stage(idx, ui, [(a, bi, v, None) for a, bi, _, _, v in R], chk, U, act, mult)
+        if still.any():               # the unit-row stage on the instances still open
+            dead = np.zeros(idx.size, bool)   # a zero row with b_i > 0: no point passes its check
+            for a, bi, _, _, _ in R:
+                z = bi > 0
+                for x in a:
+                    z &= x == 0.0
+                dead |= z
+            o = np.flatnonzero(still & ~dead)
+            if o.size:
+                uo = [x[o] for x in ui]
+                cand = []
+                for a, bi, _, _, _ in R:  # rows to unit norm, as _row_norms (no overflow)
+                    a, bi = [x[o] for x in a], bi[o]
+                    s = np.abs(a[0])
+                    for x in a[1:]:
+                        s = np.maximum(s, np.abs(x))
+                    s1 = np.where(s > 0, s, 1.0)
+                    nr = s * np.sqrt(_dot_c([x / s1 for x in a], [x / s1 for x in a]))
+                    nr = np.where(nr == 0.0, 1.0, nr)
+                    a, bi = [x / nr for x in a], bi / nr
+                    cand.append((a, bi, bi - _dot_c(a, uo), nr))
+                chko = [([x[o] for x in a], bi[o], [x[o] for x in absa], absb[o]) for a, bi, absa, absb in chk]
+                still[o] = _batch_stage(idx[o], uo, cand, chko, U, act, mult)
+            rest = idx[still]
+            ok[rest] = False
+            U[rest], act[rest], mult[rest] = np.nan, False, np.nan
     return ok, U, act, mult
+
+
+def _batch_stage(idx, ur, cand, chk, U, act, mult) -> np.ndarray:
+    """One stage of :func:`_closed_form_batch` on the instances ``idx``: each row alone, then both
+    rows (``k = 2``), formed from the rows ``cand`` (``(a, b, b - a . u_ref, scale or None)``)
+    and accepted against the original rows ``chk`` (:func:`_accept_c`); writes the solved
+    instances into ``U``, ``act``, ``mult`` (multipliers divided by the scale) and returns the
+    mask of those still open."""
+    k = len(cand)
+    G = [_dot_c(a, a) for a, _, _, _ in cand]
+    still = np.ones(idx.size, bool)
+    for i, (a, _, v, nr) in enumerate(cand):       # row i alone
+        valid = (v > 0) & (G[i] > 1e-300) & (G[i] < np.inf) & still
+        if not valid.any():
+            continue
+        lam = np.where(valid, v / np.where(valid, G[i], 1.0), 0.0)
+        x = [y + lam * z for y, z in zip(ur, a)]
+        take = valid & _accept_c(x, chk)
+        jj = idx[take]
+        for c, y in enumerate(x):
+            U[jj, c] = y[take]
+        act[jj] = _ACT_ROWS[k][i]
+        mult[jj, i] = (lam if nr is None else lam / nr)[take]
+        still &= ~take
+    p = np.flatnonzero(still) if k == 2 else ()
+    if len(p):                        # both rows, on the instances still open
+        (a, b0, v0, r0), (c, b1, v1, r1) = [([x[p] for x in a], bi[p], v[p], None if nr is None else nr[p])
+                                            for a, bi, v, nr in cand]
+        n0, n1 = G[0][p], G[1][p]
+        g01 = _dot_c(a, c)
+        det = n0 * n1 - g01 * g01
+        valid = np.isfinite(det) & (det > 1e-14 * n0 * n1)
+        d = np.where(valid, det, 1.0)
+        l0 = (n1 * v0 - g01 * v1) / d
+        l1 = (n0 * v1 - g01 * v0) / d
+        valid &= (l0 >= 0) & (l1 >= 0)
+        if valid.any():
+            x = [y[p] + l0 * z + l1 * w for y, z, w in zip(ur, a, c)]
+            ref = valid & (det < _REFINE * n0 * n1)
+            if ref.any():             # one refinement step (as _candidates)
+                s0, s1 = b0 - _dot_c(a, x), b1 - _dot_c(c, x)
+                d0, d1 = (n1 * s0 - g01 * s1) / d, (n0 * s1 - g01 * s0) / d
+                x = [np.where(ref, y + d0 * z + d1 * w, y) for y, z, w in zip(x, a, c)]
+                l0, l1 = np.where(ref, l0 + d0, l0), np.where(ref, l1 + d1, l1)
+            take = valid & _accept_c(x, [([y[p] for y in aa], bi[p], [y[p] for y in ab], abb[p])
+                                         for aa, bi, ab, abb in chk])
+            jj = idx[p[take]]
+            for j, y in enumerate(x):
+                U[jj, j] = y[take]
+            act[jj] = _ACT_ROWS[k][2]
+            mult[jj, 0] = (l0 if r0 is None else l0 / r0)[take]
+            mult[jj, 1] = (l1 if r1 is None else l1 / r1)[take]
+            still[p[take]] = False
+    return still
+
+
+def _closed_form_batch_m2(u0: np.ndarray, u1: np.ndarray, rows: list):
+    """:func:`_closed_form_batch` for ``m = 2`` with rows ``(a0, a1, b)`` of ``(n,)`` arrays
+    (the layout of :meth:`cbfkit.filters.SafetyFilter.batch`)."""
+    return _closed_form_batch([u0, u1], [([a0, a1], bi) for a0, a1, bi in rows])
 
 
 #: relative tolerance of the KKT test of a back end's point (:func:`_kkt_ok`): stationarity
@@ -1033,6 +980,16 @@ def _kkt_ok(u, u_ref, M, lam) -> bool:
 
 
 def _polish(u_ref, A, b, lo, hi, u):
+    """:func:`_polish_once`, with a failed linear-algebra kernel (an SVD that does not converge
+    on data of extreme scale) a point not certified (None), not an exception."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore", under="ignore"):
+            return _polish_once(u_ref, A, b, lo, hi, u)
+    except np.linalg.LinAlgError:
+        return None
+
+
+def _polish_once(u_ref, A, b, lo, hi, u):
     """Active-set refinement of a back end's point ``u`` in the original scaling (issue 25).
 
     Starts from the rows and bounds that hold at ``u`` to ``1e-6`` of their terms; on that set
@@ -1040,7 +997,12 @@ def _polish(u_ref, A, b, lo, hi, u):
     ``M M^T lam = r - M u_ref``, then three refinement steps ``M M^T d = r - M x`` on the
     residual of the rows, which remove the cancellation of a large ``u_ref``), adds the most violated
     constraint or drops the most negative multiplier, and repeats (at most ``2 (k + 2m)``
-    times). Returns ``(x, multipliers of the rows (k,), active rows (k,) bool)`` when ``x``
+    times). At a degenerate vertex (more active rows than free directions, e.g. robots at rest
+    between obstacles) the least-squares multipliers may be negative although nonnegative ones
+    exist: before a row is dropped, the nonnegative least squares of ``x - u_ref = M_S^T lam``
+    decides (then solved again on its support, or accepted if every row of the set holds at
+    ``x``); and a component below the rounding error of the terms that formed it (:data:`_SNAP`)
+    is set to zero when the point fails only that way. Returns ``(x, multipliers of the rows (k,), active rows (k,) bool)`` when ``x``
     passes :func:`satisfies_rows` at :data:`DAQP_RTOL` and :func:`_kkt_ok`, else None."""
     u_ref = np.asarray(u_ref, float)
     m, k = u_ref.size, len(b)
@@ -1068,7 +1030,10 @@ def _polish(u_ref, A, b, lo, hi, u):
         if S:
             MS = M[S]
             G = MS @ MS.T
-            lam = np.linalg.lstsq(G, r[S] - MS @ u_ref, rcond=None)[0]
+            c = r[S] - MS @ u_ref
+            if not (np.all(np.isfinite(G)) and np.all(np.isfinite(c))):
+                return None                  # (products overflow: no refinement in this scaling)
+            lam = np.linalg.lstsq(G, c, rcond=None)[0]
             x = u_ref + lam @ MS
             for _ in range(3):               # refinement steps on the active rows' residual
                 d = np.linalg.lstsq(G, r[S] - MS @ x, rcond=None)[0]
@@ -1079,14 +1044,44 @@ def _polish(u_ref, A, b, lo, hi, u):
             return None
         v, _, _ = rel_viol(x)
         worst = int(np.argmax(v)) if v.size else -1
+        if worst >= 0 and v[worst] > DAQP_RTOL and S:
+            # a component that cancelled to below the rounding error of the terms that formed it
+            # (x_j = u_ref_j + sum_i lam_i M_ij: |x_j| <= _SNAP (|u_ref_j| + sum_i |lam_i M_ij|)) is
+            # zero as far as floating point can tell; set to 0 it satisfies the rows through it
+            # exactly (at a degenerate vertex at rest, x = 1e-66 breaks rows "a . x >= 0" by all
+            # of their own terms, which are that 1e-66; issue 25). Kept only if it passes.
+            floor = _SNAP * (np.abs(u_ref) + np.abs(lam) @ absM[S])
+            xs = np.where(np.abs(x) <= floor, 0.0, x)
+            vs, _, _ = rel_viol(xs)
+            if np.max(vs) <= DAQP_RTOL:
+                x, v, worst = xs, vs, -1
         if worst >= 0 and v[worst] > DAQP_RTOL:
             if worst in S:
                 return None
             S.append(worst)
             continue
         if lam.size and np.min(lam) < 0 and not _kkt_ok(x, u_ref, M[S], lam):
-            S.pop(int(np.argmin(lam)))
-            continue
+            # a degenerate vertex (more active rows than the point's free directions, e.g. robots
+            # at rest): the least-squares multipliers are one of many and may be negative where
+            # a nonnegative set exists; the nonnegative least squares of the stationarity
+            # u - u_ref = M_S^T lam decides (issue 25), and only then is a row dropped
+            from scipy.optimize import nnls
+            try:
+                lam_nn = nnls(M[S].T, x - u_ref)[0]
+            except (ValueError, RuntimeError):       # (non-convergence: the drop below)
+                lam_nn = None
+            if lam_nn is None or not _kkt_ok(x, u_ref, M[S], lam_nn):
+                S.pop(int(np.argmin(lam)))
+                continue
+            P = [S[i] for i in np.flatnonzero(lam_nn > 0)]
+            if len(P) < len(S):                      # its support: solved again on those rows
+                S = P
+                continue
+            _, sl, sc = rel_viol(x)                  # complementarity: every row of S holds at x
+            if np.any(np.abs(sl[S]) > DAQP_RTOL * sc[S]):
+                S.pop(int(np.argmin(lam)))
+                continue
+            lam = lam_nn
         if not _kkt_ok(x, u_ref, M[S], lam):
             return None
         mult = np.zeros(k)
@@ -1096,6 +1091,12 @@ def _polish(u_ref, A, b, lo, hi, u):
         return x, mult, np.array(_active_rows(x.tolist(), np.asarray(A, float).reshape(k, m).tolist(),
                                                np.asarray(b, float).tolist()), bool)
     return None
+
+
+#: a component of a polished point below this much of the terms that formed it is zero to
+#: round-off (:func:`_polish`: a few roundings of the sum ``u_ref_j + sum_i lam_i M_ij`` and its
+#: three refinement steps)
+_SNAP = 8 * _EPS
 
 
 _FALLBACK_OPTS = {"OSQP": {"eps_abs": 1e-10, "eps_rel": 1e-10, "polishing": True, "max_iter": 200000},
@@ -1248,129 +1249,220 @@ def _daqp_attempt(u_ref: list, A: list, b: list, lo: list | None, hi: list | Non
     return u, _row_multipliers(lam, nrm, s), active
 
 
-def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None,
-             shortcut: bool = True) -> FilterResult | None:
-    """:func:`_general` for ``m = 2``, unrolled: with ``shortcut``, ``u_ref`` itself when it
-    satisfies every row and bound (:func:`_rows_ok` at :data:`EXACT_RTOL`, as the closed form
-    accepts it: then it is the minimiser, ``method = "closed_form"``; rescaled as the DAQP path
-    returns it, ``(u / s) s``, which are that path's bits); else the attempt of
-    :func:`_daqp_attempt` with the same DAQP data (the same bits), the same row check and active
-    flags (:func:`_rows_ok_active`). Returns the :class:`FilterResult`, or ``None`` (``u_ref =
-    0``, DAQP missing, failing or rejected): the caller then takes :func:`_general`, which
-    repeats the attempt and goes on to cvxpy."""
+#: a constraint is "tight" at a candidate of :func:`_planar_m2` where its slack is below this much
+#: of its own terms; two tight constraints that are nearly parallel send the QP to the general
+#: path (a thin wedge: see :data:`NEAR_PARALLEL`)
+_TIGHT = 1e-8
+
+
+def _planar_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None):
+    """The float closed form for ``m = 2`` with any number of rows and input bounds (the bounds
+    as rows ``u_j >= lo_j``, ``-u_j >= -hi_j``; finite bounds given as two floats or None).
+
+    The KKT candidates of the planar QP, each accepted only if it satisfies every row and bound
+    to :data:`EXACT_RTOL` of its own terms (:func:`_rows_ok`) with multipliers >= 0
+    (stationarity holds by construction, ``u = u_ref + sum_i lam_i c_i``), so an accepted
+    candidate is the minimiser (the KKT conditions suffice for this strictly convex QP).
+    Candidates, in order: ``u_ref`` (returned as the DAQP path returns it, ``(u / s) s`` with
+    ``s = max |u_ref_j|``: the bits of :func:`_general`); the projection on each constraint
+    violated at ``u_ref``, the farthest first; for each, the vertex with each constraint its
+    projection violates (Cramer's rule on the Gram matrix, refined once as in
+    :func:`_candidates`; not for nearly parallel pairs). At the optimum some active constraint
+    is violated at ``u_ref``, and with two active each is violated at the other's projection,
+    so the search is complete; it is what a dual active-set method (DAQP) does for two unknowns,
+    without the call. ``method`` is ``"closed_form"``; ``active`` the rows holding to ``1e-6``
+    (:func:`_active_rows`, as the DAQP path) and ``multipliers`` the rows' (both built when
+    first read).
+
+    Returns the :class:`FilterResult`; ``False`` if some ``b_i - c_i . u_ref`` is not finite (a
+    NaN or inf in the data, or an overflow: the caller validates); ``None`` (the caller takes
+    DAQP and the exact path) when no candidate is certified or two nearly parallel constraints
+    are tight at it (:data:`_TIGHT`; at ``u_ref``: :func:`_suspect`), a thin wedge whose exact
+    tip may be elsewhere.
+    """
+    if not (-_INF < u0 < _INF and -_INF < u1 < _INF):
+        return False
     au0, au1 = abs(u0), abs(u1)
-    s = au0 if au0 >= au1 else au1
-    k = len(A)
-    if shortcut:
-        rt = EXACT_RTOL
-        tight = False
-        for (a0, a1), bi in zip(A, b):
-            slack = (a0 * u0 + a1 * u1) - bi
-            if not (slack >= 0.0 or (slack != -_INF and -slack <= rt * (abs(bi) + (abs(a0) * au0 + abs(a1) * au1)))):
-                break                       # (NaN, from an overflow, also ends here)
-            tight = tight or slack < 0.0
-        else:
-            if tight and _suspect([u0, u1], _as_rows(A, b, lo, hi, 2), _BORDER):
-                return None                 # a thin wedge at u_ref: the general path decides
-            if ((lo is None or ((u0 >= lo[0] or lo[0] - u0 <= rt * (abs(lo[0]) + au0))
-                                and (u1 >= lo[1] or lo[1] - u1 <= rt * (abs(lo[1]) + au1))))
-                    and (hi is None or ((u0 <= hi[0] or u0 - hi[0] <= rt * (abs(hi[0]) + au0))
-                                        and (u1 <= hi[1] or u1 - hi[1] <= rt * (abs(hi[1]) + au1))))):
-                x0, x1 = (u0 / s * s, u1 / s * s) if s else (u0, u1)     # u_ref as the DAQP path returns it
-                res = _new_result(FilterResult)
-                d = res.__dict__
-                d["u"] = _array([x0, x1])
-                d["status"] = OPTIMAL
-                d["active"] = _array([abs((a0 * x0 + a1 * x1) - bi) <= 1e-6 * (1 + abs(bi))
-                                      for (a0, a1), bi in zip(A, b)], bool)
-                d["multipliers"] = np.zeros(k)
-                return res
-    if s == 0.0:
-        return None
-    if lo is None and hi is None:
-        lower = []
-        upper = _DAQP_UPPER.get(k)
-        if upper is None:
-            upper = _DAQP_UPPER.setdefault(k, np.full(k, _DAQP_INF))
-    else:                                   # simple bounds come first in DAQP's bounds
-        lower = [-_DAQP_INF, -_DAQP_INF] if lo is None else [lo[0] / s, lo[1] / s]
-        upper = _array(([_DAQP_INF, _DAQP_INF] if hi is None else [hi[0] / s, hi[1] / s]) + [_DAQP_INF] * k)
-    nrm, An = [], []                        # the unit rows, flat (a flat list converts faster)
-    for (a0, a1), bi in zip(A, b):
-        n = math.hypot(a0, a1) or 1.0
-        nrm.append(n)
-        An.append(a0 / n); An.append(a1 / n)
-        lower.append(bi / n / s)
-    f0, f1 = -u0 / s, -u1 / s
-    st, w, lam = _daqp_fresh(_EYE[2], _array([f0, f1]), _array(An).reshape(k, 2), upper, _array(lower))
-    if st is not OPTIMAL:           # (DAQP missing, crashed or failed: the general path decides)
-        return None
-    w0, w1 = w.tolist()
-    x0, x1 = w0 * s, w1 * s
-    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
-        return None
-    rt = DAQP_RTOL
-    v0, v1 = abs(x0), abs(x1)
-    active = []
-    tight = None                            # rows holding to ~1e-8 of their terms (for _suspect)
-    for (a0, a1), bi in zip(A, b):          # _rows_ok_active, m = 2
-        slack = (a0 * x0 + a1 * x1) - bi
-        active.append(abs(slack) <= 1e-6 * (1 + abs(bi)))
-        terms = abs(bi) + (abs(a0) * v0 + abs(a1) * v1)
-        if slack < 0.0 and not -slack <= rt * terms:
-            return None
-        if slack <= 2e-8 * terms:
-            if tight is None:
-                tight = [(a0, a1)]
+    C = []                                  # the rows (c0, c1, q, |c0|, |c1|, |q|): c . u >= q
+    V = []                                  # (distance^2, i, violation, |c|^2) of the violated ones
+    tight = False                           # some constraint violated within the tolerance
+    for (p0, p1), q in zip(A, b):
+        c = (p0, p1, q, abs(p0), abs(p1), abs(q))
+        v = q - (p0 * u0 + p1 * u1)
+        if v > 0.0:
+            if not v < _INF:
+                return False
+            if v <= EXACT_RTOL * (c[5] + (c[3] * au0 + c[4] * au1)):
+                tight = True
             else:
-                tight.append((a0, a1))
-    if lo is not None and ((x0 < lo[0] and not lo[0] - x0 <= rt * (abs(lo[0]) + v0))
-                           or (x1 < lo[1] and not lo[1] - x1 <= rt * (abs(lo[1]) + v1))):
-        return None
-    if hi is not None and ((x0 > hi[0] and not x0 - hi[0] <= rt * (abs(hi[0]) + v0))
-                           or (x1 > hi[1] and not x1 - hi[1] <= rt * (abs(hi[1]) + v1))):
-        return None
-    L = lam.tolist()                        # _daqp_kkt_ok for m = 2, inline (the same arithmetic)
-    ms = len(L) - k
-    r0, r1 = w0 + f0, w1 + f1
-    t0, t1 = abs(w0) + abs(f0), abs(w1) + abs(f1)
-    floor = KKT_RTOL * (t0 + t1)
-    if ms:
-        r0 += L[0]; r1 += L[1]
-        t0 += abs(L[0]); t1 += abs(L[1])
-    for i in range(k):
-        li = L[ms + i]
-        if li:
-            if li > floor:
-                return None
-            e0, e1 = li * An[2 * i], li * An[2 * i + 1]
-            r0 += e0; r1 += e1
-            t0 += abs(e0); t1 += abs(e1)
-    if not (abs(r0) <= KKT_RTOL * t0 and abs(r1) <= KKT_RTOL * t1):
-        return None
-    if tight is not None:                   # a necessary condition of _suspect (as _general asks it):
-        # two tight rows, or a tight row nearly along the axis of a tight bound
-        cand = len(tight) > 1
-        if not cand and (lo is not None or hi is not None):
-            (p0, p1), = tight
-            e0 = ((lo is not None and abs(x0 - lo[0]) <= 2e-8 * (abs(lo[0]) + v0))
-                  or (hi is not None and abs(x0 - hi[0]) <= 2e-8 * (abs(hi[0]) + v0)))
-            e1 = ((lo is not None and abs(x1 - lo[1]) <= 2e-8 * (abs(lo[1]) + v1))
-                  or (hi is not None and abs(x1 - hi[1]) <= 2e-8 * (abs(hi[1]) + v1)))
-            n2 = p0 * p0 + p1 * p1
-            cand = (e0 and not p1 * p1 > 2e-8 * n2) or (e1 and not p0 * p0 > 2e-8 * n2)
-        if cand and _suspect([x0, x1], _as_rows(A, b, lo, hi, 2), 1e-8):
-            return None                     # a thin wedge: the general path decides exactly
-    res = _new_result(FilterResult)
-    d = res.__dict__
+                n2 = p0 * p0 + p1 * p1
+                if not 1e-300 < n2 < _INF:
+                    return None
+                V.append((v / n2 * v, len(C), v, n2))
+        elif not v > -_INF:
+            return False
+        C.append(c)
+    k = len(C)
+    B = None                                # the bounds: constraints k .. k + 3 (lo_0, lo_1, -hi_0, -hi_1)
+    if lo is not None or hi is not None:
+        B = [None] * 4
+        for j, lim, sg in ((k, lo, 1.0), (k + 2, hi, -1.0)):
+            if lim is None:
+                continue
+            y0, y1 = lim
+            B[j - k], B[j - k + 1] = (sg, 0.0, sg * y0), (0.0, sg, sg * y1)
+            v = sg * (y0 - u0)              # violated beyond the tolerance, or within it (as a row)
+            if v > 0.0 and not v <= EXACT_RTOL * (abs(y0) + au0):
+                V.append((v * v, j, v, 1.0))
+            elif v > 0.0:
+                tight = True
+            v = sg * (y1 - u1)
+            if v > 0.0 and not v <= EXACT_RTOL * (abs(y1) + au1):
+                V.append((v * v, j + 1, v, 1.0))
+            elif v > 0.0:
+                tight = True
+    if not V:                               # u_ref satisfies every row and bound
+        if tight and _suspect([u0, u1], _as_rows(A, b, lo, hi, 2), _BORDER):
+            return None                     # a thin wedge at u_ref: the general path decides
+        s = au0 if au0 >= au1 else au1
+        if s:
+            u0, u1 = u0 / s * s, u1 / s * s
+        return _planar_result(u0, u1, A, b, k, -1, 0.0, -1, 0.0)
+    if len(V) > 1:
+        V.sort(reverse=True)                # the farthest constraint first (as a dual active set)
+    for _, i, v, n2 in V:
+        lam = v / n2                        # constraint i alone active: its projection
+        p0, p1, bp = C[i][:3] if i < k else B[i - k]
+        x0, x1 = u0 + lam * p0, u1 + lam * p1
+        bad = _planar_check(x0, x1, C, lo, hi)
+        if bad is None:
+            return _planar_result(x0, x1, A, b, k, i, lam, -1, 0.0)
+        if bad is False:
+            continue
+        for j in bad:                       # constraints i and j active: their vertex (j is
+            q0, q1, bq = C[j][:3] if j < k else B[j - k]    # violated at i's projection if the vertex is u*)
+            vj = bq - (q0 * u0 + q1 * u1)
+            nj = q0 * q0 + q1 * q1
+            g = p0 * q0 + p1 * q1
+            det = n2 * nj - g * g           # = n2 nj sin^2: no vertex of nearly parallel rows
+            if not (-_INF < det < _INF and det > NEAR_PARALLEL * n2 * nj):
+                continue
+            li, lj = (nj * v - g * vj) / det, (n2 * vj - g * v) / det
+            if not (li >= 0.0 and lj >= 0.0):
+                continue
+            y0, y1 = u0 + li * p0 + lj * q0, u1 + li * p1 + lj * q1
+            if det < _REFINE * n2 * nj:     # one refinement step on the pair's residual
+                r0, r1 = bp - (p0 * y0 + p1 * y1), bq - (q0 * y0 + q1 * y1)
+                d0, d1 = (nj * r0 - g * r1) / det, (n2 * r1 - g * r0) / det
+                y0, y1 = y0 + d0 * p0 + d1 * q0, y1 + d0 * p1 + d1 * q1
+                li, lj = li + d0, lj + d1
+                if not (li >= 0.0 and lj >= 0.0):
+                    continue
+            if _planar_check(y0, y1, C, lo, hi) is None:
+                return _planar_result(y0, y1, A, b, k, i, li, j, lj)
+    return None
+
+
+_BOUND_AXES = ((1.0, 0.0), (0.0, 1.0), (-1.0, 0.0), (0.0, -1.0))
+
+
+def _planar_check(x0: float, x1: float, C: list, lo, hi):
+    """The row test of :func:`_planar_m2` at ``(x0, x1)`` over the rows ``C`` (``(p0, p1,
+    q, |p0|, |p1|, |q|)``: ``p . x >= q``) and the bounds (constraints ``k .. k + 3``: ``lo_0, lo_1,
+    hi_0, hi_1``): None if every one holds to :data:`EXACT_RTOL` of its own terms and no
+    two nearly parallel ones are tight (:data:`_TIGHT`); else the violated ones' indices (a
+    list), or False (not finite, or a thin wedge: no candidate here)."""
+    if not (-_INF < x0 < _INF and -_INF < x1 < _INF):
+        return False
+    w0, w1 = abs(x0), abs(x1)
+    bad = tight = None
+    i = 0
+    for p0, p1, q, a0, a1, aq in C:
+        s = (p0 * x0 + p1 * x1) - q
+        t = aq + (a0 * w0 + a1 * w1)
+        if s < 0.0 and not -s <= EXACT_RTOL * t:
+            if bad is None:
+                bad = [i]
+            else:
+                bad.append(i)
+        elif s <= _TIGHT * t:
+            if tight is None:
+                tight = [i]
+            else:
+                tight.append(i)
+        i += 1
+    if lo is not None:                      # the bounds (constraints k .. k + 3), in units of the bound
+        y = lo[0]
+        if x0 < y and not y - x0 <= EXACT_RTOL * (abs(y) + w0):
+            bad = [i] if bad is None else bad + [i]
+        elif x0 - y <= _TIGHT * (abs(y) + w0):
+            tight = [i] if tight is None else tight + [i]
+        y = lo[1]
+        if x1 < y and not y - x1 <= EXACT_RTOL * (abs(y) + w1):
+            bad = [i + 1] if bad is None else bad + [i + 1]
+        elif x1 - y <= _TIGHT * (abs(y) + w1):
+            tight = [i + 1] if tight is None else tight + [i + 1]
+    if hi is not None:
+        y = hi[0]
+        if x0 > y and not x0 - y <= EXACT_RTOL * (abs(y) + w0):
+            bad = [i + 2] if bad is None else bad + [i + 2]
+        elif y - x0 <= _TIGHT * (abs(y) + w0):
+            tight = [i + 2] if tight is None else tight + [i + 2]
+        y = hi[1]
+        if x1 > y and not x1 - y <= EXACT_RTOL * (abs(y) + w1):
+            bad = [i + 3] if bad is None else bad + [i + 3]
+        elif y - x1 <= _TIGHT * (abs(y) + w1):
+            tight = [i + 3] if tight is None else tight + [i + 3]
+    if tight is not None and len(tight) > 1:
+        k = len(C)
+        for n, i in enumerate(tight):
+            p0, p1 = C[i][:2] if i < k else _BOUND_AXES[i - k]
+            for j in tight[n + 1:]:
+                q0, q1 = C[j][:2] if j < k else _BOUND_AXES[j - k]
+                if _near_parallel(p0, p1, q0, q1):
+                    return False
+    return bad
+
+
+def _planar_result(x0: float, x1: float, A: list, b: list, k: int, i: int, li: float, j: int,
+                   lj: float) -> FilterResult:
+    """The :class:`FilterResult` of :func:`_planar_m2`: constraints ``i`` (and ``j`` >= 0) active
+    with multipliers ``li`` (``lj``); ``active`` and ``multipliers`` built when first read
+    (:func:`_planar_arrays`)."""
+    r = _new_result(FilterResult)
+    d = r.__dict__
     u = d["u"] = _empty(2)
     u[0] = x0
     u[1] = x1
     d["status"] = OPTIMAL
-    d["active"] = _array(active, bool)
-    d["multipliers"] = _array(_row_multipliers(L[-k:] if k else [], nrm, s))
-    d["method"] = "daqp"
-    return res
+    d["_lazy"] = (_planar_arrays, x0, x1, A, b, k, i, li, j, lj)
+    return r
+
+
+def _planar_arrays(name: str, x0: float, x1: float, A: list, b: list, k: int, i: int, li: float, j: int,
+                   lj: float) -> np.ndarray:
+    """``active`` or ``multipliers`` of a result of :func:`_planar_m2`: the rows holding with
+    equality at ``(x0, x1)`` (:func:`_active_rows`), or the rows' multipliers (constraints ``i``
+    and ``j`` with ``li``, ``lj``; bounds, indices >= ``k``, are not rows)."""
+    if name == "active":
+        return _array(_active_rows([x0, x1], A, b), bool)
+    lam = [0.0] * k
+    if 0 <= i < k:
+        lam[i] = li
+    if 0 <= j < k:
+        lam[j] = lj
+    return _array(lam, float)
+
+
+def _daqp_m2(u0: float, u1: float, A: list, b: list, lo: list | None, hi: list | None,
+             shortcut: bool = True) -> FilterResult | None:
+    """The per-call path of :func:`_general` for ``m = 2`` on validated floats (the name is kept
+    for :mod:`cbfkit.filters`): with ``shortcut`` (``method="auto"``) the planar closed form
+    (:func:`_planar_m2`); ``None`` where it declines or without ``shortcut``, and the caller
+    takes :func:`_general` (DAQP, cvxpy, the exact enumeration)."""
+    if not shortcut:
+        return None
+    return _planar_m2(u0, u1, A, b, lo, hi) or None
 
 
 def _daqp_kkt_ok(w: list, f: list, An: list, lam: list, ms: int) -> bool:
@@ -1521,22 +1613,6 @@ def daqp_solve(H, f, A, bupper, blower, sense=None, *, check: bool = True, u_ref
     return OPTIMAL, x, info["lam"], ""
 
 
-def _daqp_fresh(H, f, A, bupper, blower):
-    """:func:`daqp_solve` (``check=False``, :data:`_DAQP_OPTS`) for arrays this module has just
-    built in DAQP's layout (float64, C order, bounds not crossed): the same call without the
-    layout checks. Returns ``(status, x, lam)``."""
-    daqp = _DAQP[0] if _DAQP else _daqp_module()
-    if daqp is None:
-        return SOLVER_ERROR, None, None
-    try:
-        x, _, flag, info = daqp.solve(H, f, A, bupper, blower, **_DAQP_OPTS)
-    except Exception:            # noqa: BLE001  (a crash of the back end is a failed solve)
-        return SOLVER_ERROR, None, None
-    if flag != 1 and flag != 2:
-        return (INFEASIBLE if flag == -1 else SOLVER_ERROR), None, None
-    return OPTIMAL, x, info["lam"]
-
-
 _INTC = np.dtype(np.intc)
 
 
@@ -1653,7 +1729,8 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
     """Bounds or more than two rows (validated data as float lists): ``u_ref`` itself if it
     satisfies every row and bound (``method`` ``"auto"`` without a cvxpy solver request; the
     test of the closed form, :data:`EXACT_RTOL`; reported as ``"closed_form"``, with the bits the
-    DAQP path returns for it, ``(u_ref / s) s``), else DAQP
+    DAQP path returns for it, ``(u_ref / s) s``), else for ``m = 2`` and ``"auto"`` the planar
+    closed form (:func:`_planar_m2`), else DAQP
     (``"auto"`` without a cvxpy solver request, or ``"daqp"``), with the cvxpy path and its
     retries (:func:`_cvxpy`) when DAQP is unavailable, fails, reports infeasibility (then
     confirmed or not by cvxpy) or returns a point the row check rejects; the DAQP attempt then
@@ -1669,11 +1746,15 @@ def _general(u_ref: list, A: list, b: list, lo, hi, m: int, method: str, solver,
     tried = 0
     C = _as_rows(A, b, lo, hi, m) if m == 2 else None
     if method == "auto" and solver is None and not solver_opts:
-        if (_rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi)    # u_ref satisfies every row and bound
-                and not (C is not None and _suspect(u_ref, C, _BORDER))):
-            s = max(map(abs, u_ref))
-            u = [v / s * s for v in u_ref] if s else list(u_ref)   # as the DAQP path returns it
-            return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
+        if _rows_ok(u_ref, A, b, u_ref, EXACT_RTOL, lo, hi):     # u_ref satisfies every row and bound
+            if not (C is not None and _suspect(u_ref, C, _BORDER)):
+                s = max(map(abs, u_ref))
+                u = [v / s * s for v in u_ref] if s else list(u_ref)   # as the DAQP path returns it
+                return FilterResult(np.array(u), OPTIMAL, np.array(_active_rows(u, A, b), bool), np.zeros(len(A)))
+        elif m == 2:                          # the planar closed form
+            r = _planar_m2(u_ref[0], u_ref[1], A, b, lo, hi)
+            if r:
+                return r
     why = ""
     if method == "daqp" or (method == "auto" and solver is None and not solver_opts):
         raw = []
@@ -1797,8 +1878,10 @@ def _enumerate_planar(u_ref: np.ndarray, A: np.ndarray, b: np.ndarray,
         act[[i, j]] = True
         lam[i], lam[j] = (d0 * q1 - q0 * d1) / det, (p0 * d1 - d0 * p1) / det
     # the float answer is certified by the KKT conditions (feasible, multipliers >= 0) unless
-    # two nearly parallel rows hold to round-off there (a thin wedge): then decided exactly
-    if not np.all(lam >= 0.0) or _suspect(u.tolist(), list(zip(A.tolist(), b.tolist())), _BORDER):
+    # two nearly parallel rows are tight there (a thin wedge; the band of the planar closed
+    # form, _TIGHT: with _BORDER = 8 eps two nearly anti-parallel rows holding to 1e-14 of their
+    # terms passed, and the wrong vertex was returned, differential seed 2026): then decided exactly
+    if not np.all(lam >= 0.0) or _suspect(u.tolist(), list(zip(A.tolist(), b.tolist())), _TIGHT):
         return exact("")
     return FilterResult(u, OPTIMAL, act, lam + 0.0, "enumerate")
 
@@ -1868,24 +1951,38 @@ def cbf_qp(u_ref, A, b, u_min=None, u_max=None, *, method: str = "auto",
     u_ref : ``(m,)``  nominal input
     A : ``(k, m)``, b : ``(k,)``  CBF rows (see :func:`cbf_rows`)
     u_min, u_max : ``(m,)`` or scalar, optional  input bounds
-    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds; else DAQP, falling back to
-        cvxpy; cvxpy directly when ``solver`` or ``solver_opts`` is given), ``"closed_form"``,
+    method : ``"auto"`` (closed form when ``k <= 2`` and no bounds, or ``m = 2``; else DAQP,
+        falling back to cvxpy; cvxpy directly when ``solver`` or ``solver_opts`` is given), ``"closed_form"``,
         ``"daqp"`` (DAQP, falling back to cvxpy), ``"cvxpy"``, ``"enumerate"`` (the exact
         active-set enumeration for ``m = 1`` with at most one row and any bounds, or ``m = 2``
         with any number of rows and no bounds; ``method = "enumerate"`` in the result)
     solver : cvxpy solver name (default CLARABEL)
     solver_opts : keyword options passed to the cvxpy solver (e.g. tolerances)
     """
-    if (u_min is None and u_max is None and type(u_ref) is _ND and type(A) is _ND and type(b) is _ND
-            and (method == "auto" or method == "closed_form") and u_ref.dtype is _F64 and A.dtype is _F64
+    if (type(u_ref) is _ND and type(A) is _ND and type(b) is _ND and u_ref.dtype is _F64 and A.dtype is _F64
             and b.dtype is _F64 and u_ref.shape == _SHAPE2):
-        # m = 2 and one or two rows: the unrolled closed form on the floats
         sh = A.shape
-        if (sh == _SHAPE12 or sh == _SHAPE2_2) and b.shape == sh[:1]:
-            u0, u1 = u_ref.tolist()
-            r = _closed_form_m2(u0, u1, A.tolist(), b.tolist())     # finiteness checked there
-            if r is not None:
-                return r
+        bounded = u_min is not None or u_max is not None
+        if not bounded and (sh == _SHAPE12 or sh == _SHAPE2_2) and (method == "auto" or method == "closed_form"):
+            # m = 2 and one or two rows: the unrolled closed form on the floats
+            if b.shape == sh[:1]:
+                u0, u1 = u_ref.tolist()
+                r = _closed_form_m2(u0, u1, A.tolist(), b.tolist())     # finiteness checked there
+                if r is not None:
+                    return r
+        elif (method == "auto" and solver is None and solver_opts is None and len(sh) == 2 and sh[1] == 2
+              and b.shape == sh[:1] and (bounded or sh[0] > 2)):
+            # m = 2 with bounds or more than two rows: the planar closed form, else DAQP (_daqp_m2)
+            lo, hi = _bound_floats(u_min, 2), _bound_floats(u_max, 2)
+            if (lo is not False and hi is not False
+                    and (lo is None or hi is None or (lo[0] <= hi[0] and lo[1] <= hi[1]))):
+                u0, u1 = ul = u_ref.tolist()
+                Al, bl = A.tolist(), b.tolist()
+                r = _planar_m2(u0, u1, Al, bl, lo, hi)
+                if r:
+                    return r
+                if r is None:                  # (False: not finite, validated below)
+                    return _general(ul, Al, bl, lo, hi, 2, method, None, None, A)
     fast = _fast(u_ref, A, b, u_min, u_max, method, solver, solver_opts)
     if fast is not None:
         return fast
@@ -2011,11 +2108,8 @@ def _closed_batch_result(ok, U, act, mult, U_ref, rows_of, method: str) -> Filte
 def _batch(U, A, b, u_min, u_max, method) -> FilterBatch:
     n, k, m = A.shape
     if method in ("auto", "closed_form") and u_min is None and u_max is None and k <= 2:
-        if m == 2 and k:
-            ok, Uo, act, mult = _closed_form_batch_m2(
-                U[:, 0].copy(), U[:, 1].copy(), [(A[:, i, 0].copy(), A[:, i, 1].copy(), b[:, i].copy()) for i in range(k)])
-        else:
-            ok, Uo, act, mult = _closed_form_batch(U, A, b)
+        ok, Uo, act, mult = _closed_form_batch([U[:, j].copy() for j in range(m)],
+                                               [([A[:, i, j].copy() for j in range(m)], b[:, i].copy()) for i in range(k)])
         return _closed_batch_result(ok, Uo, act, mult, U, lambda i: (A[i].tolist(), b[i].tolist()), method)
     res = [cbf_qp(U[i], A[i], b[i], u_min, u_max, method=method) for i in range(n)]
     Uo = np.array([np.full(m, np.nan) if r.u is None else r.u for r in res]).reshape(n, m)

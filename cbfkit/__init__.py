@@ -74,7 +74,7 @@ these (one subpackage per paper, named after its bib key: ``lian2024``, ``amerte
 ledger of both papers (:mod:`cbfkit.papers.claims`, ``python -m cbfkit claims``). It imports
 the library; no library module imports it (``tests/test_layers.py``).
 """
-from .barriers import Barrier, FunctionBarrier, MovingDisk, QuadraticBarrier, disk, ellipse, moving_disk
+from .barriers import Barrier, FunctionBarrier, QuadraticBarrier, disk, ellipse, moving_disk
 from .dynamics import ControlAffine, double_integrator, single_integrator, unicycle
 from .errors import CbfkitError, CbfkitWarning, InfeasibleError, MissingExtraError, SolverError
 from .clf_cbf import clf_cbf_qp
@@ -87,7 +87,7 @@ __all__ = [
     # systems
     "ControlAffine", "single_integrator", "double_integrator", "unicycle",
     # barriers
-    "Barrier", "QuadraticBarrier", "disk", "ellipse", "FunctionBarrier", "moving_disk", "MovingDisk",
+    "Barrier", "QuadraticBarrier", "disk", "ellipse", "FunctionBarrier", "moving_disk",
     # safety filters
     "cbf_qp", "make_safety_filter", "SafetyFilter", "FilterResult", "clf_cbf_qp",
     # simulation

@@ -294,7 +294,7 @@ def _points(p) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class MovingDisk:
+class MovingDiskBarrier:
     """A disk of ``radius`` (m) whose centre moves, ``c(t)`` (m; ``t`` in s): the time-varying
     barrier ``h(t, p) = |p - c(t)|^2 - r^2`` on the position output, with
     ``dh/dt = -2 (p - c(t)) . c'(t)`` (a :class:`Barrier` with ``time_varying = True``; its
@@ -344,10 +344,10 @@ class MovingDisk:
         return -2.0 * float(d @ np.asarray(self.velocity(t), dtype=float))
 
 
-def moving_disk(center: Callable, radius: float, velocity: Callable | None = None) -> MovingDisk:
+def moving_disk(center: Callable, radius: float, velocity: Callable | None = None) -> MovingDiskBarrier:
     """A moving disk obstacle (a pedestrian, another robot): centre ``center(t)`` (m, ``t`` in s),
     ``radius`` (m), velocity ``velocity(t)`` (m/s; derived by JAX from ``center`` when omitted).
-    See :class:`MovingDisk`.
+    See :class:`MovingDiskBarrier`.
 
     Examples
     --------
@@ -358,7 +358,7 @@ def moving_disk(center: Callable, radius: float, velocity: Callable | None = Non
     >>> walker.value(2.0, (1.0, -1.0)), walker.dt(2.0, (1.0, -1.0))   # walking away: dh/dt > 0
     (0.91, 1.0)
     """
-    return MovingDisk(center, radius, velocity)
+    return MovingDiskBarrier(center, radius, velocity)
 
 
 def disk(center, radius: float, *, relative_degree: int = 1) -> QuadraticBarrier:

@@ -21,10 +21,10 @@ si = cbfkit.single_integrator(2)
 filt = cbfkit.make_safety_filter(si, [cbfkit.disk((1.0, 0.0), 0.5)], alpha=1.0)
 res, h = filt(np.zeros(2), np.array([1.0, 0.0]))
 out["closed_form"] = [res.status, res.method, hexes(res.u), hexes(h)]
-# DAQP: three barriers and input bounds (no closed form)
+# DAQP: three barriers and input bounds (method="daqp": auto takes the planar closed form for m = 2)
 filt3 = cbfkit.make_safety_filter(si, [cbfkit.disk((1.0, 0.0), 0.5), cbfkit.disk((0.6, 0.7), 0.3),
                                       cbfkit.ellipse((0.5, -0.8), (0.4, 0.2), 0.3)],
-                                  u_min=-0.8, u_max=0.8)
+                                  u_min=-0.8, u_max=0.8, method="daqp")
 res3, h3 = filt3(np.array([0.1, 0.05]), np.array([1.0, 0.3]))
 out["daqp"] = [res3.status, res3.method, hexes(res3.u), hexes(h3)]
 # batched filter on a grid of states

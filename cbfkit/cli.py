@@ -219,7 +219,7 @@ def _stop(proc) -> None:
 
 def _signal_group(proc, sig) -> None:
     """``sig`` to the process group ``proc`` leads (or to ``proc`` alone, if it does not lead one)."""
-    if getattr(proc, "cbfkit_group", False):
+    if getattr(proc, "cbfkit_group", False) and proc.pid != os.getpgrp():
         try:
             os.killpg(proc.pid, sig)
         except (ProcessLookupError, PermissionError, OSError):
@@ -461,12 +461,13 @@ def _main(args) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit code (see the module docstring)."""
-    args = _parser().parse_args(argv)
     import threading
 
     main_thread = threading.current_thread() is threading.main_thread()
+    # before parsing (building the parser imports the registry): a SIGTERM is one line from here on
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if main_thread else None
     try:
+        args = _parser().parse_args(argv)
         return _main(args)
     except _Failure as e:
         print(f"cbfkit: error: {e}", file=sys.stderr)

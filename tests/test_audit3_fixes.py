@@ -142,7 +142,11 @@ def test_an_interrupted_campaign_leaves_no_worker_processes(sig):
             time.sleep(0.05)
             if len(_tagged_processes(tag)) >= 4 or p.poll() is not None:
                 break
-        assert p.poll() is None, p.communicate()
+        if p.poll() is not None:                   # ended before the signal: say how
+            for pid in _tagged_processes(tag):
+                os.kill(pid, signal.SIGKILL)
+            so, se = p.communicate(timeout=30)
+            pytest.fail(f"the command ended before the signal: rc {p.returncode}, stderr {se!r}")
         assert len(_tagged_processes(tag)) >= 4, "the workers did not start"
         time.sleep(0.5)
         if sig == signal.SIGINT:

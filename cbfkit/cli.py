@@ -194,8 +194,15 @@ def run_isolated(job, *args):
         if proc.is_alive():                # the result is in: do not wait for the child's exit
             _stop(proc)
     except BaseException:
-        signal.signal(signal.SIGINT, signal.SIG_IGN)   # a second Ctrl-C must not break cleanup
-        _stop(proc)
+        try:                                           # a second Ctrl-C must not break cleanup
+            previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        except ValueError:                             # not the main thread: no handler to set
+            previous = None
+        try:
+            _stop(proc)
+        finally:   # restored: main() may run in a longer-lived process (tests, a notebook)
+            if previous is not None:
+                signal.signal(signal.SIGINT, previous)
         raise
     finally:
         reader.close()

@@ -136,7 +136,11 @@ def test_an_interrupted_campaign_leaves_no_worker_processes(sig):
     tag = f"{os.getpid()}-{sig}-{time.time_ns()}"
     p = subprocess.Popen([PY, "-m", "cbfkit", "certify", "single-integrator", "--scenarios", "100000", "--seed", "0",
                           "--jobs", "2", "--json"], cwd=ROOT, env={**ENV, "CBFKIT_TEST_TAG": tag},
-                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True)
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+                         # a shell's foreground command has the default SIGINT disposition (an
+                         # ignored one stays ignored across exec: Python then raises no
+                         # KeyboardInterrupt), as in test_cli's Ctrl-C test
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         for _ in range(600):                       # until the workers run (the child plus 2)
             time.sleep(0.05)
@@ -155,9 +159,10 @@ def test_an_interrupted_campaign_leaves_no_worker_processes(sig):
             p.send_signal(sig)
         so, se = p.communicate(timeout=60)
     finally:
-        if p.poll() is None:
-            os.killpg(p.pid, signal.SIGKILL)
-            p.communicate()
+        if p.poll() is None or _tagged_processes(tag):     # nothing may outlive the test
+            for pid in _tagged_processes(tag):
+                os.kill(pid, signal.SIGKILL)
+            p.communicate(timeout=30)
     assert p.returncode == (130 if sig == signal.SIGINT else 143), se
     assert _one_line_msg(se) == ("cbfkit: interrupted" if sig == signal.SIGINT else "cbfkit: terminated")
     for _ in range(50):
@@ -165,6 +170,16 @@ def test_an_interrupted_campaign_leaves_no_worker_processes(sig):
             break
         time.sleep(0.1)
     assert _tagged_processes(tag) == []
+
+
+def test_main_in_process_leaves_the_sigint_disposition_as_it_found_it():
+    """cli.main run in-process (tests, a notebook) on a job that fails: before, run_isolated's
+    cleanup set SIGINT to 'ignore' for good, so every process started afterwards from that
+    process ignored Ctrl-C (it made the interrupted-campaign test hang in a make test run)."""
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(cli._Failure, match="the computation died"):
+        cli.run_isolated(os._exit, 3)                  # the child dies: the cleanup path
+    assert signal.getsignal(signal.SIGINT) is before
 
 
 def _one_line_msg(err: str) -> str:

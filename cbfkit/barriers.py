@@ -208,6 +208,8 @@ class FunctionBarrier:
         degree 1); the filter is called as ``filt(x, u_ref, t=t)``.
     dt : ``(t, y) -> float``, optional  ``dh/dt`` (time-varying only; derived by JAX if omitted)
 
+    Notes
+    -----
     Derivatives by automatic differentiation: with ``grad`` omitted, ``h`` must be written with
     ``jax.numpy``; ``value`` and ``grad`` (and, for relative degree 2 without ``lie2``, ``hess``)
     become :class:`cbfkit.autodiff.AutoDerivative` objects (``h`` and its derivatives compiled
